@@ -20,9 +20,29 @@ import math
 from numba import njit
 
 from .kinematics import euler_rate_matrix, rotation_body_to_ned
-from .params import (P_CDT, P_G33, P_G44, P_G55, P_KP, P_LWL, P_M11, P_M22, P_M33, P_M44,
-                     P_M55, P_M66, P_MQ, P_NR, P_NRR, P_TMAX, P_U0, P_XP, P_XU, P_XUU, P_YV,
-                     P_ZW)
+from .params import (
+    P_CDT,
+    P_G33,
+    P_G44,
+    P_G55,
+    P_KP,
+    P_LWL,
+    P_M11,
+    P_M22,
+    P_M33,
+    P_M44,
+    P_M55,
+    P_M66,
+    P_MQ,
+    P_NR,
+    P_NRR,
+    P_TMAX,
+    P_U0,
+    P_XU,
+    P_XUU,
+    P_YV,
+    P_ZW,
+)
 
 N_STRIPS = 8  # strips for the cross-flow drag integral
 

@@ -25,8 +25,20 @@ from numba import njit, prange
 from .dynamics import delivered_thrust, rk4_step, thrust_force_and_moment
 from .params import P_AMAX, P_ARATE, P_MAXPITCH, P_MAXROLL, P_TTHR, P_XP, KayakParams, pack_params
 from .sea_states import SeaRealisation
-from .waves import (N_SEA, N_WAVE, S_DIR, S_DRIFT, S_K, S_LAMBDA, S_M0, S_W0, W_Z2, standard_normal,
-                    wave_filter_step, wave_loads)
+from .waves import (
+    N_SEA,
+    N_WAVE,
+    S_DIR,
+    S_DRIFT,
+    S_K,
+    S_LAMBDA,
+    S_M0,
+    S_W0,
+    W_Z2,
+    standard_normal,
+    wave_filter_step,
+    wave_loads,
+)
 
 N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3

@@ -48,7 +48,7 @@ seed is drawn from the caller's numpy Generator at reset: one seed, one realisat
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numba import njit
@@ -102,7 +102,7 @@ def filter_psd(w: np.ndarray, w0_rad_s: float, lam: float, sigma: float) -> np.n
     return (kw * w) ** 2 / ((w0_rad_s**2 - w**2) ** 2 + (2 * lam * w0_rad_s * w) ** 2)
 
 
-@lru_cache(maxsize=None)
+@cache
 def fit_damping_ratio(kind: str) -> float:
     """Least-squares fit of eq. 10's lambda to a spectrum (as MSS ``exLinspec.m`` does).
 

@@ -1,0 +1,158 @@
+"""``ASVTracking-v0``: trajectory tracking of a 6-DOF kayak ASV under sea waves."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..physics.params import KayakParams
+from .core import RewardWeights, TrackingCore, make_config, validate_actions
+
+
+class ASVTrackingEnv(gym.Env):
+    """
+    ## Description
+
+    A 4 m kayak with one vectored electric thruster (the ASV of Elkaim-style kayak
+    platforms in *Trajectory Controller for Autonomous Surface Vehicle Under Sea Waves*)
+    must track a time-parameterised reference trajectory in seeded sea waves. The physics
+    is a 6-DOF marine model (the paper's eqs. 1-9 plus added mass, damping and hydrostatic
+    restoring) in the paper's second-order wave model (eq. 10), compiled with numba and
+    shared with the native vector env ``ASVTrackingVectorEnv``. Frame: NED, x north.
+
+    ## Action Space
+
+    ``action_mode="rudder"`` (default, the paper's setting): ``Box(-1, 1, (1,), float32)``,
+    the steering (thruster vectoring) angle as a fraction of ``max_steering_angle_rad``
+    (35 deg) at the fixed cruise thrust. ``action_mode="rudder_thrust"``:
+    ``Box(-1, 1, (2,), float32)``, steering as above and thrust, where -1..1 maps linearly
+    to 0..100 % of static thrust (no reverse). The steering actuator is rate limited
+    (60 deg/s) and the thrust lags (0.3 s). Out-of-range values are clipped; NaN/inf or a
+    wrong shape raise ``ValueError``. A positive angle turns the hull to port (the thruster
+    is aft of the CG; paper eq. 9).
+
+    ## Observation Space
+
+    ``Box`` float32 of size 15 + 2 * n_preview with finite bounds (see
+    ``asv_gym.observation``): along-/cross-track and heading errors in the reference
+    frame, body velocities and rates, roll and pitch, current steering angle and thrust,
+    reference speed and curvature, and n_preview future reference points in the hull
+    frame. ``asv_gym.decode_observation`` names the fields (single or batched).
+
+    ## Rewards
+
+    With e the tracking error (m, distance to the reference point at time t) and alpha the
+    steering angle: ``r = exp(-(e / 2)^2) - 0.1 min(e, max_distance) / 10
+    - 0.02 (alpha / alpha_max)^2 - 0.05 (d_alpha / (rate_max dt))^2`` per step (weights in
+    ``RewardWeights``). Evaluation metrics use the tracking error in ``info``, never the
+    reward.
+
+    ## Starting State
+
+    The hull starts at the cruise speed, near the reference's start: along-track offset
+    U(-2, 2) m, cross-track U(-5, 5) m, heading error U(-30, 30) deg. ``reset`` options:
+    ``sea_state``, ``trajectory``, ``wave_direction_rad``, ``initial_state`` (a dict with
+    ``along_track_m``, ``cross_track_m``, ``heading_error_rad``, ``speed_m_s``) and
+    ``scenario="paper"``: the paper's sec. V.A simulation, zeta(0) = [0, 0, pi/18] and
+    chi_1(0) = [0, 10, 0] from the straight line along the x-axis (10 m to starboard,
+    heading 10 deg further away). The reset ``info["sea"]`` describes the drawn sea
+    (``code``, ``hs_m``, ``tp_s``, ``direction_rad``, ...).
+
+    ## Episode End
+
+    Truncated after ``episode_s`` (default 120 s = 1200 steps). Terminated when the tracking
+    error exceeds ``max_distance_m`` (50 m) or the hull leaves the valid state domain
+    (capsize |roll| > 1.2 rad, |pitch| > 1.2 rad, or a non-finite state; ``info["status"]``).
+
+    ## Arguments
+
+    ``gym.make("asv_gym:ASVTracking-v0", sea_state=3, trajectory="line",
+    action_mode="rudder", control_dt=0.1, episode_s=120.0, render_mode=None)``
+
+    * ``sea_state``: WMO code 0-6, ``"paper"`` (literal 0.8 m / 0.5 Hz) or
+      ``"paper_consistent"``; a list draws one per episode (domain randomisation).
+    * ``trajectory``: ``line``, ``circle``, ``lawnmower``, ``figure8``, ``random``,
+      ``hover``, or a list of them.
+    * ``action_mode``: ``"rudder"`` or ``"rudder_thrust"``.
+    * ``control_dt`` (s), ``physics_dt`` (s, <= 0.05, RK4 sub-step), ``episode_s`` (s),
+      ``cruise_thrust`` (fraction, 0.5: 1.68 m/s), ``max_distance_m``, ``n_preview``,
+      ``preview_dt_s``, ``wave_direction_rad`` (None = random), ``params``
+      (``KayakParams``), ``reward`` (``RewardWeights``).
+    * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
+
+    ## Version History
+
+    * v0: Initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, sea_state: Any = 3, trajectory: Any = "line", action_mode: str = "rudder",
+                 control_dt: float = 0.1, physics_dt: float = 0.05, episode_s: float = 120.0,
+                 cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
+                 preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
+                 params: KayakParams | None = None, reward: RewardWeights | None = None,
+                 render_mode: str | None = None) -> None:
+        self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
+                                  cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
+                                  params, reward)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_dt))}
+        self.core = TrackingCore(1, self.config)
+        self.action_space = spaces.Box(-1.0, 1.0, (self.core.act_dim,), np.float32)
+        self.observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
+        self._act_shape = self.action_space.shape
+        self._renderer = None
+        self._needs_reset = True
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.core.reset_vehicle(0, self.np_random, options)
+        self.core.observe()
+        self._needs_reset = False
+        if self._renderer is not None:
+            self._renderer.reset(self.core, 0)
+        info = self.core.step_info(0)
+        info["sea"] = self.core.sea_info(0)
+        info["trajectory"] = self.core.trajectory_names[0]
+        return self.core.obs[0].copy(), info
+
+    def step(self, action):
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step()")
+        a = validate_actions(action, self._act_shape)
+        self.core.set_actions(a[None, :], slice(0, 1))
+        self.core.advance()
+        core = self.core
+        terminated = bool(core.terminated[0])
+        truncated = bool(core.steps[0] >= self.config.episode_steps) and not terminated
+        if self._renderer is not None:
+            self._renderer.record(core, 0)
+        return core.obs[0].copy(), float(core.reward[0]), terminated, truncated, core.step_info(0)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called with render_mode=None; pass render_mode='rgb_array'")
+            return None
+        from ..rendering import TopViewRenderer
+        if self._renderer is None:
+            self._renderer = TopViewRenderer()
+            self._renderer.reset(self.core, 0)
+        return self._renderer.draw(self.core, 0)
+
+    @property
+    def reference_speed_m_s(self) -> float:
+        return self.config.reference_speed_m_s
+
+    def __getstate__(self):
+        # numba arrays are plain numpy; the renderer holds PIL objects: rebuild lazily
+        d = self.__dict__.copy()
+        d["_renderer"] = None
+        return d
+
+

@@ -1,0 +1,177 @@
+"""``ASVTrackingVectorEnv``: N kayaks stepped by one call of the shared compiled kernel."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..physics.params import KayakParams
+from .core import RewardWeights, TrackingCore, make_config, validate_actions
+
+
+class ASVTrackingVectorEnv(VectorEnv):
+    """Natively batched ``ASVTracking-v0`` (same arguments as ``ASVTrackingEnv``, plus below).
+
+    * ``num_envs``: number of vehicles.
+    * ``autoreset_mode``: ``AutoresetMode.NEXT_STEP`` (default, what gymnasium's wrappers
+      expect: a finished sub-env is reset on the next ``step``, which ignores its action and
+      returns reward 0), ``SAME_STEP`` (reset inside the finishing step; its last
+      observation and info go to ``info["final_obs"]`` / ``info["final_info"]``, as SB3
+      needs) or ``DISABLED`` (call ``reset(options={"reset_mask": mask})`` yourself).
+    * ``max_episode_steps``: passed by ``gym.make_vec``; overrides ``episode_s``. The env
+      truncates by itself (``make_vec`` adds no TimeLimit).
+
+    Seeding: ``reset(seed=s)`` seeds sub-env i with ``s + i``, so it reproduces a single
+    ``ASVTrackingEnv`` reset with seed ``s + i``, autoresets included. Infos are batched
+    arrays with gymnasium's ``_key`` masks.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10,
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, sea_state: Any = 3, trajectory: Any = "line",
+                 action_mode: str = "rudder", control_dt: float = 0.1, physics_dt: float = 0.05,
+                 episode_s: float = 120.0, cruise_thrust: float = 0.5, max_distance_m: float = 50.0,
+                 n_preview: int = 5, preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
+                 params: KayakParams | None = None, reward: RewardWeights | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 max_episode_steps: int | None = None, render_mode: str | None = None) -> None:
+        if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
+            raise ValueError(f"num_envs = {num_envs!r} must be an integer >= 1")
+        if max_episode_steps is not None:
+            if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
+                raise ValueError(f"max_episode_steps = {max_episode_steps!r} must be an integer >= 1")
+            episode_s = max_episode_steps * control_dt
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"unknown autoreset_mode {autoreset_mode!r}; valid: "
+                             f"{', '.join(m.value for m in AutoresetMode)}") from None
+        if render_mode is not None and render_mode != "rgb_array":
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
+                                  cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
+                                  params, reward)
+        self.num_envs = int(num_envs)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
+                         "render_fps": int(round(1.0 / control_dt))}
+        self.core = TrackingCore(self.num_envs, self.config)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (self.core.act_dim,), np.float32)
+        self.single_observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._act_shape = (self.num_envs, self.core.act_dim)
+        self._generators: list[np.random.Generator] = [np.random.default_rng() for _ in range(self.num_envs)]
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._needs_reset = True
+        self._renderer = None
+
+    @property
+    def np_random_seeds(self) -> list[np.random.Generator]:
+        return self._generators
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset every sub-env (or those in ``options["reset_mask"]``); seed s -> s + i."""
+        from gymnasium.utils import seeding
+
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        mask = np.ones(self.num_envs, dtype=np.bool_) if mask is None else np.asarray(mask, dtype=np.bool_)
+        if mask.shape != (self.num_envs,):
+            raise ValueError(f"reset_mask of shape {mask.shape} must have shape ({self.num_envs},)")
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"got {len(seeds)} seeds for {self.num_envs} envs")
+            for i, s in enumerate(seeds):
+                if mask[i] and s is not None:
+                    self._generators[i], _ = seeding.np_random(int(s))
+        idx = np.flatnonzero(mask)
+        for i in idx:
+            self.core.reset_vehicle(int(i), self._generators[i], options)
+        self.core.observe()
+        self._autoreset[idx] = False
+        self._needs_reset = False
+        if self._renderer is not None:
+            self._renderer.reset(self.core, 0)
+        info = self.core.batch_info()
+        info["sea"] = self._sea_info()
+        info["trajectory"] = np.array(self.core.trajectory_names, dtype=object)
+        return self.core.obs.copy(), self._masked(info)
+
+    def step(self, actions):
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step()")
+        a = validate_actions(actions, self._act_shape)
+        core = self.core
+        mode = self.autoreset_mode
+        if mode == AutoresetMode.DISABLED and self._autoreset.any():
+            raise RuntimeError(f"sub-envs {np.flatnonzero(self._autoreset).tolist()} finished: reset them with "
+                               "reset(options={'reset_mask': mask}) (autoreset_mode=DISABLED)")
+        reset_now = np.flatnonzero(self._autoreset) if mode == AutoresetMode.NEXT_STEP else np.empty(0, int)
+        core.set_actions(a)
+        core.advance()
+        obs = core.obs
+        rewards = core.reward.copy()
+        terminated = core.terminated.copy()
+        truncated = core.truncated & ~terminated
+        info = core.batch_info()
+        if len(reset_now):
+            for i in reset_now:
+                core.reset_vehicle(int(i), self._generators[i])
+            core.observe()
+            info = core.batch_info()
+            rewards[reset_now] = 0.0
+            terminated[reset_now] = False
+            truncated[reset_now] = False
+        done = terminated | truncated
+        if mode == AutoresetMode.SAME_STEP and done.any():
+            idx = np.flatnonzero(done)
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in idx:
+                final_obs[i] = obs[i].copy()
+            final_info = self._masked(info, done)
+            for i in idx:
+                core.reset_vehicle(int(i), self._generators[i])
+            core.observe()
+            info = core.batch_info()
+            info["final_obs"] = final_obs
+            info["_final_obs"] = done.copy()
+            info["final_info"] = final_info
+            info["_final_info"] = done.copy()
+        self._autoreset = done
+        if self._renderer is not None:
+            self._renderer.record(core, 0)
+        info["sea"] = self._sea_info()
+        return core.obs.copy(), rewards, terminated, truncated, self._masked(info)
+
+    def _sea_info(self) -> dict[str, np.ndarray]:
+        return {k: v.copy() for k, v in self.core.sea_arrays.items()}
+
+    def _masked(self, info: dict[str, Any], mask: np.ndarray | None = None) -> dict[str, Any]:
+        m = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
+        out: dict[str, Any] = {}
+        for k, v in info.items():
+            if k.startswith("_"):
+                out[k] = v
+                continue
+            out[k] = self._masked(v, m) if isinstance(v, dict) else v
+            out[f"_{k}"] = m.copy()
+        return out
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from ..rendering import TopViewRenderer
+        if self._renderer is None:
+            self._renderer = TopViewRenderer()
+            self._renderer.reset(self.core, 0)
+        return self._renderer.draw(self.core, 0)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._renderer = None

@@ -1,0 +1,90 @@
+"""Cheap ``rgb_array`` rendering: a top view drawn with Pillow (no matplotlib in the loop).
+
+The frame is centred on the hull: reference path (grey, with the reference point), the
+wake (past positions), the hull outline and the thrust vector; insets show the heading
+(compass, reference heading in grey) and the last 20 s of wave elevation at the hull.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from .envs.core import I_ELEV, I_PSI, I_REFX, I_REFY, I_X, I_Y, TrackingCore
+from .trajectories import DS_M, R_PSI, R_X, R_Y
+
+SIZE = 400
+VIEW_M = 60.0  # width of the view
+
+
+class TopViewRenderer:
+    def __init__(self, size: int = SIZE, view_m: float = VIEW_M) -> None:
+        self.size = size
+        self.scale = size / view_m
+        self.wake: deque[tuple[float, float]] = deque(maxlen=600)
+        self.elev: deque[float] = deque(maxlen=200)
+
+    def reset(self, core: TrackingCore, i: int) -> None:
+        self.wake.clear()
+        self.elev.clear()
+        self.record(core, i)
+
+    def record(self, core: TrackingCore, i: int) -> None:
+        f = core.info[i]
+        self.wake.append((f[I_X], f[I_Y]))
+        self.elev.append(f[I_ELEV])
+
+    def draw(self, core: TrackingCore, i: int) -> np.ndarray:
+        f = core.info[i]
+        cx, cy = f[I_X], f[I_Y]
+        half = self.size / 2
+
+        def px(north: float, east: float) -> tuple[float, float]:
+            # screen: east to the right, north up
+            return (half + (east - cy) * self.scale, half - (north - cx) * self.scale)
+
+        img = Image.new("RGB", (self.size, self.size), (18, 60, 105))
+        d = ImageDraw.Draw(img)
+        # reference path near the hull
+        s_now = core.ref_speed[i] * core.t[i]
+        j0 = max(0, int((s_now - 80.0) / DS_M))
+        j1 = min(core.ref_len, int((s_now + 80.0) / DS_M))
+        pts = [px(core.ref[i, j, R_X], core.ref[i, j, R_Y]) for j in range(j0, j1, 4)]
+        if len(pts) > 1:
+            d.line(pts, fill=(170, 170, 170), width=2)
+        rx, ry = px(f[I_REFX], f[I_REFY])
+        d.ellipse((rx - 4, ry - 4, rx + 4, ry + 4), outline=(255, 80, 80), width=2)
+        if len(self.wake) > 1:
+            d.line([px(a, b) for a, b in self.wake], fill=(235, 235, 255), width=1)
+        # hull: 4.1 m x 0.71 m pointed outline
+        psi = f[I_PSI]
+        c, s = math.cos(psi), math.sin(psi)
+        outline = [(2.05, 0.0), (0.8, 0.36), (-2.0, 0.3), (-2.0, -0.3), (0.8, -0.36)]
+        hull = [px(cx + c * a - s * b, cy + s * a + c * b) for a, b in outline]
+        d.polygon(hull, fill=(230, 60, 40), outline=(255, 255, 255))
+        # thrust vector at the stern
+        alpha = core.sim.actuator[i, 0]
+        sx, sy = cx - 2.0 * c, cy - 2.0 * s
+        ln = 3.0 * core.sim.actuator[i, 1]
+        d.line([px(sx, sy), px(sx - ln * math.cos(psi + alpha), sy - ln * math.sin(psi + alpha))],
+               fill=(255, 220, 0), width=2)
+        # heading inset (top left)
+        r0, ox, oy = 28, 36, 36
+        d.ellipse((ox - r0, oy - r0, ox + r0, oy + r0), outline=(255, 255, 255))
+        rpsi = np.interp(s_now, np.arange(core.ref_len) * DS_M, core.ref[i, :, R_PSI])
+        for ang, col in ((rpsi, (170, 170, 170)), (psi, (230, 60, 40))):
+            d.line([(ox, oy), (ox + r0 * math.sin(ang), oy - r0 * math.cos(ang))], fill=col, width=2)
+        # wave elevation inset (bottom)
+        if len(self.elev) > 1:
+            e = np.asarray(self.elev)
+            amp = max(0.2, float(np.abs(e).max()))
+            w, h0, y0 = self.size - 20, 40, self.size - 30
+            xs = np.linspace(10, 10 + w, len(e))
+            d.rectangle((10, y0 - h0 / 2 - 2, 10 + w, y0 + h0 / 2 + 2), outline=(120, 160, 200))
+            d.line(list(zip(xs, y0 - e / amp * h0 / 2)), fill=(120, 220, 255), width=1)
+            d.text((14, y0 - h0 / 2), f"wave elevation +/-{amp:.2f} m", fill=(200, 230, 255))
+        d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {core.info[i, 0]:5.2f} m", fill=(255, 255, 255))
+        return np.asarray(img)
