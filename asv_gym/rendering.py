@@ -84,7 +84,7 @@ class TopViewRenderer:
             w, h0, y0 = self.size - 20, 40, self.size - 30
             xs = np.linspace(10, 10 + w, len(e))
             d.rectangle((10, y0 - h0 / 2 - 2, 10 + w, y0 + h0 / 2 + 2), outline=(120, 160, 200))
-            d.line(list(zip(xs, y0 - e / amp * h0 / 2)), fill=(120, 220, 255), width=1)
+            d.line(list(zip(xs, y0 - e / amp * h0 / 2, strict=True)), fill=(120, 220, 255), width=1)
             d.text((14, y0 - h0 / 2), f"wave elevation +/-{amp:.2f} m", fill=(200, 230, 255))
         d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {core.info[i, 0]:5.2f} m", fill=(255, 255, 255))
         return np.asarray(img)

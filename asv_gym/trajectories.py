@@ -64,7 +64,7 @@ def _curvature(name: str, s: np.ndarray, rng: np.random.Generator) -> np.ndarray
     wavelengths = rng.uniform(40.0, 200.0, size=3)
     phases = rng.uniform(0.0, 2 * math.pi, size=3)
     amps = rng.uniform(0.3, 1.0, size=3)
-    k = sum(a * np.sin(2 * math.pi * s / lam + p) for a, lam, p in zip(amps, wavelengths, phases))
+    k = sum(a * np.sin(2 * math.pi * s / lam + p) for a, lam, p in zip(amps, wavelengths, phases, strict=True))
     return kmax * k / amps.sum()
 
 

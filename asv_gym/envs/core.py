@@ -197,7 +197,8 @@ def _observe_kernel(state, act, wave_elev, status, ref, ref_speed, t, ds, n_prev
         ve = R[1][0] * u + R[1][1] * v + R[1][2] * w
         f = info[i]
         f[I_TRACK], f[I_CROSS], f[I_ALONG], f[I_HEAD] = track, cross, along, he
-        f[I_ALPHA], f[I_ELEV], f[I_SPEED], f[I_THRUST] = act[i, 0], wave_elev[i], math.sqrt(vn * vn + ve * ve), act[i, 1]
+        f[I_ALPHA], f[I_ELEV], f[I_THRUST] = act[i, 0], wave_elev[i], act[i, 1]
+        f[I_SPEED] = math.sqrt(vn * vn + ve * ve)
         f[I_X], f[I_Y], f[I_Z] = x, y, state[i, 2]
         f[I_PHI], f[I_THETA], f[I_PSI] = state[i, 3], state[i, 4], psi
         f[I_REFX], f[I_REFY] = rx, ry
@@ -255,7 +256,8 @@ class TrackingCore:
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: 'sea_state', 'trajectory', "
                              "'initial_state', 'scenario', 'wave_direction_rad'")
-        sea_choice = cfg.sea_state[int(rng.integers(len(cfg.sea_state)))] if len(cfg.sea_state) > 1 else cfg.sea_state[0]
+        sea_choice = (cfg.sea_state[int(rng.integers(len(cfg.sea_state)))]
+                      if len(cfg.sea_state) > 1 else cfg.sea_state[0])
         traj_choice = (cfg.trajectory[int(rng.integers(len(cfg.trajectory)))]
                        if len(cfg.trajectory) > 1 else cfg.trajectory[0])
         scenario = options.get("scenario")
