@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 TRAJECTORY_NAMES: tuple[str, ...] = ("line", "circle", "lawnmower", "figure8", "random", "hover")
+SEEDED_TRAJECTORIES: tuple[str, ...] = ("random", "hover")  # drawn from the episode's generator
 DS_M = 0.25
 HOVER_SPEED_M_S = 1.0
 # columns of a reference table

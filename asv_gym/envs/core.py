@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..observation import (
     N_BASE_OBS,
@@ -38,17 +38,36 @@ from ..observation import (
     observation_size,
 )
 from ..physics.kinematics import rotation_body_to_ned
-from ..physics.params import KayakParams
+from ..physics.params import N_PARAMS, KayakParams
 from ..physics.sea_states import SeaRealisation, get_sea_state, sample_sea
-from ..physics.simulator import BatchSimulator
-from ..trajectories import DS_M, HOVER_SPEED_M_S, R_PSI, R_X, R_Y, check_trajectory_name, make_trajectory
+from ..physics.simulator import (
+    C_ACT,
+    C_CMD,
+    C_STATE,
+    C_WAVE,
+    SIM_COLUMNS,
+    BatchSimulator,
+    advance_vehicle,
+    compile_twice,
+)
+from ..physics.waves import W_Z2
+from ..trajectories import (
+    DS_M,
+    HOVER_SPEED_M_S,
+    R_PSI,
+    R_X,
+    R_Y,
+    SEEDED_TRAJECTORIES,
+    check_trajectory_name,
+    make_trajectory,
+)
 
 ACTION_MODES = ("rudder", "rudder_thrust")
 SCENARIOS = ("paper",)
 INFO_KEYS: tuple[str, ...] = ("tracking_error", "cross_track_error", "along_track_error", "heading_error",
                               "rudder_angle", "wave_elevation", "speed", "thrust_fraction")
 (I_TRACK, I_CROSS, I_ALONG, I_HEAD, I_ALPHA, I_ELEV, I_SPEED, I_THRUST,
- I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI, I_REFX, I_REFY, N_INFO) = range(17)
+ I_X, I_Y, I_Z, I_PHI, I_THETA, I_PSI, I_REFX, I_REFY, I_TIME, I_STATUS, N_INFO) = range(19)
 INITIAL_STATE_KEYS = ("along_track_m", "cross_track_m", "heading_error_rad", "speed_m_s")
 
 
@@ -130,12 +149,12 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                           wave_direction_rad, params or KayakParams(), reward or RewardWeights())
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wrap(a):
     return math.atan2(math.sin(a), math.cos(a))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ref_at(ref, i, s, ds):
     """Linear interpolation of vehicle i's reference table at arc length s."""
     n = ref.shape[1]
@@ -153,70 +172,112 @@ def _ref_at(ref, i, s, ds):
             b * ref[i, j, 2] + a * ref[i, j + 1, 2], b * ref[i, j, 3] + a * ref[i, j + 1, 3])
 
 
-@njit(cache=True)
-def _observe_kernel(state, act, wave_elev, status, ref, ref_speed, t, ds, n_preview, preview_dt, max_dist,
-                    amax, rate_max_dt, prev_alpha, w_scale, w_dist, w_effort, w_rate, lo, hi,
-                    obs, info, reward, terminated):
-    """Observation, info columns, reward and termination of every vehicle (see core docstring)."""
-    n = state.shape[0]
-    for i in range(n):
-        x, y = state[i, 0], state[i, 1]
-        psi = state[i, 5]
-        s = ref_speed[i] * t[i]
-        rx, ry, rpsi, rk = _ref_at(ref, i, s, ds)
-        dx, dy = x - rx, y - ry
-        c, sn = math.cos(rpsi), math.sin(rpsi)
-        along = c * dx + sn * dy
-        cross = -sn * dx + c * dy
-        track = math.sqrt(dx * dx + dy * dy)
-        he = _wrap(psi - rpsi)
-        o = obs[i]
-        o[O_ALONG] = along
-        o[O_CROSS] = cross
-        o[O_HEADING] = he
-        o[O_U], o[O_V], o[O_W] = state[i, 6], state[i, 7], state[i, 8]
-        o[O_P], o[O_Q], o[O_R] = state[i, 9], state[i, 10], state[i, 11]
-        o[O_ROLL], o[O_PITCH] = state[i, 3], state[i, 4]
-        o[O_ALPHA] = act[i, 0]
-        o[O_THRUST] = act[i, 1]
-        o[O_REF_SPEED] = ref_speed[i]
-        o[O_REF_KAPPA] = rk
-        cp, sp = math.cos(psi), math.sin(psi)
-        for j in range(n_preview):
-            px, py, _, _ = _ref_at(ref, i, s + ref_speed[i] * preview_dt * (j + 1), ds)
-            ex, ey = px - x, py - y
-            o[N_BASE_OBS + 2 * j] = cp * ex + sp * ey
-            o[N_BASE_OBS + 2 * j + 1] = -sp * ex + cp * ey
-        for k in range(o.shape[0]):
-            v = o[k]
-            o[k] = min(hi[k], max(lo[k], v if math.isfinite(v) else 0.0))
-        # velocity over ground: R_i^b v_b, horizontal part
-        R = rotation_body_to_ned(state[i, 3], state[i, 4], psi)
-        u, v, w = state[i, 6], state[i, 7], state[i, 8]
-        vn = R[0][0] * u + R[0][1] * v + R[0][2] * w
-        ve = R[1][0] * u + R[1][1] * v + R[1][2] * w
-        f = info[i]
-        f[I_TRACK], f[I_CROSS], f[I_ALONG], f[I_HEAD] = track, cross, along, he
-        f[I_ALPHA], f[I_ELEV], f[I_THRUST] = act[i, 0], wave_elev[i], act[i, 1]
-        f[I_SPEED] = math.sqrt(vn * vn + ve * ve)
-        f[I_X], f[I_Y], f[I_Z] = x, y, state[i, 2]
-        f[I_PHI], f[I_THETA], f[I_PSI] = state[i, 3], state[i, 4], psi
-        f[I_REFX], f[I_REFY] = rx, ry
-        da = (act[i, 0] - prev_alpha[i]) / rate_max_dt
-        an = act[i, 0] / amax
-        reward[i] = (math.exp(-(track / w_scale) ** 2) - w_dist * min(track, max_dist) / 10.0
-                     - w_effort * an * an - w_rate * da * da)
-        terminated[i] = (track > max_dist) or (status[i] != 0)
+# per-vehicle env columns of the simulator buffer, after SIM_COLUMNS
+E_REF_SPEED, E_TIME, E_PREV_ALPHA, E_REWARD = range(SIM_COLUMNS, SIM_COLUMNS + 4)
+E_INFO = SIM_COLUMNS + 4
+ENV_COLUMNS = 4 + N_INFO
+# env constants appended to the packed physics parameters
+(K_DS, K_NPREV, K_PREV_DT, K_MAXDIST, K_AMAX, K_RATE_DT, K_WSCALE, K_WDIST, K_WEFFORT, K_WRATE, K_DT, K_H,
+ K_NSUB, N_K) = range(N_PARAMS, N_PARAMS + 14)
+
+
+@njit(cache=True, error_model="numpy")
+def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
+    """Observation, info columns, reward and termination of vehicle i (layout: observation.py)."""
+    row = buf[i]
+    st = row[C_STATE:C_STATE + 12]
+    act = row[C_ACT:C_ACT + 2]
+    ds = consts[K_DS]
+    n_preview = int(consts[K_NPREV])
+    max_dist = consts[K_MAXDIST]
+    x, y, psi = st[0], st[1], st[5]
+    ref_speed = row[E_REF_SPEED]
+    s = ref_speed * row[E_TIME]
+    rx, ry, rpsi, rk = _ref_at(ref, i, s, ds)
+    dx, dy = x - rx, y - ry
+    c, sn = math.cos(rpsi), math.sin(rpsi)
+    along = c * dx + sn * dy
+    cross = -sn * dx + c * dy
+    track = math.sqrt(dx * dx + dy * dy)
+    he = _wrap(psi - rpsi)
+    o = obs[i]
+    o[O_ALONG] = along
+    o[O_CROSS] = cross
+    o[O_HEADING] = he
+    o[O_U], o[O_V], o[O_W] = st[6], st[7], st[8]
+    o[O_P], o[O_Q], o[O_R] = st[9], st[10], st[11]
+    o[O_ROLL], o[O_PITCH] = st[3], st[4]
+    o[O_ALPHA] = act[0]
+    o[O_THRUST] = act[1]
+    o[O_REF_SPEED] = ref_speed
+    o[O_REF_KAPPA] = rk
+    cp, sp = math.cos(psi), math.sin(psi)
+    for j in range(n_preview):
+        px, py, _, _ = _ref_at(ref, i, s + ref_speed * consts[K_PREV_DT] * (j + 1), ds)
+        ex, ey = px - x, py - y
+        o[N_BASE_OBS + 2 * j] = cp * ex + sp * ey
+        o[N_BASE_OBS + 2 * j + 1] = -sp * ex + cp * ey
+    d = o.shape[0]
+    for k in range(d):
+        v = o[k]
+        lo, hi = consts[N_K + k], consts[N_K + d + k]
+        o[k] = min(hi, max(lo, v if math.isfinite(v) else 0.0))
+    # velocity over ground: horizontal part of R_i^b v_b (eq. 2)
+    R = rotation_body_to_ned(st[3], st[4], psi)
+    u, v, w = st[6], st[7], st[8]
+    vn = R[0][0] * u + R[0][1] * v + R[0][2] * w
+    ve = R[1][0] * u + R[1][1] * v + R[1][2] * w
+    f = row[E_INFO:E_INFO + N_INFO]
+    f[I_TRACK], f[I_CROSS], f[I_ALONG], f[I_HEAD] = track, cross, along, he
+    f[I_ALPHA], f[I_ELEV], f[I_THRUST] = act[0], row[C_WAVE + W_Z2], act[1]
+    f[I_SPEED] = math.sqrt(vn * vn + ve * ve)
+    f[I_X], f[I_Y], f[I_Z] = x, y, st[2]
+    f[I_PHI], f[I_THETA], f[I_PSI] = st[3], st[4], psi
+    f[I_REFX], f[I_REFY] = rx, ry
+    f[I_TIME], f[I_STATUS] = row[E_TIME], status[i]
+    da = (act[0] - row[E_PREV_ALPHA]) / consts[K_RATE_DT]
+    an = act[0] / consts[K_AMAX]
+    row[E_REWARD] = (math.exp(-(track / consts[K_WSCALE]) ** 2) - consts[K_WDIST] * min(track, max_dist) / 10.0
+                     - consts[K_WEFFORT] * an * an - consts[K_WRATE] * da * da)
+    terminated[i] = (track > max_dist) or (status[i] != 0)
+
+
+def _observe_impl(buf, status, terminated, obs, ref, consts):
+    for i in prange(buf.shape[0]):
+        observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+
+
+def _env_step_impl(buf, rng, status, steps, terminated, obs, ref, work, consts):
+    """One control step of every vehicle: physics, clock, observation, reward, termination."""
+    h = consts[K_H]
+    n_sub = int(consts[K_NSUB])
+    dt = consts[K_DT]
+    P = consts[:N_PARAMS]
+    for i in prange(buf.shape[0]):
+        buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
+        advance_vehicle(i, buf, rng, status, P, h, n_sub, work)
+        steps[i] += 1
+        buf[i, E_TIME] = steps[i] * dt
+        observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+
+
+_observe_serial, _observe_parallel = compile_twice(_observe_impl)
+_env_step_serial, _env_step_parallel = compile_twice(_env_step_impl)
 
 
 class TrackingCore:
-    """N vehicles with their seas, references and episode clocks."""
+    """N vehicles with their seas, references and episode clocks.
+
+    Per-vehicle floats live in the simulator's buffer (``E_*`` columns); ``info``,
+    ``reward``, ``t``, ``ref_speed`` are views into it.
+    """
 
     def __init__(self, num_vehicles: int, config: TrackingConfig) -> None:
         self.cfg = config
         self.n = int(num_vehicles)
         p = config.params
-        self.sim = BatchSimulator(self.n, p, config.physics_dt, config.control_dt)
+        self.sim = BatchSimulator(self.n, p, config.physics_dt, config.control_dt, extra_columns=ENV_COLUMNS)
+        buf = self.sim.buf
         self.obs_dim = observation_size(config.n_preview)
         self.obs_low, self.obs_high = observation_bounds(config.max_distance_m, p.max_steering_angle_rad,
                                                          config.n_preview)
@@ -225,23 +286,40 @@ class TrackingCore:
         self.horizon_s = config.episode_s + config.n_preview * config.preview_dt_s + 10.0
         self.ref_len = int(math.ceil(max(u_ref, HOVER_SPEED_M_S) * self.horizon_s / DS_M)) + 2
         self.ref = np.zeros((self.n, self.ref_len, 4))
-        self.ref_speed = np.zeros(self.n)
+        self.ref_speed = buf[:, E_REF_SPEED]
+        self.t = buf[:, E_TIME]
+        self.reward = buf[:, E_REWARD]
+        self.info = buf[:, E_INFO:E_INFO + N_INFO]
         self.steps = np.zeros(self.n, dtype=np.int64)
-        self.t = np.zeros(self.n)
-        self.command = np.zeros((self.n, 2))
-        self.command[:, 1] = config.cruise_thrust
-        self.prev_alpha = np.zeros(self.n)
         self.obs = np.zeros((self.n, self.obs_dim), dtype=np.float32)
-        self.info = np.zeros((self.n, N_INFO))
-        self.reward = np.zeros(self.n)
         self.terminated = np.zeros(self.n, dtype=np.bool_)
+        w = config.reward
+        env_consts = np.zeros(N_K - N_PARAMS)
+        env_consts[[K_DS - N_PARAMS, K_NPREV - N_PARAMS, K_PREV_DT - N_PARAMS, K_MAXDIST - N_PARAMS,
+                    K_AMAX - N_PARAMS, K_RATE_DT - N_PARAMS, K_WSCALE - N_PARAMS, K_WDIST - N_PARAMS,
+                    K_WEFFORT - N_PARAMS, K_WRATE - N_PARAMS, K_DT - N_PARAMS, K_H - N_PARAMS,
+                    K_NSUB - N_PARAMS]] = (
+            DS_M, config.n_preview, config.preview_dt_s, config.max_distance_m, p.max_steering_angle_rad,
+            p.max_steering_rate_rad_s * config.control_dt, w.scale_m, w.distance, w.effort, w.rate,
+            config.control_dt, self.sim.physics_dt, self.sim.n_sub)
+        self.consts = np.concatenate([self.sim.packed, env_consts, self.obs_low.astype(np.float64),
+                                      self.obs_high.astype(np.float64)])
+        parallel = self.sim.parallel
+        self._step_kernel = _env_step_parallel if parallel else _env_step_serial
+        self._observe_kernel = _observe_parallel if parallel else _observe_serial
+        self._amax = p.max_steering_angle_rad
+        self._u_ref = u_ref
+        self._traj_cache: dict[str, Any] = {}
+        self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
+        self._cruise = config.cruise_thrust
+        self._step_args = (buf, self.sim.rng, self.sim.status, self.steps, self.terminated, self.obs, self.ref,
+                           self.sim.work, self.consts)
         self.seas: list[SeaRealisation | None] = [None] * self.n
         self.sea_arrays: dict[str, np.ndarray] = {
             "name": np.full(self.n, "", dtype=object), "code": np.zeros(self.n, dtype=np.int64),
             "spectrum": np.full(self.n, "", dtype=object), "hs_m": np.zeros(self.n), "tp_s": np.zeros(self.n),
             "w0_rad_s": np.zeros(self.n), "direction_rad": np.zeros(self.n), "drift_force_n": np.zeros(self.n)}
         self.trajectory_names: list[str] = [""] * self.n
-        self._rate_max_dt = p.max_steering_rate_rad_s * config.control_dt
 
     # ------------------------------------------------------------------ reset
     def reset_vehicle(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:
@@ -267,10 +345,14 @@ class TrackingCore:
         traj_name = check_trajectory_name(options.get("trajectory", "line" if scenario == "paper" else traj_choice))
         direction = options.get("wave_direction_rad", cfg.wave_direction_rad)
         sea = sample_sea(sea_name, rng, cfg.params, direction)
-        traj = make_trajectory(traj_name, cfg.reference_speed_m_s, self.horizon_s, rng, n_samples=self.ref_len)
+        traj = self._traj_cache.get(traj_name)
+        if traj is None:
+            traj = make_trajectory(traj_name, self._u_ref, self.horizon_s, rng, n_samples=self.ref_len)
+            if traj_name not in SEEDED_TRAJECTORIES:  # deterministic paths are built once
+                self._traj_cache[traj_name] = traj
         draws = rng.uniform(-1.0, 1.0, size=3)
         init = {"along_track_m": 2.0 * draws[0], "cross_track_m": 5.0 * draws[1],
-                "heading_error_rad": math.pi / 6 * draws[2], "speed_m_s": cfg.reference_speed_m_s}
+                "heading_error_rad": math.pi / 6 * draws[2], "speed_m_s": self._u_ref}
         if scenario == "paper":
             # paper sec. V.A: zeta(0) = [0, 0, pi/18], chi_1(0) = [0, 10, 0] off the x-axis line
             init.update(along_track_m=0.0, cross_track_m=10.0, heading_error_rad=math.pi / 18)
@@ -296,35 +378,34 @@ class TrackingCore:
         self.ref_speed[i] = traj.speed_m_s
         self.steps[i] = 0
         self.t[i] = 0.0
-        self.command[i] = (0.0, cfg.cruise_thrust)
-        self.prev_alpha[i] = 0.0
+        self.sim.buf[i, E_PREV_ALPHA] = 0.0
         self.seas[i] = sea
         for k, v in sea.info().items():
             self.sea_arrays[k][i] = v
         self.trajectory_names[i] = traj_name
 
     # ------------------------------------------------------------------ step
-    def set_actions(self, actions: np.ndarray, rows: np.ndarray | slice = slice(None)) -> None:
-        """Validated (M, act_dim) actions in [-1, 1] (clipped) -> actuator commands."""
+    def set_actions(self, actions: np.ndarray) -> None:
+        """Validated (N, act_dim) actions in [-1, 1] (clipped) -> actuator commands."""
         a = np.clip(actions, -1.0, 1.0)
-        self.command[rows, 0] = a[:, 0] * self.cfg.params.max_steering_angle_rad
+        cmd = self.sim.command
+        cmd[:, 0] = a[:, 0] * self._amax
         if self.act_dim == 2:
-            self.command[rows, 1] = 0.5 * (a[:, 1] + 1.0)
+            cmd[:, 1] = 0.5 * (a[:, 1] + 1.0)
+
+    def set_action_row(self, i: int, a: list[float]) -> None:
+        """One vehicle's validated action (a list of floats), clipped to [-1, 1]."""
+        row = self._rows[i]
+        row[C_CMD] = min(1.0, max(-1.0, a[0])) * self._amax
+        if len(a) == 2:
+            row[C_CMD + 1] = 0.5 * (min(1.0, max(-1.0, a[1])) + 1.0)
 
     def advance(self) -> None:
-        self.prev_alpha[:] = self.sim.actuator[:, 0]
-        self.sim.step(self.command)
-        self.steps += 1
-        self.t = self.steps * self.cfg.control_dt
-        self.observe()
+        """One control step of every vehicle in one compiled call."""
+        self._step_kernel(*self._step_args)
 
     def observe(self) -> None:
-        cfg, w = self.cfg, self.cfg.reward
-        _observe_kernel(self.sim.state, self.sim.actuator, self.sim.wave_elevation_m, self.sim.status, self.ref,
-                        self.ref_speed, self.t, DS_M, cfg.n_preview, cfg.preview_dt_s, cfg.max_distance_m,
-                        cfg.params.max_steering_angle_rad, self._rate_max_dt, self.prev_alpha, w.scale_m,
-                        w.distance, w.effort, w.rate, self.obs_low, self.obs_high, self.obs, self.info,
-                        self.reward, self.terminated)
+        self._observe_kernel(self.sim.buf, self.sim.status, self.terminated, self.obs, self.ref, self.consts)
 
     @property
     def truncated(self) -> np.ndarray:
@@ -335,25 +416,22 @@ class TrackingCore:
         return {} if sea is None else sea.info()
 
     def step_info(self, i: int) -> dict[str, Any]:
-        f = self.info[i]
-        return {"tracking_error": float(f[I_TRACK]), "cross_track_error": float(f[I_CROSS]),
-                "along_track_error": float(f[I_ALONG]), "heading_error": float(f[I_HEAD]),
-                "rudder_angle": float(f[I_ALPHA]), "wave_elevation": float(f[I_ELEV]),
-                "speed": float(f[I_SPEED]), "thrust_fraction": float(f[I_THRUST]),
-                "position": f[I_X:I_Z + 1].copy(), "euler": f[I_PHI:I_PSI + 1].copy(),
-                "reference_position": f[I_REFX:I_REFY + 1].copy(), "time": float(self.t[i]),
-                "status": int(self.sim.status[i])}
+        f = self.info[i].copy()
+        v = f.tolist()
+        return {"tracking_error": v[I_TRACK], "cross_track_error": v[I_CROSS], "along_track_error": v[I_ALONG],
+                "heading_error": v[I_HEAD], "rudder_angle": v[I_ALPHA], "wave_elevation": v[I_ELEV],
+                "speed": v[I_SPEED], "thrust_fraction": v[I_THRUST], "position": f[I_X:I_Z + 1],
+                "euler": f[I_PHI:I_PSI + 1], "reference_position": f[I_REFX:I_REFY + 1],
+                "time": v[I_TIME], "status": int(v[I_STATUS])}
 
     def batch_info(self) -> dict[str, Any]:
-        f = self.info
-        out = {"tracking_error": f[:, I_TRACK].copy(), "cross_track_error": f[:, I_CROSS].copy(),
-               "along_track_error": f[:, I_ALONG].copy(), "heading_error": f[:, I_HEAD].copy(),
-               "rudder_angle": f[:, I_ALPHA].copy(), "wave_elevation": f[:, I_ELEV].copy(),
-               "speed": f[:, I_SPEED].copy(), "thrust_fraction": f[:, I_THRUST].copy(),
-               "position": f[:, I_X:I_Z + 1].copy(), "euler": f[:, I_PHI:I_PSI + 1].copy(),
-               "reference_position": f[:, I_REFX:I_REFY + 1].copy(), "time": self.t.copy(),
-               "status": self.sim.status.astype(np.int64)}
-        return out
+        f = self.info.copy()
+        return {"tracking_error": f[:, I_TRACK], "cross_track_error": f[:, I_CROSS],
+                "along_track_error": f[:, I_ALONG], "heading_error": f[:, I_HEAD],
+                "rudder_angle": f[:, I_ALPHA], "wave_elevation": f[:, I_ELEV], "speed": f[:, I_SPEED],
+                "thrust_fraction": f[:, I_THRUST], "position": f[:, I_X:I_Z + 1], "euler": f[:, I_PHI:I_PSI + 1],
+                "reference_position": f[:, I_REFX:I_REFY + 1], "time": f[:, I_TIME],
+                "status": self.sim.status.astype(np.int64)}
 
 
 def validate_actions(actions: Any, shape: Sequence[int]) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -107,6 +108,7 @@ class ASVTrackingEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (self.core.act_dim,), np.float32)
         self.observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
         self._act_shape = self.action_space.shape
+        self._episode_steps = self.config.episode_steps
         self._renderer = None
         self._needs_reset = True
 
@@ -125,15 +127,22 @@ class ASVTrackingEnv(gym.Env):
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
-        a = validate_actions(action, self._act_shape)
-        self.core.set_actions(a[None, :], slice(0, 1))
-        self.core.advance()
         core = self.core
+        # fast path for the common case (an ndarray of the right shape); validate_actions
+        # produces the precise errors
+        if type(action) is np.ndarray and action.shape == self._act_shape:
+            a = action.tolist()
+            if not all(map(math.isfinite, a)):
+                validate_actions(action, self._act_shape)
+        else:
+            a = validate_actions(action, self._act_shape).tolist()
+        core.set_action_row(0, a)
+        core.advance()
         terminated = bool(core.terminated[0])
-        truncated = bool(core.steps[0] >= self.config.episode_steps) and not terminated
+        truncated = not terminated and core.steps[0] >= self._episode_steps
         if self._renderer is not None:
             self._renderer.record(core, 0)
-        return core.obs[0].copy(), float(core.reward[0]), terminated, truncated, core.step_info(0)
+        return core.obs[0].copy(), core.reward[0].item(), terminated, truncated, core.step_info(0)
 
     def render(self):
         if self.render_mode is None:

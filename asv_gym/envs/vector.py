@@ -120,16 +120,16 @@ class ASVTrackingVectorEnv(VectorEnv):
         rewards = core.reward.copy()
         terminated = core.terminated.copy()
         truncated = core.truncated & ~terminated
-        info = core.batch_info()
+        info = None
         if len(reset_now):
             for i in reset_now:
                 core.reset_vehicle(int(i), self._generators[i])
             core.observe()
-            info = core.batch_info()
             rewards[reset_now] = 0.0
             terminated[reset_now] = False
             truncated[reset_now] = False
         done = terminated | truncated
+        info = core.batch_info()
         if mode == AutoresetMode.SAME_STEP and done.any():
             idx = np.flatnonzero(done)
             final_obs = np.full(self.num_envs, None, dtype=object)

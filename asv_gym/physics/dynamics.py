@@ -19,7 +19,7 @@ import math
 
 from numba import njit
 
-from .kinematics import euler_rate_matrix, rotation_body_to_ned
+from .kinematics import euler_rate_from_trig, rotation_from_trig
 from .params import (
     P_CDT,
     P_G33,
@@ -47,7 +47,7 @@ from .params import (
 N_STRIPS = 8  # strips for the cross-flow drag integral
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def thrust_force_and_moment(thrust_n: float, alpha_rad: float, x_p_m: float):
     """Eqs. 8-9: vectored thrust F at steering angle alpha.
 
@@ -59,7 +59,7 @@ def thrust_force_and_moment(thrust_n: float, alpha_rad: float, x_p_m: float):
     return thrust_n * math.cos(alpha_rad), fy, x_p_m * fy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def delivered_thrust(thrust_fraction: float, u_m_s: float, P) -> float:
     """Thrust of the propeller at surge speed u: T = f T_max (1 - u / u_0), never negative.
 
@@ -69,7 +69,7 @@ def delivered_thrust(thrust_fraction: float, u_m_s: float, P) -> float:
     return thrust_fraction * P[P_TMAX] * max(0.0, 1.0 - u_m_s / P[P_U0])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def crossflow_drag(v: float, r: float, P):
     """Strip-theory cross-flow drag (Fossen 2021, sec. 6.7; PVS ``crossFlowDrag``).
 
@@ -89,7 +89,7 @@ def crossflow_drag(v: float, r: float, P):
     return ycf, ncf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def state_derivative(x, tau, P, out) -> None:
     """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above.
 
@@ -99,9 +99,11 @@ def state_derivative(x, tau, P, out) -> None:
     phi, theta, psi = x[3], x[4], x[5]
     u, v, w, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
 
-    # eq. 2 / eq. 3-4: eta_dot = [R_i^b v_b, L_ib omega_b]
-    R = rotation_body_to_ned(phi, theta, psi)
-    T = euler_rate_matrix(phi, theta)
+    # eq. 2 / eq. 3-4: eta_dot = [R_i^b v_b, L_ib omega_b]; each sine and cosine computed once
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    R = rotation_from_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))
+    T = euler_rate_from_trig(cf, sf, ct, st)
     for i in range(3):
         out[i] = R[i][0] * u + R[i][1] * v + R[i][2] * w
         out[3 + i] = T[i][0] * p + T[i][1] * q + T[i][2] * r
@@ -130,8 +132,8 @@ def state_derivative(x, tau, P, out) -> None:
 
     # hydrostatic restoring g(eta): heave on the NED z of the CG, roll/pitch righting arms
     g2 = P[P_G33] * x[2]
-    g3 = P[P_G44] * math.sin(phi) * math.cos(theta)
-    g4 = P[P_G55] * math.sin(theta)
+    g3 = P[P_G44] * sf * ct
+    g4 = P[P_G55] * st
 
     out[6] = (tau[0] - c0 - d0) / m1
     out[7] = (tau[1] - c1 - d1) / m2
@@ -141,10 +143,14 @@ def state_derivative(x, tau, P, out) -> None:
     out[11] = (tau[5] - c5 - d5) / m6
 
 
-@njit(cache=True)
-def rk4_step(x, tau, P, h, k1, k2, k3, k4, xt) -> None:
-    """Classical fixed-step RK4 over ``h`` seconds, loads held constant (zero-order hold)."""
+@njit(cache=True, error_model="numpy")
+def rk4_step(x, tau, P, h, work) -> None:
+    """Classical fixed-step RK4 over ``h`` seconds, loads held constant (zero-order hold).
+
+    ``work`` (5, 12) is scratch space (stage derivatives and the stage state).
+    """
     n = x.shape[0]
+    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     state_derivative(x, tau, P, k1)
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k1[i]

@@ -12,34 +12,42 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
+def rotation_from_trig(cf: float, sf: float, ct: float, st: float, cp: float, sp: float):
+    """Eq. 2 from the cosines and sines of (phi, theta, psi); the kernel reuses them."""
+    return ((ct * cp, cp * st * sf - cf * sp, cp * st * cf + sf * sp),
+            (ct * sp, cf * cp + st * sf * sp, -sf * cp + st * cf * sp),
+            (-st, ct * sf, ct * cf))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def euler_rate_from_trig(cf: float, sf: float, ct: float, st: float):
+    """Eq. 4 from the cosines and sines of (phi, theta)."""
+    tt = st / ct
+    return ((1.0, sf * tt, cf * tt),
+            (0.0, cf, -sf),
+            (0.0, sf / ct, cf / ct))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def rotation_body_to_ned(phi: float, theta: float, psi: float):
     """R_i^b of eq. 2: maps a body-frame vector to the inertial (NED) frame.
 
     Rotation order from the inertial frame: yaw psi about z, pitch theta about y, roll phi
     about x (angles in rad). Returns the 3x3 matrix as a tuple of rows.
     """
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    return ((ct * cp, cp * st * sf - cf * sp, cp * st * cf + sf * sp),
-            (ct * sp, cf * cp + st * sf * sp, -sf * cp + st * cf * sp),
-            (-st, ct * sf, ct * cf))
+    return rotation_from_trig(math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                              math.cos(psi), math.sin(psi))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def euler_rate_matrix(phi: float, theta: float):
     """L_ib of eq. 4: Euler-angle rates [phi, theta, psi]_dot = L_ib omega_b (eq. 3).
 
     Singular at theta = +/- pi/2 (det L_ib = 1 / cos theta); callers keep |theta| below
     ``KayakParams.max_pitch_rad`` and flag the vehicle otherwise.
     """
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct = math.cos(theta)
-    tt = math.tan(theta)
-    return ((1.0, sf * tt, cf * tt),
-            (0.0, cf, -sf),
-            (0.0, sf / ct, cf / ct))
+    return euler_rate_from_trig(math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta))
 
 
 def rotation_matrix(phi: float, theta: float, psi: float) -> np.ndarray:

@@ -1,18 +1,26 @@
 """Batched, compiled time stepping of N kayaks in N seas.
 
-One numba kernel, ``_step_kernel``, advances every vehicle by one control step: per physics
-sub-step it moves the steering actuator (angle and slew-rate limits) and the thrust lag
-exactly, advances the wave filter exactly (``waves.wave_filter_step``), evaluates the wave
-loads, and integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the
-sub-step. The same Python function is compiled twice, serial (small N: no thread start-up)
-and ``parallel=True`` over vehicles (large N), so N = 1 and N = 4096 run the same code.
+``advance_vehicle`` advances one vehicle by one control step: per physics sub-step it
+moves the steering actuator (angle and slew-rate limits) and the thrust lag exactly,
+advances the wave filter exactly (``waves.wave_filter_advance``), evaluates the wave loads,
+and integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the
+sub-step. The kernel ``_step_impl`` loops it over the batch. The same Python function is
+compiled twice, serial (small N: no thread start-up) and ``parallel=True`` over vehicles
+(large N), so N = 1 and N = 4096 run the same code; the env's fused step kernel
+(``asv_gym.envs.core``) calls ``advance_vehicle`` too.
 
-RK4 at h = 0.05 s: the stiffest mode is pitch/heave at ~13 rad/s (h w = 0.65, inside RK4's
+RK4 at h = 0.05 s: the stiffest mode is heave/pitch at ~13 rad/s (h w = 0.65, inside RK4's
 stability region of ~2.8) and a 0.5 Hz wave gets 40 samples per period.
+
+All per-vehicle float data lives in one (N, width) buffer, so a kernel call passes few
+arguments (numba's call overhead grows with each one); ``state``, ``actuator``, ``wave``,
+``sea`` and ``command`` are views into it.
 
 A vehicle whose state leaves the valid domain gets a non-zero ``status`` and is frozen
 until reset (never integrated into NaN): STATUS_NONFINITE, STATUS_CAPSIZE (|phi| above
 ``max_roll_rad``), STATUS_PITCH (|theta| above ``max_pitch_rad``, near eq. 4's singularity).
+The state is checked after every control step and also before it, so a vehicle reset into
+an invalid state is flagged at its first step and left exactly as it was put.
 """
 
 from __future__ import annotations
@@ -35,8 +43,10 @@ from .waves import (
     S_M0,
     S_W0,
     W_Z2,
-    standard_normal,
-    wave_filter_step,
+    drift_advance,
+    normal_pair,
+    wave_filter_advance,
+    wave_filter_coefficients,
     wave_loads,
 )
 
@@ -46,66 +56,120 @@ STATUS_NAMES = {STATUS_OK: "ok", STATUS_NONFINITE: "non-finite state",
                 STATUS_CAPSIZE: "capsized (roll limit)", STATUS_PITCH: "pitch limit (Euler singularity)"}
 # actuator state: steering angle (rad), thrust as a fraction of static thrust
 A_ALPHA, A_THRUST = 0, 1
+# columns of the per-vehicle buffer
+C_STATE = 0
+C_ACT = C_STATE + N_STATE
+C_WAVE = C_ACT + 2
+C_SEA = C_WAVE + N_WAVE
+C_CMD = C_SEA + N_SEA
+SIM_COLUMNS = C_CMD + 2
+N_WORK = 7  # scratch rows per vehicle: state, 5 RK4 rows, loads
 
 
-def _step_impl(x, act, wave, sea, rng, cmd, P, h, n_sub, status):
-    n = x.shape[0]
-    a_thr = 1.0 - math.exp(-h / P[P_TTHR])
-    dmax = P[P_ARATE] * h
+@njit(cache=True, inline="always", error_model="numpy")
+def _domain_status(x, P) -> int:
+    """STATUS_* of a 12-state: non-finite first, then the roll and pitch limits."""
+    for j in range(N_STATE):
+        if not math.isfinite(x[j]):
+            return STATUS_NONFINITE
+    if abs(x[3]) > P[P_MAXROLL]:
+        return STATUS_CAPSIZE
+    if abs(x[4]) > P[P_MAXPITCH]:
+        return STATUS_PITCH
+    return STATUS_OK
+
+
+@njit(cache=True, error_model="numpy")
+def advance_vehicle(i, buf, rng, status, P, h, n_sub, work) -> None:
+    """Advance vehicle i (row i of ``buf``) by one control step of ``n_sub`` steps of h s."""
+    if status[i] != 0:
+        return
+    row = buf[i]
+    # a state put outside the valid domain (reset or written into ``state``) is flagged and
+    # frozen as it is, never integrated
+    s0 = _domain_status(row[C_STATE:C_STATE + N_STATE], P)
+    if s0 != STATUS_OK:
+        status[i] = s0
+        return
+    act = row[C_ACT:C_ACT + 2]
+    wave = row[C_WAVE:C_WAVE + N_WAVE]
+    sea = row[C_SEA:C_SEA + N_SEA]
+    w = work[i]
+    xi = w[0]
+    xi[:] = row[C_STATE:C_STATE + N_STATE]
+    tau = w[6]
     amax = P[P_AMAX]
-    for i in prange(n):
-        if status[i] != 0:
-            continue
-        xi = x[i].copy()
-        k1 = np.empty(N_STATE)
-        k2 = np.empty(N_STATE)
-        k3 = np.empty(N_STATE)
-        k4 = np.empty(N_STATE)
-        xt = np.empty(N_STATE)
-        tau = np.empty(6)
-        a_cmd = min(amax, max(-amax, cmd[i, 0]))
-        f_cmd = min(1.0, max(0.0, cmd[i, 1]))
-        for _ in range(n_sub):
-            # actuators: slew-rate limited steering, first-order thrust lag (exact)
-            act[i, A_ALPHA] += min(dmax, max(-dmax, a_cmd - act[i, A_ALPHA]))
-            act[i, A_THRUST] += a_thr * (f_cmd - act[i, A_THRUST])
-            wave_filter_step(wave, sea, rng, i, xi[6], xi[5], h, P)
-            thrust = delivered_thrust(act[i, A_THRUST], xi[6], P)
-            fx, fy, mz = thrust_force_and_moment(thrust, act[i, A_ALPHA], P[P_XP])
-            tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = fx, fy, 0.0, 0.0, 0.0, mz
-            wave_loads(wave, sea, i, xi[5], P, tau)
-            rk4_step(xi, tau, P, h, k1, k2, k3, k4, xt)
-        ok = True
-        for j in range(N_STATE):
-            if not math.isfinite(xi[j]):
-                ok = False
-        if not ok:
-            status[i] = STATUS_NONFINITE
-            continue
-        if abs(xi[3]) > P[P_MAXROLL]:
-            status[i] = STATUS_CAPSIZE
-        elif abs(xi[4]) > P[P_MAXPITCH]:
-            status[i] = STATUS_PITCH
-        # keep heading continuous but bounded
-        xi[5] = math.atan2(math.sin(xi[5]), math.cos(xi[5]))
-        x[i] = xi
+    dmax = P[P_ARATE] * h
+    a_thr = 1.0 - math.exp(-h / P[P_TTHR])
+    a_cmd = min(amax, max(-amax, row[C_CMD]))
+    f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
+    waves_on = sea[S_M0] > 0.0
+    coef = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    if waves_on:
+        coef = wave_filter_coefficients(sea, xi[6], xi[5], h)
+        drift_advance(wave, rng, i, h * n_sub, P)
+    for _ in range(n_sub):
+        # actuators: slew-rate limited steering, first-order thrust lag (exact)
+        act[A_ALPHA] += min(dmax, max(-dmax, a_cmd - act[A_ALPHA]))
+        act[A_THRUST] += a_thr * (f_cmd - act[A_THRUST])
+        thrust = delivered_thrust(act[A_THRUST], xi[6], P)
+        fx, fy, mz = thrust_force_and_moment(thrust, act[A_ALPHA], P[P_XP])
+        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = fx, fy, 0.0, 0.0, 0.0, mz
+        if waves_on:
+            wave_filter_advance(wave, rng, i, coef)
+            wave_loads(wave, sea, xi[5], P, tau)
+        rk4_step(xi, tau, P, h, w[1:6])
+    s1 = _domain_status(xi, P)
+    status[i] = s1
+    if s1 == STATUS_NONFINITE:
+        return
+    xi[5] = math.atan2(math.sin(xi[5]), math.cos(xi[5]))  # heading in (-pi, pi]
+    row[C_STATE:C_STATE + N_STATE] = xi
 
 
-_step_serial = njit(cache=True)(_step_impl)
-_step_parallel = njit(cache=True, parallel=True)(_step_impl)
+def compile_twice(py_func):
+    """(serial, parallel) numba compilations of one Python function.
+
+    Each gets its own ``__qualname__``: numba's on-disk cache is keyed by it, and two
+    dispatchers of one function would otherwise load each other's machine code.
+    """
+    out = []
+    for parallel in (False, True):
+        f = type(py_func)(py_func.__code__, py_func.__globals__, py_func.__name__, py_func.__defaults__,
+                          py_func.__closure__)
+        f.__qualname__ = f"{py_func.__qualname__}_{'parallel' if parallel else 'serial'}"
+        out.append(njit(cache=True, parallel=parallel, error_model="numpy")(f))
+    return tuple(out)
+
+
+def _step_impl(buf, rng, status, P, h, n_sub, work):
+    for i in prange(buf.shape[0]):
+        advance_vehicle(i, buf, rng, status, P, h, n_sub, work)
+
+
+_step_serial, _step_parallel = compile_twice(_step_impl)
 PARALLEL_THRESHOLD = 256
+
+
+@njit(cache=True, error_model="numpy")
+def _init_wave(wave, rng, i, std):
+    n1, n2 = normal_pair(rng, i)
+    wave[0] = std * n1
+    wave[1] = std * n2
 
 
 class BatchSimulator:
     """N kayaks, their actuators and seas, advanced together by the compiled kernel.
 
-    Arrays (views, float64): ``state`` (N, 12) = [x, y, z, phi, theta, psi, u, v, w, p, q, r]
-    (NED, rad, body velocities), ``actuator`` (N, 2) = [steering angle rad, thrust fraction],
-    ``wave`` (N, 3) = [quadrature m, elevation m, drift modulation], ``status`` (N,) int8.
+    Views (float64): ``state`` (N, 12) = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (NED,
+    rad, body velocities), ``actuator`` (N, 2) = [steering angle rad, thrust fraction],
+    ``wave`` (N, 3) = [quadrature m, elevation m, drift modulation], ``sea`` (N, 6),
+    ``command`` (N, 2) = [steering rad, thrust fraction]; ``status`` (N,) int8.
+    ``extra_columns`` reserves buffer columns for a caller (the env) after SIM_COLUMNS.
     """
 
     def __init__(self, num_vehicles: int, params: KayakParams | None = None,
-                 physics_dt: float = 0.05, control_dt: float = 0.1) -> None:
+                 physics_dt: float = 0.05, control_dt: float = 0.1, extra_columns: int = 0) -> None:
         if int(num_vehicles) < 1:
             raise ValueError(f"num_vehicles = {num_vehicles!r} must be >= 1")
         if not (0 < physics_dt <= 0.05):
@@ -122,13 +186,17 @@ class BatchSimulator:
         self.physics_dt = float(physics_dt)
         self.control_dt = float(control_dt)
         self.n_sub = int(n_sub)
-        self.state = np.zeros((self.n, N_STATE))
-        self.actuator = np.zeros((self.n, 2))
-        self.wave = np.zeros((self.n, N_WAVE))
-        self.sea = np.zeros((self.n, N_SEA))
+        self.buf = np.zeros((self.n, SIM_COLUMNS + int(extra_columns)))
+        self.state = self.buf[:, C_STATE:C_STATE + N_STATE]
+        self.actuator = self.buf[:, C_ACT:C_ACT + 2]
+        self.wave = self.buf[:, C_WAVE:C_WAVE + N_WAVE]
+        self.sea = self.buf[:, C_SEA:C_SEA + N_SEA]
+        self.command = self.buf[:, C_CMD:C_CMD + 2]
         self.rng = np.zeros(self.n, dtype=np.uint64)
         self.status = np.zeros(self.n, dtype=np.int8)
-        self._kernel = _step_parallel if self.n >= PARALLEL_THRESHOLD else _step_serial
+        self.work = np.zeros((self.n, N_WORK, N_STATE))
+        self.parallel = self.n >= PARALLEL_THRESHOLD
+        self._kernel = _step_parallel if self.parallel else _step_serial
 
     def reset_vehicle(self, i: int, sea: SeaRealisation, state: np.ndarray | None = None,
                       steering_rad: float = 0.0, thrust_fraction: float = 0.0) -> None:
@@ -139,31 +207,31 @@ class BatchSimulator:
         """
         self.state[i] = 0.0 if state is None else state
         self.actuator[i] = (steering_rad, thrust_fraction)
+        self.command[i] = (steering_rad, thrust_fraction)
         self.status[i] = STATUS_OK
         m0 = sea.hs_m**2 / 16.0
-        self.sea[i, S_W0] = sea.w0_rad_s
-        self.sea[i, S_LAMBDA] = sea.damping_ratio
-        self.sea[i, S_M0] = m0
-        self.sea[i, S_DIR] = sea.direction_rad
-        self.sea[i, S_K] = sea.wavenumber_rad_m
-        self.sea[i, S_DRIFT] = sea.drift_force_n
+        sv = self.sea[i]
+        sv[S_W0] = sea.w0_rad_s
+        sv[S_LAMBDA] = sea.damping_ratio
+        sv[S_M0] = m0
+        sv[S_DIR] = sea.direction_rad
+        sv[S_K] = sea.wavenumber_rad_m
+        sv[S_DRIFT] = sea.drift_force_n
         self.rng[i] = np.uint64(sea.noise_seed)
         self.wave[i] = 0.0
         if m0 > 0:
-            _init_wave(self.wave, self.rng, i, math.sqrt(m0))
+            _init_wave(self.wave[i], self.rng, i, math.sqrt(m0))
 
-    def step(self, command: np.ndarray) -> None:
-        """Advance all vehicles one control step. ``command`` (N, 2): [steering rad, thrust fraction]."""
-        self._kernel(self.state, self.actuator, self.wave, self.sea, self.rng,
-                     np.ascontiguousarray(command, dtype=np.float64), self.packed,
-                     self.physics_dt, self.n_sub, self.status)
+    def step(self, command: np.ndarray | None = None) -> None:
+        """Advance all vehicles one control step.
+
+        ``command`` (N, 2) = [steering rad, thrust fraction] replaces the stored command;
+        None keeps it.
+        """
+        if command is not None:
+            self.command[:] = command
+        self._kernel(self.buf, self.rng, self.status, self.packed, self.physics_dt, self.n_sub, self.work)
 
     @property
     def wave_elevation_m(self) -> np.ndarray:
         return self.wave[:, W_Z2]
-
-
-@njit(cache=True)
-def _init_wave(wave, rng, i, std):
-    wave[i, 0] = std * standard_normal(rng, i)
-    wave[i, 1] = std * standard_normal(rng, i)

@@ -25,7 +25,7 @@ Choices made where the paper is silent, each tested in ``tests/asv_gym/physics``
   do not depend on the physics step.
 * **Encounter frequency.** The filter runs at w_e = |w0 - w0^2 U cos(beta) / g| (MSS
   ``encounter.m``), beta = wave direction - heading (0 = following sea), U the surge speed,
-  recomputed every physics step, floored at 0.1 w0.
+  recomputed every control step, floored at 0.1 w0.
 * **First-order loads (long-wave approximation, physics.md §3).** With the wave number
   k = w0^2 / g, the elevation zeta = z2 and the slope along the wave direction s = k z1
   (a quarter period from the elevation):  Z = -G33 f zeta,  K = -G44 f s sin(beta),
@@ -35,11 +35,14 @@ Choices made where the paper is silent, each tested in ``tests/asv_gym/physics``
   Surge, sway and yaw first-order loads of a 4 m hull in waves longer than itself are small
   and left out; no RAO table exists for this kayak.
 * **Second-order drift.** Mean drift force of a wall-sided body, Faltinsen (1990) eq. 5.27
-  asymptote: F = 1/2 rho g a^2 L_p R (1 - exp(-2 k T)), with a = Hs / 2, T the draft and
+  asymptote: F = 1/2 rho g a^2 L_f R (1 - exp(-2 k T)), with a = Hs / 2, T the draft,
+  L_f = L |sin beta| + B |cos beta| the breadth of the waterline facing the waves (eq. 5.27
+  integrates over the weather side: the hull's length in beam seas, its beam in head seas) and
   R the fraction reflected by a round-bilged kayak (an estimate, ``KayakParams``). Its slow
   variation is F (1 + delta), delta a first-order Gauss-Markov process (time constant and
   relative std in ``KayakParams``) clipped to [-1, 1], so the drift is bounded in
-  [0, 2F]: Fossen's bounded random walk. It acts along the wave direction.
+  [0, 2F]: Fossen's bounded random walk, stepped exactly once per control step (its
+  20 s time constant is 200 control steps). It acts along the wave direction.
 
 Random numbers inside the compiled kernel come from a per-vehicle SplitMix64 stream whose
 seed is drawn from the caller's numpy Generator at reset: one seed, one realisation.
@@ -126,14 +129,14 @@ def mean_drift_force_n(hs_m: float, w0_rad_s: float, draft_m: float, length_m: f
     return 0.5 * RHO_WATER_KG_M3 * GRAVITY_M_S2 * a * a * length_m * reflection * (1 - math.exp(-2 * k * draft_m))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def encounter_frequency(w0: float, u_m_s: float, beta_rad: float) -> float:
     """w_e = |w0 - w0^2 U cos(beta) / g|, floored at 0.1 w0 (rad/s); beta = 0 following sea."""
     we = abs(w0 - w0 * w0 * u_m_s * math.cos(beta_rad) / GRAVITY_M_S2)
     return max(we, 0.1 * w0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def splitmix64_uniform(rng, i) -> float:
     """Next uniform in (0, 1) of vehicle i's SplitMix64 stream (state rng[i], uint64)."""
     z = rng[i] + np.uint64(0x9E3779B97F4A7C15)
@@ -144,23 +147,31 @@ def splitmix64_uniform(rng, i) -> float:
     return (float(z >> np.uint64(11)) + 0.5) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True, inline="always")
-def standard_normal(rng, i) -> float:
-    """Box-Muller normal from vehicle i's stream."""
+@njit(cache=True, inline="always", error_model="numpy")
+def normal_pair(rng, i):
+    """Two independent standard normals from vehicle i's stream (Box-Muller)."""
     u1 = splitmix64_uniform(rng, i)
     u2 = splitmix64_uniform(rng, i)
-    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+    r = math.sqrt(-2.0 * math.log(u1))
+    a = 2.0 * math.pi * u2
+    return r * math.cos(a), r * math.sin(a)
 
 
-@njit(cache=True)
-def wave_filter_step(wave, sea, rng, i, u_m_s, psi, h, P) -> None:
-    """Advance vehicle i's eq. 10 filter and drift state exactly over h seconds."""
-    m0 = sea[i, S_M0]
-    if m0 <= 0.0:
-        return
-    beta = sea[i, S_DIR] - psi
-    w = encounter_frequency(sea[i, S_W0], u_m_s, beta)
-    lam = sea[i, S_LAMBDA]
+@njit(cache=True, error_model="numpy")
+def wave_filter_coefficients(sea, u_m_s, psi, h):
+    """Exact one-step transition of a vehicle's eq. 10 filter at its encounter frequency.
+
+    ``sea`` is the vehicle's sea vector (N_SEA,), ``u_m_s`` its surge speed, ``psi`` its
+    heading (rad), ``h`` the step (s).
+
+    Returns (f11, f12, f21, f22, l11, l21, l22): Phi = expm(A h) in closed form for the
+    normalised state and the Cholesky factor of Q = m0 (I - Phi Phi^T). The encounter
+    frequency is evaluated once per control step (the hull's speed and heading change
+    little in 0.1 s) and the transition reused for its physics sub-steps.
+    """
+    m0 = sea[S_M0]
+    w = encounter_frequency(sea[S_W0], u_m_s, sea[S_DIR] - psi)
+    lam = sea[S_LAMBDA]
     sd = lam * w
     wd = w * math.sqrt(1.0 - lam * lam)
     e = math.exp(-sd * h)
@@ -170,43 +181,59 @@ def wave_filter_step(wave, sea, rng, i, u_m_s, psi, h, P) -> None:
     f12 = e * (w / wd * s)
     f21 = -f12
     f22 = e * (c - sd / wd * s)
-    # Q = m0 (I - Phi Phi^T), then its Cholesky factor
     q11 = m0 * (1.0 - f11 * f11 - f12 * f12)
     q21 = -m0 * (f11 * f21 + f12 * f22)
     q22 = m0 * (1.0 - f21 * f21 - f22 * f22)
     l11 = math.sqrt(max(q11, 0.0))
     l21 = q21 / l11 if l11 > 0.0 else 0.0
     l22 = math.sqrt(max(q22 - l21 * l21, 0.0))
-    n1 = standard_normal(rng, i)
-    n2 = standard_normal(rng, i)
-    z1, z2 = wave[i, W_Z1], wave[i, W_Z2]
-    wave[i, W_Z1] = f11 * z1 + f12 * z2 + l11 * n1
-    wave[i, W_Z2] = f21 * z1 + f22 * z2 + l21 * n1 + l22 * n2
-    # drift modulation: exact first-order Gauss-Markov, clipped (bounded random walk)
-    a = math.exp(-h / P[P_DRIFT_TC])
-    d = a * wave[i, W_DELTA] + P[P_DRIFT_STD] * math.sqrt(1.0 - a * a) * standard_normal(rng, i)
-    wave[i, W_DELTA] = min(1.0, max(-1.0, d))
+    return f11, f12, f21, f22, l11, l21, l22
 
 
-@njit(cache=True)
-def wave_loads(wave, sea, i, psi, P, tau) -> None:
-    """First-order (heave, roll, pitch) and drift (surge, sway) wave loads on vehicle i.
+@njit(cache=True, inline="always", error_model="numpy")
+def wave_filter_advance(wave, rng, i, coef) -> None:
+    """z <- Phi z + L n with n ~ N(0, I): one exact step of the filter.
 
-    Adds the body-frame loads to ``tau`` (6,); see the module docstring for the model.
+    ``wave`` is the vehicle's wave state (N_WAVE,), ``rng`` the batch's stream states and
+    ``i`` the vehicle's index in it."""
+    f11, f12, f21, f22, l11, l21, l22 = coef
+    n1, n2 = normal_pair(rng, i)
+    z1, z2 = wave[W_Z1], wave[W_Z2]
+    wave[W_Z1] = f11 * z1 + f12 * z2 + l11 * n1
+    wave[W_Z2] = f21 * z1 + f22 * z2 + l21 * n1 + l22 * n2
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def drift_advance(wave, rng, i, dt, P) -> None:
+    """Exact first-order Gauss-Markov step of the drift modulation over dt, clipped to [-1, 1]."""
+    a = math.exp(-dt / P[P_DRIFT_TC])
+    n, _ = normal_pair(rng, i)
+    d = a * wave[W_DELTA] + P[P_DRIFT_STD] * math.sqrt(1.0 - a * a) * n
+    wave[W_DELTA] = min(1.0, max(-1.0, d))
+
+
+@njit(cache=True, error_model="numpy")
+def wave_loads(wave, sea, psi, P, tau) -> None:
+    """First-order (heave, roll, pitch) and drift (surge, sway) wave loads on one vehicle.
+
+    ``wave`` (N_WAVE,) and ``sea`` (N_SEA,) are the vehicle's; adds the body-frame loads
+    to ``tau`` (6,); see the module docstring for the model.
     """
-    if sea[i, S_M0] <= 0.0:
+    if sea[S_M0] <= 0.0:
         return
-    beta = sea[i, S_DIR] - psi
+    beta = sea[S_DIR] - psi
     cb, sb = math.cos(beta), math.sin(beta)
-    k = sea[i, S_K]
+    k = sea[S_K]
     lp = P[P_LWL] * abs(cb) + P[P_BWL] * abs(sb)
     xx = 0.5 * k * lp
     f = math.sin(xx) / xx if xx > 1e-9 else 1.0
-    zeta = wave[i, W_Z2]
-    slope = k * wave[i, W_Z1]
+    zeta = wave[W_Z2]
+    slope = k * wave[W_Z1]
     tau[2] += -P[P_G33] * f * zeta
     tau[3] += -P[P_G44] * f * slope * sb
     tau[4] += P[P_G55] * f * slope * cb
-    drift = sea[i, S_DRIFT] * (1.0 + wave[i, W_DELTA]) * lp / P[P_LWL]
+    # S_DRIFT is the beam-sea amplitude (facing length L); scale by the facing length L_f
+    lf = P[P_LWL] * abs(sb) + P[P_BWL] * abs(cb)
+    drift = sea[S_DRIFT] * (1.0 + wave[W_DELTA]) * lf / P[P_LWL]
     tau[0] += drift * cb
     tau[1] += drift * sb
