@@ -1,0 +1,32 @@
+"""Classical baselines for ``ASVTracking-v0``: the paper's Lyapunov controller and LOS-PID.
+
+Both are policies on the env observation alone, with SB3's
+``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``,
+for a single observation (d,) or a batch (N, d). Build one with ``make(name, env)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .common import BasePolicy, rollout
+from .los_pid import LOSPIDController, LOSPIDGains
+from .lyapunov import LyapunovController, LyapunovGains
+
+_REGISTRY = {"lyapunov": LyapunovController, "los_pid": LOSPIDController}
+BASELINE_NAMES: tuple[str, ...] = tuple(_REGISTRY)
+
+
+def make(name: str, env: Any, **kwargs: Any) -> BasePolicy:
+    """The baseline ``name`` for ``env`` (a single env, wrapped or not, or the vector env).
+
+    Constants (``KayakParams``, ``control_dt``, action mode) come from the env's config;
+    ``kwargs`` go to the controller (e.g. ``gains=``).
+    """
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown baseline {name!r}; valid: {', '.join(BASELINE_NAMES)}")
+    return _REGISTRY[name](env, **kwargs)
+
+
+__all__ = ["BASELINE_NAMES", "make", "LyapunovController", "LyapunovGains", "LOSPIDController", "LOSPIDGains",
+           "BasePolicy", "rollout"]

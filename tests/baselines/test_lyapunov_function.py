@@ -1,0 +1,65 @@
+"""Eq. 13's Lyapunov function decreases along closed-loop heading regulation in calm water.
+
+V = 1/2 (zeta^T K zeta + omega^T J omega), zeta = [roll, pitch, heading_error], J the
+rigid-body inertia diagonal (``KayakParams.inertia_kg_m2``), K the controller's gain, V
+evaluated on the observations. Setting: attitude controller alone (``position=False``),
+sea state 0, heading errors of -40..40 deg, on the line. Note the paper's V-dot argument
+assumes J is the true inertia; the hull has added mass (M66 = 1.8 Izz), so V decreases
+only because the designed heading response is overdamped. The last test shows that the
+check can fail: an underdamped heading loop (b_psi = 5 N m s/rad) makes V rise at times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+import asv_gym
+from baselines import LyapunovController
+
+HEADINGS = np.radians([-40.0, -25.0, -15.0, -8.0, -3.0, 3.0, 8.0, 15.0, 25.0, 40.0])
+
+
+def _lyapunov_trace(gains=None, seconds: float = 40.0) -> np.ndarray:
+    n = len(HEADINGS)
+    env = asv_gym.ASVTrackingVectorEnv(num_envs=n, sea_state=0, episode_s=seconds,
+                                       autoreset_mode=AutoresetMode.DISABLED)
+    pol = LyapunovController(env, gains=gains, position=False)
+    obs, _ = env.reset(seed=0)
+    for i, h in enumerate(HEADINGS):
+        mask = np.arange(n) == i
+        init = {"along_track_m": 0.0, "cross_track_m": 0.0, "heading_error_rad": float(h)}
+        obs, _ = env.reset(options={"reset_mask": mask, "initial_state": init})
+    values = [pol.lyapunov_function(obs)]
+    for _ in range(env.config.episode_steps):
+        act, _ = pol.predict(obs)
+        obs, _, term, trunc, _ = env.step(act)
+        assert not term.any()
+        values.append(pol.lyapunov_function(obs))
+        if trunc.all():
+            break
+    return np.array(values)  # (T + 1, n)
+
+
+def test_lyapunov_function_decreases_in_calm_water():
+    v = _lyapunov_trace()
+    v0 = v[0]
+    assert np.all(v0 > 0)
+    dv = np.diff(v, axis=0)
+    after = dv[10:]  # from 1 s on (the first step includes the servo slewing from 0)
+    # no step increases V beyond float32-observation noise
+    assert np.all(after <= 1e-6 * v0), (after / v0).max()
+    # window means (5 s) strictly decreasing, and V essentially gone by the end
+    w = v[1:401].reshape(8, 50, -1).mean(axis=1)
+    assert np.all(np.diff(w, axis=0) < 0)
+    assert np.all(v[-1] < 1e-4 * v0)
+
+
+def test_check_detects_an_underdamped_loop():
+    ctrl = LyapunovController(asv_gym.ASVTrackingVectorEnv(num_envs=1, sea_state=0))
+    weak = replace(ctrl.gains, b=(1.0, 1.0, 5.0), m_max=0.0, bodydrag_compensation=False)
+    v = _lyapunov_trace(weak, seconds=30.0)
+    dv = np.diff(v, axis=0)[10:]
+    assert (dv > 1e-6 * v[0]).any(axis=0).all()  # V rises somewhere for every heading
