@@ -1,0 +1,137 @@
+"""Policies to evaluate: the classical baselines, the shipped agents, or exported policy folders.
+
+A policy is anything with SB3's ``predict(obs, state=None, episode_start=None,
+deterministic=True) -> (action, state)`` on batches ``(N, d)``. ``PolicySpec`` says how to
+build one for an env and which env interface (``action_mode``, observation preview) it
+was made for.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+BASELINE_POLICIES = ("lyapunov", "los_pid")
+AGENT_POLICIES = ("ppo", "sac")
+POLICY_NAMES = BASELINE_POLICIES + AGENT_POLICIES
+# env kwargs that define the policy's interface (action and observation spaces); the task
+# itself (sea, trajectory, dynamics, episode length) is the benchmark's, equal for all
+INTERFACE_KEYS = ("action_mode", "n_preview", "preview_dt_s")
+# env kwargs of a training run that the evaluation sets itself
+EVAL_OWNED_KEYS = ("sea_state", "trajectory", "episode_s", "max_episode_steps", "wave_direction_rad", "reward")
+
+
+class Policy(Protocol):
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+class PolicyError(ValueError):
+    """A bad policy argument: unknown name, missing or corrupt export, wrong spaces."""
+
+
+@dataclass
+class PolicySpec:
+    """How to build policy ``name`` for an env, and the env interface it needs."""
+
+    name: str
+    factory: Callable[[Any], Policy]
+    env_kwargs: dict[str, Any] = field(default_factory=lambda: {"action_mode": "rudder"})
+    source: str = ""
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def build(self, env: Any) -> Policy:
+        return self.factory(env)
+
+
+def pretrained_dir(name: str) -> Path:
+    """``train/pretrained/<name>`` of the installed ``train`` package (no import of it)."""
+    spec = importlib.util.find_spec("train")
+    if spec is None or not spec.submodule_search_locations:
+        raise PolicyError(f"policy {name!r} needs the 'train' package (train/pretrained/{name}), "
+                          "which is not importable")
+    return Path(next(iter(spec.submodule_search_locations))) / "pretrained" / name
+
+
+def make_baseline(name: str, env: Any) -> Policy:
+    """``baselines.make(name, env)``."""
+    try:
+        import baselines
+    except ImportError as e:
+        raise PolicyError(f"policy {name!r} needs the 'baselines' package: {e}") from None
+    return baselines.make(name, env)
+
+
+def baseline_spec(name: str) -> PolicySpec:
+    return PolicySpec(name, lambda env: make_baseline(name, env), {"action_mode": "rudder"}, source=name,
+                      info={"kind": "baseline"})
+
+
+def _missing_agent_message(name: str, where: Path) -> str:
+    return (f"default policy {name!r} is not available: {where} holds no exported policy "
+            f"(policy.json + policy.safetensors). Train and export it:\n"
+            f"    python -m train --algo {name} --out runs/{name}\n"
+            f"    python -m train.export runs/{name} --out train/pretrained/{name}\n"
+            f"or evaluate the baselines only: python -m eval --policies lyapunov los_pid")
+
+
+def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
+    """Load an exported policy folder (``train.export.load_policy``); errors -> ``PolicyError``."""
+    try:
+        from train.export import load_policy
+    except ImportError as e:
+        raise PolicyError(f"loading exported policy {str(path)!r} needs the 'train' package: {e}") from None
+    from asv_gym.envs.core import ACTION_MODES
+    from asv_gym.envs.vector import ASVTrackingVectorEnv
+
+    try:
+        policy = load_policy(path)
+    except ValueError as e:  # PolicyFileError is a ValueError
+        raise PolicyError(f"cannot load policy {str(path)!r}: {e}") from None
+    meta = policy.meta
+    trained = meta.get("env_kwargs") or {}
+    if not isinstance(trained, dict):
+        raise PolicyError(f"policy {str(path)!r}: env_kwargs in policy.json is not a mapping")
+    iface = {k: trained[k] for k in INTERFACE_KEYS if k in trained}
+    iface.setdefault("action_mode", "rudder")
+    if iface["action_mode"] not in ACTION_MODES:
+        raise PolicyError(f"policy {str(path)!r}: unknown action_mode {iface['action_mode']!r} in policy.json; "
+                          f"valid: {', '.join(ACTION_MODES)}")
+    try:  # the spaces must match the env it will run in
+        env = ASVTrackingVectorEnv(1, **iface)
+        policy.check_env(env)
+        env.close()
+    except ValueError as e:
+        raise PolicyError(f"policy {str(path)!r} does not fit ASVTracking-v0 with {iface}: {e}") from None
+    ignored = {k: v for k, v in trained.items() if k not in INTERFACE_KEYS and k not in EVAL_OWNED_KEYS}
+    info = {"kind": "exported", "algo": meta.get("algo"), "tensors_sha256": meta.get("tensors_sha256"),
+            "num_timesteps": (meta.get("training") or {}).get("num_timesteps"),
+            "trained_env_kwargs": trained, "ignored_env_kwargs": ignored}
+    return PolicySpec(name or Path(path).name, lambda env: policy, iface, source=str(path), info=info)
+
+
+def resolve_policy(arg: str) -> PolicySpec:
+    """A policy name (``lyapunov``, ``los_pid``, ``ppo``, ``sac``) or an exported policy folder."""
+    if arg in BASELINE_POLICIES:
+        return baseline_spec(arg)
+    if arg in AGENT_POLICIES:
+        where = pretrained_dir(arg)
+        if not (where / "policy.json").is_file():
+            raise PolicyError(_missing_agent_message(arg, where))
+        spec = exported_spec(where, arg)
+        spec.source = f"train/pretrained/{arg}"
+        return spec
+    p = Path(arg)
+    if p.exists():
+        return exported_spec(p, arg)
+    raise PolicyError(f"unknown policy {arg!r}; valid: {', '.join(POLICY_NAMES)}, or the path of an exported "
+                      "policy folder (policy.json + policy.safetensors)")
+
+
+__all__ = ["PolicySpec", "PolicyError", "Policy", "resolve_policy", "baseline_spec", "exported_spec",
+           "make_baseline", "POLICY_NAMES", "BASELINE_POLICIES", "AGENT_POLICIES", "INTERFACE_KEYS"]

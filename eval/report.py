@@ -1,0 +1,362 @@
+"""Report writing: ``results.json``, figures (PNG), ``report.md`` and a self-contained ``report.html``.
+
+The report is a list of blocks rendered twice (Markdown with linked images, HTML with the
+images inlined as base64). ``results.json`` holds no timestamps: the same evaluation gives
+the same bytes; the wall time goes into the report only.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .evaluate import REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
+
+Block = tuple  # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
+
+
+# ---------------------------------------------------------------------- formatting
+def _num(v: float | None, digits: int) -> str:
+    return "n/a" if v is None or not math.isfinite(v) else f"{v:.{digits}f}"
+
+
+def fmt_ci(rec: dict[str, Any], key: str, ci_key: str, digits: int = 2) -> str:
+    v, ci = rec.get(key), rec.get(ci_key)
+    if v is None:
+        return "n/a"
+    if not ci or ci[0] is None:
+        return _num(v, digits)
+    return f"{_num(v, digits)} [{_num(ci[0], digits)}, {_num(ci[1], digits)}]"
+
+
+def sea_label(sea: Any) -> str:
+    return f"WMO {sea}" if isinstance(sea, int) else str(sea)
+
+
+def _slug(x: Any) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", str(x))
+
+
+# ---------------------------------------------------------------------- figures
+def _colours(names: Sequence[str]) -> dict[str, Any]:
+    cmap = plt.get_cmap("tab10")
+    return {n: cmap(i % 10) for i, n in enumerate(names)}
+
+
+def fig_rms_vs_sea(ev: Evaluation, path: Path) -> None:
+    """RMS tracking and cross-track error vs sea state, mean with 95 % CI, one line per policy."""
+    cfg = ev.config
+    names = [p["name"] for p in cfg["policies"]]
+    seas, trajs = cfg["sea_states"], cfg["trajectories"]
+    col = _colours(names)
+    fig, axes = plt.subplots(len(trajs), 2, figsize=(12, 4.2 * len(trajs)), squeeze=False)
+    xs = np.arange(len(seas))
+    width = 0.24
+    for row, traj in enumerate(trajs):
+        for c, (key, ci_key, title) in enumerate((("rms_error_m", "rms_error_ci95", "RMS tracking error"),
+                                                  ("rms_cross_track_m", "rms_cross_track_ci95",
+                                                   "RMS cross-track error"))):
+            ax = axes[row, c]
+            for i, name in enumerate(names):
+                recs = {r["sea_state"]: r for r in ev.records if r["policy"] == name and r["trajectory"] == traj}
+                y = np.array([recs[s][key] if recs[s][key] is not None else np.nan for s in seas], dtype=float)
+                ci = np.array([[np.nan, np.nan] if recs[s][ci_key][0] is None else recs[s][ci_key] for s in seas],
+                              dtype=float)
+                err = np.abs(np.stack([y - ci[:, 0], ci[:, 1] - y]))
+                off = (i - (len(names) - 1) / 2) * width / max(1, len(names) - 1)
+                ax.errorbar(xs + off, y, yerr=np.nan_to_num(err), marker="o", ms=4, capsize=3, color=col[name],
+                            label=name)
+            ax.set_xticks(xs, [sea_label(s) for s in seas], rotation=20)
+            ax.set_xlabel("sea state")
+            ax.set_ylabel(f"{title} (m)")
+            ax.set_title(f"{title}, trajectory {traj!r}")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def fig_histogram(ev: Evaluation, sea: Any, traj: str, path: Path) -> None:
+    """Fig. 6 analogue: overlaid histograms of the per-step tracking error (left) and |cross-track
+    error| (right), one colour per policy."""
+    names = [p["name"] for p in ev.config["policies"]]
+    col = _colours(names)
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
+    for ax, source, what in ((axes[0], ev.errors, "tracking error |e|"),
+                             (axes[1], ev.cross_errors, "cross-track error |e_y|")):
+        data = {n: source[(n, sea, traj)] for n in names}
+        allv = np.concatenate([d for d in data.values()])
+        upper = max(float(np.percentile(allv, 99)) if allv.size else 1.0, 1.0)
+        bins = np.linspace(0.0, upper, 61)
+        for n in names:
+            d = np.clip(data[n], 0.0, upper)
+            if not d.size:
+                continue
+            w = np.full(d.size, 1.0 / d.size)
+            ax.hist(d, bins=bins, weights=w, histtype="stepfilled", alpha=0.25, color=col[n])
+            ax.hist(d, bins=bins, weights=w, histtype="step", lw=1.4, color=col[n], label=n)
+        ax.axvline(0.5, color="k", ls=":", lw=1)
+        ax.set_xlabel(f"{what} (m); last bin: all samples >= {upper:.1f} m")
+        ax.set_ylabel("fraction of samples")
+        ax.set_title(f"{what}, sea state {sea_label(sea)}, trajectory {traj!r}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def fig_episode(ev: Evaluation, path: Path) -> None:
+    """Fig. 5 analogue: one episode (the same seed) per policy, path vs reference and heading vs time."""
+    names = [p["name"] for p in ev.config["policies"]]
+    k = ev.showcase_episode
+    fig, axes = plt.subplots(2, len(names), figsize=(4.6 * len(names), 7), squeeze=False)
+    for j, n in enumerate(names):
+        ro = ev.showcase[n]
+        m = ~np.isnan(ro["x"][:, k])
+        t = ro.time[m]
+        ax = axes[0, j]
+        ax.plot(ro["ref_x"][m, k], ro["ref_y"][m, k], "r-", lw=1.5, label="reference")
+        ax.plot(ro["x"][m, k], ro["y"][m, k], "b-", lw=1.2, label="ASV")
+        ax.plot(ro["x"][0, k], ro["y"][0, k], "bo", ms=4)
+        ax.set_xlabel("x, north (m)")
+        ax.set_ylabel("y, east (m)")
+        ax.set_title(f"{n}: path")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        ax = axes[1, j]
+        psi_raw = ro["heading"][m, k]
+        psi = np.unwrap(psi_raw)
+        psi_ref = np.unwrap(psi_raw - ro["heading_error"][m, k])  # own unwrap: the error is wrapped
+        ax.plot(t, np.degrees(psi_ref), "r--", lw=1.2, label="reference heading")
+        ax.plot(t, np.degrees(psi), "b-", lw=1.0, label="heading")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("heading (deg)")
+        rms = float(np.sqrt(np.nanmean(ro["tracking_error"][:, k] ** 2)))
+        ax.set_title(f"{n}: heading (RMS e {rms:.2f} m)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    sea, traj = ev.showcase_key
+    fig.suptitle(f"Representative episode: seed {ev.showcase[names[0]].seeds[k]}, sea state {sea_label(sea)}, "
+                 f"trajectory {traj!r}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------- content
+TRACK_COLS = (("RMS e (m)", "rms_error_m", "rms_error_ci95", 2), ("IQM of RMS e (m)", "iqm_rms_error_m",
+              "iqm_rms_error_ci95", 2), ("RMS cross-track (m)", "rms_cross_track_m", "rms_cross_track_ci95", 2),
+              ("RMS along-track (m)", "rms_along_track_m", "rms_along_track_ci95", 2),
+              ("mean abs e (m)", "mean_abs_error_m", "mean_abs_error_ci95", 2),
+              ("median e (m)", "median_error_m", "median_error_ci95", 2),
+              ("p95 e (m)", "p95_error_m", "p95_error_ci95", 2), ("max e (m)", "max_error_m", "max_error_ci95", 2),
+              ("time within 0.5 m", "within_0_5m", "within_0_5m_ci95", 3),
+              ("time cross-track within 0.5 m", "within_0_5m_cross_track", "within_0_5m_cross_track_ci95", 3))
+CONTROL_COLS = (("convergence time (s)", "convergence_time_s", "convergence_time_ci95", 1),
+                ("cross-track convergence time (s)", "convergence_time_cross_track_s",
+                 "convergence_time_cross_track_ci95", 1),
+                ("steering effort mean abs alpha (rad)", "steering_effort_rad", "steering_effort_ci95", 3),
+                ("steering rate TV(alpha) (rad)", "steering_rate_rad", "steering_rate_ci95", 2),
+                (f"P(beats {REFERENCE_POLICY})", "p_beats_lyapunov", "p_beats_lyapunov_ci95", 2),
+                (f"P(beats {REFERENCE_POLICY}) on cross-track", "p_beats_lyapunov_cross_track",
+                 "p_beats_lyapunov_cross_track_ci95", 2))
+
+METHOD_TEXT = [
+    "Each policy runs the same held-out episodes: `asv_gym.seeds.test_seeds(n, offset)`; in each vector env sub-env "
+    "i is reset with seeds[i], so every policy meets the same sea realisation and initial offset in episode i "
+    "(paired comparison). Baselines run in `action_mode='rudder'`, exported agents in the action mode of their "
+    "policy.json. The task (sea, trajectory, dynamics, episode length) is the same for all.",
+    "Per episode, over the samples at t = 0, dt, ..., episode end (the reset state included): e = tracking error "
+    "(distance to the reference point at time t, `info['tracking_error']`); RMS, mean, median, 95th percentile and "
+    "maximum of |e|; the fraction of time with |e| <= 0.5 m; the convergence time from the initial offset (the "
+    "earliest time after which |e| < 1 m until the episode ends; an episode that never settles counts as the full "
+    "episode length, i.e. censored, and the 'converged' column gives the fraction that did); steering effort = mean "
+    "|alpha| (rad) and steering rate = total variation sum |alpha_k+1 - alpha_k| per episode (rad).",
+    "Each table cell is the mean over episodes of the per-episode value with its 95 % percentile-bootstrap "
+    "confidence interval over episodes (`scipy.stats.bootstrap`, 9999 resamples, fixed generator). "
+    "IQM = interquartile mean of the per-episode RMS (`scipy.stats.trim_mean(x, 0.25)`), with a bootstrap CI. "
+    f"P(beats {REFERENCE_POLICY}) = fraction of paired episodes (same seed) where the policy's RMS error is lower "
+    "than the Lyapunov baseline's (ties count half), with a bootstrap CI over episodes.",
+    "Tracking error vs cross-track error: in the fixed-thrust 'rudder' action mode (the paper's setting) the policy "
+    "only steers; the along-track error (falling behind or running ahead of the time-parameterised reference point, "
+    "e.g. when waves slow the hull) is not controllable by the policy. The RMS cross-track error, the component the "
+    "rudder controls, is therefore reported alongside (RMS, time within 0.5 m and convergence time of |cross-track| "
+    "< 1 m); the along-track RMS is listed for completeness.",
+    "An episode that terminates (tracking error > 50 m, capsize) contributes its samples up to the termination; the "
+    "'terminated' column counts such episodes, and they count as never converged.",
+]
+
+
+def build_blocks(ev: Evaluation, figures: dict[str, str], command: str) -> list[Block]:
+    cfg = ev.config
+    names = [p["name"] for p in cfg["policies"]]
+    seas, trajs = cfg["sea_states"], cfg["trajectories"]
+    seeds = cfg["seeds"]
+    by = {(r["policy"], r["sea_state"], r["trajectory"]): r for r in ev.records}
+    b: list[Block] = [("h1", "ASVTracking-v0 evaluation report")]
+    b.append(("p", f"Command: `{command}`"))
+    b.append(("p", f"{cfg['episodes']} episodes per (policy, sea state, trajectory), episode length "
+                   f"{cfg['episode_s']:g} s, held-out test seeds {seeds[0]} .. {seeds[-1]} "
+                   f"(`test_seeds({cfg['episodes']}, {cfg['seed_offset']})`). Evaluation wall time "
+                   f"{ev.wall_time_s:.1f} s (rollouts and statistics)."))
+    rows = []
+    for p in cfg["policies"]:
+        extra = p.get("algo") or p.get("kind", "")
+        rows.append([p["name"], p["source"], extra, str(p["env_kwargs"].get("action_mode", "rudder")),
+                     ", ".join(f"{k}={v}" for k, v in p["env_kwargs"].items() if k != "action_mode") or "-"])
+    b.append(("table", ["policy", "source", "kind", "action mode", "other interface kwargs"], rows, "left"))
+    for note in ev.notes:
+        b.append(("p", f"Note: {note}"))
+    b.append(("p", "Versions: " + ", ".join(f"{k} {v}" for k, v in cfg["versions"].items()) + "."))
+    b.append(("h2", "Method"))
+    b += [("p", t) for t in METHOD_TEXT]
+    b.append(("h2", "Summary"))
+    for traj in trajs:
+        for title, key, ci_key in (("RMS tracking error (m)", "rms_error_m", "rms_error_ci95"),
+                                   ("RMS cross-track error (m)", "rms_cross_track_m", "rms_cross_track_ci95")):
+            b.append(("h3", f"{title}, trajectory '{traj}': mean [95 % CI]"))
+            b.append(("table", ["policy"] + [sea_label(s) for s in seas],
+                      [[n] + [fmt_ci(by[(n, s, traj)], key, ci_key) for s in seas] for n in names]))
+        if REFERENCE_POLICY in names and len(names) > 1:
+            b.append(("h3", f"P(beats {REFERENCE_POLICY}) on a paired episode, trajectory '{traj}' [95 % CI]"))
+            b.append(("table", ["policy"] + [sea_label(s) for s in seas],
+                      [[n] + [fmt_ci(by[(n, s, traj)], "p_beats_lyapunov", "p_beats_lyapunov_ci95")
+                              for s in seas] for n in names if n != REFERENCE_POLICY]))
+        if len(seas) > 1:
+            agg = aggregate_iqm(ev, traj)
+            b.append(("h3", f"IQM of per-episode RMS tracking error over all sea states, trajectory '{traj}'"))
+            b.append(("p", "Pooled over the sea states above; 95 % CI by stratified bootstrap (episodes resampled "
+                           "within each sea state)."))
+            b.append(("table", ["policy", "IQM RMS e (m) [95 % CI]"],
+                      [[n, f"{_num(v, 2)} [{_num(lo, 2)}, {_num(hi, 2)}]"] for n, (v, lo, hi) in agg.items()]))
+    b.append(("img", figures["rms"], "RMS tracking error (left) and RMS cross-track error (right) against sea "
+                                     "state: mean over episodes with 95 % bootstrap CI, one line per policy."))
+    sea, traj = ev.showcase_key
+    b.append(("img", figures["episode"],
+              f"Fig. 5 analogue: the episode with the median RMS error of "
+              f"{REFERENCE_POLICY if REFERENCE_POLICY in names else names[0]} in sea state {sea_label(sea)}, "
+              f"trajectory '{traj}', run by every policy (same seed): path (y vs x, NED: x north, y east) against "
+              "the reference on top, heading against the reference heading below."))
+    for traj in trajs:
+        for s in seas:
+            b.append(("h2", f"Sea state {sea_label(s)}, trajectory '{traj}'"))
+            b.append(("h3", "Tracking error: mean [95 % CI]"))
+            b.append(("table", ["policy"] + [c[0] for c in TRACK_COLS],
+                      [[n] + [fmt_ci(by[(n, s, traj)], k, ck, d) for _, k, ck, d in TRACK_COLS] for n in names]))
+            b.append(("h3", "Convergence and steering: mean [95 % CI]"))
+            rows = []
+            for n in names:
+                r = by[(n, s, traj)]
+                rows.append([n] + [fmt_ci(r, k, ck, d) for _, k, ck, d in CONTROL_COLS]
+                            + [f"{_num(r['converged_fraction'], 2)}", f"{r['terminated']} / {r['episodes']}"])
+            b.append(("table", ["policy"] + [c[0] for c in CONTROL_COLS] + ["converged (< 1 m)", "terminated"],
+                      rows))
+            b.append(("img", figures[("hist", s, traj)],
+                      "Fig. 6 analogue: histograms of the per-step tracking error (left) and cross-track error "
+                      f"(right), sea state {sea_label(s)}, trajectory '{traj}', all episodes pooled; dotted line: "
+                      "0.5 m."))
+    return b
+
+
+# ---------------------------------------------------------------------- rendering
+def _md_cell(s: str) -> str:
+    return str(s).replace("|", "\\|")
+
+
+def render_markdown(blocks: Sequence[Block]) -> str:
+    out: list[str] = []
+    for blk in blocks:
+        kind = blk[0]
+        if kind in ("h1", "h2", "h3"):
+            out.append("#" * int(kind[1]) + " " + blk[1])
+        elif kind == "p":
+            out.append(blk[1])
+        elif kind == "pre":
+            out.append("```\n" + blk[1] + "\n```")
+        elif kind == "table":
+            header, rows = blk[1], blk[2]
+            align = "---" if len(blk) > 3 and blk[3] == "left" else "--:"
+            lines = ["| " + " | ".join(_md_cell(h) for h in header) + " |",
+                     "|" + "|".join(["---"] + [align] * (len(header) - 1)) + "|"]
+            lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in rows]
+            out.append("\n".join(lines))
+        elif kind == "img":
+            out.append(f"![{blk[1]}]({blk[1]})\n\n*{blk[2]}*")
+    return "\n\n".join(out) + "\n"
+
+
+def _inline_html(s: str) -> str:
+    return re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(s, quote=False))
+
+
+CSS = ("body{font-family:system-ui,sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222}"
+       "table{border-collapse:collapse;margin:0.6em 0;font-size:0.85em}"
+       "td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}td:first-child,th:first-child{text-align:left}"
+       "th{background:#f2f2f2}img{max-width:100%}figure{margin:1em 0}figcaption{font-size:0.9em;color:#444}"
+       "code{background:#f4f4f4;padding:0 3px}table.left td{text-align:left}")
+
+
+def render_html(blocks: Sequence[Block], folder: Path) -> str:
+    """HTML with every image inlined as a base64 data URI (self-contained)."""
+    out = ["<!DOCTYPE html>", "<html><head><meta charset=\"utf-8\">",
+           f"<title>{html.escape(blocks[0][1]) if blocks and blocks[0][0] == 'h1' else 'report'}</title>",
+           f"<style>{CSS}</style></head><body>"]
+    for blk in blocks:
+        kind = blk[0]
+        if kind in ("h1", "h2", "h3"):
+            out.append(f"<{kind}>{_inline_html(blk[1])}</{kind}>")
+        elif kind == "p":
+            out.append(f"<p>{_inline_html(blk[1])}</p>")
+        elif kind == "pre":
+            out.append(f"<pre>{html.escape(blk[1])}</pre>")
+        elif kind == "table":
+            rows = ["<tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in blk[1]) + "</tr>"]
+            rows += ["<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in blk[2]]
+            cls = " class=\"left\"" if len(blk) > 3 and blk[3] == "left" else ""
+            out.append(f"<table{cls}>" + "".join(rows) + "</table>")
+        elif kind == "img":
+            data = base64.b64encode((folder / blk[1]).read_bytes()).decode("ascii")
+            out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:image/png;base64,{data}\">"
+                       f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+def results_json(ev: Evaluation) -> str:
+    """Deterministic JSON text (sorted config keys are not needed: insertion order is fixed)."""
+    return json.dumps(ev.results(), indent=1, allow_nan=False) + "\n"
+
+
+def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m eval") -> dict[str, Path]:
+    """Write results.json, the PNG figures, report.md and report.html into ``folder`` (must exist)."""
+    folder = Path(folder)
+    (folder / "results.json").write_text(results_json(ev), encoding="utf-8")
+    figures: dict[Any, str] = {"rms": "rms_vs_sea_state.png", "episode": "episode.png"}
+    fig_rms_vs_sea(ev, folder / figures["rms"])
+    fig_episode(ev, folder / figures["episode"])
+    for traj in ev.config["trajectories"]:
+        for s in ev.config["sea_states"]:
+            name = f"histogram_{_slug(s)}_{_slug(traj)}.png"
+            figures[("hist", s, traj)] = name
+            fig_histogram(ev, s, traj, folder / name)
+    blocks = build_blocks(ev, figures, command)
+    (folder / "report.md").write_text(render_markdown(blocks), encoding="utf-8")
+    (folder / "report.html").write_text(render_html(blocks, folder), encoding="utf-8")
+    return {"results": folder / "results.json", "markdown": folder / "report.md", "html": folder / "report.html"}
+
+
+__all__ = ["write_report", "results_json", "render_markdown", "render_html", "build_blocks", "fmt_ci"]

@@ -1,0 +1,95 @@
+"""eval.metrics against hand-computed values on synthetic traces."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from eval import metrics as M
+
+NAN = np.nan
+
+
+def test_rms_mean_abs_max() -> None:
+    assert M.rms([3.0, 4.0]) == pytest.approx(math.sqrt(12.5))
+    assert M.mean_abs([-1.0, 3.0]) == pytest.approx(2.0)
+    assert M.max_abs([0.5, -4.0, 2.0]) == pytest.approx(4.0)
+    two = np.array([[1.0, 2.0], [3.0, NAN]])  # episode 1 ended after one sample
+    np.testing.assert_allclose(M.rms(two), [math.sqrt(5.0), 2.0])
+    np.testing.assert_allclose(M.mean_abs(two), [2.0, 2.0])
+
+
+def test_percentiles() -> None:
+    x = np.arange(21.0)  # 0..20: linear interpolation
+    assert M.percentile_abs(x, 95) == pytest.approx(19.0)
+    assert M.percentile_abs(x, 50) == pytest.approx(10.0)
+    assert M.percentile_abs([1.0, 2.0, 3.0, 4.0], 95) == pytest.approx(3.85)
+    padded = np.array([[0.0, 1.0], [10.0, 2.0], [NAN, 3.0]])
+    np.testing.assert_allclose(M.percentile_abs(padded, 50), [5.0, 2.0])
+
+
+def test_fraction_within() -> None:
+    assert M.fraction_within([0.2, 0.5, 0.7, 1.0], 0.5) == pytest.approx(0.5)  # 0.5 itself counts as within
+    padded = np.array([[0.1, 0.9], [0.6, 0.2], [NAN, 0.3]])
+    np.testing.assert_allclose(M.fraction_within(padded, 0.5), [0.5, 2 / 3])
+
+
+def test_convergence_time() -> None:
+    t = np.arange(6) * 0.1
+    # last sample >= 1 m is index 3 (1.2 m): converged from t[4] = 0.4 s on
+    assert M.convergence_time([3.0, 2.0, 0.5, 1.2, 0.8, 0.3], t, 1.0) == pytest.approx(0.4)
+    assert M.convergence_time([0.5, 0.2, 0.1, 0.1, 0.1, 0.1], t, 1.0) == pytest.approx(0.0)  # from the start
+    assert M.convergence_time([0.5, 0.2, 0.1, 0.1, 0.1, 1.0], t, 1.0) == math.inf  # ends at the threshold
+    assert M.convergence_time([0.5, 0.2, 0.1, 0.1, 0.1, 1.5], t, 1.0, never=120.0) == 120.0
+    padded = np.array([[3.0, 0.2], [0.5, 0.3], [NAN, 2.0]])  # ep 0: ok from t[1]; ep 1: ends off
+    np.testing.assert_allclose(M.convergence_time(padded, t[:3], 1.0, never=9.0), [0.1, 9.0])
+    with pytest.raises(ValueError):
+        M.convergence_time([1.0, 2.0], t, 1.0)
+
+
+def test_total_variation() -> None:
+    assert M.total_variation([0.0, 0.1, -0.1, -0.1]) == pytest.approx(0.3)
+    padded = np.array([[0.0, 1.0], [0.5, 0.0], [NAN, 1.0]])
+    np.testing.assert_allclose(M.total_variation(padded), [0.5, 2.0])
+
+
+def test_paired_win_probability() -> None:
+    a, b = [1.0, 2.0, 3.0, 4.0], [2.0, 2.0, 1.0, 5.0]
+    np.testing.assert_allclose(M.win_indicator(a, b), [1.0, 0.5, 0.0, 1.0])
+    assert M.p_beats(a, b) == pytest.approx(0.625)
+    assert M.p_beats(b, a) == pytest.approx(0.375)
+    with pytest.raises(ValueError):
+        M.p_beats([1.0], [1.0, 2.0])
+
+
+def test_iqm() -> None:
+    assert M.iqm(np.arange(1.0, 9.0)) == pytest.approx(4.5)  # mean of 3, 4, 5, 6
+    assert M.iqm([1.0, 2.0, 3.0, 4.0, 100.0, 5.0, 6.0, 7.0]) == pytest.approx(4.5)  # robust to the outlier
+
+
+def test_bootstrap_ci() -> None:
+    rng = np.random.default_rng(1)
+    x = rng.normal(2.0, 1.0, 40)
+    lo, hi = M.bootstrap_ci(x)
+    assert lo < x.mean() < hi and hi - lo < 1.5
+    assert M.bootstrap_ci(x) == (lo, hi)  # seeded: deterministic
+    assert M.bootstrap_ci(x, seed=3) != (lo, hi)
+    ilo, ihi = M.bootstrap_ci(x, M.iqm)
+    assert ilo < M.iqm(x) < ihi
+    assert M.bootstrap_ci([0.7, 0.7, 0.7]) == pytest.approx((0.7, 0.7))
+    assert all(math.isnan(v) for v in M.bootstrap_ci([1.0]))
+
+
+def test_stratified_bootstrap_resamples_within_groups() -> None:
+    zeros, ones = np.zeros(10), np.ones(10)
+    # each resample keeps 10 of each group: the pooled mean is always 0.5 ...
+    assert M.stratified_bootstrap_ci([zeros, ones], lambda x, axis=-1: np.mean(x, axis=axis)) == (0.5, 0.5)
+    # ... which an unstratified bootstrap of the pooled sample does not
+    lo, hi = M.bootstrap_ci(np.concatenate([zeros, ones]))
+    assert lo < 0.5 < hi
+    rng = np.random.default_rng(0)
+    groups = [rng.normal(m, 1.0, 15) for m in (1.0, 2.0, 3.0)]
+    lo, hi = M.stratified_bootstrap_ci(groups)
+    assert lo < M.iqm(np.concatenate(groups)) < hi
