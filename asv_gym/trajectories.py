@@ -34,6 +34,7 @@ DS_M = 0.25
 HOVER_SPEED_M_S = 1.0
 # columns of a reference table
 R_X, R_Y, R_PSI, R_KAPPA = range(4)
+LAWNMOWER_LEG_M, LAWNMOWER_RADIUS_M, FIGURE8_RADIUS_M = 80.0, 15.0, 25.0
 
 
 def check_trajectory_name(name: str) -> str:
@@ -48,7 +49,7 @@ def _curvature(name: str, s: np.ndarray, rng: np.random.Generator) -> np.ndarray
     if name == "circle":
         return np.full_like(s, 1.0 / 30.0)
     if name == "lawnmower":
-        leg, radius = 80.0, 15.0
+        leg, radius = LAWNMOWER_LEG_M, LAWNMOWER_RADIUS_M
         turn = math.pi * radius
         period = 2 * (leg + turn)
         ph = np.mod(s, period)
@@ -57,7 +58,7 @@ def _curvature(name: str, s: np.ndarray, rng: np.random.Generator) -> np.ndarray
         k[ph >= 2 * leg + turn] = -1.0 / radius
         return k
     if name == "figure8":
-        radius = 25.0
+        radius = FIGURE8_RADIUS_M
         loop = 2 * math.pi * radius
         return np.where(np.mod(s, 2 * loop) < loop, 1.0 / radius, -1.0 / radius)
     # random and hover: a seeded sum of sinusoids, normalised to the curvature bound
@@ -67,6 +68,28 @@ def _curvature(name: str, s: np.ndarray, rng: np.random.Generator) -> np.ndarray
     amps = rng.uniform(0.3, 1.0, size=3)
     k = sum(a * np.sin(2 * math.pi * s / lam + p) for a, lam, p in zip(amps, wavelengths, phases, strict=True))
     return kmax * k / amps.sum()
+
+
+def _piecewise_heading(name: str, s: np.ndarray) -> np.ndarray | None:
+    """Exact heading (integral of kappa, continuous) of the piecewise-constant paths, None for the others.
+
+    The trapezoid rule over the table smears each curvature jump over one cell, which leaves
+    a heading error at every jump (0.017 rad per lawnmower period, accumulating, so the
+    legs drift apart from the documented pattern); lines, circles and the smooth seeded
+    paths integrate accurately by the trapezoid rule.
+    """
+    if name == "lawnmower":
+        leg, radius = LAWNMOWER_LEG_M, LAWNMOWER_RADIUS_M
+        turn = math.pi * radius
+        ph = np.mod(s, 2 * (leg + turn))
+        return np.select([ph < leg, ph < leg + turn, ph < 2 * leg + turn],
+                         [np.zeros_like(ph), (ph - leg) / radius, np.full_like(ph, math.pi)],
+                         math.pi - (ph - 2 * leg - turn) / radius)
+    if name == "figure8":
+        loop = 2 * math.pi * FIGURE8_RADIUS_M
+        ph = np.mod(s, 2 * loop)
+        return np.where(ph < loop, ph, 2 * loop - ph) / FIGURE8_RADIUS_M
+    return None
 
 
 @dataclass(frozen=True)
@@ -106,8 +129,11 @@ def make_trajectory(name: str, speed_m_s: float, duration_s: float, rng: np.rand
     n = int(math.ceil(speed * duration_s / DS_M)) + 2 if n_samples is None else int(n_samples)
     s = np.arange(n) * DS_M
     kappa = _curvature(name, s, rng)
-    # heading: integrate kappa (trapezoid); position: integrate (cos, sin) psi (trapezoid)
-    psi = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * DS_M)])
+    # heading: integrate kappa (exactly where it jumps, else trapezoid); position: integrate
+    # (cos, sin) psi (trapezoid)
+    psi = _piecewise_heading(name, s)
+    if psi is None:
+        psi = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * DS_M)])
     c, sn = np.cos(psi), np.sin(psi)
     x = np.concatenate([[0.0], np.cumsum(0.5 * (c[1:] + c[:-1]) * DS_M)])
     y = np.concatenate([[0.0], np.cumsum(0.5 * (sn[1:] + sn[:-1]) * DS_M)])

@@ -43,14 +43,16 @@ from ..physics.sea_states import SeaRealisation, get_sea_state, sample_sea
 from ..physics.simulator import (
     C_ACT,
     C_CMD,
+    C_SEA,
     C_STATE,
     C_WAVE,
+    N_STATE,
     SIM_COLUMNS,
     BatchSimulator,
     advance_vehicle,
     compile_twice,
 )
-from ..physics.waves import W_Z2
+from ..physics.waves import N_SEA, N_WAVE, W_Z2
 from ..trajectories import (
     DS_M,
     HOVER_SPEED_M_S,
@@ -143,6 +145,8 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         raise ValueError(f"n_preview = {n_preview!r} must be an integer in [0, 20]")
     if wave_direction_rad is not None and not math.isfinite(wave_direction_rad):
         raise ValueError(f"wave_direction_rad = {wave_direction_rad!r} must be finite or None (random)")
+    if reward is not None and not isinstance(reward, RewardWeights):
+        raise TypeError(f"reward must be a RewardWeights, got {type(reward).__name__}")
     physics_dt = min(physics_dt, control_dt)
     return TrackingConfig(seas, trajs, action_mode, float(control_dt), float(physics_dt), float(episode_s),
                           float(cruise_thrust), float(max_distance_m), int(n_preview), float(preview_dt_s),
@@ -320,6 +324,26 @@ class TrackingCore:
             "spectrum": np.full(self.n, "", dtype=object), "hs_m": np.zeros(self.n), "tp_s": np.zeros(self.n),
             "w0_rad_s": np.zeros(self.n), "direction_rad": np.zeros(self.n), "drift_force_n": np.zeros(self.n)}
         self.trajectory_names: list[str] = [""] * self.n
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # pickle (and deepcopy) turn every view into the simulator's buffer into an
+        # independent copy: rebind them, or the unpickled env would ignore its actions and
+        # report stale rewards and infos
+        self.__dict__.update(state)
+        sim = self.sim
+        buf = sim.buf
+        sim.state = buf[:, C_STATE:C_STATE + N_STATE]
+        sim.actuator = buf[:, C_ACT:C_ACT + 2]
+        sim.wave = buf[:, C_WAVE:C_WAVE + N_WAVE]
+        sim.sea = buf[:, C_SEA:C_SEA + N_SEA]
+        sim.command = buf[:, C_CMD:C_CMD + 2]
+        self.ref_speed = buf[:, E_REF_SPEED]
+        self.t = buf[:, E_TIME]
+        self.reward = buf[:, E_REWARD]
+        self.info = buf[:, E_INFO:E_INFO + N_INFO]
+        self._rows = list(buf) if self.n <= 16 else []
+        self._step_args = (buf, sim.rng, sim.status, self.steps, self.terminated, self.obs, self.ref, sim.work,
+                           self.consts)
 
     # ------------------------------------------------------------------ reset
     def reset_vehicle(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:

@@ -139,7 +139,7 @@ class ASVTrackingEnv(gym.Env):
         core.set_action_row(0, a)
         core.advance()
         terminated = bool(core.terminated[0])
-        truncated = not terminated and core.steps[0] >= self._episode_steps
+        truncated = not terminated and int(core.steps[0]) >= self._episode_steps  # a Python bool, as check_env needs
         if self._renderer is not None:
             self._renderer.record(core, 0)
         return core.obs[0].copy(), core.reward[0].item(), terminated, truncated, core.step_info(0)

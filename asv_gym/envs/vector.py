@@ -22,8 +22,10 @@ class ASVTrackingVectorEnv(VectorEnv):
       returns reward 0), ``SAME_STEP`` (reset inside the finishing step; its last
       observation and info go to ``info["final_obs"]`` / ``info["final_info"]``, as SB3
       needs) or ``DISABLED`` (call ``reset(options={"reset_mask": mask})`` yourself).
-    * ``max_episode_steps``: passed by ``gym.make_vec``; overrides ``episode_s``. The env
-      truncates by itself (``make_vec`` adds no TimeLimit).
+    * ``max_episode_steps``: passed by ``gym.make_vec`` (the spec's 1200 unless given);
+      episodes last ``max_episode_steps`` steps, or ``episode_s`` if that is given and
+      shorter (as ``gym.make``'s TimeLimit over the single env). The env truncates by
+      itself (``make_vec`` adds no TimeLimit).
 
     Seeding: ``reset(seed=s)`` seeds sub-env i with ``s + i``, so it reproduces a single
     ``ASVTrackingEnv`` reset with seed ``s + i``, autoresets included. Infos are batched
@@ -35,7 +37,7 @@ class ASVTrackingVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, sea_state: Any = 3, trajectory: Any = "line",
                  action_mode: str = "rudder", control_dt: float = 0.1, physics_dt: float = 0.05,
-                 episode_s: float = 120.0, cruise_thrust: float = 0.5, max_distance_m: float = 50.0,
+                 episode_s: float | None = None, cruise_thrust: float = 0.5, max_distance_m: float = 50.0,
                  n_preview: int = 5, preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                  params: KayakParams | None = None, reward: RewardWeights | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
@@ -45,7 +47,13 @@ class ASVTrackingVectorEnv(VectorEnv):
         if max_episode_steps is not None:
             if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
                 raise ValueError(f"max_episode_steps = {max_episode_steps!r} must be an integer >= 1")
-            episode_s = max_episode_steps * control_dt
+            limit_s = max_episode_steps * control_dt
+            if episode_s is None:
+                episode_s = limit_s
+            elif isinstance(episode_s, (int, float)):  # anything else: make_config names it
+                episode_s = min(episode_s, limit_s)
+        elif episode_s is None:
+            episode_s = 120.0  # the single env's default
         try:
             self.autoreset_mode = AutoresetMode(autoreset_mode)
         except ValueError:

@@ -1,0 +1,153 @@
+"""Bad inputs raise the documented error with a message naming the bad value; out-of-range
+actions are clipped."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from asv_gym import ASVTrackingEnv, ASVTrackingVectorEnv, RewardWeights
+
+SEA_VALID = re.escape("'paper', 'paper_consistent'")
+
+
+# ---------------------------------------------------------------- actions
+@pytest.mark.parametrize("bad", [np.array([np.nan], np.float32), np.array([np.inf]), [-np.inf], (float("nan"),)])
+def test_non_finite_action_raises_value_error(bad):
+    env = ASVTrackingEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"contains NaN or inf"):
+        env.step(bad)
+    # the env is still usable and the bad step changed nothing
+    twin = ASVTrackingEnv()
+    twin.reset(seed=0)
+    assert np.array_equal(env.step(np.zeros(1, np.float32))[0], twin.step(np.zeros(1, np.float32))[0])
+
+
+def test_non_finite_thrust_raises_value_error():
+    env = ASVTrackingEnv(action_mode="rudder_thrust")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=re.escape("[0.5, nan]")):
+        env.step(np.array([0.5, np.nan], np.float32))
+
+
+@pytest.mark.parametrize(("mode", "bad", "shape"), [
+    ("rudder", np.zeros(2, np.float32), "(2,)"),
+    ("rudder", 0.3, "()"),
+    ("rudder", np.zeros((1, 1)), "(1, 1)"),
+    ("rudder_thrust", [0.1], "(1,)"),
+    ("rudder_thrust", np.zeros(3), "(3,)"),
+])
+def test_wrong_action_shape_raises_value_error_naming_both_shapes(mode, bad, shape):
+    env = ASVTrackingEnv(action_mode=mode)
+    env.reset(seed=0)
+    expected = "(1,)" if mode == "rudder" else "(2,)"
+    with pytest.raises(ValueError, match=re.escape(f"shape {shape} does not match the action space shape {expected}")):
+        env.step(bad)
+
+
+@pytest.mark.parametrize(("mode", "big", "clipped"), [
+    ("rudder", [5.0], [1.0]),
+    ("rudder", [-7.5], [-1.0]),
+    ("rudder_thrust", [3.0, -9.0], [1.0, -1.0]),
+    ("rudder_thrust", [-2.0, 4.0], [-1.0, 1.0]),
+])
+def test_out_of_range_actions_are_clipped(mode, big, clipped):
+    envs = [ASVTrackingEnv(action_mode=mode, sea_state=3) for _ in range(3)]
+    for e in envs:
+        e.reset(seed=12)
+    for _ in range(15):
+        o_big, r_big, _, _, i_big = envs[0].step(np.array(big, np.float32))
+        o_clip, r_clip, _, _, i_clip = envs[1].step(np.array(clipped, np.float32))
+        o_half = envs[2].step(np.array(clipped, np.float32) * 0.5)[0]
+        assert np.array_equal(o_big, o_clip) and r_big == r_clip
+        assert np.array_equal(i_big["position"], i_clip["position"])
+    assert not np.array_equal(o_big, o_half)  # the action does matter
+
+
+def test_list_tuple_and_float64_actions_act_like_float32_arrays():
+    envs = [ASVTrackingEnv(action_mode="rudder_thrust") for _ in range(4)]
+    for e in envs:
+        e.reset(seed=1)
+    for a in (0.25, -0.5, 0.75):
+        obs = [envs[0].step(np.array([a, a], np.float32))[0], envs[1].step([a, a])[0],
+               envs[2].step((a, a))[0], envs[3].step(np.array([a, a], np.float64))[0]]
+        for o in obs[1:]:
+            assert np.array_equal(o, obs[0])
+
+
+def test_step_before_reset_raises_runtime_error():
+    with pytest.raises(RuntimeError, match=r"reset\(\)"):
+        ASVTrackingEnv().step(np.zeros(1, np.float32))
+    with pytest.raises(RuntimeError, match=r"reset\(\)"):
+        ASVTrackingVectorEnv(2).step(np.zeros((2, 1), np.float32))
+
+
+# ---------------------------------------------------------------- constructor
+@pytest.mark.parametrize(("kwargs", "pattern"), [
+    ({"sea_state": 7}, "unknown sea state 7; valid: WMO codes 0-6 or " + SEA_VALID),
+    ({"sea_state": "storm"}, "unknown sea state 'storm'; valid: WMO codes 0-6 or " + SEA_VALID),
+    ({"sea_state": -1}, "unknown sea state -1"),
+    ({"sea_state": 3.5}, "unknown sea state 3.5"),
+    ({"sea_state": True}, "unknown sea state True"),
+    ({"sea_state": [3, "storm"]}, "unknown sea state 'storm'"),
+    ({"sea_state": []}, "sea_state: empty list"),
+    ({"trajectory": "spiral"}, "unknown trajectory 'spiral'; valid: line, circle, lawnmower, figure8, random, hover"),
+    ({"trajectory": []}, "trajectory: empty list"),
+    ({"action_mode": "throttle"}, "unknown action_mode 'throttle'; valid: rudder, rudder_thrust"),
+    ({"control_dt": 0.0}, r"control_dt = 0.0 must be in"),
+    ({"control_dt": -0.1}, r"control_dt = -0.1 must be in"),
+    ({"control_dt": math.nan}, r"control_dt = nan must be in"),
+    ({"control_dt": 2.0}, r"control_dt = 2.0 must be in"),
+    ({"control_dt": 0.125}, r"control_dt = 0.125 s must be a positive whole multiple of physics_dt = 0.05"),
+    ({"physics_dt": 0.07}, r"physics_dt = 0.07 s must be in \(0, 0.05\]"),
+    ({"physics_dt": 0.0}, r"physics_dt = 0.0 s must be in"),
+    ({"episode_s": 0.5}, r"episode_s = 0.5 must be in"),
+    ({"episode_s": math.inf}, r"episode_s = inf must be in"),
+    ({"cruise_thrust": 1.5}, r"cruise_thrust = 1.5 must be in"),
+    ({"max_distance_m": 0.5}, r"max_distance_m = 0.5 must be in"),
+    ({"n_preview": -1}, r"n_preview = -1 must be an integer"),
+    ({"n_preview": 2.5}, r"n_preview = 2.5 must be an integer"),
+    ({"n_preview": 21}, r"n_preview = 21 must be an integer"),
+    ({"preview_dt_s": 0.0}, r"preview_dt_s = 0.0 must be in"),
+    ({"wave_direction_rad": math.nan}, r"wave_direction_rad = nan must be finite"),
+    ({"render_mode": "human"}, r"unknown render_mode 'human'"),
+])
+@pytest.mark.parametrize("cls", [ASVTrackingEnv, ASVTrackingVectorEnv])
+def test_bad_constructor_argument_raises_value_error_naming_it(cls, kwargs, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        cls(**kwargs)
+
+
+def test_wrong_types_for_params_and_reward_raise_type_error():
+    with pytest.raises(TypeError, match="params must be a KayakParams, got str"):
+        ASVTrackingEnv(params="x")
+    with pytest.raises(TypeError, match="reward must be a RewardWeights, got dict"):
+        ASVTrackingEnv(reward={"scale_m": 1.0})
+    ASVTrackingEnv(reward=RewardWeights(scale_m=1.0))  # the right type is fine
+
+
+def test_numpy_integer_sea_state_is_accepted():
+    _, info = ASVTrackingEnv(sea_state=np.int64(4)).reset(seed=0)
+    assert info["sea"]["code"] == 4
+
+
+# ---------------------------------------------------------------- reset options
+@pytest.mark.parametrize(("options", "pattern"), [
+    ({"bogus": 1}, r"unknown reset option\(s\) \['bogus'\]"),
+    ({"sea_state": "storm"}, "unknown sea state 'storm'"),
+    ({"sea_state": 7}, "unknown sea state 7"),
+    ({"trajectory": "spiral"}, "unknown trajectory 'spiral'; valid: line"),
+    ({"scenario": "bogus"}, "unknown scenario 'bogus'; valid: paper"),
+    ({"initial_state": {"roll": 0.1}}, r"unknown initial_state key\(s\) \['roll'\]; valid: along_track_m"),
+    ({"initial_state": {"cross_track_m": math.nan}}, r"initial_state\['cross_track_m'\] = nan must be finite"),
+    ({"initial_state": {"cross_track_m": 60.0}}, "must be within max_distance_m = 50.0"),
+])
+@pytest.mark.parametrize("vector", [False, True])
+def test_bad_reset_option_raises_value_error_naming_it(vector, options, pattern):
+    env = ASVTrackingVectorEnv(2) if vector else ASVTrackingEnv()
+    with pytest.raises(ValueError, match=pattern):
+        env.reset(seed=0, options=options)
