@@ -49,7 +49,7 @@ class TopViewRenderer:
         img = Image.new("RGB", (self.size, self.size), (18, 60, 105))
         d = ImageDraw.Draw(img)
         # reference path near the hull
-        s_now = core.ref_speed[i] * core.t[i]
+        s_now = core.arc[i]
         j0 = max(0, int((s_now - 80.0) / DS_M))
         j1 = min(core.ref_len, int((s_now + 80.0) / DS_M))
         pts = [px(core.ref[i, j, R_X], core.ref[i, j, R_Y]) for j in range(j0, j1, 4)]

@@ -65,6 +65,7 @@ from ..trajectories import (
 )
 
 ACTION_MODES = ("rudder", "rudder_thrust")
+REFERENCE_TIMINGS = ("hull", "clock")
 SCENARIOS = ("paper",)
 INFO_KEYS: tuple[str, ...] = ("tracking_error", "cross_track_error", "along_track_error", "heading_error",
                               "rudder_angle", "wave_elevation", "speed", "thrust_fraction")
@@ -99,6 +100,7 @@ class TrackingConfig:
     n_preview: int = 5
     preview_dt_s: float = 2.0
     wave_direction_rad: float | None = None
+    reference_timing: str = "hull"
     params: KayakParams = field(default_factory=KayakParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
 
@@ -122,8 +124,12 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                 control_dt: float = 0.1, physics_dt: float = 0.05, episode_s: float = 120.0,
                 cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
                 preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
-                params: KayakParams | None = None, reward: RewardWeights | None = None) -> TrackingConfig:
-    """Validate the env's keyword arguments; every bad value raises ValueError naming it."""
+                params: KayakParams | None = None, reward: RewardWeights | None = None,
+                reference_timing: str | None = None) -> TrackingConfig:
+    """Validate the env's keyword arguments; every bad value raises ValueError naming it.
+
+    ``reference_timing`` None picks "hull" for ``action_mode="rudder"`` and "clock" otherwise.
+    """
     seas = _as_tuple(sea_state)
     if not seas:
         raise ValueError("sea_state: empty list; give a WMO code 0-6, 'paper' or 'paper_consistent'")
@@ -147,10 +153,17 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         raise ValueError(f"wave_direction_rad = {wave_direction_rad!r} must be finite or None (random)")
     if reward is not None and not isinstance(reward, RewardWeights):
         raise TypeError(f"reward must be a RewardWeights, got {type(reward).__name__}")
+    if reference_timing is None:
+        reference_timing = "hull" if action_mode == "rudder" else "clock"
+    if reference_timing not in REFERENCE_TIMINGS:
+        raise ValueError(f"unknown reference_timing {reference_timing!r}; valid: {', '.join(REFERENCE_TIMINGS)}")
     physics_dt = min(physics_dt, control_dt)
-    return TrackingConfig(seas, trajs, action_mode, float(control_dt), float(physics_dt), float(episode_s),
-                          float(cruise_thrust), float(max_distance_m), int(n_preview), float(preview_dt_s),
-                          wave_direction_rad, params or KayakParams(), reward or RewardWeights())
+    return TrackingConfig(
+        sea_state=seas, trajectory=trajs, action_mode=action_mode, control_dt=float(control_dt),
+        physics_dt=float(physics_dt), episode_s=float(episode_s), cruise_thrust=float(cruise_thrust),
+        max_distance_m=float(max_distance_m), n_preview=int(n_preview), preview_dt_s=float(preview_dt_s),
+        wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, params=params or KayakParams(),
+        reward=reward or RewardWeights())
 
 
 @njit(cache=True, error_model="numpy")
@@ -177,12 +190,12 @@ def _ref_at(ref, i, s, ds):
 
 
 # per-vehicle env columns of the simulator buffer, after SIM_COLUMNS
-E_REF_SPEED, E_TIME, E_PREV_ALPHA, E_REWARD = range(SIM_COLUMNS, SIM_COLUMNS + 4)
-E_INFO = SIM_COLUMNS + 4
-ENV_COLUMNS = 4 + N_INFO
+E_REF_SPEED, E_TIME, E_PREV_ALPHA, E_REWARD, E_ARC = range(SIM_COLUMNS, SIM_COLUMNS + 5)
+E_INFO = SIM_COLUMNS + 5
+ENV_COLUMNS = 5 + N_INFO
 # env constants appended to the packed physics parameters
 (K_DS, K_NPREV, K_PREV_DT, K_MAXDIST, K_AMAX, K_RATE_DT, K_WSCALE, K_WDIST, K_WEFFORT, K_WRATE, K_DT, K_H,
- K_NSUB, N_K) = range(N_PARAMS, N_PARAMS + 14)
+ K_NSUB, K_TIMING, N_K) = range(N_PARAMS, N_PARAMS + 15)
 
 
 @njit(cache=True, error_model="numpy")
@@ -196,7 +209,7 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
     max_dist = consts[K_MAXDIST]
     x, y, psi = st[0], st[1], st[5]
     ref_speed = row[E_REF_SPEED]
-    s = ref_speed * row[E_TIME]
+    s = row[E_ARC]
     rx, ry, rpsi, rk = _ref_at(ref, i, s, ds)
     dx, dy = x - rx, y - ry
     c, sn = math.cos(rpsi), math.sin(rpsi)
@@ -251,6 +264,30 @@ def _observe_impl(buf, status, terminated, obs, ref, consts):
         observe_vehicle(i, buf, status, terminated, obs, ref, consts)
 
 
+@njit(cache=True, error_model="numpy")
+def advance_reference(i, buf, ref, consts) -> None:
+    """Move vehicle i's reference point along its path (arc length column E_ARC).
+
+    "clock" timing: s = U t, the time-parameterised reference. "hull" timing: s follows
+    the hull's progress: three Newton steps project the hull onto the path near the
+    previous point (s <- s + along-track error), and s never decreases, so turning back
+    along the path earns nothing.
+    """
+    row = buf[i]
+    if consts[K_TIMING] == 0.0:
+        row[E_ARC] = row[E_REF_SPEED] * row[E_TIME]
+        return
+    ds = consts[K_DS]
+    s_max = (ref.shape[1] - 1) * ds
+    x, y = row[C_STATE], row[C_STATE + 1]
+    s0 = row[E_ARC]
+    s = s0
+    for _ in range(3):
+        rx, ry, rpsi, _k = _ref_at(ref, i, s, ds)
+        s = min(s_max, max(s0, s + math.cos(rpsi) * (x - rx) + math.sin(rpsi) * (y - ry)))
+    row[E_ARC] = s
+
+
 def _env_step_impl(buf, rng, status, steps, terminated, obs, ref, work, consts):
     """One control step of every vehicle: physics, clock, observation, reward, termination."""
     h = consts[K_H]
@@ -262,6 +299,7 @@ def _env_step_impl(buf, rng, status, steps, terminated, obs, ref, work, consts):
         advance_vehicle(i, buf, rng, status, P, h, n_sub, work)
         steps[i] += 1
         buf[i, E_TIME] = steps[i] * dt
+        advance_reference(i, buf, ref, consts)
         observe_vehicle(i, buf, status, terminated, obs, ref, consts)
 
 
@@ -292,6 +330,7 @@ class TrackingCore:
         self.ref = np.zeros((self.n, self.ref_len, 4))
         self.ref_speed = buf[:, E_REF_SPEED]
         self.t = buf[:, E_TIME]
+        self.arc = buf[:, E_ARC]
         self.reward = buf[:, E_REWARD]
         self.info = buf[:, E_INFO:E_INFO + N_INFO]
         self.steps = np.zeros(self.n, dtype=np.int64)
@@ -302,10 +341,10 @@ class TrackingCore:
         env_consts[[K_DS - N_PARAMS, K_NPREV - N_PARAMS, K_PREV_DT - N_PARAMS, K_MAXDIST - N_PARAMS,
                     K_AMAX - N_PARAMS, K_RATE_DT - N_PARAMS, K_WSCALE - N_PARAMS, K_WDIST - N_PARAMS,
                     K_WEFFORT - N_PARAMS, K_WRATE - N_PARAMS, K_DT - N_PARAMS, K_H - N_PARAMS,
-                    K_NSUB - N_PARAMS]] = (
+                    K_NSUB - N_PARAMS, K_TIMING - N_PARAMS]] = (
             DS_M, config.n_preview, config.preview_dt_s, config.max_distance_m, p.max_steering_angle_rad,
             p.max_steering_rate_rad_s * config.control_dt, w.scale_m, w.distance, w.effort, w.rate,
-            config.control_dt, self.sim.physics_dt, self.sim.n_sub)
+            config.control_dt, self.sim.physics_dt, self.sim.n_sub, float(config.reference_timing == "hull"))
         self.consts = np.concatenate([self.sim.packed, env_consts, self.obs_low.astype(np.float64),
                                       self.obs_high.astype(np.float64)])
         parallel = self.sim.parallel
@@ -339,6 +378,7 @@ class TrackingCore:
         sim.command = buf[:, C_CMD:C_CMD + 2]
         self.ref_speed = buf[:, E_REF_SPEED]
         self.t = buf[:, E_TIME]
+        self.arc = buf[:, E_ARC]
         self.reward = buf[:, E_REWARD]
         self.info = buf[:, E_INFO:E_INFO + N_INFO]
         self._rows = list(buf) if self.n <= 16 else []
@@ -402,6 +442,8 @@ class TrackingCore:
         self.ref_speed[i] = traj.speed_m_s
         self.steps[i] = 0
         self.t[i] = 0.0
+        self.arc[i] = 0.0
+        advance_reference(i, self.sim.buf, self.ref, self.consts)
         self.sim.buf[i, E_PREV_ALPHA] = 0.0
         self.seas[i] = sea
         for k, v in sea.info().items():

@@ -43,6 +43,19 @@ class ASVTrackingEnv(gym.Env):
     reference speed and curvature, and n_preview future reference points in the hull
     frame. ``asv_gym.decode_observation`` names the fields (single or batched).
 
+    ## Reference timing
+
+    The reference is a path with a timing law. ``reference_timing="clock"`` (default for
+    ``"rudder_thrust"``): the reference point moves at the constant reference speed,
+    s = U t, a time-parameterised trajectory. ``reference_timing="hull"`` (default for
+    ``"rudder"``): the reference point is the hull's projection on the path (found by
+    Newton steps from the previous point, never moving backwards). In the paper's
+    rudder-only setting the thrust is fixed, so the hull's progress along the path cannot
+    be controlled: with clock timing the tracking error would be dominated by the
+    along-track lag that waves and turns build up (RMS 4-17 m in sea states 3-5), the same
+    for every policy. With hull timing the tracking error is the distance to the path, the
+    quantity the rudder controls and the paper's Fig. 6 plots.
+
     ## Rewards
 
     With e the tracking error (m, distance to the reference point at time t) and alpha the
@@ -54,7 +67,9 @@ class ASVTrackingEnv(gym.Env):
     ## Starting State
 
     The hull starts at the cruise speed, near the reference's start: along-track offset
-    U(-2, 2) m, cross-track U(-5, 5) m, heading error U(-30, 30) deg. ``reset`` options:
+    U(-2, 2) m, cross-track U(-5, 5) m, heading error U(-30, 30) deg (with hull timing a
+    start ahead of the path's origin is absorbed: the reference point starts at the hull's
+    projection). ``reset`` options:
     ``sea_state``, ``trajectory``, ``wave_direction_rad``, ``initial_state`` (a dict with
     ``along_track_m``, ``cross_track_m``, ``heading_error_rad``, ``speed_m_s``) and
     ``scenario="paper"``: the paper's sec. V.A simulation, zeta(0) = [0, 0, pi/18] and
@@ -81,7 +96,8 @@ class ASVTrackingEnv(gym.Env):
     * ``control_dt`` (s), ``physics_dt`` (s, <= 0.05, RK4 sub-step), ``episode_s`` (s),
       ``cruise_thrust`` (fraction, 0.5: 1.68 m/s), ``max_distance_m``, ``n_preview``,
       ``preview_dt_s``, ``wave_direction_rad`` (None = random), ``params``
-      (``KayakParams``), ``reward`` (``RewardWeights``).
+      (``KayakParams``), ``reward`` (``RewardWeights``), ``reference_timing``
+      (``"hull"`` or ``"clock"``; None = by action mode, see Reference timing).
     * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
 
     ## Version History
@@ -96,10 +112,10 @@ class ASVTrackingEnv(gym.Env):
                  cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
                  preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                  params: KayakParams | None = None, reward: RewardWeights | None = None,
-                 render_mode: str | None = None) -> None:
+                 reference_timing: str | None = None, render_mode: str | None = None) -> None:
         self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
                                   cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
-                                  params, reward)
+                                  params, reward, reference_timing)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         self.render_mode = render_mode

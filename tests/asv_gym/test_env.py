@@ -187,14 +187,45 @@ def test_step_info_has_every_key_and_agrees_with_the_observation():
         assert not (te or tr)
 
 
-def test_info_reference_position_follows_the_trajectory():
-    env = ASVTrackingEnv(sea_state=0, trajectory="line")
+def test_clock_timing_moves_the_reference_point_at_the_reference_speed():
+    env = ASVTrackingEnv(sea_state=0, trajectory="line", reference_timing="clock")
     _, info = env.reset(seed=0)
     u = env.reference_speed_m_s
     for _ in range(30):
         info = env.step(np.zeros(1, np.float32))[4]
     assert info["reference_position"] == pytest.approx([u * info["time"], 0.0], abs=1e-9)
     assert info["time"] == pytest.approx(3.0)
+
+
+def test_reference_timing_defaults_by_action_mode_and_rejects_unknown_values():
+    assert ASVTrackingEnv(action_mode="rudder").config.reference_timing == "hull"
+    assert ASVTrackingEnv(action_mode="rudder_thrust").config.reference_timing == "clock"
+    with pytest.raises(ValueError, match="'sometimes'.*hull, clock"):
+        ASVTrackingEnv(reference_timing="sometimes")
+
+
+@pytest.mark.parametrize("trajectory", ["line", "circle", "figure8"])
+def test_hull_timing_puts_the_reference_point_at_the_hulls_projection_on_the_path(trajectory):
+    """Hull timing: along-track error ~0 (the point is the hull's projection), the point never
+    moves backwards, and the tracking error is the distance to the path."""
+    env = ASVTrackingEnv(sea_state=3, trajectory=trajectory, reference_timing="hull")
+    _, info = env.reset(seed=3, options={"initial_state": {"along_track_m": 1.5, "cross_track_m": 3.0}})
+    arc = [env.core.arc[0]]
+    obs = env.core.obs[0].copy()
+    for _ in range(300):
+        # a crude PD steering law keeps the hull near the path (positive angle turns to port)
+        o = asv_gym.decode_observation(obs)
+        a = np.clip(0.2 * o["cross_track_error"] + 1.5 * o["heading_error"] + 2.0 * o["r"], -1, 1)
+        obs, _, te, tr, info = env.step(np.array([a], np.float32))
+        arc.append(env.core.arc[0])
+        assert abs(info["along_track_error"]) < 0.01 * max(1.0, info["tracking_error"]) + 1e-3
+        assert info["tracking_error"] == pytest.approx(abs(info["cross_track_error"]), abs=0.02)
+        assert not te
+    assert np.all(np.diff(arc) >= 0) and arc[-1] > 10.0  # it moved on along the path
+    # the point is the closest point of the path (dense search over the table)
+    table = env.core.ref[0]
+    d = np.hypot(table[:, 0] - info["position"][0], table[:, 1] - info["position"][1])
+    assert info["tracking_error"] == pytest.approx(d.min(), abs=0.05)
 
 
 def test_terminated_when_the_tracking_error_exceeds_max_distance():
@@ -266,7 +297,9 @@ def test_cruise_speed_is_the_documented_1_68_m_s():
 
 
 def test_random_initial_offsets_lie_in_the_documented_ranges():
-    env = ASVTrackingEnv(sea_state=0)
+    # clock timing: with hull timing a start ahead of the path's origin is absorbed (the
+    # reference point starts at the hull's projection)
+    env = ASVTrackingEnv(sea_state=0, reference_timing="clock")
     rows = []
     for seed in range(150):
         _, info = env.reset(seed=seed)
@@ -279,7 +312,7 @@ def test_random_initial_offsets_lie_in_the_documented_ranges():
 
 
 def test_initial_state_option_sets_the_start():
-    env = ASVTrackingEnv(sea_state=0, trajectory="circle")
+    env = ASVTrackingEnv(sea_state=0, trajectory="circle", reference_timing="clock")
     init = {"along_track_m": 1.5, "cross_track_m": -3.0, "heading_error_rad": -0.25, "speed_m_s": 0.5}
     obs, info = env.reset(seed=1, options={"initial_state": init})
     assert info["along_track_error"] == pytest.approx(1.5) and info["cross_track_error"] == pytest.approx(-3.0)

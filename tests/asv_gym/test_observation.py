@@ -64,7 +64,7 @@ def test_errors_and_preview_mean_what_the_docs_say(along, cross):
     """Hull on the north-going line, aligned with it, ``along`` ahead and ``cross`` to starboard:
     the preview points are the reference ahead at U * preview_dt * j, in the hull frame (x
     forward, y starboard)."""
-    env = ASVTrackingEnv(sea_state=0, trajectory="line", n_preview=4, preview_dt_s=1.5)
+    env = ASVTrackingEnv(sea_state=0, trajectory="line", n_preview=4, preview_dt_s=1.5, reference_timing="clock")
     obs, info = env.reset(seed=0, options={"initial_state": {"along_track_m": along, "cross_track_m": cross,
                                                              "heading_error_rad": 0.0}})
     d = decode_observation(obs)

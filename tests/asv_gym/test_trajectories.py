@@ -171,7 +171,7 @@ def test_times_past_the_table_hold_the_last_point():
 
 @pytest.mark.parametrize("name", DETERMINISTIC)
 def test_env_reference_matches_the_trajectory_module(name):
-    env = ASVTrackingEnv(trajectory=name, sea_state=2, episode_s=60.0)
+    env = ASVTrackingEnv(trajectory=name, sea_state=2, episode_s=60.0, reference_timing="clock")
     _, info = env.reset(seed=0)
     tr = make_trajectory(name, env.reference_speed_m_s, 60.0, np.random.default_rng(0))
     for _ in range(300):
