@@ -45,6 +45,7 @@ from .waves import (
     W_Z2,
     drift_advance,
     normal_pair,
+    wave_equilibrium,
     wave_filter_advance,
     wave_filter_coefficients,
     wave_loads,
@@ -203,7 +204,11 @@ class BatchSimulator:
         """Put vehicle i at ``state`` (default: at rest at the origin) in the sea ``sea``.
 
         The wave filter starts in its stationary distribution (drawn from the kernel's
-        stream), so there is no wave spin-up transient.
+        stream), so there is no wave spin-up transient, and the hull starts floating on that
+        wave: the heave, roll and pitch of ``state`` are taken about the hull's hydrostatic
+        equilibrium on the initial wave (``waves.wave_equilibrium``; zero in calm water).
+        Dropped at z = 0 onto a 6 m sea the hull could sit 5 m off the surface, and the
+        drop transient (heave speeds of ~60 m/s) made RK4 diverge at h = 0.05 s.
         """
         self.state[i] = 0.0 if state is None else state
         self.actuator[i] = (steering_rad, thrust_fraction)
@@ -221,6 +226,10 @@ class BatchSimulator:
         self.wave[i] = 0.0
         if m0 > 0:
             _init_wave(self.wave[i], self.rng, i, math.sqrt(m0))
+            dz, dphi, dtheta = wave_equilibrium(self.wave[i], sv, float(self.state[i, 5]), self.packed)
+            self.state[i, 2] += dz
+            self.state[i, 3] += dphi
+            self.state[i, 4] += dtheta
 
     def step(self, command: np.ndarray | None = None) -> None:
         """Advance all vehicles one control step.

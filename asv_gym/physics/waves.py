@@ -212,6 +212,26 @@ def drift_advance(wave, rng, i, dt, P) -> None:
     wave[W_DELTA] = min(1.0, max(-1.0, d))
 
 
+def wave_equilibrium(wave, sea, psi: float, P) -> tuple[float, float, float]:
+    """(z, phi, theta) where the first-order loads of ``wave_loads`` on the current wave
+    balance the hydrostatic restoring of ``dynamics.state_derivative``: z = -f zeta,
+    sin(theta) = f s cos(beta), sin(phi) cos(theta) = -f s sin(beta); zeros in calm water.
+
+    ``wave`` (N_WAVE,) and ``sea`` (N_SEA,) are the vehicle's, ``psi`` its heading.
+    """
+    if sea[S_M0] <= 0.0:
+        return 0.0, 0.0, 0.0
+    beta = sea[S_DIR] - psi
+    cb, sb = math.cos(beta), math.sin(beta)
+    k = sea[S_K]
+    xx = 0.5 * k * (P[P_LWL] * abs(cb) + P[P_BWL] * abs(sb))
+    f = math.sin(xx) / xx if xx > 1e-9 else 1.0
+    slope = f * k * wave[W_Z1]
+    theta = math.asin(min(1.0, max(-1.0, slope * cb)))
+    phi = math.asin(min(1.0, max(-1.0, -slope * sb / math.cos(theta))))
+    return -f * wave[W_Z2], phi, theta
+
+
 @njit(cache=True, error_model="numpy")
 def wave_loads(wave, sea, psi, P, tau) -> None:
     """First-order (heave, roll, pitch) and drift (surge, sway) wave loads on one vehicle.

@@ -1,0 +1,176 @@
+"""Kinetics (``dynamics.py``): the paper's eqs. 1, 5, 8-9 and the marine-form extensions
+(added mass, Coriolis, damping, restoring), checked term by term on ``state_derivative``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from asv_gym.physics import KayakParams
+from asv_gym.physics.dynamics import (
+    N_STRIPS,
+    crossflow_drag,
+    delivered_thrust,
+    state_derivative,
+    thrust_force_and_moment,
+)
+from asv_gym.physics.params import GRAVITY_M_S2, P_CDT, RHO_WATER_KG_M3, pack_params
+
+
+def _random_states(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    x = np.zeros((n, 12))
+    x[:, 0:2] = rng.normal(0, 20, (n, 2))
+    x[:, 3] = rng.uniform(-0.8, 0.8, n)
+    x[:, 4] = rng.uniform(-0.6, 0.6, n)
+    x[:, 5] = rng.uniform(-math.pi, math.pi, n)
+    x[:, 6:9] = rng.normal(0, 1.0, (n, 3))
+    x[:, 9:12] = rng.normal(0, 0.7, (n, 3))
+    return x
+
+
+def test_thrust_is_eqs_8_and_9(params):
+    """F_thrust = [F cos a, F sin a, 0], M_thrust = [x_p, 0, 0] x F_thrust; with the thruster
+    aft (x_p < 0) a positive angle gives a negative (port) yaw moment."""
+    xp = params.thruster_x_m
+    assert xp < 0
+    for a in np.linspace(-params.max_steering_angle_rad, params.max_steering_angle_rad, 15):
+        F = 123.0
+        X, Y, N = thrust_force_and_moment(F, a, xp)
+        f = np.array([F * math.cos(a), F * math.sin(a), 0.0])
+        m = np.cross([xp, 0.0, 0.0], f)
+        np.testing.assert_allclose([X, Y, 0.0], f, atol=1e-12)
+        np.testing.assert_allclose([0.0, 0.0, N], m, atol=1e-12)
+        if a > 0:
+            assert N < 0
+        elif a < 0:
+            assert N > 0
+
+
+def test_delivered_thrust_matches_physics_md(params):
+    """150 N static, ~80 N at the 2.19 m/s top speed (physics.md sec. 2), linear in the
+    commanded fraction, never negative."""
+    P = pack_params(params)
+    assert delivered_thrust(1.0, 0.0, P) == pytest.approx(150.0)
+    assert delivered_thrust(1.0, 2.19, P) == pytest.approx(80.0, rel=0.03)
+    assert delivered_thrust(0.5, 1.0, P) == pytest.approx(0.5 * delivered_thrust(1.0, 1.0, P))
+    assert delivered_thrust(1.0, 10.0, P) == 0.0
+    assert delivered_thrust(0.0, 1.0, P) == 0.0
+
+
+def test_rigid_body_limit_is_paper_eqs_1_and_5(strip_loads):
+    """With M_A = 0, D = 0 and g = 0 the kinetics are the paper's eq. 5:
+    v_dot = -omega x v + F / m,  omega_dot = J^-1 (M - omega x J omega)."""
+    p = KayakParams(added_mass_surge_frac=0.0, added_mass_sway_frac=0.0, added_mass_heave_frac=0.0,
+                    added_mass_roll_frac=0.0, added_mass_pitch_frac=0.0, added_mass_yaw_frac=0.0)
+    P = strip_loads(p)
+    m = p.mass_kg
+    J = np.diag(p.inertia_kg_m2)
+    rng = np.random.default_rng(5)
+    out = np.empty(12)
+    for x in _random_states(50, 1):
+        tau = rng.normal(0, 40, 6)
+        state_derivative(x, tau, P, out)
+        v, w = x[6:9], x[9:12]
+        v_dot = -np.cross(w, v) + tau[0:3] / m
+        w_dot = np.linalg.solve(J, tau[3:6] - np.cross(w, J @ w))
+        np.testing.assert_allclose(out[6:9], v_dot, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(out[9:12], w_dot, rtol=1e-12, atol=1e-12)
+
+
+def test_coriolis_centripetal_forces_do_no_work(params, strip_loads):
+    """C(nu) (rigid body + added mass, Kirchhoff form) is skew-symmetric: with no damping,
+    restoring or loads the kinetic energy 1/2 nu^T M nu is conserved, d/dt = nu^T M nu_dot = 0."""
+    P = strip_loads(params)
+    M = params.mass_matrix_diag
+    out = np.empty(12)
+    for x in _random_states(100, 2):
+        state_derivative(x, np.zeros(6), P, out)
+        nu = x[6:12]
+        power = float(nu @ (M * out[6:12]))
+        scale = float(np.abs(nu * M * out[6:12]).sum()) + 1e-12
+        assert abs(power) < 1e-12 * scale + 1e-12
+        assert scale > 1e-3  # the Coriolis terms are not trivially zero
+
+
+def test_damping_dissipates_energy(params):
+    """With restoring and loads off, the kinetic energy strictly decreases for any motion."""
+    P = pack_params(params)
+    out = np.empty(12)
+    for x in _random_states(100, 3):
+        x[2:5] = 0.0  # no restoring (heave, roll, pitch at equilibrium)
+        state_derivative(x, np.zeros(6), P, out)
+        nu = x[6:12]
+        assert float(nu @ (params.mass_matrix_diag * out[6:12])) < 0
+
+
+def test_hull_at_rest_in_calm_water_is_in_equilibrium(params):
+    out = np.empty(12)
+    for psi in (0.0, 1.0, -2.5):
+        x = np.zeros(12)
+        x[0:2] = 5.0, -3.0
+        x[5] = psi
+        state_derivative(x, np.zeros(6), pack_params(params), out)
+        assert np.array_equal(out, np.zeros(12))
+
+
+def test_hydrostatic_restoring(params):
+    """Heave G33 = rho g C_w L B, roll G44 = m g GM_T (restoring moment G44 sin phi cos theta),
+    pitch G55 = rho g I_L; each pushes back toward the calm waterline, computed here from the
+    hull data independently of ``KayakParams.restoring_n``."""
+    p = params
+    rg = RHO_WATER_KG_M3 * GRAVITY_M_S2
+    L, B = p.waterline_length_m, p.waterline_beam_m
+    g33 = rg * p.waterplane_coefficient * L * B
+    g44 = p.mass_kg * GRAVITY_M_S2 * p.gm_transverse_m
+    g55 = rg * p.pitch_waterplane_inertia_factor * p.waterplane_coefficient * L**3 * B / 12.0
+    M = p.mass_matrix_diag
+    P = pack_params(p)
+    out = np.empty(12)
+    x = np.zeros(12)
+    x[2] = 0.03  # 3 cm deeper than the calm waterline (z down)
+    state_derivative(x, np.zeros(6), P, out)
+    assert out[8] == pytest.approx(-g33 * 0.03 / M[2], rel=1e-12)
+    x = np.zeros(12)
+    x[3] = 0.4
+    state_derivative(x, np.zeros(6), P, out)
+    assert out[9] == pytest.approx(-g44 * math.sin(0.4) / M[3], rel=1e-12)
+    x = np.zeros(12)
+    x[4] = -0.1
+    state_derivative(x, np.zeros(6), P, out)
+    assert out[10] == pytest.approx(-g55 * math.sin(-0.1) / M[4], rel=1e-12)
+
+
+def test_crossflow_drag_opposes_sway_and_yaw(params):
+    """Strip-theory cross-flow drag: pure sway v gives Y = -1/2 rho T C_d L |v| v and no yaw
+    moment (fore-aft symmetry); pure yaw r gives no sway force and N ~ -1/2 rho T C_d |r| r L^4/32."""
+    P = pack_params(params)
+    L = params.waterline_length_m
+    cdt = 0.5 * RHO_WATER_KG_M3 * params.draft_m * params.crossflow_drag_coefficient
+    assert P[P_CDT] == pytest.approx(cdt)
+    for v in (-1.0, -0.2, 0.3, 1.5):
+        Y, N = crossflow_drag(v, 0.0, P)
+        assert Y == pytest.approx(-cdt * L * abs(v) * v, rel=1e-12)
+        assert abs(N) < 1e-9
+    for r in (-0.5, 0.2, 1.0):
+        Y, N = crossflow_drag(0.0, r, P)
+        assert abs(Y) < 1e-9
+        assert N * r < 0
+        assert N == pytest.approx(-cdt * abs(r) * r * L**4 / 32, rel=0.05)  # the integral
+        xs = -L / 2 + (np.arange(N_STRIPS) + 0.5) * L / N_STRIPS
+        assert N == pytest.approx(-cdt * abs(r) * r * np.sum(np.abs(xs) ** 3) * L / N_STRIPS, rel=1e-12)
+
+
+def test_munk_moment_is_destabilising(params, strip_loads):
+    """A slender hull with A22 > A11 moving forward with a sway component yaws further away
+    from its velocity (Munk moment, C_A): u > 0, v > 0 (drifting to starboard) -> r_dot < 0."""
+    P = strip_loads(params)
+    x = np.zeros(12)
+    x[6], x[7] = 1.5, 0.2
+    out = np.empty(12)
+    state_derivative(x, np.zeros(6), P, out)
+    M = params.mass_matrix_diag
+    assert out[11] == pytest.approx(-(M[1] - M[0]) * 1.5 * 0.2 / M[5], rel=1e-12)
+    assert out[11] < 0

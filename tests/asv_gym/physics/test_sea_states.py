@@ -1,0 +1,82 @@
+"""Sea states: WMO codes 0-6 and the paper presets (``sea_states.py``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from asv_gym.physics import SEA_STATES, get_sea_state, sample_sea
+from asv_gym.physics.waves import fit_damping_ratio
+
+HS_RANGES = {0: (0.0, 0.0), 1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4: (1.25, 2.5), 5: (2.5, 4.0),
+             6: (4.0, 6.0)}  # physics.md sec. 3
+
+
+@pytest.mark.parametrize("bad", [7, -1, "7", "rough", "Paper", 3.5, True, None])
+def test_unknown_sea_state_raises_naming_the_valid_ones(bad, params):
+    for call in (lambda: get_sea_state(bad), lambda: sample_sea(bad, np.random.default_rng(0), params)):
+        with pytest.raises(ValueError) as e:
+            call()
+        msg = str(e.value)
+        assert "0-6" in msg and "'paper'" in msg and "'paper_consistent'" in msg, msg
+
+
+@pytest.mark.parametrize("key", [3, "3", np.int64(3)])
+def test_codes_look_up_by_int_or_string(key):
+    assert get_sea_state(key) is SEA_STATES["3"]
+
+
+@pytest.mark.parametrize("code", list(HS_RANGES))
+def test_sampled_hs_lies_in_the_code_range_and_peak_follows_pm(code, params):
+    lo, hi = HS_RANGES[code]
+    assert get_sea_state(code).hs_range_m == (lo, hi)
+    rng = np.random.default_rng(100 + code)
+    seas = [sample_sea(code, rng, params) for _ in range(300)]
+    hs = np.array([s.hs_m for s in seas])
+    assert np.all(hs >= lo) and np.all(hs <= hi)
+    if hi > lo:  # uniform over the range: the draws cover it
+        assert hs.min() < lo + 0.05 * (hi - lo) and hs.max() > hi - 0.05 * (hi - lo)
+    for s in seas:
+        assert s.code == code and s.spectrum == "mpm"
+        assert -math.pi <= s.direction_rad <= math.pi
+        if s.hs_m > 0:
+            # fully developed PM: w0 sqrt(Hs) = 1.25, Tp ~ 5.03 sqrt(Hs)
+            assert s.w0_rad_s * math.sqrt(s.hs_m) == pytest.approx(1.25)
+            assert s.tp_s == pytest.approx(5.03 * math.sqrt(s.hs_m), rel=0.01)
+            assert s.damping_ratio == fit_damping_ratio("mpm")
+            assert s.drift_force_n > 0
+        else:
+            assert s.w0_rad_s == 0 and s.drift_force_n == 0
+
+
+def test_drift_force_grows_with_wave_height(params):
+    seas = sorted((sample_sea(c, np.random.default_rng(c), params) for c in range(2, 7)), key=lambda s: s.hs_m)
+    f = [s.drift_force_n for s in seas]
+    assert all(a < b for a, b in zip(f, f[1:], strict=False))
+
+
+def test_paper_presets(params):
+    """'paper': the paper's day taken literally, Hs 0.8 m and 0.5 Hz (w0 = pi); 'paper_consistent':
+    Hs 0.43 m and w0 sqrt(Hs) = 1.75; both JONSWAP (gamma 3.3)."""
+    s = sample_sea("paper", np.random.default_rng(0), params)
+    assert s.hs_m == 0.8 and s.w0_rad_s == math.pi and s.tp_s == pytest.approx(2.0)
+    assert s.spectrum == "jonswap" and s.damping_ratio == fit_damping_ratio("jonswap")
+    c = sample_sea("paper_consistent", np.random.default_rng(0), params)
+    assert c.hs_m == 0.43 and c.w0_rad_s * math.sqrt(0.43) == pytest.approx(1.75)
+    assert c.spectrum == "jonswap"
+    # literal 0.5 Hz sea: wavelength 2 pi g / w0^2 ~ 6.2 m (physics.md sec. 3)
+    assert 2 * math.pi / s.wavenumber_rad_m == pytest.approx(6.24, abs=0.05)
+
+
+def test_realisation_is_a_function_of_the_generator(params):
+    """Same seed -> same realisation; a fixed direction leaves Hs and the noise seed unchanged
+    (the draw order is fixed); different seeds -> different realisations."""
+    a = sample_sea(4, np.random.default_rng(9), params)
+    b = sample_sea(4, np.random.default_rng(9), params)
+    assert a == b
+    d = sample_sea(4, np.random.default_rng(9), params, direction_rad=1.0)
+    assert d.direction_rad == 1.0 and d.hs_m == a.hs_m and d.noise_seed == a.noise_seed
+    c = sample_sea(4, np.random.default_rng(10), params)
+    assert c.noise_seed != a.noise_seed and c.hs_m != a.hs_m
