@@ -43,16 +43,14 @@ from ..physics.sea_states import SeaRealisation, get_sea_state, sample_sea
 from ..physics.simulator import (
     C_ACT,
     C_CMD,
-    C_SEA,
     C_STATE,
     C_WAVE,
-    N_STATE,
     SIM_COLUMNS,
     BatchSimulator,
     advance_vehicle,
     compile_twice,
 )
-from ..physics.waves import N_SEA, N_WAVE, W_Z2
+from ..physics.waves import W_Z2
 from ..trajectories import (
     DS_M,
     HOVER_SPEED_M_S,
@@ -319,7 +317,6 @@ class TrackingCore:
         self.n = int(num_vehicles)
         p = config.params
         self.sim = BatchSimulator(self.n, p, config.physics_dt, config.control_dt, extra_columns=ENV_COLUMNS)
-        buf = self.sim.buf
         self.obs_dim = observation_size(config.n_preview)
         self.obs_low, self.obs_high = observation_bounds(config.max_distance_m, p.max_steering_angle_rad,
                                                          config.n_preview)
@@ -328,11 +325,6 @@ class TrackingCore:
         self.horizon_s = config.episode_s + config.n_preview * config.preview_dt_s + 10.0
         self.ref_len = int(math.ceil(max(u_ref, HOVER_SPEED_M_S) * self.horizon_s / DS_M)) + 2
         self.ref = np.zeros((self.n, self.ref_len, 4))
-        self.ref_speed = buf[:, E_REF_SPEED]
-        self.t = buf[:, E_TIME]
-        self.arc = buf[:, E_ARC]
-        self.reward = buf[:, E_REWARD]
-        self.info = buf[:, E_INFO:E_INFO + N_INFO]
         self.steps = np.zeros(self.n, dtype=np.int64)
         self.obs = np.zeros((self.n, self.obs_dim), dtype=np.float32)
         self.terminated = np.zeros(self.n, dtype=np.bool_)
@@ -353,10 +345,7 @@ class TrackingCore:
         self._amax = p.max_steering_angle_rad
         self._u_ref = u_ref
         self._traj_cache: dict[str, Any] = {}
-        self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
-        self._cruise = config.cruise_thrust
-        self._step_args = (buf, self.sim.rng, self.sim.status, self.steps, self.terminated, self.obs, self.ref,
-                           self.sim.work, self.consts)
+        self._bind_views()
         self.seas: list[SeaRealisation | None] = [None] * self.n
         self.sea_arrays: dict[str, np.ndarray] = {
             "name": np.full(self.n, "", dtype=object), "code": np.zeros(self.n, dtype=np.int64),
@@ -368,20 +357,19 @@ class TrackingCore:
         # pickle (and deepcopy) turn every view into the simulator's buffer into an
         # independent copy: rebind them, or the unpickled env would ignore its actions and
         # report stale rewards and infos
+        # (the simulator rebinds its own views in BatchSimulator.__setstate__)
         self.__dict__.update(state)
+        self._bind_views()
+
+    def _bind_views(self) -> None:
         sim = self.sim
         buf = sim.buf
-        sim.state = buf[:, C_STATE:C_STATE + N_STATE]
-        sim.actuator = buf[:, C_ACT:C_ACT + 2]
-        sim.wave = buf[:, C_WAVE:C_WAVE + N_WAVE]
-        sim.sea = buf[:, C_SEA:C_SEA + N_SEA]
-        sim.command = buf[:, C_CMD:C_CMD + 2]
         self.ref_speed = buf[:, E_REF_SPEED]
         self.t = buf[:, E_TIME]
         self.arc = buf[:, E_ARC]
         self.reward = buf[:, E_REWARD]
         self.info = buf[:, E_INFO:E_INFO + N_INFO]
-        self._rows = list(buf) if self.n <= 16 else []
+        self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
         self._step_args = (buf, sim.rng, sim.status, self.steps, self.terminated, self.obs, self.ref, sim.work,
                            self.consts)
 

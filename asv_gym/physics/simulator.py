@@ -188,16 +188,25 @@ class BatchSimulator:
         self.control_dt = float(control_dt)
         self.n_sub = int(n_sub)
         self.buf = np.zeros((self.n, SIM_COLUMNS + int(extra_columns)))
-        self.state = self.buf[:, C_STATE:C_STATE + N_STATE]
-        self.actuator = self.buf[:, C_ACT:C_ACT + 2]
-        self.wave = self.buf[:, C_WAVE:C_WAVE + N_WAVE]
-        self.sea = self.buf[:, C_SEA:C_SEA + N_SEA]
-        self.command = self.buf[:, C_CMD:C_CMD + 2]
+        self._bind_views()
         self.rng = np.zeros(self.n, dtype=np.uint64)
         self.status = np.zeros(self.n, dtype=np.int8)
         self.work = np.zeros((self.n, N_WORK, N_STATE))
         self.parallel = self.n >= PARALLEL_THRESHOLD
         self._kernel = _step_parallel if self.parallel else _step_serial
+
+    def _bind_views(self) -> None:
+        buf = self.buf
+        self.state = buf[:, C_STATE:C_STATE + N_STATE]
+        self.actuator = buf[:, C_ACT:C_ACT + 2]
+        self.wave = buf[:, C_WAVE:C_WAVE + N_WAVE]
+        self.sea = buf[:, C_SEA:C_SEA + N_SEA]
+        self.command = buf[:, C_CMD:C_CMD + 2]
+
+    def __setstate__(self, state: dict) -> None:
+        # pickle and deepcopy turn the views into independent copies: rebind them to buf
+        self.__dict__.update(state)
+        self._bind_views()
 
     def reset_vehicle(self, i: int, sea: SeaRealisation, state: np.ndarray | None = None,
                       steering_rad: float = 0.0, thrust_fraction: float = 0.0) -> None:
