@@ -192,10 +192,11 @@ METHOD_TEXT = [
     f"P(beats {REFERENCE_POLICY}) = fraction of paired episodes (same seed) where the policy's RMS error is lower "
     "than the Lyapunov baseline's (ties count half), with a bootstrap CI over episodes.",
     "Tracking error vs cross-track error: in the fixed-thrust 'rudder' action mode (the paper's setting) the policy "
-    "only steers; the along-track error (falling behind or running ahead of the time-parameterised reference point, "
-    "e.g. when waves slow the hull) is not controllable by the policy. The RMS cross-track error, the component the "
-    "rudder controls, is therefore reported alongside (RMS, time within 0.5 m and convergence time of |cross-track| "
-    "< 1 m); the along-track RMS is listed for completeness.",
+    "only steers and cannot control its progress along the path, so the env's default reference timing there is "
+    "'hull': the reference point is the hull's projection on the path and the tracking error is the distance to "
+    "the path (along-track error ~0). With 'clock' timing (default in 'rudder_thrust' mode) the reference point "
+    "moves at the reference speed and the along-track error counts. The cross-track error and the along-track RMS "
+    "are reported alongside (RMS, time within 0.5 m and convergence time of |cross-track| < 1 m).",
     "An episode that terminates (tracking error > 50 m, capsize) contributes its samples up to the termination; the "
     "'terminated' column counts such episodes, and they count as never converged.",
 ]
