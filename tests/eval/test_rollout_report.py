@@ -98,7 +98,7 @@ def test_report_images_exist_and_html_inlines_them(small_report) -> None:
     md = (out / "report.md").read_text()
     for name in pngs:
         assert f"]({name})" in md
-    assert "not controllable" in md and "RMS cross-track" in md
+    assert "cannot control its progress" in md and "RMS cross-track" in md
     html = (out / "report.html").read_text()
     assert html.count('src="data:image/png;base64,') == len(pngs)
     assert not re.search(r'src="[^"]*\.png"', html)
