@@ -53,35 +53,31 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _parse_unique(values: list[str], check: Any, what: str, convert: Any = str) -> list[Any]:
+    """Each value converted and checked (its ValueError becomes a UsageError), no repeats."""
+    out: list[Any] = []
+    for v in values:
+        x = convert(v)
+        try:
+            check(x)
+        except ValueError as e:
+            raise UsageError(str(e)) from None
+        if x in out:
+            raise UsageError(f"{what} {v!r} given twice")
+        out.append(x)
+    return out
+
+
 def parse_sea_states(values: list[str]) -> list[Any]:
     from asv_gym.physics.sea_states import get_sea_state
 
-    out: list[Any] = []
-    for v in values:
-        s: Any = int(v) if v.isdigit() else v
-        try:
-            get_sea_state(s)
-        except ValueError as e:
-            raise UsageError(str(e)) from None
-        if s in out:
-            raise UsageError(f"sea state {v!r} given twice")
-        out.append(s)
-    return out
+    return _parse_unique(values, get_sea_state, "sea state", lambda v: int(v) if v.isdigit() else v)
 
 
 def parse_trajectories(values: list[str]) -> list[str]:
     from asv_gym.trajectories import check_trajectory_name
 
-    out: list[str] = []
-    for v in values:
-        try:
-            check_trajectory_name(v)
-        except ValueError as e:
-            raise UsageError(str(e)) from None
-        if v in out:
-            raise UsageError(f"trajectory {v!r} given twice")
-        out.append(v)
-    return out
+    return _parse_unique(values, check_trajectory_name, "trajectory")
 
 
 def check_target(out: Path) -> None:
