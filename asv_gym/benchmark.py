@@ -2,10 +2,11 @@
 
 Measures, in one process and interleaved (so machine noise hits all alike), env-steps per
 second of gymnasium's Pendulum-v1 (reference), ``gym.make("asv_gym:ASVTracking-v0")`` and
-the native vector env at N = 1, 64 and 1024 (``gym.make_vec``, vector entry point), each
-the median of R timed runs. Actions are zero (steering centred, cruise thrust); finished
-episodes are reset (single envs by the loop, the vector env by its NEXT_STEP autoreset),
-so reset costs are included.
+the native vector env at N = 1, 64 and 1024 (``gym.make_vec``, vector entry point), plus
+vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 (keys
+``kernel_1``, ``kernel_1024``), each the median of R timed runs. Actions are zero (steering
+centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
+env by its NEXT_STEP autoreset), so reset costs are included.
 """
 
 from __future__ import annotations
@@ -57,6 +58,26 @@ def _vector_rate(env: gym.vector.VectorEnv, seconds: float) -> float:
             return n / dt
 
 
+def _kernel_rate(n: int, seconds: float) -> float:
+    """Vehicle-control-steps/s of the bare compiled simulator (no env), sea state 3."""
+    from asv_gym.physics import BatchSimulator, sample_sea
+
+    sim = BatchSimulator(n)
+    rng = np.random.default_rng(0)
+    for i in range(n):
+        sim.reset_vehicle(i, sample_sea(3, rng, sim.params), thrust_fraction=0.5)
+    sim.command[:] = (0.05, 0.5)  # a steady turn keeps every vehicle in the valid domain
+    sim.step()
+    k, t0 = 0, time.perf_counter()
+    while True:
+        for _ in range(20):
+            sim.step()
+        k += 20 * n
+        dt = time.perf_counter() - t0
+        if dt >= seconds:
+            return k / dt
+
+
 def run(seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
     """Median env-steps/s of each configuration (keys as in ``--json``)."""
     benches: dict[str, Callable[[], float]] = {}
@@ -67,6 +88,8 @@ def run(seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
     for n in VECTOR_SIZES:
         venv = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=n, vectorization_mode="vector_entry_point")
         benches[f"vector_{n}"] = (lambda v: lambda: _vector_rate(v, seconds))(venv)
+    for n in (1, 1024):
+        benches[f"kernel_{n}"] = (lambda m: lambda: _kernel_rate(m, seconds))(n)
     samples: dict[str, list[float]] = {k: [] for k in benches}
     for _ in range(repeats):
         for k, f in benches.items():
@@ -88,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     ref = res["pendulum_v1"]
     print(f"{'configuration':<28}{'env-steps/s':>14}{'x Pendulum-v1':>16}")
-    labels = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v0 (gym.make)"}
+    labels = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v0 (gym.make)",
+              "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024"}
     for k, v in res.items():
         label = labels[k] if k in labels else f"vector env, N = {k.split('_')[1]}"
         print(f"{label:<28}{v:>14,.0f}{v / ref:>16.2f}")
