@@ -1,0 +1,40 @@
+"""Helpers for the train tests: tiny configs (seconds per run) and the subprocess environment."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+REPO = Path(__file__).resolve().parents[2]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+# tiny nets, short episodes (10 s = 100 steps, so autoresets happen), frequent eval/checkpoints
+TINY: dict[str, dict[str, Any]] = {
+    "ppo": {"n_timesteps": 512, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1,
+            "policy_kwargs": {"net_arch": {"pi": [8, 8], "vf": [8, 8]}}, "eval_freq": 256, "eval_episodes": 2,
+            "eval_envs": 2, "save_freq": 256},
+    "sac": {"n_timesteps": 300, "n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000,
+            "policy_kwargs": {"net_arch": [8, 8]}, "eval_freq": 150, "eval_episodes": 2, "eval_envs": 2,
+            "save_freq": 100, "save_replay_buffer": True},
+}
+TINY_ENV = {"episode_s": 10.0}
+
+
+def tiny_config(algo: str, **extra: Any) -> dict[str, Any]:
+    from train import config as C
+
+    over = {**TINY[algo], **extra}
+    over["env_kwargs"] = {**TINY_ENV, **over.get("env_kwargs", {})}
+    return C.resolve(algo, None, over)
+
+
+def subprocess_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    env["OMP_NUM_THREADS"] = "1"
+    return env
+
+

@@ -1,0 +1,20 @@
+"""Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v0`` vector env, and pickle-free export.
+
+``python -m train --algo ppo`` trains; ``python -m train.export RUN_DIR`` exports;
+``train.load_policy(path)`` loads an exported policy for inference.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["ExportedPolicy", "PolicyFileError", "load_policy"]
+
+
+def __getattr__(name: str) -> Any:
+    # lazy: ``python -m train --help`` / flag errors should not pay for importing torch
+    if name in __all__:
+        from . import export
+
+        return getattr(export, name)
+    raise AttributeError(f"module 'train' has no attribute {name!r}")

@@ -1,0 +1,105 @@
+"""``python -m train`` / ``asv-train``: train PPO or SAC on ``ASVTracking-v0``.
+
+Examples::
+
+    python -m train --algo ppo --timesteps 2000000 --out runs/ppo_s0
+    python -m train --algo sac -p policy_kwargs.net_arch=[64,64] -p gradient_steps=2
+    python -m train --resume runs/ppo_s0          # after a crash / SIGKILL
+
+Config: ``train/configs/<algo>.yaml`` (or ``--config FILE``), then the flags below, then
+``-p key=value`` items (YAML values, dotted keys for nested ones). Every key and value is
+checked before training starts; a bad one exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+
+def _sea_state(s: str) -> int | str:
+    return int(s) if s.lstrip("-").isdigit() else s
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m train", description="Train PPO/SAC on ASVTracking-v0.",
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="Hyper-parameters: train/configs/ppo.yaml, train/configs/sac.yaml.")
+    p.add_argument("--algo", choices=("ppo", "sac"), help="algorithm (required unless --resume)")
+    p.add_argument("--config", metavar="FILE", help="YAML config (default: train/configs/<algo>.yaml)")
+    p.add_argument("--timesteps", type=int, metavar="N", help="total timesteps (n_timesteps)")
+    p.add_argument("--seed", type=int, metavar="S", help="training seed (asv_gym.seeds training range)")
+    p.add_argument("--n-envs", type=int, metavar="K", help="number of vehicles in the vector env")
+    p.add_argument("--sea-states", nargs="+", type=_sea_state, metavar="SEA",
+                   help="sea states drawn per episode (WMO codes 0-6, 'paper', 'paper_consistent')")
+    p.add_argument("--trajectories", nargs="+", metavar="TRAJ", help="trajectories drawn per episode")
+    p.add_argument("--out", metavar="DIR", help="run folder (default runs/<algo>_s<seed>_<time>)")
+    p.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its latest checkpoint")
+    p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config key (YAML value; dotted keys for nested: policy_kwargs.net_arch=[64,64])")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    argv_list = list(sys.argv[1:] if argv is None else argv)
+    for name in ("timesteps", "n_envs"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            parser.error(f"--{name.replace('_', '-')} must be >= 1, got {v}")
+
+    from . import config as C
+    from .trainer import RunError, train
+
+    overrides: dict[str, Any] = {}
+    if args.timesteps is not None:
+        overrides["n_timesteps"] = args.timesteps
+    if args.seed is not None:
+        overrides["seed"] = args.seed
+    if args.n_envs is not None:
+        overrides["n_envs"] = args.n_envs
+    env_over: dict[str, Any] = {}
+    if args.sea_states:
+        env_over["sea_state"] = args.sea_states
+    if args.trajectories:
+        env_over["trajectory"] = args.trajectories
+    if env_over:
+        overrides["env_kwargs"] = env_over
+
+    try:
+        if args.resume:
+            run = Path(args.resume)
+            if not (run / "config.yaml").exists():
+                parser.error(f"--resume {run}: no config.yaml there (not a training run)")
+            changing = [f for f in ("config", "seed", "n_envs", "sea_states", "trajectories", "out")
+                        if getattr(args, f)] + (["-p"] if args.param else [])
+            if changing:
+                parser.error(f"--resume continues a run with its saved config; drop {', '.join(changing)} "
+                             "(only --timesteps and --no-progress may change)")
+            cfg = C.load_yaml(run / "config.yaml")
+            if args.algo and args.algo != cfg.get("algo"):
+                parser.error(f"--algo {args.algo} but {run} is a {cfg.get('algo')} run")
+            if args.timesteps is not None:
+                cfg["n_timesteps"] = args.timesteps
+            cfg = C.validate({**C.FRAMEWORK_KEYS, **cfg})
+            out = run
+        else:
+            if not args.algo:
+                parser.error("--algo is required (or --resume DIR)")
+            cfg = C.resolve(args.algo, args.config, overrides, args.param)
+            stamp = time.strftime("%Y%m%d_%H%M%S")
+            out = Path(args.out) if args.out else Path("runs") / f"{args.algo}_s{cfg['seed']}_{stamp}"
+        train(cfg, out, progress=not args.no_progress, resume=bool(args.resume), argv=argv_list,
+              args={k: v for k, v in vars(args).items()})
+    except (C.ConfigError, RunError) as e:
+        parser.error(str(e))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

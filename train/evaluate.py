@@ -1,0 +1,82 @@
+"""Quick held-out check of an exported policy: RMS tracking error on TEST seeds (asv_gym.seeds).
+
+``python -m train.evaluate POLICY [--sea-state 3] [--trajectory line] [--episodes 20] [--split test|validation]``
+
+Choose between candidate policies on ``--split validation`` and report ``test`` numbers only
+for the chosen one (the test seeds stay unseen by every choice).
+
+Per episode: RMS of ``info["tracking_error"]`` over its steps (1200 at the defaults, fewer if it
+terminates); reported: mean / median / max over episodes, mean return, terminations. The
+project's reported evaluation is ``python -m eval``; this is the trainer's own sanity check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+from asv_gym.envs.vector import ASVTrackingVectorEnv
+from asv_gym.seeds import test_seeds, validation_seed
+
+from .export import ExportedPolicy, load_policy
+
+
+def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajectory: str = "line",
+                        episodes: int = 20, seed_offset: int = 0, split: str = "test",
+                        **env_kwargs: Any) -> dict[str, Any]:
+    """Run ``episodes`` test-seed episodes in parallel (one vector env; steps after an episode ends are ignored)."""
+    env = ASVTrackingVectorEnv(episodes, sea_state=sea_state, trajectory=trajectory,
+                               autoreset_mode=AutoresetMode.NEXT_STEP, **env_kwargs)
+    policy.check_env(env) if hasattr(policy, "check_env") else None
+    if split == "test":
+        seeds, seed_desc = test_seeds(episodes, seed_offset), f"test_seeds({episodes}, {seed_offset})"
+    elif split == "validation":
+        # offset 10_000: clear of the seeds the training-time EvalCallback uses
+        first = validation_seed(10_000 + seed_offset, episodes)
+        seeds, seed_desc = [first + k for k in range(episodes)], f"validation {first}..{first + episodes - 1}"
+    else:
+        raise ValueError(f"split {split!r}; valid: test, validation")
+    obs, _ = env.reset(seed=seeds)
+    active = np.ones(episodes, dtype=bool)
+    sq, n, ret = np.zeros(episodes), np.zeros(episodes), np.zeros(episodes)
+    terminated_any = np.zeros(episodes, dtype=bool)
+    while active.any():
+        act, _ = policy.predict(obs, deterministic=True)
+        act = np.where(active[:, None], act, 0.0)
+        obs, r, term, trunc, info = env.step(act)
+        e = info["tracking_error"]
+        sq[active] += e[active] ** 2
+        n[active] += 1
+        ret[active] += r[active]
+        terminated_any |= term & active
+        active &= ~(term | trunc)
+    env.close()
+    rms = np.sqrt(sq / np.maximum(n, 1))
+    return {"sea_state": sea_state, "trajectory": trajectory, "episodes": episodes,
+            "rms_tracking_error_mean": float(rms.mean()), "rms_tracking_error_median": float(np.median(rms)),
+            "rms_tracking_error_max": float(rms.max()), "return_mean": float(ret.mean()),
+            "terminated": int(terminated_any.sum()), "seeds": seed_desc}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n")[0])
+    p.add_argument("policy", help="exported policy folder or policy.json")
+    p.add_argument("--sea-state", default="3", help="sea state (default 3)")
+    p.add_argument("--trajectory", nargs="+", default=["line"], help="trajectories, one evaluation each")
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--split", choices=("test", "validation"), default="test")
+    args = p.parse_args(argv)
+    sea: Any = int(args.sea_state) if args.sea_state.isdigit() else args.sea_state
+    policy = load_policy(args.policy)
+    for traj in args.trajectory:
+        print(json.dumps(evaluate_policy_rms(policy, sea, traj, args.episodes, split=args.split)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

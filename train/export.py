@@ -1,0 +1,375 @@
+"""Pickle-free policy export: ``policy.safetensors`` (weights + normalisation) and ``policy.json``.
+
+SB3 zips are unsafe on untrusted files (``cloudpickle.loads`` on ``":serialized:"`` fields,
+``torch.load(weights_only=False)``, pickled VecNormalize). An exported policy holds only the
+deterministic actor as tensors plus a JSON description; ``load_policy`` parses both with
+``json`` and ``safetensors`` (no code is ever executed from a file) and rebuilds the actor in
+plain torch.
+
+Deterministic action, as SB3's ``predict(deterministic=True)``:
+
+* PPO: ``clip(mean(obs_n), low, high)``, ``mean`` = ``action_net(policy_net(obs_n))``;
+* SAC: ``low + (tanh(mu(latent_pi(obs_n))) + 1) / 2 * (high - low)``;
+
+with ``obs_n = clip((obs - mean) / sqrt(var + epsilon), -clip_obs, clip_obs)`` (VecNormalize's
+running statistics, computed in float64 and cast to float32 as SB3 does).
+
+CLI: ``python -m train.export RUN_DIR [--out DIR] [--which best|final|latest]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from safetensors.numpy import load as st_load
+from safetensors.numpy import save as st_save
+from torch import nn
+
+from .io import atomic_write_bytes, atomic_write_json
+
+FORMAT = "asv-gym-policy"
+FORMAT_VERSION = 1
+WEIGHTS_NAME = "policy.safetensors"
+META_NAME = "policy.json"
+MAX_JSON_BYTES = 4 << 20
+MAX_TENSOR_BYTES = 64 << 20
+ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
+                                           "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
+_ACT_NAMES = {cls: name for name, cls in ACTIVATIONS.items()}
+
+
+class PolicyFileError(ValueError):
+    """An exported policy that is missing, corrupt, unsafe or made for other spaces."""
+
+
+# ---------------------------------------------------------------------- export
+def _linear_stack(seq: nn.Module, head: nn.Linear) -> tuple[list[nn.Linear], str]:
+    layers = [m for m in seq.modules() if isinstance(m, nn.Linear)] + [head]
+    acts = {type(m) for m in seq.modules() if type(m) in _ACT_NAMES}
+    others = [m for m in seq.modules() if not isinstance(m, (nn.Linear, nn.Sequential)) and type(m) not in _ACT_NAMES]
+    if others or len(acts) > 1:
+        raise ValueError(f"cannot export actor with modules {others or acts}: only Linear + one activation")
+    act = _ACT_NAMES[acts.pop()] if acts else "tanh"
+    return layers, act
+
+
+def _space_json(space: Any) -> dict[str, Any]:
+    return {"shape": list(space.shape), "low": np.asarray(space.low, dtype=np.float64).ravel().tolist(),
+            "high": np.asarray(space.high, dtype=np.float64).ravel().tolist(), "dtype": str(space.dtype)}
+
+
+def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[str, Any] | None = None,
+                  source: str | None = None) -> Path:
+    """Write ``policy.safetensors`` + ``policy.json`` for a trained PPO/SAC ``model`` into ``out_dir``."""
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+
+    from .trainer import versions
+
+    policy = model.policy
+    if isinstance(model, PPO):
+        algo, output = "ppo", "linear_clip"
+        if policy.use_sde or policy.squash_output:
+            raise ValueError("export supports PPO without gSDE / squash_output")
+        extractor = policy.pi_features_extractor if hasattr(policy, "pi_features_extractor") else \
+            policy.features_extractor
+        layers, act = _linear_stack(policy.mlp_extractor.policy_net, policy.action_net)
+    elif isinstance(model, SAC):
+        algo, output = "sac", "tanh_scale"
+        actor = policy.actor
+        if actor.use_sde:
+            raise ValueError("export supports SAC without gSDE")
+        extractor = actor.features_extractor
+        layers, act = _linear_stack(actor.latent_pi, actor.mu)
+    else:
+        raise ValueError(f"cannot export {type(model).__name__}: only PPO and SAC")
+    if not isinstance(extractor, FlattenExtractor):
+        raise ValueError(f"cannot export features extractor {type(extractor).__name__}")
+    obs_space, act_space = model.observation_space, model.action_space
+    sizes = [int(layers[0].in_features)] + [int(m.out_features) for m in layers]
+    tensors: dict[str, np.ndarray] = {}
+    for k, m in enumerate(layers):
+        tensors[f"layers.{k}.weight"] = m.weight.detach().cpu().numpy().astype(np.float32)
+        tensors[f"layers.{k}.bias"] = m.bias.detach().cpu().numpy().astype(np.float32)
+    norm_obs = bool(vecnormalize is not None and vecnormalize.norm_obs)
+    if norm_obs:
+        tensors["obs_mean"] = np.asarray(vecnormalize.obs_rms.mean, dtype=np.float64)
+        tensors["obs_var"] = np.asarray(vecnormalize.obs_rms.var, dtype=np.float64)
+        tensors["obs_clip"] = np.array([vecnormalize.clip_obs], dtype=np.float64)
+        tensors["obs_epsilon"] = np.array([vecnormalize.epsilon], dtype=np.float64)
+    blob = st_save(tensors, metadata={"format": FORMAT})
+    cfg = cfg or {}
+    env_kwargs = dict(cfg.get("env_kwargs", {}))
+    meta = {
+        "format": FORMAT, "format_version": FORMAT_VERSION, "algo": algo,
+        "architecture": {"layer_sizes": sizes, "activation": act, "output": output},
+        "observation_space": _space_json(obs_space), "action_space": _space_json(act_space),
+        "normalization": {"obs": norm_obs,
+                          "clip_obs": float(vecnormalize.clip_obs) if norm_obs else None,
+                          "epsilon": float(vecnormalize.epsilon) if norm_obs else None},
+        "env_id": "ASVTracking-v0", "env_kwargs": env_kwargs,
+        "training": {"seed": cfg.get("seed"), "num_timesteps": int(model.num_timesteps),
+                     "n_envs": cfg.get("n_envs"), "source": source, "config": cfg},
+        "versions": versions(),
+        "tensors_sha256": hashlib.sha256(blob).hexdigest(),
+    }
+    out = Path(out_dir)
+    atomic_write_bytes(out / WEIGHTS_NAME, blob)
+    atomic_write_json(out / META_NAME, meta)
+    return out
+
+
+# ---------------------------------------------------------------------- loading
+def _resolve(path: str | Path) -> tuple[Path, Path]:
+    p = Path(path)
+    if p.is_dir():
+        return p / META_NAME, p / WEIGHTS_NAME
+    if p.suffix == ".json":
+        return p, p.with_suffix(".safetensors")
+    if p.suffix == ".safetensors":
+        return p.with_suffix(".json"), p
+    raise PolicyFileError(f"{p}: give a folder, a .json or a .safetensors file of an exported policy")
+
+
+def _read(p: Path, limit: int) -> bytes:
+    if not p.is_file():
+        raise PolicyFileError(f"policy file {p} is missing")
+    size = p.stat().st_size
+    if size > limit:
+        raise PolicyFileError(f"policy file {p} is {size} bytes (limit {limit}): not an exported policy")
+    return p.read_bytes()
+
+
+def _find_serialized(x: Any, where: str = "") -> str | None:
+    if isinstance(x, str):
+        return where if x.startswith(":serialized:") or ":serialized:" in x[:64] else None
+    if isinstance(x, dict):
+        for k, v in x.items():
+            if ":serialized:" in str(k):
+                return f"{where}.{k}"
+            hit = _find_serialized(v, f"{where}.{k}")
+            if hit:
+                return hit
+    if isinstance(x, list):
+        for i, v in enumerate(x):
+            hit = _find_serialized(v, f"{where}[{i}]")
+            if hit:
+                return hit
+    return None
+
+
+def _space(meta: dict[str, Any], key: str, where: Path) -> tuple[tuple[int, ...], np.ndarray, np.ndarray]:
+    s = meta.get(key)
+    try:
+        shape = tuple(int(n) for n in s["shape"])
+        low = np.asarray(s["low"], dtype=np.float64)
+        high = np.asarray(s["high"], dtype=np.float64)
+        if low.size != int(np.prod(shape)) or high.size != low.size:
+            raise ValueError("low/high do not match shape")
+    except (TypeError, KeyError, ValueError) as e:
+        raise PolicyFileError(f"{where}: bad {key}: {e}") from None
+    return shape, low.reshape(shape), high.reshape(shape)
+
+
+class ExportedPolicy:
+    """Deterministic inference policy rebuilt from an export (pure torch; no SB3 needed)."""
+
+    def __init__(self, meta: dict[str, Any], tensors: dict[str, np.ndarray], where: Path) -> None:
+        self.meta = meta
+        self.algo: str = meta["algo"]
+        arch = meta["architecture"]
+        sizes = [int(n) for n in arch["layer_sizes"]]
+        act_cls = ACTIVATIONS[arch["activation"]]
+        self.obs_shape, self.obs_low, self.obs_high = _space(meta, "observation_space", where)
+        self.act_shape, act_low, act_high = _space(meta, "action_space", where)
+        self.action_low = act_low.astype(np.float32)
+        self.action_high = act_high.astype(np.float32)
+        if sizes[0] != int(np.prod(self.obs_shape)) or sizes[-1] != int(np.prod(self.act_shape)):
+            raise PolicyFileError(f"{where}: layer sizes {sizes} do not match the spaces "
+                                  f"{self.obs_shape} -> {self.act_shape}")
+        mods: list[nn.Module] = []
+        for k in range(len(sizes) - 1):
+            lin = nn.Linear(sizes[k], sizes[k + 1])
+            w, b = tensors[f"layers.{k}.weight"], tensors[f"layers.{k}.bias"]
+            with torch.no_grad():
+                lin.weight.copy_(torch.from_numpy(w.astype(np.float32)))
+                lin.bias.copy_(torch.from_numpy(b.astype(np.float32)))
+            mods.append(lin)
+            if k < len(sizes) - 2:
+                mods.append(act_cls())
+        self.net = nn.Sequential(*mods).eval()
+        for p in self.net.parameters():
+            p.requires_grad_(False)
+        self.norm = bool(meta["normalization"]["obs"])
+        if self.norm:
+            self.obs_mean = tensors["obs_mean"].astype(np.float64)
+            self.obs_var = tensors["obs_var"].astype(np.float64)
+            self.clip_obs = float(tensors["obs_clip"][0])
+            self.epsilon = float(tensors["obs_epsilon"][0])
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        if not self.norm:
+            return obs.astype(np.float32)
+        z = np.clip((obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon), -self.clip_obs, self.clip_obs)
+        return z.astype(np.float32)
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
+        """Action(s) for one ``(d,)`` or a batch ``(N, d)`` of observations (SB3-like signature).
+
+        Only the deterministic action is exported; ``deterministic=False`` is refused.
+        """
+        if not deterministic:
+            raise ValueError("an exported policy is deterministic only (pass deterministic=True)")
+        obs = np.asarray(observation, dtype=np.float32)
+        single = obs.shape == self.obs_shape
+        if not single and obs.shape[1:] != self.obs_shape:
+            raise ValueError(f"observation of shape {obs.shape} does not match {self.obs_shape} "
+                             f"or (N, *{self.obs_shape})")
+        batch = obs.reshape(1, -1) if single else obs.reshape(obs.shape[0], -1)
+        with torch.no_grad():
+            out = self.net(torch.from_numpy(self.normalize(batch))).numpy()
+        out = out.reshape((-1, *self.act_shape))
+        if self.algo == "sac":
+            out = np.tanh(out)
+            out = self.action_low + 0.5 * (out + 1.0) * (self.action_high - self.action_low)
+        else:
+            out = np.clip(out, self.action_low, self.action_high)
+        return (out[0] if single else out), None
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        return self.predict(observation)[0]
+
+    def check_env(self, env: Any) -> None:
+        """Refuse an env whose (single) observation/action spaces differ from the exported ones."""
+        obs_space = getattr(env, "single_observation_space", None) or env.observation_space
+        act_space = getattr(env, "single_action_space", None) or env.action_space
+        for name, space, (shape, low, high) in (
+                ("observation", obs_space, (self.obs_shape, self.obs_low, self.obs_high)),
+                ("action", act_space, (self.act_shape, self.action_low, self.action_high))):
+            ok = (tuple(space.shape) == shape and np.allclose(np.asarray(space.low, np.float64), low)
+                  and np.allclose(np.asarray(space.high, np.float64), high))
+            if not ok:
+                raise PolicyFileError(f"policy was exported for a {name} space of shape {shape} (low {low.ravel()[:4]}"
+                                      f"..., high {high.ravel()[:4]}...), not the env's {space}")
+
+
+def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
+    """Load an exported policy (folder, ``policy.json`` or ``policy.safetensors``); never unpickles.
+
+    Raises ``PolicyFileError`` for a missing, truncated, corrupt or tampered file (the JSON's
+    sha256 of the tensors must match), a JSON carrying a pickled (``":serialized:"``) field,
+    or, when ``env`` is given, spaces that differ from the env's.
+    """
+    meta_path, weights_path = _resolve(path)
+    raw = _read(meta_path, MAX_JSON_BYTES)
+    try:
+        meta = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise PolicyFileError(f"{meta_path} is not valid JSON (corrupt or truncated?): {e}") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise PolicyFileError(f"{meta_path} is not an {FORMAT} file (format = "
+                              f"{meta.get('format') if isinstance(meta, dict) else type(meta).__name__!r})")
+    hit = _find_serialized(meta)
+    if hit is not None:
+        raise PolicyFileError(f"{meta_path}: field {hit} holds a ':serialized:' (pickled) value; refused, "
+                              "exported policies never contain code")
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise PolicyFileError(f"{meta_path}: format_version {meta.get('format_version')!r} is not {FORMAT_VERSION}")
+    if meta.get("algo") not in ("ppo", "sac"):
+        raise PolicyFileError(f"{meta_path}: algo {meta.get('algo')!r} is not 'ppo' or 'sac'")
+    arch = meta.get("architecture")
+    if not (isinstance(arch, dict) and isinstance(arch.get("layer_sizes"), list) and len(arch["layer_sizes"]) >= 2
+            and all(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 65536 for n in arch["layer_sizes"])
+            and arch.get("activation") in ACTIVATIONS):
+        raise PolicyFileError(f"{meta_path}: bad architecture {arch!r}")
+    norm = meta.get("normalization")
+    if not (isinstance(norm, dict) and isinstance(norm.get("obs"), bool)):
+        raise PolicyFileError(f"{meta_path}: bad normalization {norm!r}")
+    blob = _read(weights_path, MAX_TENSOR_BYTES)
+    digest = hashlib.sha256(blob).hexdigest()
+    if digest != meta.get("tensors_sha256"):
+        raise PolicyFileError(f"{weights_path} does not match the sha256 recorded in {meta_path.name} "
+                              "(corrupt, truncated or replaced file); refused")
+    try:
+        tensors = st_load(blob)
+    except Exception as e:  # safetensors raises its own SafetensorError on a bad header
+        raise PolicyFileError(f"{weights_path} is not a valid safetensors file: {e}") from None
+    sizes = arch["layer_sizes"]
+    expected = {}
+    for k in range(len(sizes) - 1):
+        expected[f"layers.{k}.weight"] = (sizes[k + 1], sizes[k])
+        expected[f"layers.{k}.bias"] = (sizes[k + 1],)
+    if norm["obs"]:
+        expected.update(obs_mean=(sizes[0],), obs_var=(sizes[0],), obs_clip=(1,), obs_epsilon=(1,))
+    if set(tensors) != set(expected):
+        raise PolicyFileError(f"{weights_path}: tensors {sorted(tensors)} do not match the architecture "
+                              f"(expected {sorted(expected)})")
+    for name, shape in expected.items():
+        t = tensors[name]
+        if t.shape != shape or t.dtype.kind != "f" or not np.isfinite(t).all():
+            raise PolicyFileError(f"{weights_path}: tensor {name} has shape {t.shape} / dtype {t.dtype} "
+                                  f"(expected finite floats of shape {shape})")
+    policy = ExportedPolicy(meta, tensors, meta_path)
+    if env is not None:
+        policy.check_env(env)
+    return policy
+
+
+# ---------------------------------------------------------------------- CLI
+def export_run(run_dir: str | Path, out_dir: str | Path | None = None, which: str = "best") -> Path:
+    """Export a training run's ``best`` (EvalCallback), ``final`` or ``latest`` (checkpoint) model."""
+    from .callbacks import latest_checkpoint
+    from .config import ALGOS, load_yaml
+    from .trainer import _custom_objects, make_eval_env
+
+    run = Path(run_dir)
+    cfg = load_yaml(run / "config.yaml")
+    candidates = {"best": (run / "eval" / "best_model.zip", run / "eval" / "best_vecnormalize.npz"),
+                  "final": (run / "model.zip", run / "vecnormalize.npz")}
+    ck = latest_checkpoint(run / "checkpoints")
+    if ck is not None:
+        candidates["latest"] = (run / "checkpoints" / ck["model"], run / "checkpoints" / ck.get("vecnormalize", "-"))
+    order = [which] + [w for w in ("best", "final", "latest") if w != which]
+    for w in order:
+        zip_path, vn_path = candidates.get(w, (None, None))
+        if zip_path is not None and zip_path.exists():
+            break
+        if w == which:
+            print(f"no {which} model in {run}; trying the others", file=sys.stderr)
+    else:
+        raise FileNotFoundError(f"{run} holds no model to export")
+    model = ALGOS[cfg["algo"]].load(zip_path, device="cpu", custom_objects=_custom_objects(cfg))
+    vn = None
+    if vn_path is not None and vn_path.exists():
+        from .callbacks import load_vecnormalize_stats
+
+        vn = make_eval_env({**cfg, "eval_envs": 1, "eval_episodes": 1})
+        load_vecnormalize_stats(vn, vn_path)
+    out = export_policy(model, vn, out_dir or run / f"export_{w}", cfg, source=str(zip_path))
+    print(f"exported {w} model {zip_path} ({model.num_timesteps} steps) -> {out}")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m train.export", description=__doc__.split("\n")[0])
+    p.add_argument("run_dir", help="training run folder (holds config.yaml)")
+    p.add_argument("--out", help="output folder (default RUN_DIR/export_<which>)")
+    p.add_argument("--which", choices=("best", "final", "latest"), default="best",
+                   help="best validation model (default), final model or latest checkpoint")
+    args = p.parse_args(argv)
+    if not (Path(args.run_dir) / "config.yaml").exists():
+        p.error(f"{args.run_dir} is not a training run (no config.yaml)")
+    export_run(args.run_dir, args.out, args.which)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
