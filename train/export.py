@@ -32,6 +32,8 @@ from safetensors.numpy import load as st_load
 from safetensors.numpy import save as st_save
 from torch import nn
 
+from asv_gym.envs.core import make_config
+
 from .io import atomic_write_bytes, atomic_write_json
 
 FORMAT = "asv-gym-policy"
@@ -107,6 +109,9 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
     blob = st_save(tensors, metadata={"format": FORMAT})
     cfg = cfg or {}
     env_kwargs = dict(cfg.get("env_kwargs", {}))
+    # record the resolved reference timing: its default depends on the action mode and may change
+    env_kwargs["reference_timing"] = make_config(action_mode=env_kwargs.get("action_mode", "rudder"),
+                                                 reference_timing=env_kwargs.get("reference_timing")).reference_timing
     meta = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "algo": algo,
         "architecture": {"layer_sizes": sizes, "activation": act, "output": output},

@@ -111,7 +111,8 @@ def test_exported_policy_runs_in_its_action_mode(exported_thrust_policy: Path, t
     (rec,) = res["results"]
     assert rec["action_mode"] == "rudder_thrust" and rec["p_beats_lyapunov"] is None
     (pol,) = res["config"]["policies"]
-    assert pol["kind"] == "exported" and pol["algo"] == "ppo" and pol["env_kwargs"] == {"action_mode": "rudder_thrust"}
+    assert pol["kind"] == "exported" and pol["algo"] == "ppo"
+    assert pol["env_kwargs"] == {"action_mode": "rudder_thrust", "reference_timing": "clock"}
 
 
 def test_tampered_exported_policy_is_refused(exported_thrust_policy: Path, tmp_path: Path,
