@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from asv_gym import decode_observation
+from asv_gym.physics.kinematics import rotation_from_trig
 from asv_gym.physics.params import RHO_WATER_KG_M3, KayakParams
 
 N_STRIPS = 8  # strip-theory cross-flow integral, as in the simulator's dynamics
@@ -117,10 +118,10 @@ def ground_velocity(d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """
     phi, theta, psi_e = d["roll"], d["pitch"], d["heading_error"]
     u, v, w = d["u"], d["v"], d["w"]
-    cf, sf, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
-    cp, sp = np.cos(psi_e), np.sin(psi_e)
-    vx = ct * cp * u + (cp * st * sf - cf * sp) * v + (cp * st * cf + sf * sp) * w
-    vy = ct * sp * u + (cf * cp + st * sf * sp) * v + (-sf * cp + st * cf * sp) * w
+    # the simulator's own eq. 2, evaluated elementwise on the batch
+    R = rotation_from_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi_e), np.sin(psi_e))
+    vx = R[0][0] * u + R[0][1] * v + R[0][2] * w
+    vy = R[1][0] * u + R[1][1] * v + R[1][2] * w
     return vx, vy
 
 
