@@ -212,6 +212,14 @@ def drift_advance(wave, rng, i, dt, P) -> None:
     wave[W_DELTA] = min(1.0, max(-1.0, d))
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def froude_krylov_factor(k: float, cb: float, sb: float, P) -> float:
+    """f = sinc(k L_p / 2): a harmonic wave averaged over the hull's length L_p = L |cos beta|
+    + B |sin beta| projected on the wave direction (1 for waves much longer than the hull)."""
+    xx = 0.5 * k * (P[P_LWL] * abs(cb) + P[P_BWL] * abs(sb))
+    return math.sin(xx) / xx if xx > 1e-9 else 1.0
+
+
 def wave_equilibrium(wave, sea, psi: float, P) -> tuple[float, float, float]:
     """(z, phi, theta) where the first-order loads of ``wave_loads`` on the current wave
     balance the hydrostatic restoring of ``dynamics.state_derivative``: z = -f zeta,
@@ -224,8 +232,7 @@ def wave_equilibrium(wave, sea, psi: float, P) -> tuple[float, float, float]:
     beta = sea[S_DIR] - psi
     cb, sb = math.cos(beta), math.sin(beta)
     k = sea[S_K]
-    xx = 0.5 * k * (P[P_LWL] * abs(cb) + P[P_BWL] * abs(sb))
-    f = math.sin(xx) / xx if xx > 1e-9 else 1.0
+    f = froude_krylov_factor(k, cb, sb, P)
     slope = f * k * wave[W_Z1]
     theta = math.asin(min(1.0, max(-1.0, slope * cb)))
     phi = math.asin(min(1.0, max(-1.0, -slope * sb / math.cos(theta))))
@@ -244,9 +251,7 @@ def wave_loads(wave, sea, psi, P, tau) -> None:
     beta = sea[S_DIR] - psi
     cb, sb = math.cos(beta), math.sin(beta)
     k = sea[S_K]
-    lp = P[P_LWL] * abs(cb) + P[P_BWL] * abs(sb)
-    xx = 0.5 * k * lp
-    f = math.sin(xx) / xx if xx > 1e-9 else 1.0
+    f = froude_krylov_factor(k, cb, sb, P)
     zeta = wave[W_Z2]
     slope = k * wave[W_Z1]
     tau[2] += -P[P_G33] * f * zeta
