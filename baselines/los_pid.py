@@ -6,11 +6,13 @@ kappa from the observation; a straight line when kappa = 0). The hull's closest 
 is at arc angle theta = atan2(kappa a, 1 - kappa c) from the reference point (a, c the
 along/cross-track errors) and the hull's offset from it is
 y_e = (2c - kappa (a^2 + c^2)) / (1 + rho), rho = sqrt((kappa a)^2 + (1 - kappa c)^2)
-(= c on a line). Using the closest point, not the reference point, matters in ``rudder``
-mode: the speed is fixed, so the hull falls behind the time-parameterised reference in
-turns and waves (after 120 s in sea 3 on the circle and figure-eight: 6-8 m on average,
-up to 12-13 m), and steering onto the reference point's tangent line instead adds a heading
-lag ~ lag / R (20-30 deg on the 25 m figure-eight loops) that feeds the lag.
+(= c on a line). Using the closest point, not the reference point, matters with
+``reference_timing="clock"``: at fixed speed the hull falls behind the time-parameterised
+reference in turns and waves (measured with fixed thrust, after 120 s in sea 3 on the circle
+and figure-eight: 6-8 m on average, up to 12-13 m), and steering onto the reference point's
+tangent line instead adds a heading lag ~ lag / R (20-30 deg on the 25 m figure-eight loops)
+that feeds the lag. With the default hull timing of ``rudder`` mode the reference point is
+already the closest point and both coincide.
 
     psi_d = pi_p - atan((y_e + sigma y_int) / Delta),  y_int_dot = Delta y_e / (Delta^2 + (y_e + sigma y_int)^2)
 
