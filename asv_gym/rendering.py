@@ -13,7 +13,7 @@ from collections import deque
 import numpy as np
 from PIL import Image, ImageDraw
 
-from .envs.core import I_ELEV, I_PSI, I_REFX, I_REFY, I_X, I_Y, TrackingCore
+from .envs.core import I_ELEV, I_PSI, I_REFX, I_REFY, I_TRACK, I_X, I_Y, TrackingCore
 from .trajectories import DS_M, R_PSI, R_X, R_Y
 
 SIZE = 400
@@ -86,5 +86,5 @@ class TopViewRenderer:
             d.rectangle((10, y0 - h0 / 2 - 2, 10 + w, y0 + h0 / 2 + 2), outline=(120, 160, 200))
             d.line(list(zip(xs, y0 - e / amp * h0 / 2, strict=True)), fill=(120, 220, 255), width=1)
             d.text((14, y0 - h0 / 2), f"wave elevation +/-{amp:.2f} m", fill=(200, 230, 255))
-        d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {core.info[i, 0]:5.2f} m", fill=(255, 255, 255))
+        d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {core.info[i, I_TRACK]:5.2f} m", fill=(255, 255, 255))
         return np.asarray(img)

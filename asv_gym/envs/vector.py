@@ -128,7 +128,6 @@ class ASVTrackingVectorEnv(VectorEnv):
         rewards = core.reward.copy()
         terminated = core.terminated.copy()
         truncated = core.truncated & ~terminated
-        info = None
         if len(reset_now):
             for i in reset_now:
                 core.reset_vehicle(int(i), self._generators[i])
