@@ -1,7 +1,7 @@
 """asv-gym: a Gymnasium benchmark for trajectory tracking of a kayak ASV under sea waves.
 
-``import asv_gym`` registers ``ASVTracking-v0`` (scalar and vector entry points);
-``gym.make("asv_gym:ASVTracking-v0")`` works without the import.
+``import asv_gym`` registers ``ASVTracking-v1`` (scalar and vector entry points);
+``gym.make("asv_gym:ASVTracking-v1")`` works without the import.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -12,7 +12,7 @@ from .physics import SEA_STATE_NAMES, KayakParams, get_sea_state
 from .trajectories import TRAJECTORY_NAMES
 
 __version__ = "0.1.0"
-ENV_ID = "ASVTracking-v0"
+ENV_ID = "ASVTracking-v1"
 MAX_EPISODE_STEPS = 1200  # 120 s at the default control_dt = 0.1 s
 
 if ENV_ID not in registry:

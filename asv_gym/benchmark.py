@@ -1,7 +1,7 @@
 """Step-rate benchmark: ``python -m asv_gym.benchmark [--json] [--seconds S] [--repeats R]``.
 
 Measures, in one process and interleaved (so machine noise hits all alike), env-steps per
-second of gymnasium's Pendulum-v1 (reference), ``gym.make("asv_gym:ASVTracking-v0")`` and
+second of gymnasium's Pendulum-v1 (reference), ``gym.make("asv_gym:ASVTracking-v1")`` and
 the native vector env at N = 1, 64 and 1024 (``gym.make_vec``, vector entry point), plus
 vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 (keys
 ``kernel_1``, ``kernel_1024``), each the median of R timed runs. Actions are zero (steering
@@ -82,11 +82,11 @@ def run(seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
     """Median env-steps/s of each configuration (keys as in ``--json``)."""
     benches: dict[str, Callable[[], float]] = {}
     pend = gym.make("Pendulum-v1")
-    single = gym.make("asv_gym:ASVTracking-v0")
+    single = gym.make("asv_gym:ASVTracking-v1")
     benches["pendulum_v1"] = lambda: _single_rate(pend, seconds)
     benches["single"] = lambda: _single_rate(single, seconds)
     for n in VECTOR_SIZES:
-        venv = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=n, vectorization_mode="vector_entry_point")
+        venv = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=n, vectorization_mode="vector_entry_point")
         benches[f"vector_{n}"] = (lambda v: lambda: _vector_rate(v, seconds))(venv)
     for n in (1, 1024):
         benches[f"kernel_{n}"] = (lambda m: lambda: _kernel_rate(m, seconds))(n)
@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     ref = res["pendulum_v1"]
     print(f"{'configuration':<28}{'env-steps/s':>14}{'x Pendulum-v1':>16}")
-    labels = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v0 (gym.make)",
+    labels = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v1 (gym.make)",
               "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024"}
     for k, v in res.items():
         label = labels[k] if k in labels else f"vector env, N = {k.split('_')[1]}"

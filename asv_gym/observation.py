@@ -1,4 +1,4 @@
-"""Observation layout of ``ASVTracking-v0`` and its public decoder.
+"""Observation layout of ``ASVTracking-v1`` and its public decoder.
 
 The observation is a float32 vector; every entry is clipped to the finite bounds below
 (documented, so the observation never leaves the declared Box). Errors are expressed in

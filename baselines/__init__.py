@@ -1,4 +1,4 @@
-"""Classical baselines for ``ASVTracking-v0``: the paper's Lyapunov controller and LOS-PID.
+"""Classical baselines for ``ASVTracking-v1``: the paper's Lyapunov controller and LOS-PID.
 
 Both are policies on the env observation alone, with SB3's
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``,

@@ -107,7 +107,7 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
         policy.check_env(env)
         env.close()
     except ValueError as e:
-        raise PolicyError(f"policy {str(path)!r} does not fit ASVTracking-v0 with {iface}: {e}") from None
+        raise PolicyError(f"policy {str(path)!r} does not fit ASVTracking-v1 with {iface}: {e}") from None
     ignored = {k: v for k, v in trained.items() if k not in INTERFACE_KEYS and k not in EVAL_OWNED_KEYS}
     info = {"kind": "exported", "algo": meta.get("algo"), "tensors_sha256": meta.get("tensors_sha256"),
             "num_timesteps": (meta.get("training") or {}).get("num_timesteps"),

@@ -1,4 +1,4 @@
-"""Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v0`` vector env, and pickle-free export.
+"""Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v1`` vector env, and pickle-free export.
 
 ``python -m train --algo ppo`` trains; ``python -m train.export RUN_DIR`` exports;
 ``train.load_policy(path)`` loads an exported policy for inference.

@@ -1,4 +1,4 @@
-"""``python -m train`` / ``asv-train``: train PPO or SAC on ``ASVTracking-v0``.
+"""``python -m train`` / ``asv-train``: train PPO or SAC on ``ASVTracking-v1``.
 
 Examples::
 
@@ -25,7 +25,7 @@ def _sea_state(s: str) -> int | str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m train", description="Train PPO/SAC on ASVTracking-v0.",
+    p = argparse.ArgumentParser(prog="python -m train", description="Train PPO/SAC on ASVTracking-v1.",
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="Hyper-parameters: train/configs/ppo.yaml, train/configs/sac.yaml.")
     p.add_argument("--algo", choices=("ppo", "sac"), help="algorithm (required unless --resume)")

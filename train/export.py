@@ -119,7 +119,7 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
         "normalization": {"obs": norm_obs,
                           "clip_obs": float(vecnormalize.clip_obs) if norm_obs else None,
                           "epsilon": float(vecnormalize.epsilon) if norm_obs else None},
-        "env_id": "ASVTracking-v0", "env_kwargs": env_kwargs,
+        "env_id": "ASVTracking-v1", "env_kwargs": env_kwargs,
         "training": {"seed": cfg.get("seed"), "num_timesteps": int(model.num_timesteps),
                      "n_envs": cfg.get("n_envs"), "source": source, "config": cfg},
         "versions": versions(),

@@ -39,7 +39,9 @@ from ..observation import (
 )
 from ..physics.kinematics import rotation_body_to_ned
 from ..physics.params import N_PARAMS, KayakParams
-from ..physics.sea_states import SeaRealisation, get_sea_state, sample_sea
+from ..physics.sea.layout import W_Z2, WAVE_MODELS
+from ..physics.sea.spectra import DEFAULT_SPREADING_S
+from ..physics.sea.states import SeaRealisation, get_sea_state, sample_sea
 from ..physics.simulator import (
     C_ACT,
     C_CMD,
@@ -50,7 +52,6 @@ from ..physics.simulator import (
     advance_vehicle,
     compile_twice,
 )
-from ..physics.waves import W_Z2
 from ..trajectories import (
     DS_M,
     HOVER_SPEED_M_S,
@@ -99,6 +100,9 @@ class TrackingConfig:
     preview_dt_s: float = 2.0
     wave_direction_rad: float | None = None
     reference_timing: str = "hull"
+    wave_model: str = "spectral"
+    n_wave_components: int = 32
+    wave_spreading_s: float = DEFAULT_SPREADING_S
     params: KayakParams = field(default_factory=KayakParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
 
@@ -123,10 +127,12 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                 cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
                 preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                 params: KayakParams | None = None, reward: RewardWeights | None = None,
-                reference_timing: str | None = None) -> TrackingConfig:
+                reference_timing: str | None = None, wave_model: str = "spectral", n_wave_components: int = 32,
+                wave_spreading_s: float | None = DEFAULT_SPREADING_S) -> TrackingConfig:
     """Validate the env's keyword arguments; every bad value raises ValueError naming it.
 
     ``reference_timing`` None picks "hull" for ``action_mode="rudder"`` and "clock" otherwise.
+    ``wave_spreading_s`` None is a long-crested sea (s = inf).
     """
     seas = _as_tuple(sea_state)
     if not seas:
@@ -155,12 +161,22 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         reference_timing = "hull" if action_mode == "rudder" else "clock"
     if reference_timing not in REFERENCE_TIMINGS:
         raise ValueError(f"unknown reference_timing {reference_timing!r}; valid: {', '.join(REFERENCE_TIMINGS)}")
+    if wave_model not in WAVE_MODELS:
+        raise ValueError(f"unknown wave_model {wave_model!r}; valid: {', '.join(map(repr, WAVE_MODELS))}")
+    if isinstance(n_wave_components, (bool, np.bool_)) or not isinstance(n_wave_components, (int, np.integer)) \
+            or not 1 <= n_wave_components <= 512:
+        raise ValueError(f"n_wave_components = {n_wave_components!r} must be an integer in [1, 512]")
+    spreading = math.inf if wave_spreading_s is None else wave_spreading_s
+    if isinstance(spreading, (bool, np.bool_)) or not isinstance(spreading, (int, float)) or not spreading >= 1.0:
+        raise ValueError(f"wave_spreading_s = {wave_spreading_s!r} must be a number >= 1 (cos-2s exponent) "
+                         "or None (long-crested)")
     physics_dt = min(physics_dt, control_dt)
     return TrackingConfig(
         sea_state=seas, trajectory=trajs, action_mode=action_mode, control_dt=float(control_dt),
         physics_dt=float(physics_dt), episode_s=float(episode_s), cruise_thrust=float(cruise_thrust),
         max_distance_m=float(max_distance_m), n_preview=int(n_preview), preview_dt_s=float(preview_dt_s),
-        wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, params=params or KayakParams(),
+        wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, wave_model=wave_model,
+        n_wave_components=int(n_wave_components), wave_spreading_s=float(spreading), params=params or KayakParams(),
         reward=reward or RewardWeights())
 
 
@@ -286,7 +302,7 @@ def advance_reference(i, buf, ref, consts) -> None:
     row[E_ARC] = s
 
 
-def _env_step_impl(buf, rng, status, steps, terminated, obs, ref, work, consts):
+def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
     """One control step of every vehicle: physics, clock, observation, reward, termination."""
     h = consts[K_H]
     n_sub = int(consts[K_NSUB])
@@ -294,7 +310,7 @@ def _env_step_impl(buf, rng, status, steps, terminated, obs, ref, work, consts):
     P = consts[:N_PARAMS]
     for i in prange(buf.shape[0]):
         buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
-        advance_vehicle(i, buf, rng, status, P, h, n_sub, work)
+        advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work)
         steps[i] += 1
         buf[i, E_TIME] = steps[i] * dt
         advance_reference(i, buf, ref, consts)
@@ -316,7 +332,8 @@ class TrackingCore:
         self.cfg = config
         self.n = int(num_vehicles)
         p = config.params
-        self.sim = BatchSimulator(self.n, p, config.physics_dt, config.control_dt, extra_columns=ENV_COLUMNS)
+        self.sim = BatchSimulator(self.n, p, config.physics_dt, config.control_dt, extra_columns=ENV_COLUMNS,
+                                  n_components=config.n_wave_components)
         self.obs_dim = observation_size(config.n_preview)
         self.obs_low, self.obs_high = observation_bounds(config.max_distance_m, p.max_steering_angle_rad,
                                                          config.n_preview)
@@ -350,7 +367,9 @@ class TrackingCore:
         self.sea_arrays: dict[str, np.ndarray] = {
             "name": np.full(self.n, "", dtype=object), "code": np.zeros(self.n, dtype=np.int64),
             "spectrum": np.full(self.n, "", dtype=object), "hs_m": np.zeros(self.n), "tp_s": np.zeros(self.n),
-            "w0_rad_s": np.zeros(self.n), "direction_rad": np.zeros(self.n), "drift_force_n": np.zeros(self.n)}
+            "w0_rad_s": np.zeros(self.n), "direction_rad": np.zeros(self.n),
+            "wave_model": np.full(self.n, "", dtype=object), "spreading_s": np.zeros(self.n),
+            "n_components": np.zeros(self.n, dtype=np.int64)}
         self.trajectory_names: list[str] = [""] * self.n
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -370,8 +389,8 @@ class TrackingCore:
         self.reward = buf[:, E_REWARD]
         self.info = buf[:, E_INFO:E_INFO + N_INFO]
         self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
-        self._step_args = (buf, sim.rng, sim.status, self.steps, self.terminated, self.obs, self.ref, sim.work,
-                           self.consts)
+        self._step_args = (buf, sim.comp, sim.hx, sim.rng, sim.status, self.steps, self.terminated, self.obs,
+                           self.ref, sim.work, self.consts)
 
     # ------------------------------------------------------------------ reset
     def reset_vehicle(self, i: int, rng: np.random.Generator, options: dict | None = None) -> None:
@@ -396,7 +415,8 @@ class TrackingCore:
         sea_name = options.get("sea_state", sea_choice)
         traj_name = check_trajectory_name(options.get("trajectory", "line" if scenario == "paper" else traj_choice))
         direction = options.get("wave_direction_rad", cfg.wave_direction_rad)
-        sea = sample_sea(sea_name, rng, cfg.params, direction)
+        sea = sample_sea(sea_name, rng, cfg.params, direction, cfg.wave_model, cfg.n_wave_components,
+                         cfg.wave_spreading_s)
         traj = self._traj_cache.get(traj_name)
         if traj is None:
             traj = make_trajectory(traj_name, self._u_ref, self.horizon_s, rng, n_samples=self.ref_len)

@@ -1,4 +1,4 @@
-"""``ASVTracking-v0``: trajectory tracking of a 6-DOF kayak ASV under sea waves."""
+"""``ASVTracking-v1``: trajectory tracking of a 6-DOF kayak ASV under sea waves."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..physics.params import KayakParams
+from ..physics.sea.spectra import DEFAULT_SPREADING_S
 from .core import RewardWeights, TrackingCore, make_config, validate_actions
 
 
@@ -20,9 +21,12 @@ class ASVTrackingEnv(gym.Env):
     A 4 m kayak with one vectored electric thruster (the ASV of Elkaim-style kayak
     platforms in *Trajectory Controller for Autonomous Surface Vehicle Under Sea Waves*)
     must track a time-parameterised reference trajectory in seeded sea waves. The physics
-    is a 6-DOF marine model (the paper's eqs. 1-9 plus added mass, damping and hydrostatic
-    restoring) in the paper's second-order wave model (eq. 10), compiled with numba and
-    shared with the native vector env ``ASVTrackingVectorEnv``. Frame: NED, x north.
+    is a 6-DOF marine model (the paper's eqs. 1-9 plus added mass, radiation and viscous
+    damping and hydrostatic restoring from the hull's BEM hydrodynamic database) in a seeded
+    directional spectral sea whose first-order loads act on all six degrees of freedom
+    (``wave_model="spectral"``, default) or in the paper's second-order wave model (eq. 10,
+    ``wave_model="filter"``), compiled with numba and shared with the native vector env
+    ``ASVTrackingVectorEnv``. Frame: NED, x north.
 
     ## Action Space
 
@@ -85,7 +89,7 @@ class ASVTrackingEnv(gym.Env):
 
     ## Arguments
 
-    ``gym.make("asv_gym:ASVTracking-v0", sea_state=3, trajectory="line",
+    ``gym.make("asv_gym:ASVTracking-v1", sea_state=3, trajectory="line",
     action_mode="rudder", control_dt=0.1, episode_s=120.0, render_mode=None)``
 
     * ``sea_state``: WMO code 0-6, ``"paper"`` (literal 0.8 m / 0.5 Hz) or
@@ -98,11 +102,22 @@ class ASVTrackingEnv(gym.Env):
       ``preview_dt_s``, ``wave_direction_rad`` (None = random), ``params``
       (``KayakParams``), ``reward`` (``RewardWeights``), ``reference_timing``
       (``"hull"`` or ``"clock"``; None = by action mode, see Reference timing).
+    * ``wave_model``: ``"spectral"`` (default; a sum of ``n_wave_components`` harmonic
+      components, 32 by default, with cos-2s spreading of exponent ``wave_spreading_s``,
+      10 by default, None = long-crested) or ``"filter"`` (the paper's eq. 10).
     * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
 
     ## Version History
 
-    * v0: Initial version.
+    * v1: The sea disturbs the hull in the horizontal plane. A BEM hydrodynamic database of the
+      hull (capytaine; added mass, radiation damping, 6-DOF excitation) replaces the Otter-style
+      estimates; a directional spectral sea (default) drives first-order loads in all six DOF;
+      eq. 10 stays as ``wave_model="filter"`` with database gains and its heave
+      over-excitation fixed; added-mass Coriolis and viscous damping act on the velocity
+      relative to the water; roll restoring follows the hull's GZ curve; the mean drift uses
+      the irregular-sea amplitude convention. v0 is removed: its dynamics cannot be kept bit for
+      bit beside these changes.
+    * v0: Initial version (eq. 10 waves with heave, roll and pitch loads only).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -112,10 +127,13 @@ class ASVTrackingEnv(gym.Env):
                  cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
                  preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                  params: KayakParams | None = None, reward: RewardWeights | None = None,
-                 reference_timing: str | None = None, render_mode: str | None = None) -> None:
+                 reference_timing: str | None = None, wave_model: str = "spectral",
+                 n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
+                 render_mode: str | None = None) -> None:
         self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
                                   cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
-                                  params, reward, reference_timing)
+                                  params, reward, reference_timing, wave_model, n_wave_components,
+                                  wave_spreading_s)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         self.render_mode = render_mode

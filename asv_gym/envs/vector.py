@@ -10,11 +10,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..physics.params import KayakParams
+from ..physics.sea.spectra import DEFAULT_SPREADING_S
 from .core import RewardWeights, TrackingCore, make_config, validate_actions
 
 
 class ASVTrackingVectorEnv(VectorEnv):
-    """Natively batched ``ASVTracking-v0`` (same arguments as ``ASVTrackingEnv``, plus below).
+    """Natively batched ``ASVTracking-v1`` (same arguments as ``ASVTrackingEnv``, plus below).
 
     * ``num_envs``: number of vehicles.
     * ``autoreset_mode``: ``AutoresetMode.NEXT_STEP`` (default, what gymnasium's wrappers
@@ -40,7 +41,9 @@ class ASVTrackingVectorEnv(VectorEnv):
                  episode_s: float | None = None, cruise_thrust: float = 0.5, max_distance_m: float = 50.0,
                  n_preview: int = 5, preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                  params: KayakParams | None = None, reward: RewardWeights | None = None,
-                 reference_timing: str | None = None, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 reference_timing: str | None = None, wave_model: str = "spectral",
+                 n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  max_episode_steps: int | None = None, render_mode: str | None = None) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs = {num_envs!r} must be an integer >= 1")
@@ -63,7 +66,8 @@ class ASVTrackingVectorEnv(VectorEnv):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
                                   cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
-                                  params, reward, reference_timing)
+                                  params, reward, reference_timing, wave_model, n_wave_components,
+                                  wave_spreading_s)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,

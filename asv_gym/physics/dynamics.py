@@ -1,13 +1,29 @@
 """Kinetics of the kayak: the paper's eqs. 1, 5-9 extended to the standard marine form.
 
-    M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau_thrust + tau_waves     (Fossen 2021)
+    M nu_dot + C_RB(nu) nu + C_A(nu_r) nu_r + D_v(nu_r) nu_r + B_rad nu + g(eta)
+        = tau_thrust + tau_waves                                          (Fossen 2021, eq. 10.1)
 
-with M = M_RB + M_A (diagonal: the CG is the body origin, as in eq. 1, and the hull is
-treated as port-starboard and fore-aft symmetric), C = C_RB + C_A (Kirchhoff form, with
-the Munk yaw moment kept), D linear plus quadratic surge drag, quadratic yaw damping and
-strip-theory cross-flow drag, and g linear hydrostatic restoring in heave, roll
-(GM_T sin phi) and pitch (GM_L sin theta). Setting M_A = 0, D = 0 and g = 0 gives back
-the paper's eq. 1 exactly: m v_dot + omega x m v = F, J omega_dot + omega x J omega = M.
+* M = M_RB + M_A, diagonal (the CG is the body origin, as in eq. 1); M_A from the hull's
+  hydrodynamic database (``hull/``) at the frequencies ``KayakParams`` documents; the BEM's
+  off-diagonal couplings are left out.
+* nu_r = nu - nu_w, the velocity relative to the water: nu_w is the water particle velocity at
+  the hull (the waves' orbital velocity; ``sea/loads.py``), rotated into body axes (linear part;
+  the water's rotation is neglected). C_A (Kirchhoff form, Munk moment kept) and the viscous
+  damping D_v act on nu_r (Fossen 2021 sec. 10.3; PythonVehicleSimulator ``otter.py``), C_RB on
+  nu. **Root cause fixed:** with C_A on the absolute velocity, the heave added mass times the
+  wave-frequency heave and pitch velocities (A33 q w) gave a mean surge force against the waves
+  (-0.18 m/s mean surge in the literal paper sea); a hull riding the waves moves with the water,
+  its relative velocity is small, and so is that term.
+* D_v: linear + quadratic surge drag, linear sway and yaw damping, quadratic yaw damping,
+  strip-theory cross-flow drag, linear viscous heave, roll and pitch damping. B_rad: linear
+  radiation damping of heave, roll and pitch at their natural frequencies (database), on the
+  absolute velocity (waves radiate from the hull's motion).
+* g(eta): heave C33 z + C35 theta, pitch C55 sin(theta) + C35 z (the database's hydrostatic
+  restoring matrix), roll rho g V GZ(phi) cos(theta) from the hull's righting-arm curve, which
+  falls to zero past the deck edge, so a capsize is the hull's, not a limit's.
+
+Setting M_A = 0 (``added_mass_scale=0``), D = 0 and g = 0 gives back the paper's eq. 1
+exactly: m v_dot + omega x m v = F, J omega_dot + omega x J omega = M.
 
 State of one vehicle, ``x`` (12,): eta = [x, y, z (m, NED), phi, theta, psi (rad)] then
 nu = [u, v, w (m/s), p, q, r (rad/s)] in body axes.
@@ -21,10 +37,24 @@ from numba import njit
 
 from .kinematics import euler_rate_from_trig, rotation_from_trig
 from .params import (
+    N_GZ,
+    P_A11,
+    P_A22,
+    P_A33,
+    P_A44,
+    P_A55,
+    P_A66,
+    P_B33,
+    P_B44,
+    P_B55,
     P_CDT,
     P_G33,
-    P_G44,
+    P_G35,
     P_G55,
+    P_GZ,
+    P_IXX,
+    P_IYY,
+    P_IZZ,
     P_KP,
     P_LWL,
     P_M11,
@@ -34,8 +64,10 @@ from .params import (
     P_M55,
     P_M66,
     P_MQ,
+    P_MRB,
     P_NR,
     P_NRR,
+    P_RHOGV,
     P_TMAX,
     P_U0,
     P_XU,
@@ -89,12 +121,29 @@ def crossflow_drag(v: float, r: float, P):
     return ycf, ncf
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def righting_moment(phi: float, P) -> float:
+    """rho g V GZ(phi) (N m): the hull's roll righting moment, GZ odd in phi, interpolated on the
+    kernel's table of N_GZ heel angles over [0, pi] (``KayakParams.gz_table_m``)."""
+    a = abs(phi)
+    if a >= math.pi:
+        return 0.0
+    f = a * ((N_GZ - 1) / math.pi)
+    j = int(f)
+    if j >= N_GZ - 1:
+        j = N_GZ - 2
+    t = f - j
+    gz = (1.0 - t) * P[P_GZ + j] + t * P[P_GZ + j + 1]
+    return P[P_RHOGV] * (gz if phi >= 0.0 else -gz)
+
+
 @njit(cache=True, error_model="numpy")
-def state_derivative(x, tau, P, out) -> None:
+def state_derivative(x, tau, water, P, out) -> None:
     """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above.
 
     ``x`` (12,) state, ``tau`` (6,) external body loads (thrust + waves, N and N m),
-    ``P`` the packed parameters; writes ``out`` (12,) = [eta_dot, nu_dot].
+    ``water`` (3,) the water particle velocity at the hull, NED (m/s), ``P`` the packed
+    parameters; writes ``out`` (12,) = [eta_dot, nu_dot].
     """
     phi, theta, psi = x[3], x[4], x[5]
     u, v, w, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
@@ -107,63 +156,69 @@ def state_derivative(x, tau, P, out) -> None:
     for i in range(3):
         out[i] = R[i][0] * u + R[i][1] * v + R[i][2] * w
         out[3 + i] = T[i][0] * p + T[i][1] * q + T[i][2] * r
+    # velocity relative to the water: nu_r = nu - R^T v_water (eq. 2 transposed)
+    ur = u - (R[0][0] * water[0] + R[1][0] * water[1] + R[2][0] * water[2])
+    vr = v - (R[0][1] * water[0] + R[1][1] * water[1] + R[2][1] * water[2])
+    wr = w - (R[0][2] * water[0] + R[1][2] * water[1] + R[2][2] * water[2])
 
-    m1, m2, m3 = P[P_M11], P[P_M22], P[P_M33]
-    m4, m5, m6 = P[P_M44], P[P_M55], P[P_M66]
-    # Coriolis-centripetal C(nu) nu (rigid body + added mass, eq. 1's omega x terms):
-    # [omega x (M_lin v); omega x (M_ang omega) + v x (M_lin v)]
-    px, py, pz = m1 * u, m2 * v, m3 * w
-    hx, hy, hz = m4 * p, m5 * q, m6 * r
-    c0 = q * pz - r * py
-    c1 = r * px - p * pz
-    c2 = p * py - q * px
-    c3 = q * hz - r * hy + v * pz - w * py
-    c4 = r * hx - p * hz + w * px - u * pz
-    c5 = p * hy - q * hx + u * py - v * px
+    # Coriolis-centripetal, Kirchhoff form [omega x (M_lin v); omega x (M_ang omega) + v x (M_lin v)]:
+    # rigid body on nu (eq. 1's omega x terms), added mass on nu_r
+    m = P[P_MRB]
+    px, py, pz = m * u, m * v, m * w
+    hx, hy, hz = P[P_IXX] * p, P[P_IYY] * q, P[P_IZZ] * r
+    ax, ay, az = P[P_A11] * ur, P[P_A22] * vr, P[P_A33] * wr
+    bx, by, bz = P[P_A44] * p, P[P_A55] * q, P[P_A66] * r
+    c0 = q * (pz + az) - r * (py + ay)
+    c1 = r * (px + ax) - p * (pz + az)
+    c2 = p * (py + ay) - q * (px + ax)
+    c3 = q * (hz + bz) - r * (hy + by) + vr * az - wr * ay
+    c4 = r * (hx + bx) - p * (hz + bz) + wr * ax - ur * az
+    c5 = p * (hy + by) - q * (hx + bx) + ur * ay - vr * ax
 
-    # damping D(nu) nu
-    ycf, ncf = crossflow_drag(v, r, P)
-    d0 = P[P_XU] * u + P[P_XUU] * abs(u) * u
-    d1 = P[P_YV] * v - ycf
-    d2 = P[P_ZW] * w
-    d3 = P[P_KP] * p
-    d4 = P[P_MQ] * q
+    # damping: viscous on nu_r, radiation on nu
+    ycf, ncf = crossflow_drag(vr, r, P)
+    d0 = P[P_XU] * ur + P[P_XUU] * abs(ur) * ur
+    d1 = P[P_YV] * vr - ycf
+    d2 = P[P_ZW] * wr + P[P_B33] * w
+    d3 = (P[P_KP] + P[P_B44]) * p
+    d4 = (P[P_MQ] + P[P_B55]) * q
     d5 = P[P_NR] * (1.0 + P[P_NRR] * abs(r)) * r - ncf
 
-    # hydrostatic restoring g(eta): heave on the NED z of the CG, roll/pitch righting arms
-    g2 = P[P_G33] * x[2]
-    g3 = P[P_G44] * sf * ct
-    g4 = P[P_G55] * st
+    # hydrostatic restoring g(eta): heave on the NED z of the CG, roll from the GZ curve
+    g2 = P[P_G33] * x[2] + P[P_G35] * theta
+    g3 = righting_moment(phi, P) * ct
+    g4 = P[P_G55] * st + P[P_G35] * x[2]
 
-    out[6] = (tau[0] - c0 - d0) / m1
-    out[7] = (tau[1] - c1 - d1) / m2
-    out[8] = (tau[2] - c2 - d2 - g2) / m3
-    out[9] = (tau[3] - c3 - d3 - g3) / m4
-    out[10] = (tau[4] - c4 - d4 - g4) / m5
-    out[11] = (tau[5] - c5 - d5) / m6
+    out[6] = (tau[0] - c0 - d0) / P[P_M11]
+    out[7] = (tau[1] - c1 - d1) / P[P_M22]
+    out[8] = (tau[2] - c2 - d2 - g2) / P[P_M33]
+    out[9] = (tau[3] - c3 - d3 - g3) / P[P_M44]
+    out[10] = (tau[4] - c4 - d4 - g4) / P[P_M55]
+    out[11] = (tau[5] - c5 - d5) / P[P_M66]
 
 
 @njit(cache=True, error_model="numpy")
-def rk4_step(x, tau, P, h, work) -> None:
-    """Classical fixed-step RK4 over ``h`` seconds, loads held constant (zero-order hold).
+def rk4_step(x, tau, water, P, h, work) -> None:
+    """Classical fixed-step RK4 over ``h`` seconds, loads and water velocity held constant
+    (zero-order hold).
 
     ``work`` (5, 12) is scratch space (stage derivatives and the stage state).
     """
     n = x.shape[0]
     k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
-    state_derivative(x, tau, P, k1)
+    state_derivative(x, tau, water, P, k1)
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k1[i]
-    state_derivative(xt, tau, P, k2)
+    state_derivative(xt, tau, water, P, k2)
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k2[i]
-    state_derivative(xt, tau, P, k3)
+    state_derivative(xt, tau, water, P, k3)
     for i in range(n):
         xt[i] = x[i] + h * k3[i]
-    state_derivative(xt, tau, P, k4)
+    state_derivative(xt, tau, water, P, k4)
     for i in range(n):
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-__all__ = ["thrust_force_and_moment", "delivered_thrust", "crossflow_drag",
+__all__ = ["thrust_force_and_moment", "delivered_thrust", "crossflow_drag", "righting_moment",
            "state_derivative", "rk4_step"]

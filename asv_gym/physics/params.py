@@ -9,8 +9,12 @@ parameters). Sources:
 * [PHY] ``shared/reference/physics.md`` section 2 (hull and thruster specs, hydrostatic
         estimates "the Otter way").
 * [F21] Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.
-        2021, and its PythonVehicleSimulator ``otter.py`` (added-mass fractions,
-        damping ratios, time constants).
+        2021, and its PythonVehicleSimulator ``otter.py`` (damping time constants).
+* [HDB] the hull's hydrodynamic database (``asv_gym/physics/hull``): a parametric mesh of the
+        Prowler 13 hull, its hydrostatics integrated from the geometry, and added mass,
+        radiation damping and wave excitation computed with the BEM solver capytaine. Added
+        mass, radiation damping, hydrostatic restoring, the draft and the roll righting-arm
+        curve come from it; ``hydro_database`` names the file (None: the shipped one).
 
 Frame: NED (x north, y east, z down), body axes x forward, y starboard, z down.
 The origin of the body frame is the centre of gravity (CG), as in the paper's eq. 1.
@@ -20,11 +24,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields
+from functools import cached_property, lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from .hull.database import HydroDatabase
+
 RHO_WATER_KG_M3 = 1025.0  # sea water [F21]
 GRAVITY_M_S2 = 9.81
+
+
+N_GZ = 91  # roll righting-arm table in the kernel: 0..180 deg in 2 deg steps
+MASS_TOLERANCE = 0.01  # relative mismatch allowed between mass_kg and the database's displacement
+
+
+@lru_cache(maxsize=8)
+def _load_hydro(path: str | None) -> HydroDatabase:
+    from .hull.database import default_database, load_database
+    return default_database() if path is None else load_database(path)
 
 
 @dataclass(frozen=True)
@@ -32,35 +51,25 @@ class KayakParams:
     """Parameters of the 6-DOF kayak model (SI units throughout)."""
 
     # --- hull: Ocean Kayak Prowler 13 class [PHY] ---
-    mass_kg: float = 52.0  # hull 28 + thruster 9 + electronics 15, unmanned [PHY]
+    mass_kg: float = 52.0  # hull 28 + thruster 9 + electronics 15, unmanned [PHY]; must match the database
     length_m: float = 4.1  # overall length [PHY]
-    waterline_length_m: float = 3.8  # estimate [PHY]
-    waterline_beam_m: float = 0.62  # estimate [PHY]
-    block_coefficient: float = 0.45  # C_b, estimate [PHY]
-    waterplane_coefficient: float = 0.75  # C_w, estimate [PHY]
-    gm_transverse_m: float = 0.68  # GM_T, unmanned, KG 0.21 m, estimate [PHY]
+    waterline_length_m: float = 3.8  # at the design draft [HDB mesh]; cross-flow strips and drift facing length
+    waterline_beam_m: float = 0.62  # at the design draft [HDB mesh]
     roll_gyration_radius_m: float = 0.248  # r44 = 0.4 * waterline beam, estimate (Otter rule [F21])
     pitch_gyration_radius_m: float = 1.025  # r55 = r66 = 0.25 * length, estimate (Otter rule [F21])
+    hydro_database: str | None = None  # path of a hydrodynamic database (.npz); None = the shipped kayak [HDB]
+    added_mass_scale: float = 1.0  # multiplies the database's added mass; 0 gives the paper's eq. 1 (no M_A)
 
-    # --- added mass as fractions of the rigid-body terms, estimate (Otter choices [F21]) ---
-    added_mass_surge_frac: float = 0.1  # -Xu_dot / m
-    added_mass_sway_frac: float = 0.5  # -Yv_dot / m; Otter uses 1.5 for a twin hull, a slender kayak less
-    added_mass_heave_frac: float = 1.0  # -Zw_dot / m
-    added_mass_roll_frac: float = 0.2  # -Kp_dot / Ixx
-    added_mass_pitch_frac: float = 0.8  # -Mq_dot / Iyy
-    added_mass_yaw_frac: float = 0.8  # -Nr_dot / Izz; Otter 1.7 (twin hull), estimate
-
-    # --- damping ---
+    # --- damping (viscous, on the velocity relative to the water; radiation damping from [HDB]) ---
     surge_time_constant_s: float = 20.0  # linear surge damping Xu = -M11 / T [F21 Otter]
     surge_quadratic_drag_ns2_m2: float = 15.43  # X_|u|u, fitted: 150 N static thrust -> 2.19 m/s top speed
     sway_time_constant_s: float = 1.0  # Yv = -M22 / T [F21 Otter]
     yaw_time_constant_s: float = 1.0  # Nr = -M66 / T [F21 Otter]
     yaw_quadratic_factor: float = 10.0  # Nr (1 + 10 |r|) r [F21 Otter]
     crossflow_drag_coefficient: float = 0.6  # 2-D C_d of a flat shallow section, estimate (Hoerner)
-    heave_damping_ratio: float = 0.3  # fraction of critical [F21 Otter]
-    roll_damping_ratio: float = 0.2  # [F21 Otter]
-    pitch_damping_ratio: float = 0.4  # [F21 Otter]
-    pitch_waterplane_inertia_factor: float = 0.7  # I_L = f * C_w * L^3 B / 12, estimate
+    heave_viscous_damping_ratio: float = 0.05  # fraction of critical beside radiation damping, estimate
+    roll_viscous_damping_ratio: float = 0.10  # eddy making of a round-bilged hull without keels, estimate
+    pitch_viscous_damping_ratio: float = 0.05  # estimate
 
     # --- thruster: Torqeedo Ultralight 403 class, vectored (paper eqs. 8-9) ---
     max_thrust_n: float = 150.0  # static thrust, unverified [PHY]
@@ -71,20 +80,26 @@ class KayakParams:
     max_steering_rate_rad_s: float = math.radians(60.0)  # slow end of a hobby servo [PHY]
 
     # --- waves ---
-    drift_reflection_coefficient: float = 0.1  # fraction of wall-sided drift reflected, estimate (see waves.py)
+    drift_reflection_coefficient: float = 0.1  # fraction of wall-sided drift reflected, estimate (sea/drift.py)
     drift_time_constant_s: float = 20.0  # correlation time of the slowly varying drift, estimate
     drift_relative_std: float = 0.5  # std of the drift about its mean, relative, estimate
 
     # --- validity domain ---
-    max_roll_rad: float = 1.2  # |phi| above this counts as a capsize
+    max_roll_rad: float = 1.2  # |phi| above this counts as a capsize (beyond the GZ curve's vanishing angle)
     max_pitch_rad: float = 1.2  # keeps away from the theta = pi/2 Euler singularity (eq. 4)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
+            if f.name == "hydro_database":
+                if v is not None and not isinstance(v, str):
+                    raise TypeError(f"KayakParams.hydro_database = {v!r} must be a path (str) or None")
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise TypeError(f"KayakParams.{f.name} = {v!r} must be a number")
             if not math.isfinite(v):
                 raise ValueError(f"KayakParams.{f.name} = {v!r} must be finite")
-        positive = [f.name for f in fields(self) if f.name != "thruster_x_m"]
+        positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database")]
         for name in positive:
             if getattr(self, name) < 0:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be >= 0")
@@ -96,20 +111,30 @@ class KayakParams:
         if not self.max_steering_angle_rad < math.pi / 2:
             raise ValueError(
                 f"KayakParams.max_steering_angle_rad = {self.max_steering_angle_rad!r} must be in (0, pi/2)")
+        hydro_mass = RHO_WATER_KG_M3 * self.hydro.displacement_m3
+        if abs(hydro_mass - self.mass_kg) > MASS_TOLERANCE * self.mass_kg:
+            raise ValueError(
+                f"KayakParams.mass_kg = {self.mass_kg!r} does not float the hull of the hydrodynamic database "
+                f"({hydro_mass:.2f} kg displaced, tolerance {MASS_TOLERANCE:.0%}): rebuild it with "
+                "'python -m asv_gym.physics.hull build --mass-kg M --out FILE' and pass hydro_database=FILE")
 
-    # --- derived quantities (documented estimates) ---
+    # --- the hydrodynamic database and what follows from it ---
+    @property
+    def hydro(self) -> HydroDatabase:
+        """The hull's hydrodynamic database (loaded once per path)."""
+        return _load_hydro(self.hydro_database)
+
     @property
     def displacement_m3(self) -> float:
-        return self.mass_kg / RHO_WATER_KG_M3
+        return self.hydro.displacement_m3
 
     @property
     def draft_m(self) -> float:
-        return self.displacement_m3 / (
-            self.block_coefficient * self.waterline_length_m * self.waterline_beam_m)
+        return self.hydro.draft_m
 
     @property
     def waterplane_area_m2(self) -> float:
-        return self.waterplane_coefficient * self.waterline_length_m * self.waterline_beam_m
+        return self.hydro.waterplane_area_m2
 
     @property
     def inertia_kg_m2(self) -> tuple[float, float, float]:
@@ -121,31 +146,85 @@ class KayakParams:
 
     @property
     def restoring_n(self) -> tuple[float, float, float]:
-        """(G33 [N/m], G44 [N m/rad], G55 [N m/rad]): rho g A_w, rho g V GM_T, rho g V GM_L."""
-        rg = RHO_WATER_KG_M3 * GRAVITY_M_S2
-        L, B = self.waterline_length_m, self.waterline_beam_m
-        inertia_l = self.pitch_waterplane_inertia_factor * self.waterplane_coefficient * L**3 * B / 12.0
-        gm_l = inertia_l / self.displacement_m3  # BM_L dominates GM_L
-        return (rg * self.waterplane_area_m2,
-                rg * self.displacement_m3 * self.gm_transverse_m,
-                rg * self.displacement_m3 * gm_l)
+        """(C33 [N/m], C44 [N m/rad], C55 [N m/rad]) from the database's restoring matrix."""
+        c = self.hydro.restoring
+        return float(c[2, 2]), float(c[3, 3]), float(c[4, 4])
+
+    @cached_property
+    def _hydro_coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(added mass diag (6,), radiation damping diag (6,), frequencies (6,)) at which they are taken.
+
+        Surge, sway and yaw (manoeuvring, slow): the database's lowest frequency, the
+        zero-frequency limit of manoeuvring theory (Fossen 2021 sec. 6.1), no radiation
+        damping. Heave, roll and pitch: at their undamped natural frequency
+        w_n = sqrt(C_ii / (M_RB,ii + A_ii(w_n))), found by fixed-point iteration, where the
+        hull's free oscillation lives; linear radiation damping B_ii(w_n) there.
+        """
+        db = self.hydro
+        w = db.omega_rad_s
+        rigid = np.array([self.mass_kg] * 3 + list(self.inertia_kg_m2))
+        scale = self.added_mass_scale
+        a = scale * np.array([db.added_mass[0, i, i] for i in range(6)])
+        b = np.zeros(6)
+        freq = np.full(6, w[0])
+        c = self.restoring_n
+        for i, ci in zip((2, 3, 4), c, strict=True):
+            aw = scale * np.array([db.added_mass[j, i, i] for j in range(len(w))])
+            bw = np.array([db.radiation_damping[j, i, i] for j in range(len(w))])
+            wn = math.sqrt(ci / rigid[i])
+            for _ in range(50):
+                wn = math.sqrt(ci / (rigid[i] + float(np.interp(wn, w, aw))))
+            freq[i] = wn
+            a[i] = float(np.interp(wn, w, aw))
+            b[i] = max(0.0, float(np.interp(wn, w, bw)))
+        return a, b, freq
+
+    @property
+    def added_mass_diag(self) -> np.ndarray:
+        """Diagonal of M_A (kg, kg m^2) at the frequencies of ``_hydro_coefficients``."""
+        return self._hydro_coefficients[0].copy()
+
+    @property
+    def radiation_damping_diag(self) -> np.ndarray:
+        """Linear radiation damping (N s/m, N m s/rad): heave, roll, pitch at w_n; zero otherwise."""
+        return self._hydro_coefficients[1].copy()
 
     @property
     def mass_matrix_diag(self) -> np.ndarray:
         """Diagonal of M = M_RB + M_A (kg, kg m^2)."""
         m = self.mass_kg
         ixx, iyy, izz = self.inertia_kg_m2
-        return np.array([
-            m * (1 + self.added_mass_surge_frac), m * (1 + self.added_mass_sway_frac),
-            m * (1 + self.added_mass_heave_frac), ixx * (1 + self.added_mass_roll_frac),
-            iyy * (1 + self.added_mass_pitch_frac), izz * (1 + self.added_mass_yaw_frac)])
+        return np.array([m, m, m, ixx, iyy, izz]) + self.added_mass_diag
 
     @property
     def natural_periods_s(self) -> tuple[float, float, float]:
-        """Undamped heave, roll, pitch natural periods 2 pi sqrt(M_ii / G_ii)."""
+        """Undamped heave, roll, pitch natural periods 2 pi sqrt(M_ii / C_ii)."""
         M = self.mass_matrix_diag
         g33, g44, g55 = self.restoring_n
         return tuple(2 * math.pi * math.sqrt(M[i] / g) for i, g in ((2, g33), (3, g44), (4, g55)))
+
+    @cached_property
+    def gz_table_m(self) -> np.ndarray:
+        """Righting arm GZ(phi) (m) on the kernel's grid of N_GZ heel angles 0..pi."""
+        db = self.hydro
+        return np.interp(np.linspace(0.0, math.pi, N_GZ), db.gz_heel_rad, db.gz_m)
+
+    @cached_property
+    def excitation_rolloff_rad_s(self) -> float:
+        """w_c where the heave excitation |X_3| (head sea) falls to 1/sqrt(2) of its long-wave value:
+        the corner of the filter model's load low-pass (``sea/filter.py``)."""
+        db = self.hydro
+        ib = int(np.argmin(np.abs(np.cos(db.heading_rad) + 1.0)))  # head sea
+        x3 = np.abs(db.excitation[:, ib, 2])
+        below = np.nonzero(x3 < x3[0] / math.sqrt(2.0))[0]
+        if below.size == 0:
+            return float(db.omega_rad_s[-1])
+        j = int(below[0])
+        if j == 0:
+            return float(db.omega_rad_s[0])
+        # linear interpolation between the grid points around the crossing
+        w0, w1, y0, y1 = db.omega_rad_s[j - 1], db.omega_rad_s[j], x3[j - 1], x3[j]
+        return float(w0 + (x3[0] / math.sqrt(2.0) - y0) * (w1 - w0) / (y1 - y0))
 
     def thrust_n(self, thrust_fraction: float, surge_speed_m_s: float) -> float:
         """Delivered thrust for a commanded fraction of static thrust at surge speed u."""
@@ -160,43 +239,54 @@ class KayakParams:
         b = xu + t0 / self.zero_thrust_speed_m_s
         return (-b + math.sqrt(b * b + 4 * a * t0)) / (2 * a)
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, float | str | None]:
         return asdict(self)
 
 
 # Indices of the packed parameter vector read by the compiled kernels.
 (P_M11, P_M22, P_M33, P_M44, P_M55, P_M66,          # total mass matrix diagonal
  P_MRB, P_IXX, P_IYY, P_IZZ,                          # rigid body
- P_XU, P_XUU, P_YV, P_NR, P_NRR,                      # linear / quadratic damping
- P_ZW, P_KP, P_MQ,                                    # heave / roll / pitch damping
- P_G33, P_G44, P_G55,                                 # restoring
+ P_A11, P_A22, P_A33, P_A44, P_A55, P_A66,            # added mass (C_A on the relative velocity)
+ P_XU, P_XUU, P_YV, P_NR, P_NRR,                      # viscous linear / quadratic damping
+ P_ZW, P_KP, P_MQ,                                    # viscous heave / roll / pitch damping
+ P_B33, P_B44, P_B55,                                 # radiation damping
+ P_G33, P_G44, P_G55, P_G35, P_RHOGV,                 # restoring; rho g V for the GZ curve
  P_CDT, P_LWL, P_BWL,                                 # cross-flow: 0.5 rho T Cd, length, beam
  P_TMAX, P_U0, P_TTHR, P_XP, P_AMAX, P_ARATE,         # thruster
- P_DRIFT_TC, P_DRIFT_STD, P_MAXROLL, P_MAXPITCH,
- N_PARAMS) = range(35)
+ P_DRIFT_TC, P_DRIFT_STD, P_MAXROLL, P_MAXPITCH, P_WC,
+ P_GZ) = range(47)
+N_PARAMS = P_GZ + N_GZ
 
 
 def pack_params(p: KayakParams) -> np.ndarray:
     """Flatten ``p`` into the float64 vector the numba kernels read (indices P_*)."""
     M = p.mass_matrix_diag
+    A = p.added_mass_diag
+    B = p.radiation_damping_diag
     ixx, iyy, izz = p.inertia_kg_m2
     g33, g44, g55 = p.restoring_n
     v = np.zeros(N_PARAMS)
     v[P_M11:P_M66 + 1] = M
     v[P_MRB], v[P_IXX], v[P_IYY], v[P_IZZ] = p.mass_kg, ixx, iyy, izz
+    v[P_A11:P_A66 + 1] = A
     v[P_XU] = M[0] / p.surge_time_constant_s
     v[P_XUU] = p.surge_quadratic_drag_ns2_m2
     v[P_YV] = M[1] / p.sway_time_constant_s
     v[P_NR] = M[5] / p.yaw_time_constant_s
     v[P_NRR] = p.yaw_quadratic_factor
-    v[P_ZW] = 2 * p.heave_damping_ratio * math.sqrt(g33 * M[2])
-    v[P_KP] = 2 * p.roll_damping_ratio * math.sqrt(g44 * M[3])
-    v[P_MQ] = 2 * p.pitch_damping_ratio * math.sqrt(g55 * M[4])
+    v[P_ZW] = 2 * p.heave_viscous_damping_ratio * math.sqrt(g33 * M[2])
+    v[P_KP] = 2 * p.roll_viscous_damping_ratio * math.sqrt(g44 * M[3])
+    v[P_MQ] = 2 * p.pitch_viscous_damping_ratio * math.sqrt(g55 * M[4])
+    v[P_B33], v[P_B44], v[P_B55] = B[2], B[3], B[4]
     v[P_G33], v[P_G44], v[P_G55] = g33, g44, g55
+    v[P_G35] = float(p.hydro.restoring[2, 4])
+    v[P_RHOGV] = RHO_WATER_KG_M3 * GRAVITY_M_S2 * p.displacement_m3
     v[P_CDT] = 0.5 * RHO_WATER_KG_M3 * p.draft_m * p.crossflow_drag_coefficient
     v[P_LWL], v[P_BWL] = p.waterline_length_m, p.waterline_beam_m
     v[P_TMAX], v[P_U0], v[P_TTHR] = p.max_thrust_n, p.zero_thrust_speed_m_s, p.thrust_time_constant_s
     v[P_XP], v[P_AMAX], v[P_ARATE] = p.thruster_x_m, p.max_steering_angle_rad, p.max_steering_rate_rad_s
     v[P_DRIFT_TC], v[P_DRIFT_STD] = p.drift_time_constant_s, p.drift_relative_std
     v[P_MAXROLL], v[P_MAXPITCH] = p.max_roll_rad, p.max_pitch_rad
+    v[P_WC] = p.excitation_rolloff_rad_s
+    v[P_GZ:P_GZ + N_GZ] = p.gz_table_m
     return v

@@ -1,10 +1,12 @@
 """Batched, compiled time stepping of N kayaks in N seas.
 
-``advance_vehicle`` advances one vehicle by one control step: per physics sub-step it
-moves the steering actuator (angle and slew-rate limits) and the thrust lag exactly,
-advances the wave filter exactly (``waves.wave_filter_advance``), evaluates the wave loads,
-and integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the
-sub-step. The kernel ``_step_impl`` loops it over the batch. The same Python function is
+``advance_vehicle`` advances one vehicle by one control step. Once per control step it
+refreshes the wave excitation at the current heading and the mean drift (``sea/loads.py``)
+and steps the drift modulation; per physics sub-step it moves the steering actuator (angle
+and slew-rate limits) and the thrust lag exactly, evaluates the sea (spectral components at
+the sub-step's mid-time, or one exact step of eq. 10), its loads and the water velocity, and
+integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the sub-step.
+The kernel ``_step_impl`` loops it over the batch. The same Python function is
 compiled twice, serial (small N: no thread start-up) and ``parallel=True`` over vehicles
 (large N), so N = 1 and N = 4096 run the same code; the env's fused step kernel
 (``asv_gym.envs.core``) calls ``advance_vehicle`` too.
@@ -31,25 +33,63 @@ import numpy as np
 from numba import njit, prange
 
 from .dynamics import delivered_thrust, rk4_step, thrust_force_and_moment
-from .params import P_AMAX, P_ARATE, P_MAXPITCH, P_MAXROLL, P_TTHR, P_XP, KayakParams, pack_params
-from .sea_states import SeaRealisation
-from .waves import (
+from .params import (
+    GRAVITY_M_S2,
+    P_AMAX,
+    P_ARATE,
+    P_G33,
+    P_G35,
+    P_G44,
+    P_G55,
+    P_MAXPITCH,
+    P_MAXROLL,
+    P_TTHR,
+    P_WC,
+    P_XP,
+    KayakParams,
+    pack_params,
+)
+from .sea.drift import drift_advance, drift_coefficient_n_m
+from .sea.filter import encounter_frequency, wave_filter_advance, wave_filter_coefficients
+from .sea.layout import (
+    CP_A,
+    CP_CMU,
+    CP_DECAY,
+    CP_DRIFT,
+    CP_EPS,
+    CP_FW,
+    CP_J,
+    CP_K,
+    CP_SMU,
+    CP_W,
+    N_CP,
     N_SEA,
     N_WAVE,
     S_DIR,
-    S_DRIFT,
     S_K,
     S_LAMBDA,
     S_M0,
+    S_MODEL,
+    S_NCOMP,
     S_W0,
+    W_DELTA,
+    W_DFX,
+    W_DFY,
+    W_LP1,
+    W_LP2,
+    W_PSI_X,
+    W_TIME,
+    W_UN,
+    W_WD,
+    W_Z1,
     W_Z2,
-    drift_advance,
-    normal_pair,
-    wave_equilibrium,
-    wave_filter_advance,
-    wave_filter_coefficients,
-    wave_loads,
+    WAVE_CALM,
+    WAVE_FILTER,
+    WAVE_SPECTRAL,
 )
+from .sea.loads import filter_sample, refresh_components, spectral_sample
+from .sea.noise import normal_pair
+from .sea.states import SeaRealisation
 
 N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3
@@ -81,8 +121,9 @@ def _domain_status(x, P) -> int:
 
 
 @njit(cache=True, error_model="numpy")
-def advance_vehicle(i, buf, rng, status, P, h, n_sub, work) -> None:
-    """Advance vehicle i (row i of ``buf``) by one control step of ``n_sub`` steps of h s."""
+def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
+    """Advance vehicle i (row i of ``buf``, components ``comp[i]``) by one control step of
+    ``n_sub`` steps of h s; ``hx`` is the database's excitation table (``sea/loads.py``)."""
     if status[i] != 0:
         return
     row = buf[i]
@@ -94,7 +135,9 @@ def advance_vehicle(i, buf, rng, status, P, h, n_sub, work) -> None:
         return
     act = row[C_ACT:C_ACT + 2]
     wave = row[C_WAVE:C_WAVE + N_WAVE]
+    water = wave[W_UN:W_WD + 1]
     sea = row[C_SEA:C_SEA + N_SEA]
+    cv = comp[i]
     w = work[i]
     xi = w[0]
     xi[:] = row[C_STATE:C_STATE + N_STATE]
@@ -104,22 +147,38 @@ def advance_vehicle(i, buf, rng, status, P, h, n_sub, work) -> None:
     a_thr = 1.0 - math.exp(-h / P[P_TTHR])
     a_cmd = min(amax, max(-amax, row[C_CMD]))
     f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
-    waves_on = sea[S_M0] > 0.0
+    model = int(sea[S_MODEL])
+    n_comp = int(sea[S_NCOMP])
     coef = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    if waves_on:
-        coef = wave_filter_coefficients(sea, xi[6], xi[5], h)
+    a_lp = 0.0
+    dfx = 0.0
+    dfy = 0.0
+    r_lp = 0.0
+    if model != WAVE_CALM:
         drift_advance(wave, rng, i, h * n_sub, P)
+        refresh_components(cv, n_comp, wave, xi[5], hx, P)
+        mod = 1.0 + wave[W_DELTA]
+        dfx = wave[W_DFX] * mod
+        dfy = wave[W_DFY] * mod
+        if model == WAVE_FILTER:
+            we = encounter_frequency(sea[S_W0], xi[6], sea[S_DIR] - xi[5])
+            coef = wave_filter_coefficients(sea, we * h)
+            a_lp = 1.0 - math.exp(-P[P_WC] * h)
+            r_lp = we / P[P_WC]
     for _ in range(n_sub):
         # actuators: slew-rate limited steering, first-order thrust lag (exact)
         act[A_ALPHA] += min(dmax, max(-dmax, a_cmd - act[A_ALPHA]))
         act[A_THRUST] += a_thr * (f_cmd - act[A_THRUST])
         thrust = delivered_thrust(act[A_THRUST], xi[6], P)
         fx, fy, mz = thrust_force_and_moment(thrust, act[A_ALPHA], P[P_XP])
-        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = fx, fy, 0.0, 0.0, 0.0, mz
-        if waves_on:
+        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = fx + dfx, fy + dfy, 0.0, 0.0, 0.0, mz
+        if model == WAVE_SPECTRAL:
+            spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
+        elif model == WAVE_FILTER:
             wave_filter_advance(wave, rng, i, coef)
-            wave_loads(wave, sea, xi[5], P, tau)
-        rk4_step(xi, tau, P, h, w[1:6])
+            filter_sample(cv, wave, sea, a_lp, r_lp, tau)
+        rk4_step(xi, tau, water, P, h, w[1:6])
+        wave[W_TIME] += h
     s1 = _domain_status(xi, P)
     status[i] = s1
     if s1 == STATUS_NONFINITE:
@@ -143,20 +202,38 @@ def compile_twice(py_func):
     return tuple(out)
 
 
-def _step_impl(buf, rng, status, P, h, n_sub, work):
+def _step_impl(buf, comp, hx, rng, status, P, h, n_sub, work):
     for i in prange(buf.shape[0]):
-        advance_vehicle(i, buf, rng, status, P, h, n_sub, work)
+        advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work)
 
 
 _step_serial, _step_parallel = compile_twice(_step_impl)
 PARALLEL_THRESHOLD = 256
+MAX_COMPONENTS = 512
 
 
 @njit(cache=True, error_model="numpy")
-def _init_wave(wave, rng, i, std):
+def _init_filter(wave, rng, i, std):
+    """Eq. 10's state drawn from its stationary distribution N(0, m0 I)."""
     n1, n2 = normal_pair(rng, i)
-    wave[0] = std * n1
-    wave[1] = std * n2
+    wave[W_Z1] = std * n1
+    wave[W_Z2] = std * n2
+    wave[W_LP1] = wave[W_Z1]
+    wave[W_LP2] = wave[W_Z2]
+
+
+@njit(cache=True, error_model="numpy")
+def _sample_sea_at_rest(cv, hx, wave, sea, x, y, psi, P, tau):
+    """The sea's first-order loads on a vehicle at (x, y, psi) at its current sea time, into tau."""
+    model = int(sea[S_MODEL])
+    n = int(sea[S_NCOMP])
+    refresh_components(cv, n, wave, psi, hx, P)
+    for j in range(6):
+        tau[j] = 0.0
+    if model == WAVE_SPECTRAL:
+        spectral_sample(cv, n, wave, wave[W_TIME], x, y, tau)
+    elif model == WAVE_FILTER:
+        filter_sample(cv, wave, sea, 0.0, 0.0, tau)
 
 
 class BatchSimulator:
@@ -164,14 +241,16 @@ class BatchSimulator:
 
     Views (float64): ``state`` (N, 12) = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (NED,
     rad, body velocities), ``actuator`` (N, 2) = [steering angle rad, thrust fraction],
-    ``wave`` (N, 3) = [quadrature m, elevation m, drift modulation], ``sea`` (N, 6),
-    ``command`` (N, 2) = [steering rad, thrust fraction]; ``status`` (N,) int8.
+    ``wave`` (N, N_WAVE) and ``sea`` (N, N_SEA) (layout in ``sea/layout.py``), ``command``
+    (N, 2) = [steering rad, thrust fraction]; ``status`` (N,) int8; ``comp`` (N,
+    n_components, N_CP) the harmonic components of each vehicle's sea.
     ``extra_columns`` reserves buffer columns for a caller (the env) after SIM_COLUMNS.
     """
 
     def __init__(self, num_vehicles: int, params: KayakParams | None = None,
-                 physics_dt: float = 0.05, control_dt: float = 0.1, extra_columns: int = 0) -> None:
-        if int(num_vehicles) < 1:
+                 physics_dt: float = 0.05, control_dt: float = 0.1, extra_columns: int = 0,
+                 n_components: int = 32) -> None:
+        if isinstance(num_vehicles, bool) or int(num_vehicles) < 1:
             raise ValueError(f"num_vehicles = {num_vehicles!r} must be >= 1")
         if not (0 < physics_dt <= 0.05):
             raise ValueError(f"physics_dt = {physics_dt!r} s must be in (0, 0.05]")
@@ -179,15 +258,23 @@ class BatchSimulator:
         if not (control_dt > 0 and n_sub >= 1 and abs(n_sub * physics_dt - control_dt) < 1e-9):
             raise ValueError(
                 f"control_dt = {control_dt!r} s must be a positive whole multiple of physics_dt = {physics_dt!r} s")
+        if isinstance(n_components, bool) or not isinstance(n_components, (int, np.integer)) or not (
+                1 <= n_components <= MAX_COMPONENTS):
+            raise ValueError(f"n_components = {n_components!r} must be an integer in [1, {MAX_COMPONENTS}]")
         self.n = int(num_vehicles)
         self.params = params if params is not None else KayakParams()
         if not isinstance(self.params, KayakParams):
             raise TypeError(f"params must be a KayakParams, got {type(self.params).__name__}")
         self.packed = pack_params(self.params)
+        db = self.params.hydro
+        self.hx = np.ascontiguousarray(np.concatenate([db.excitation.real, db.excitation.imag], axis=2))
+        self._omega_grid = db.omega_rad_s
         self.physics_dt = float(physics_dt)
         self.control_dt = float(control_dt)
         self.n_sub = int(n_sub)
+        self.n_components = int(n_components)
         self.buf = np.zeros((self.n, SIM_COLUMNS + int(extra_columns)))
+        self.comp = np.zeros((self.n, N_CP, self.n_components))
         self._bind_views()
         self.rng = np.zeros(self.n, dtype=np.uint64)
         self.status = np.zeros(self.n, dtype=np.int8)
@@ -208,37 +295,97 @@ class BatchSimulator:
         self.__dict__.update(state)
         self._bind_views()
 
+    def _frequency_index(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Index and weight of frequencies ``w`` in the database grid, clamped to its ends."""
+        grid = self._omega_grid
+        j = np.clip(np.searchsorted(grid, w) - 1, 0, grid.size - 2)
+        fw = np.clip((w - grid[j]) / (grid[j + 1] - grid[j]), 0.0, 1.0)
+        return j.astype(float), fw
+
+    def _set_components(self, i: int, sea: SeaRealisation) -> int:
+        """Fill vehicle i's component table; returns the number of components in use."""
+        p = self.params
+        cv = self.comp[i]
+        cv[:] = 0.0
+        if sea.wave_model == "spectral":
+            w = np.asarray(sea.frequencies_rad_s, dtype=float)
+            mu = np.asarray(sea.directions_rad, dtype=float)
+            amp = np.asarray(sea.amplitudes_m, dtype=float)
+            eps = np.asarray(sea.phases_rad, dtype=float)
+            if w.size != self.n_components:
+                raise ValueError(f"sea has {w.size} components; this simulator holds n_components = "
+                                 f"{self.n_components}")
+        else:  # filter: row 0 carries the peak frequency, its drift uses a = sqrt(2 m0)
+            w = np.array([sea.w0_rad_s])
+            mu = np.array([sea.direction_rad])
+            amp = np.array([math.sqrt(2.0 * sea.m0_m2)])
+            eps = np.zeros(1)
+        n = w.size
+        k = w * w / GRAVITY_M_S2
+        cv[CP_W, :n] = w
+        cv[CP_K, :n] = k
+        cv[CP_CMU, :n] = np.cos(mu)
+        cv[CP_SMU, :n] = np.sin(mu)
+        cv[CP_A, :n] = amp
+        cv[CP_EPS, :n] = eps
+        cv[CP_J, :n], cv[CP_FW, :n] = self._frequency_index(w)
+        cv[CP_DRIFT, :n] = [drift_coefficient_n_m(a, kk, p.draft_m, p.drift_reflection_coefficient)
+                            for a, kk in zip(amp, k, strict=True)]
+        cv[CP_DECAY, :n] = np.exp(-0.5 * k * p.draft_m)
+        return n
+
     def reset_vehicle(self, i: int, sea: SeaRealisation, state: np.ndarray | None = None,
                       steering_rad: float = 0.0, thrust_fraction: float = 0.0) -> None:
         """Put vehicle i at ``state`` (default: at rest at the origin) in the sea ``sea``.
 
-        The wave filter starts in its stationary distribution (drawn from the kernel's
-        stream), so there is no wave spin-up transient, and the hull starts floating on that
-        wave: the heave, roll and pitch of ``state`` are taken about the hull's hydrostatic
-        equilibrium on the initial wave (``waves.wave_equilibrium``; zero in calm water).
-        Dropped at z = 0 onto a 6 m sea the hull could sit 5 m off the surface, and the
-        drop transient (heave speeds of ~60 m/s) made RK4 diverge at h = 0.05 s.
+        The sea starts in its stationary state (eq. 10's filter drawn from its stationary
+        distribution; the spectral components at t = 0), so there is no wave spin-up, and the
+        hull starts riding that wave: heave, roll and pitch are taken about the quasi-static
+        equilibrium under the first-order loads of that instant (C [z, phi, theta] = tau) and
+        the water's orbital velocity is added to the hull's velocity. Dropped at rest onto a
+        6 m sea the hull would start metres off the surface.
         """
         self.state[i] = 0.0 if state is None else state
         self.actuator[i] = (steering_rad, thrust_fraction)
         self.command[i] = (steering_rad, thrust_fraction)
         self.status[i] = STATUS_OK
-        m0 = sea.hs_m**2 / 16.0
+        m0 = sea.m0_m2
         sv = self.sea[i]
+        sv[:] = 0.0
         sv[S_W0] = sea.w0_rad_s
         sv[S_LAMBDA] = sea.damping_ratio
         sv[S_M0] = m0
         sv[S_DIR] = sea.direction_rad
         sv[S_K] = sea.wavenumber_rad_m
-        sv[S_DRIFT] = sea.drift_force_n
         self.rng[i] = np.uint64(sea.noise_seed)
         self.wave[i] = 0.0
-        if m0 > 0:
-            _init_wave(self.wave[i], self.rng, i, math.sqrt(m0))
-            dz, dphi, dtheta = wave_equilibrium(self.wave[i], sv, float(self.state[i, 5]), self.packed)
-            self.state[i, 2] += dz
-            self.state[i, 3] += dphi
-            self.state[i, 4] += dtheta
+        self.wave[i, W_PSI_X] = math.nan
+        self.comp[i] = 0.0
+        if m0 <= 0.0:
+            sv[S_MODEL] = WAVE_CALM
+            return
+        sv[S_MODEL] = WAVE_SPECTRAL if sea.wave_model == "spectral" else WAVE_FILTER
+        sv[S_NCOMP] = self._set_components(i, sea)
+        if sea.wave_model == "filter":
+            _init_filter(self.wave[i], self.rng, i, math.sqrt(m0))
+        x = self.state[i]
+        tau = np.zeros(6)
+        _sample_sea_at_rest(self.comp[i], self.hx, self.wave[i], sv, float(x[0]), float(x[1]), float(x[5]),
+                            self.packed, tau)
+        P = self.packed
+        det = P[P_G33] * P[P_G55] - P[P_G35] ** 2
+        dz = (P[P_G55] * tau[2] - P[P_G35] * tau[4]) / det
+        dtheta = (P[P_G33] * tau[4] - P[P_G35] * tau[2]) / det
+        dphi = tau[3] / P[P_G44]
+        x[2] += dz
+        x[3] += max(-0.5, min(0.5, dphi))
+        x[4] += max(-0.5, min(0.5, dtheta))
+        # ride with the water: its orbital velocity in body axes (heading only; roll, pitch small)
+        un, ue, wd = self.wave[i, W_UN:W_WD + 1]
+        c, s_ = math.cos(x[5]), math.sin(x[5])
+        x[6] += c * un + s_ * ue
+        x[7] += -s_ * un + c * ue
+        x[8] += wd
 
     def step(self, command: np.ndarray | None = None) -> None:
         """Advance all vehicles one control step.
@@ -248,7 +395,8 @@ class BatchSimulator:
         """
         if command is not None:
             self.command[:] = command
-        self._kernel(self.buf, self.rng, self.status, self.packed, self.physics_dt, self.n_sub, self.work)
+        self._kernel(self.buf, self.comp, self.hx, self.rng, self.status, self.packed, self.physics_dt,
+                     self.n_sub, self.work)
 
     @property
     def wave_elevation_m(self) -> np.ndarray:

@@ -27,7 +27,7 @@ WMO_HS_RANGES = {0: (0.0, 0.0), 1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4:
 @pytest.mark.parametrize("trajectory", asv_gym.TRAJECTORY_NAMES)
 @pytest.mark.parametrize("action_mode", ACTION_MODES)
 def test_gymnasium_and_sb3_env_checkers_pass_without_warnings(action_mode, trajectory):
-    env = gym.make("asv_gym:ASVTracking-v0", action_mode=action_mode, trajectory=trajectory, episode_s=5.0)
+    env = gym.make("asv_gym:ASVTracking-v1", action_mode=action_mode, trajectory=trajectory, episode_s=5.0)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         gym_check_env(env.unwrapped)  # has a spec, so the rgb_array render mode is checked too
@@ -92,7 +92,7 @@ def test_pickled_env_steps_identically_to_the_original(action_mode):
 
 
 def test_made_env_with_wrappers_pickles():
-    env = gym.make("asv_gym:ASVTracking-v0", episode_s=5.0)
+    env = gym.make("asv_gym:ASVTracking-v1", episode_s=5.0)
     env.reset(seed=3)
     clone = pickle.loads(pickle.dumps(env))
     a = np.array([0.4], np.float32)
@@ -246,7 +246,7 @@ def test_terminated_when_the_tracking_error_exceeds_max_distance():
 
 
 def test_truncated_exactly_at_episode_s():
-    env = gym.make("asv_gym:ASVTracking-v0")  # default 120 s = 1200 steps, TimeLimit too
+    env = gym.make("asv_gym:ASVTracking-v1")  # default 120 s = 1200 steps, TimeLimit too
     assert env.spec.max_episode_steps == 1200
     env.reset(seed=1, options={"initial_state": {"along_track_m": 0.0, "cross_track_m": 0.0,
                                                  "heading_error_rad": 0.0}})

@@ -1,4 +1,4 @@
-"""``gym.make("asv_gym:ASVTracking-v0")`` and ``gym.make_vec`` from a fresh interpreter that has
+"""``gym.make("asv_gym:ASVTracking-v1")`` and ``gym.make_vec`` from a fresh interpreter that has
 not imported asv_gym."""
 
 from __future__ import annotations
@@ -16,16 +16,16 @@ SCRIPT = textwrap.dedent("""
     import gymnasium as gym
     import numpy as np
     assert "asv_gym" not in sys.modules
-    assert "ASVTracking-v0" not in gym.registry
-    env = gym.make("asv_gym:ASVTracking-v0", trajectory="circle")
-    assert "asv_gym" in sys.modules and "ASVTracking-v0" in gym.registry
+    assert "ASVTracking-v1" not in gym.registry
+    env = gym.make("asv_gym:ASVTracking-v1", trajectory="circle")
+    assert "asv_gym" in sys.modules and "ASVTracking-v1" in gym.registry
     assert type(env.unwrapped).__name__ == "ASVTrackingEnv"
-    assert env.spec.id == "ASVTracking-v0" and env.spec.max_episode_steps == 1200
+    assert env.spec.id == "ASVTracking-v1" and env.spec.max_episode_steps == 1200
     obs, info = env.reset(seed=0)
     assert info["trajectory"] == "circle" and env.observation_space.contains(obs)
     obs, r, te, tr, info = env.step(np.zeros(1, np.float32))
     assert env.observation_space.contains(obs) and not (te or tr)
-    venv = gym.make_vec("ASVTracking-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec("ASVTracking-v1", num_envs=3, vectorization_mode="vector_entry_point")
     assert type(venv).__name__ == "ASVTrackingVectorEnv" and venv.num_envs == 3
     obs, _ = venv.reset(seed=0)
     assert obs.shape == (3, 25)

@@ -28,7 +28,7 @@ def _start(env, heading_error):
 
 
 def test_rgb_array_frame_is_uint8_hwc_and_changes_as_the_hull_moves():
-    env = gym.make("asv_gym:ASVTracking-v0", render_mode="rgb_array", trajectory="circle", sea_state=3)
+    env = gym.make("asv_gym:ASVTracking-v1", render_mode="rgb_array", trajectory="circle", sea_state=3)
     env.reset(seed=0)
     f0 = env.render()
     assert isinstance(f0, np.ndarray) and f0.dtype == np.uint8 and f0.ndim == 3 and f0.shape[2] == 3

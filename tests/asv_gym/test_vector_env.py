@@ -273,7 +273,7 @@ def test_vector_env_pickles():
 
 # ---------------------------------------------------------------- make_vec
 def test_make_vec_vector_entry_point_truncates_by_itself():
-    venv = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=3, vectorization_mode="vector_entry_point",
+    venv = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=3, vectorization_mode="vector_entry_point",
                         max_episode_steps=20)
     assert isinstance(venv, ASVTrackingVectorEnv)
     venv.reset(seed=0, options={"initial_state": {"cross_track_m": 0.0, "along_track_m": 0.0}})
@@ -284,15 +284,15 @@ def test_make_vec_vector_entry_point_truncates_by_itself():
     _, r, te, tr, info = venv.step(a)  # NEXT_STEP autoreset
     assert (r == 0).all() and not tr.any() and (info["time"] == 0).all()
     # the registered default is the spec's 1200 steps (120 s)
-    default = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    default = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=2, vectorization_mode="vector_entry_point")
     assert isinstance(default, ASVTrackingVectorEnv) and default.config.episode_steps == 1200
     assert default.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
 
 
 def test_make_vec_honours_episode_s_like_make():
-    venv = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=2, vectorization_mode="vector_entry_point",
+    venv = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=2, vectorization_mode="vector_entry_point",
                         episode_s=1.0)
-    single = gym.make("asv_gym:ASVTracking-v0", episode_s=1.0)
+    single = gym.make("asv_gym:ASVTracking-v1", episode_s=1.0)
     venv.reset(seed=0)
     single.reset(seed=0)
     vt = [venv.step(np.zeros((2, 1), np.float32))[3][0] for _ in range(10)]
@@ -301,8 +301,8 @@ def test_make_vec_honours_episode_s_like_make():
 
 
 def test_make_vec_sync_mode_matches_the_native_env():
-    sync = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=3, vectorization_mode="sync", episode_s=2.0)
-    native = gym.make_vec("asv_gym:ASVTracking-v0", num_envs=3, vectorization_mode="vector_entry_point",
+    sync = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=3, vectorization_mode="sync", episode_s=2.0)
+    native = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=3, vectorization_mode="vector_entry_point",
                           episode_s=2.0)
     assert np.array_equal(sync.reset(seed=2)[0], native.reset(seed=2)[0])
     for a in random_actions(25, (3, 1), seed=0):
@@ -310,4 +310,4 @@ def test_make_vec_sync_mode_matches_the_native_env():
         o2, r2, te2, tr2, _ = native.step(a)
         assert np.array_equal(o1, o2) and np.array_equal(r1, r2)
         assert np.array_equal(te1, te2) and np.array_equal(tr1, tr2)
-    assert asv_gym.ENV_ID == "ASVTracking-v0"
+    assert asv_gym.ENV_ID == "ASVTracking-v1"

@@ -16,8 +16,8 @@ KW = {"episode_s": 2.0, "sea_state": [2, 3], "trajectory": ["line", "circle", "r
 
 
 def test_normalize_observation_uses_the_running_statistics_of_the_raw_observations():
-    env = NormalizeObservation(gym.make("asv_gym:ASVTracking-v0", **KW))
-    raw = gym.make("asv_gym:ASVTracking-v0", **KW)
+    env = NormalizeObservation(gym.make("asv_gym:ASVTracking-v1", **KW))
+    raw = gym.make("asv_gym:ASVTracking-v1", **KW)
     seen = []
     for seed in (0, 1, 2):
         obs, _ = env.reset(seed=seed)
@@ -36,7 +36,7 @@ def test_normalize_observation_uses_the_running_statistics_of_the_raw_observatio
 
 
 def test_record_episode_statistics_reports_length_and_return():
-    env = RecordEpisodeStatistics(gym.make("asv_gym:ASVTracking-v0", **KW))
+    env = RecordEpisodeStatistics(gym.make("asv_gym:ASVTracking-v1", **KW))
     for seed in (0, 1):
         env.reset(seed=seed)
         total, steps = 0.0, 0
@@ -51,8 +51,8 @@ def test_record_episode_statistics_reports_length_and_return():
 
 
 def test_clip_action_clips_to_the_env_bounds():
-    env = ClipAction(gym.make("asv_gym:ASVTracking-v0", action_mode="rudder_thrust"))
-    raw = gym.make("asv_gym:ASVTracking-v0", action_mode="rudder_thrust")
+    env = ClipAction(gym.make("asv_gym:ASVTracking-v1", action_mode="rudder_thrust"))
+    raw = gym.make("asv_gym:ASVTracking-v1", action_mode="rudder_thrust")
     assert np.isinf(env.action_space.high).all()  # the wrapper widens the space and clips
     env.reset(seed=3)
     raw.reset(seed=3)

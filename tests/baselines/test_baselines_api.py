@@ -91,7 +91,7 @@ def test_los_pid_state_resets_on_episode_start():
 
 @pytest.mark.parametrize("name", BASELINE_NAMES)
 def test_through_gym_make_wrappers(name):
-    env = gym.make("ASVTracking-v0", sea_state=3, trajectory="circle", episode_s=20.0)
+    env = gym.make("ASVTracking-v1", sea_state=3, trajectory="circle", episode_s=20.0)
     assert env.unwrapped is not env  # wrapped
     pol = make(name, env)
     obs, _ = env.reset(seed=5)
@@ -105,7 +105,7 @@ def test_through_gym_make_wrappers(name):
         if trunc:
             break
     assert trunc and abs(info["cross_track_error"]) < 5.0
-    venv = gym.make_vec("ASVTracking-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec("ASVTracking-v1", num_envs=3, vectorization_mode="vector_entry_point")
     vpol = make(name, venv)
     vobs, _ = venv.reset(seed=0)
     vact, _ = vpol.predict(vobs)
@@ -116,7 +116,7 @@ def test_sb3_evaluate_policy():
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.monitor import Monitor
 
-    env = Monitor(gym.make("ASVTracking-v0", sea_state=2, episode_s=10.0))
+    env = Monitor(gym.make("ASVTracking-v1", sea_state=2, episode_s=10.0))
     for name in BASELINE_NAMES:
         mean, std = evaluate_policy(make(name, env), env, n_eval_episodes=2, deterministic=True)
         assert np.isfinite(mean) and mean > 0.0  # reward is positive near the reference

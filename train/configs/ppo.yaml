@@ -1,4 +1,4 @@
-# PPO on ASVTracking-v0 (rl-zoo style keys). Any key can be overridden: python -m train --algo ppo -p key=value
+# PPO on ASVTracking-v1 (rl-zoo style keys). Any key can be overridden: python -m train --algo ppo -p key=value
 n_timesteps: 3000000
 n_envs: 16                 # vehicles in the native vector env (one process)
 policy: MlpPolicy

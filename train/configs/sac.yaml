@@ -1,4 +1,4 @@
-# SAC on ASVTracking-v0 (rl-zoo style keys). Any key can be overridden: python -m train --algo sac -p key=value
+# SAC on ASVTracking-v1 (rl-zoo style keys). Any key can be overridden: python -m train --algo sac -p key=value
 n_timesteps: 500000
 n_envs: 8                  # 8 env steps per gradient round: cheap data, costly updates
 policy: MlpPolicy

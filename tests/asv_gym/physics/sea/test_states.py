@@ -1,4 +1,4 @@
-"""Sea states: WMO codes 0-6 and the paper presets (``sea_states.py``)."""
+"""Sea states: WMO codes 0-6 and the paper presets (``sea/states.py``)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from asv_gym.physics import SEA_STATES, get_sea_state, sample_sea
-from asv_gym.physics.waves import fit_damping_ratio
+from asv_gym.physics.sea.filter import fit_damping_ratio
+from asv_gym.physics.sea.spectra import DEFAULT_SPREADING_S
 
 HS_RANGES = {0: (0.0, 0.0), 1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4: (1.25, 2.5), 5: (2.5, 4.0),
              6: (4.0, 6.0)}  # physics.md sec. 3
@@ -46,15 +47,11 @@ def test_sampled_hs_lies_in_the_code_range_and_peak_follows_pm(code, params):
             assert s.w0_rad_s * math.sqrt(s.hs_m) == pytest.approx(1.25)
             assert s.tp_s == pytest.approx(5.03 * math.sqrt(s.hs_m), rel=0.01)
             assert s.damping_ratio == fit_damping_ratio("mpm")
-            assert s.drift_force_n > 0
+            assert s.frequencies_rad_s.size == 32
+            # equal-energy components: sum a_k^2 / 2 = m0 = Hs^2 / 16 exactly
+            assert float(np.sum(s.amplitudes_m**2) / 2) == pytest.approx(s.hs_m**2 / 16, rel=1e-12)
         else:
-            assert s.w0_rad_s == 0 and s.drift_force_n == 0
-
-
-def test_drift_force_grows_with_wave_height(params):
-    seas = sorted((sample_sea(c, np.random.default_rng(c), params) for c in range(2, 7)), key=lambda s: s.hs_m)
-    f = [s.drift_force_n for s in seas]
-    assert all(a < b for a, b in zip(f, f[1:], strict=False))
+            assert s.w0_rad_s == 0 and s.frequencies_rad_s.size == 0
 
 
 def test_paper_presets(params):
@@ -70,13 +67,33 @@ def test_paper_presets(params):
     assert 2 * math.pi / s.wavenumber_rad_m == pytest.approx(6.24, abs=0.05)
 
 
+def _same(a, b) -> bool:
+    return (a.info() == b.info() and a.noise_seed == b.noise_seed
+            and all(np.array_equal(getattr(a, k), getattr(b, k))
+                    for k in ("frequencies_rad_s", "directions_rad", "amplitudes_m", "phases_rad")))
+
+
 def test_realisation_is_a_function_of_the_generator(params):
-    """Same seed -> same realisation; a fixed direction leaves Hs and the noise seed unchanged
-    (the draw order is fixed); different seeds -> different realisations."""
+    """Same seed -> same realisation, components included; a fixed direction leaves Hs, the
+    noise seed and the component frequencies and phases unchanged (the draw order is fixed);
+    different seeds -> different realisations."""
     a = sample_sea(4, np.random.default_rng(9), params)
     b = sample_sea(4, np.random.default_rng(9), params)
-    assert a == b
+    assert _same(a, b)
     d = sample_sea(4, np.random.default_rng(9), params, direction_rad=1.0)
     assert d.direction_rad == 1.0 and d.hs_m == a.hs_m and d.noise_seed == a.noise_seed
+    assert np.array_equal(d.frequencies_rad_s, a.frequencies_rad_s) and np.array_equal(d.phases_rad, a.phases_rad)
     c = sample_sea(4, np.random.default_rng(10), params)
     assert c.noise_seed != a.noise_seed and c.hs_m != a.hs_m
+    assert not np.array_equal(c.phases_rad, a.phases_rad)
+
+
+def test_wave_model_and_component_count_choices(params):
+    """The filter model draws no components; the spectral model draws exactly n; an unknown
+    model is a ValueError naming the valid ones."""
+    f = sample_sea(3, np.random.default_rng(1), params, wave_model="filter")
+    assert f.wave_model == "filter" and f.frequencies_rad_s.size == 0
+    s = sample_sea(3, np.random.default_rng(1), params, n_components=7)
+    assert s.frequencies_rad_s.size == 7 and s.spreading_s == DEFAULT_SPREADING_S
+    with pytest.raises(ValueError, match="'filter', 'spectral'"):
+        sample_sea(3, np.random.default_rng(1), params, wave_model="jonswap")

@@ -1,8 +1,9 @@
 """Sea states: WMO sea-state codes 0-6 and the two presets for the paper's experiment day.
 
 A sea state is a *distribution*; ``sample_sea`` draws one realisation (Hs within the code's
-range, wave direction, the kernel's noise seed) from the caller's numpy Generator, so a
-sea state plus a seed determine the realisation.
+range, mean wave direction, the kernel's noise seed and, for the spectral model, the harmonic
+components' frequencies, directions and phases) from the caller's numpy Generator, so a sea
+state plus a seed determine the realisation.
 
 WMO / Douglas codes (physics.md §3): Hs is drawn uniformly in the code's range; the peak
 period follows the fully developed Pierson-Moskowitz relation w0 = 1.25 / sqrt(Hs)
@@ -25,12 +26,14 @@ The paper's experiment day: "wave height and frequency were about 80 cm and 0.5 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .params import KayakParams
-from .waves import JONSWAP_GAMMA, fit_damping_ratio, mean_drift_force_n
+from ..params import GRAVITY_M_S2, KayakParams
+from .filter import fit_damping_ratio
+from .layout import WAVE_MODELS
+from .spectra import DEFAULT_SPREADING_S, JONSWAP_GAMMA, sample_directions, sample_frequencies
 
 
 @dataclass(frozen=True)
@@ -75,9 +78,13 @@ def get_sea_state(sea_state: int | str) -> SeaState:
     return SEA_STATES[key]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SeaRealisation:
-    """One drawn sea: what the kernel needs plus what ``info['sea']`` reports."""
+    """One drawn sea: what the kernel needs plus what ``info['sea']`` reports.
+
+    ``frequencies_rad_s``, ``directions_rad``, ``amplitudes_m`` and ``phases_rad`` are the
+    harmonic components of the spectral model (empty for the filter model and calm water).
+    """
 
     name: str
     code: int
@@ -85,9 +92,14 @@ class SeaRealisation:
     hs_m: float
     w0_rad_s: float
     damping_ratio: float  # eq. 10's lambda
-    direction_rad: float  # direction the waves travel toward, NED (0 = toward north)
-    drift_force_n: float  # beam-sea mean drift force amplitude
+    direction_rad: float  # mean direction the waves travel toward, NED (0 = toward north)
     noise_seed: int  # seed of the kernel's per-vehicle SplitMix64 stream
+    wave_model: str = "spectral"
+    spreading_s: float = DEFAULT_SPREADING_S
+    frequencies_rad_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    directions_rad: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    amplitudes_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phases_rad: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def tp_s(self) -> float:
@@ -95,21 +107,32 @@ class SeaRealisation:
 
     @property
     def wavenumber_rad_m(self) -> float:
-        return self.w0_rad_s**2 / 9.81
+        return self.w0_rad_s**2 / GRAVITY_M_S2
+
+    @property
+    def m0_m2(self) -> float:
+        return self.hs_m**2 / 16.0
 
     def info(self) -> dict[str, float | int | str]:
         return {"name": self.name, "code": self.code, "spectrum": self.spectrum, "hs_m": self.hs_m,
                 "tp_s": self.tp_s, "w0_rad_s": self.w0_rad_s, "direction_rad": self.direction_rad,
-                "drift_force_n": self.drift_force_n}
+                "wave_model": self.wave_model, "spreading_s": self.spreading_s,
+                "n_components": int(self.frequencies_rad_s.size)}
 
 
-def sample_sea(sea_state: int | str, rng: np.random.Generator, params: KayakParams,
-               direction_rad: float | None = None) -> SeaRealisation:
+def sample_sea(sea_state: int | str, rng: np.random.Generator, params: KayakParams | None = None,
+               direction_rad: float | None = None, wave_model: str = "spectral", n_components: int = 32,
+               spreading_s: float = DEFAULT_SPREADING_S) -> SeaRealisation:
     """Draw one realisation of ``sea_state`` from ``rng`` (the env's seeded Generator).
 
-    The draws are always made in the same order (Hs, direction, noise seed) so that a
-    fixed direction does not shift the noise stream.
+    The draws are always made in the same order (Hs, mean direction, noise seed, then for the
+    spectral model the components' frequencies, directions and phases), so that a fixed
+    direction does not shift the stream. ``params`` is accepted for symmetry with the kernel
+    (the realisation does not depend on the hull).
     """
+    del params
+    if wave_model not in WAVE_MODELS:
+        raise ValueError(f"unknown wave_model {wave_model!r}; valid: {', '.join(map(repr, WAVE_MODELS))}")
     ss = get_sea_state(sea_state)
     lo, hi = ss.hs_range_m
     hs = float(rng.uniform(lo, hi)) if hi > lo else float(lo)
@@ -117,13 +140,18 @@ def sample_sea(sea_state: int | str, rng: np.random.Generator, params: KayakPara
     seed = int(rng.integers(0, 2**63 - 1, dtype=np.int64))
     direction = drawn_dir if direction_rad is None else float(direction_rad)
     if hs <= 0.0:
-        return SeaRealisation(ss.name, ss.code, ss.spectrum, 0.0, 0.0, 0.0, direction, 0.0, seed)
+        return SeaRealisation(ss.name, ss.code, ss.spectrum, 0.0, 0.0, 0.0, direction, seed, wave_model, spreading_s)
     w0 = ss.w0_rad_s if ss.w0_rad_s is not None else PM_PEAK_CONSTANT / math.sqrt(hs)
     lam = fit_damping_ratio(ss.spectrum)
-    drift = mean_drift_force_n(hs, w0, params.draft_m, params.waterline_length_m,
-                               params.drift_reflection_coefficient)
-    return SeaRealisation(ss.name, ss.code, ss.spectrum, hs, w0, lam, direction, drift, seed)
+    if wave_model == "filter":
+        return SeaRealisation(ss.name, ss.code, ss.spectrum, hs, w0, lam, direction, seed, wave_model, spreading_s)
+    freqs = sample_frequencies(ss.spectrum, w0, n_components, rng)
+    dirs = sample_directions(direction, spreading_s, n_components, rng)
+    phases = rng.uniform(-math.pi, math.pi, n_components)
+    amps = np.full(n_components, math.sqrt(2.0 * hs * hs / 16.0 / n_components))
+    return SeaRealisation(ss.name, ss.code, ss.spectrum, hs, w0, lam, direction, seed, wave_model, spreading_s,
+                          freqs, dirs, amps, phases)
 
 
 __all__ = ["SeaState", "SeaRealisation", "SEA_STATES", "SEA_STATE_NAMES", "get_sea_state",
-           "sample_sea", "JONSWAP_GAMMA"]
+           "sample_sea", "JONSWAP_GAMMA", "PM_PEAK_CONSTANT"]

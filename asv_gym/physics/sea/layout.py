@@ -1,0 +1,42 @@
+"""Column layout of the per-vehicle sea data read by the compiled kernel.
+
+``sea`` vector (N_SEA,) per vehicle, set at reset:
+    S_MODEL   wave model: WAVE_CALM (no waves), WAVE_FILTER (eq. 10), WAVE_SPECTRAL
+    S_W0      peak frequency w0 (rad/s)
+    S_LAMBDA  eq. 10's damping ratio lambda (-)
+    S_M0      elevation variance m0 = Hs^2 / 16 (m^2)
+    S_DIR     mean direction the waves travel toward, NED (rad)
+    S_K       peak wavenumber w0^2 / g (rad/m)
+    S_DRIFT   filter model: mean drift force per metre of facing waterline (N/m)
+    S_NCOMP   number of harmonic components in use (spectral model)
+
+``wave`` state (N_WAVE,) per vehicle, advanced by the kernel:
+    W_Z1, W_Z2   quadrature and in-phase elevation at the hull (m): zeta = W_Z2
+    W_DELTA      slow drift modulation delta in [-1, 1] (-)
+    W_TIME       the sea's clock (s)
+    W_UN, W_UE, W_WD   water particle velocity at the hull, NED (m/s), used by the
+                 relative-velocity damping and added-mass Coriolis terms
+    W_LP1, W_LP2 filter model: the low-passed quadrature and in-phase elevation (m) that
+                 drive its loads (``filter.py``)
+    W_PSI_X      heading at which the components' excitation was last interpolated (rad; NaN:
+                 never), W_DFX, W_DFY the mean drift force in body axes there (N)
+
+``comp`` table (N, N_CP, n_components) per vehicle, one column per harmonic component and one
+row per field, so each field is contiguous over the components (the filter model uses
+column 0 for the peak frequency):
+    CP_W, CP_K        frequency (rad/s) and deep-water wavenumber w^2 / g (rad/m)
+    CP_CMU, CP_SMU    cos and sin of its direction mu (travelling toward, NED)
+    CP_A, CP_EPS      amplitude (m) and phase (rad)
+    CP_J, CP_FW       index and weight of w in the database's frequency grid
+    CP_DRIFT          mean drift force per metre of facing waterline, 1/2 rho g a^2 R (1 - e^{-2kT}) (N/m)
+    CP_DECAY          orbital velocity depth factor e^{-k T / 2} at half the draft (-)
+    CP_X .. CP_X+11   excitation X_i(w, beta) per unit amplitude at the heading W_PSI_X,
+                      real parts (6) then imaginary parts (6)
+"""
+
+WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
+WAVE_MODELS = ("filter", "spectral")
+S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_DRIFT, S_NCOMP, N_SEA = range(9)
+W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, N_WAVE = range(13)
+CP_W, CP_K, CP_CMU, CP_SMU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(11)
+N_CP = CP_X + 12

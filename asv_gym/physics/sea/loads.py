@@ -1,0 +1,210 @@
+"""First-order wave loads, elevation and water velocity at the hull, in the compiled kernel.
+
+Both wave models share the hydrodynamic database's excitation X_i(w, beta) (``hull.database``;
+body frame x forward, y starboard, z down, about the CG; per unit amplitude, with the elevation
+at the CG zeta = a cos(theta) the load is a Re(X_i e^{i theta})).
+
+**Spectral model** (``wave_model="spectral"``; Fossen 2021 sec. 10.2, MSS ``waveForceRAO.m``):
+a sum of N harmonic components (``spectra.py`` draws them), each with its own frequency w_k,
+direction mu_k, amplitude a_k and phase eps_k:
+
+    theta_k(t, x, y) = w_k t - k_k (x cos mu_k + y sin mu_k) + eps_k
+    zeta     = sum_k a_k cos theta_k                                   elevation at the CG (m)
+    tau_i    = sum_k a_k (Re X_i(w_k, beta_k) cos theta_k - Im X_i(w_k, beta_k) sin theta_k)
+    u_water  = sum_k w_k a_k e^{-k_k T/2} cos theta_k [cos mu_k, sin mu_k],
+    w_water  = sum_k w_k a_k e^{-k_k T/2} sin theta_k                  (NED, down)
+
+with beta_k = mu_k - psi. The phase is taken at the hull's position, so forward speed gives the
+encounter frequency by itself, following seas included. X is interpolated bilinearly in
+(w, beta) from the database when the heading has changed by more than 1 deg; the phases are
+evaluated at every physics sub-step.
+
+**Filter model** (``wave_model="filter"``): eq. 10 (``filter.py``), loads from its low-passed
+elevation with X at the peak frequency (row 0 of the component table).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .drift import facing_length_m
+from .layout import (
+    CP_A,
+    CP_CMU,
+    CP_DECAY,
+    CP_DRIFT,
+    CP_EPS,
+    CP_FW,
+    CP_J,
+    CP_K,
+    CP_SMU,
+    CP_W,
+    CP_X,
+    S_W0,
+    W_DFX,
+    W_DFY,
+    W_LP1,
+    W_LP2,
+    W_PSI_X,
+    W_UE,
+    W_UN,
+    W_WD,
+    W_Z1,
+    W_Z2,
+)
+
+TWO_PI = 2.0 * math.pi
+HEADING_TOLERANCE_RAD = math.radians(1.0)
+# Cody-Waite split of pi/2 for the argument reduction of ``fast_sincos``
+_PIO2_HI = 1.5707963267341256
+_PIO2_LO = 6.077100506506192e-11
+_TWO_OVER_PI = 0.6366197723675814
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def fast_sincos(x: float):
+    """(sin x, cos x) in plain arithmetic: reduction to |r| <= pi/4 by a two-part pi/2, then
+    the Taylor series to r^13 / r^14 (truncation error < 3e-14). About 4x cheaper than two libm
+    calls here and, being plain IEEE arithmetic, identical on every machine; accurate to ~1e-12
+    absolute for |x| < 1e5 rad (a 6 rad/s component after 4.6 hours)."""
+    n = math.floor(x * _TWO_OVER_PI + 0.5)
+    r = (x - n * _PIO2_HI) - n * _PIO2_LO
+    r2 = r * r
+    s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (
+        1.0 / 362880.0 + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0)))))))
+    c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
+        -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0)))))))
+    q = int(n) & 3
+    if q == 0:
+        return s, c
+    if q == 1:
+        return c, -s
+    if q == 2:
+        return -s, -c
+    return -c, s
+
+
+@njit(cache=True, error_model="numpy")
+def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
+    """Bilinear interpolation of the database's X in (w, beta) into cv[CP_X:CP_X + 12, k].
+
+    ``hx`` (n_w, n_beta, 12): real then imaginary parts of X for the 6 DOF on a frequency grid
+    and a uniform heading grid over [0, 2 pi); ``cv`` is the vehicle's component table with
+    component k's frequency index CP_J and weight CP_FW (computed at reset).
+    """
+    nw, nb = hx.shape[0], hx.shape[1]
+    b = (beta % TWO_PI) * (nb / TWO_PI)
+    ib = int(b)
+    fb = b - ib
+    if ib >= nb:
+        ib, fb = 0, 0.0
+    ib1 = ib + 1 if ib + 1 < nb else 0
+    j = int(cv[CP_J, k])
+    j1 = j + 1 if j + 1 < nw else j
+    fw = cv[CP_FW, k]
+    for c in range(12):
+        lo = (1.0 - fb) * hx[j, ib, c] + fb * hx[j, ib1, c]
+        hi = (1.0 - fb) * hx[j1, ib, c] + fb * hx[j1, ib1, c]
+        cv[CP_X + c, k] = (1.0 - fw) * lo + fw * hi
+
+
+@njit(cache=True, error_model="numpy")
+def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
+    """X of each component at its angle beta_k = mu_k - psi to the heading, and the mean drift
+    force in body axes sum_k F_k L_f(beta_k) [cos beta_k, sin beta_k] (N; ``drift.py``) into
+    wave[W_DFX], wave[W_DFY].
+
+    Done only when the heading has moved more than HEADING_TOLERANCE_RAD (1 deg) since the
+    last refresh: against the database's 15 deg heading grid that changes X by < 2 %, and on a
+    straight leg it saves the interpolation (most of the spectral model's cost) at every step.
+    """
+    last = wave[W_PSI_X]
+    if last == last:  # not NaN
+        d = psi - last
+        d = math.atan2(math.sin(d), math.cos(d))
+        if abs(d) <= HEADING_TOLERANCE_RAD:
+            return
+    wave[W_PSI_X] = psi
+    cp, sp = math.cos(psi), math.sin(psi)
+    fx = 0.0
+    fy = 0.0
+    for k in range(n):
+        cb = cv[CP_CMU, k] * cp + cv[CP_SMU, k] * sp  # cos(mu - psi)
+        sb = cv[CP_SMU, k] * cp - cv[CP_CMU, k] * sp  # sin(mu - psi)
+        interpolate_excitation(hx, cv, k, math.atan2(sb, cb))
+        d = cv[CP_DRIFT, k] * facing_length_m(cb, sb, P)
+        fx += d * cb
+        fy += d * sb
+    wave[W_DFX] = fx
+    wave[W_DFY] = fy
+
+
+@njit(cache=True, error_model="numpy")
+def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None:
+    """Elevation, first-order loads (added to ``tau``) and water velocity at time t and
+    horizontal position (x, y) of the CG from the N harmonic components (module docstring)."""
+    eta = 0.0
+    etaq = 0.0
+    un = 0.0
+    ue = 0.0
+    wd = 0.0
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    t3 = 0.0
+    t4 = 0.0
+    t5 = 0.0
+    for k in range(n):
+        cm, sm = cv[CP_CMU, k], cv[CP_SMU, k]
+        sn, cs = fast_sincos(cv[CP_W, k] * t - cv[CP_K, k] * (x * cm + y * sm) + cv[CP_EPS, k])
+        a = cv[CP_A, k]
+        ac = a * cs
+        asn = a * sn
+        eta += ac
+        etaq += asn
+        t0 += cv[CP_X, k] * ac - cv[CP_X + 6, k] * asn
+        t1 += cv[CP_X + 1, k] * ac - cv[CP_X + 7, k] * asn
+        t2 += cv[CP_X + 2, k] * ac - cv[CP_X + 8, k] * asn
+        t3 += cv[CP_X + 3, k] * ac - cv[CP_X + 9, k] * asn
+        t4 += cv[CP_X + 4, k] * ac - cv[CP_X + 10, k] * asn
+        t5 += cv[CP_X + 5, k] * ac - cv[CP_X + 11, k] * asn
+        vo = cv[CP_W, k] * cv[CP_DECAY, k]
+        uh = vo * ac
+        un += uh * cm
+        ue += uh * sm
+        wd += vo * asn
+    tau[0] += t0
+    tau[1] += t1
+    tau[2] += t2
+    tau[3] += t3
+    tau[4] += t4
+    tau[5] += t5
+    wave[W_Z1] = etaq
+    wave[W_Z2] = eta
+    wave[W_UN] = un
+    wave[W_UE] = ue
+    wave[W_WD] = wd
+
+
+@njit(cache=True, error_model="numpy")
+def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
+    """Filter model, after eq. 10's step: low-pass the elevation (gain a_lp = 1 - e^{-w_c h}),
+    add the loads Re(X (1 + i r_lp) (zeta_lp + i zeta_q,lp)) to ``tau`` and set the water
+    velocity. X (1 + i w_e / w_c) = X / H(i w_e) undoes the low-pass H = 1 / (1 + i w / w_c)
+    at the encounter frequency (r_lp = w_e / w_c), so the loads at the peak are the database's."""
+    wave[W_LP1] += a_lp * (wave[W_Z1] - wave[W_LP1])
+    wave[W_LP2] += a_lp * (wave[W_Z2] - wave[W_LP2])
+    zc, zs = wave[W_LP2], wave[W_LP1]
+    for j in range(6):
+        xr, xi = cv[CP_X + j, 0], cv[CP_X + 6 + j, 0]
+        tau[j] += (xr - xi * r_lp) * zc - (xi + xr * r_lp) * zs
+    vo = sea[S_W0] * cv[CP_DECAY, 0]
+    wave[W_UN] = vo * zc * cv[CP_CMU, 0]
+    wave[W_UE] = vo * zc * cv[CP_SMU, 0]
+    wave[W_WD] = vo * zs
+
+
+__all__ = ["fast_sincos", "interpolate_excitation", "refresh_components", "spectral_sample", "filter_sample",
+           "HEADING_TOLERANCE_RAD"]
