@@ -1,0 +1,100 @@
+"""Command line: ``python -m asv_gym.physics.hull build --out FILE [--coarse] [--mass-kg M] [--kg-m KG]``.
+
+Runs capytaine over the frequency and heading grids and writes the database atomically. Bad
+arguments exit with status 2 and write nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _positive(name: str):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not (math.isfinite(v) and v > 0):
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number > 0, got {text!r}")
+        return v
+    return parse
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m asv_gym.physics.hull",
+                                description="Hull geometry, hydrostatics and the capytaine hydrodynamic database.")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    b = sub.add_parser("build", help="run capytaine and write a database .npz")
+    b.add_argument("--out", required=True, type=Path, help="output .npz file (written atomically)")
+    b.add_argument("--coarse", action="store_true", help="coarse mesh (quick check; not for production)")
+    b.add_argument("--mass-kg", type=_positive("--mass-kg"), default=None, help="displacement mass [kg] (default 52)")
+    b.add_argument("--kg-m", type=_positive("--kg-m"), default=None, help="CG height above the keel [m] (default 0.21)")
+    b.add_argument("--heading-step-deg", type=_positive("--heading-step-deg"), default=15.0,
+                   help="heading spacing, must divide 360 and be <= 15 (default 15)")
+    b.add_argument("--n-jobs", type=int, choices=(1, 2), default=1, help="capytaine joblib workers (1 or 2)")
+    b.add_argument("--progress", action="store_true", help="show capytaine's progress bar")
+    s = sub.add_parser("summary", help="print the hydrostatics and a few coefficients of a database")
+    s.add_argument("file", nargs="?", type=Path, default=None, help="database file (default: the shipped one)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.cmd == "build":
+        return _build(parser, args)
+    return _summary(args)
+
+
+def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from .build import build_database, command_line, default_heading_grid
+    from .database import save_database
+    from .hydrostatics import DEFAULT_KG_M, DEFAULT_MASS_KG
+
+    step = args.heading_step_deg
+    n = round(360.0 / step)
+    if step > 15.0 or not math.isclose(n * step, 360.0):
+        parser.error(f"--heading-step-deg {step!r} must divide 360 and be <= 15")
+    if args.out.suffix != ".npz":
+        parser.error(f"--out {str(args.out)!r} must end in .npz")
+    mass = DEFAULT_MASS_KG if args.mass_kg is None else args.mass_kg
+    kg = DEFAULT_KG_M if args.kg_m is None else args.kg_m
+    try:
+        t0 = time.perf_counter()
+        db = build_database(mass_kg=mass, kg_m=kg, heading_rad=default_heading_grid(step),
+                            resolution="coarse" if args.coarse else "fine", n_jobs=args.n_jobs,
+                            progress=args.progress, command=command_line())
+    except ValueError as exc:  # e.g. a mass that sinks the hull
+        parser.error(str(exc))
+    save_database(db, args.out)
+    m = db.meta
+    print(f"wrote {args.out}: {m['panel_count']} panels (+{m['lid_panel_count']} lid), "
+          f"{db.n_omega} frequencies x {db.n_heading} headings, {m['n_problems']} BEM problems, "
+          f"{time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _summary(args: argparse.Namespace) -> int:
+    from .database import default_database, load_database
+
+    db = default_database() if args.file is None else load_database(args.file)
+    m = db.meta
+    np.set_printoptions(precision=4, suppress=True, linewidth=120)
+    print(f"mass {m['mass_kg']} kg, KG {m['kg_m']} m, draft {db.draft_m:.4f} m, V {db.displacement_m3:.5f} m^3, "
+          f"A_wp {db.waterplane_area_m2:.4f} m^2, GM_T {db.gm_transverse_m:.4f} m, GM_L {db.gm_longitudinal_m:.3f} m")
+    print(f"panels {m['panel_count']}, capytaine {m['capytaine_version']}, built {m['date_utc']}")
+    for w in (1.0, 3.0, 6.0, 10.0):
+        k = int(np.argmin(np.abs(db.omega_rad_s - w)))
+        print(f"w = {db.omega_rad_s[k]:5.2f} rad/s  A diag {np.diag(db.added_mass[k])}  B diag {np.diag(db.radiation_damping[k])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

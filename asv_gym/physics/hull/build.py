@@ -1,0 +1,241 @@
+"""Build the hydrodynamic database of the hull with capytaine (linear potential-flow BEM, deep water).
+
+Steps (``build_database``):
+
+1. hydrostatics of the hull at the configured mass and KG by strip integration (``hydrostatics.py``);
+2. the wetted surface below the design waterline, open at the waterline (no lid in the hull mesh: a
+   closing panel at z = 0 ruins the heave Froude-Krylov force, physics.md s3b), as a capytaine
+   ``ReflectionSymmetricMesh`` about xOz (port/starboard symmetry: capytaine solves two half-size
+   systems instead of one full one); an *internal lid* slightly below the waterline, passed as
+   ``lid_mesh``, removes the irregular frequencies (the first is estimated near 15 rad/s for this
+   shallow hull); the hull's own integrals (forces, FK) use the hull panels only;
+3. radiation problems for the six rigid-body DOFs about the CG (finite frequencies and omega = inf)
+   and diffraction problems for every heading; total excitation = diffraction + Froude-Krylov
+   (``capytaine.bem.airy_waves.froude_krylov_force``: a ``DiffractionResult``'s forces are the
+   diffraction part only);
+4. conversion to the simulator's conventions (``database.py``): S = diag(1, -1, -1, 1, -1, -1),
+   A = S A_cap S, B = S B_cap S, X(beta) = S conj(X_cap(-beta)).
+
+capytaine is an optional dependency (extra ``hydro``); importing this module does not need it.
+"""
+
+from __future__ import annotations
+
+import datetime
+import logging
+import math
+import sys
+import time
+
+import numpy as np
+
+from ..params import GRAVITY_M_S2, RHO_WATER_KG_M3
+from .database import S_CAPYTAINE_TO_BODY, HydroDatabase
+from .geometry import HullShape, wetted_hull_mesh
+from .hydrostatics import (
+    DEFAULT_KG_M,
+    DEFAULT_MASS_KG,
+    compute_hydrostatics,
+    gz_curve,
+    hull_sections,
+    immersion_curve,
+)
+
+LOG = logging.getLogger(__name__)
+
+DOF_NAMES = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")  # capytaine's rigid_body_dofs names
+
+
+def default_omega_grid() -> np.ndarray:
+    """0.2-15 rad/s, 46 points: 0.1 rad/s steps to 1, 0.25 rad/s steps over 1-8 (the seas' peaks), then coarser."""
+    return np.concatenate([np.arange(0.2, 0.95, 0.1), np.arange(1.0, 8.01, 0.25),
+                           [8.5, 9.0, 9.5, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0]]).round(6)
+
+
+def default_heading_grid(step_deg: float = 15.0) -> np.ndarray:
+    n = int(round(360.0 / step_deg))
+    return 2 * math.pi * np.arange(n) / n
+
+
+# Mesh resolutions. "fine": panels of about 4.5 x 4 cm (capytaine's minimal computable wavelength
+# ~0.24 m, below the 0.27 m wavelength at 15 rad/s). "coarse": for quick checks and CI (~0.9 m minimal wavelength).
+# The internal lid only needs to be fine enough for the irregular modes (~ the beam), hence far coarser.
+RESOLUTIONS = {"fine": {"n_stations": 101, "n_girth": 8, "n_lid_stations": 35, "n_lid": 3},
+               "coarse": {"n_stations": 31, "n_girth": 3, "n_lid_stations": 11, "n_lid": 1}}
+
+
+def _capytaine():
+    try:
+        import capytaine as cpt
+    except ImportError as exc:  # pragma: no cover - exercised only without the extra
+        raise ImportError("building a hydrodynamic database needs capytaine: pip install 'asv-gym[hydro]' "
+                          "(or pip install capytaine)") from exc
+    return cpt
+
+
+def _lid_half(shape: HullShape, z_lid_hull_m: float, n_stations: int, n_lid: int) -> tuple[np.ndarray, np.ndarray]:
+    """Port half (y >= 0) of a flat internal lid at hull-frame height z_lid inside the hull (quads)."""
+    from .geometry import _clean, _resample_below, waterline_ends_m
+
+    x_aft, x_fwd = waterline_ends_m(shape, z_lid_hull_m)
+    xs = np.linspace(x_aft, x_fwd, n_stations)
+    u, v = shape.normalised_sections(256)
+    verts, faces = [], []
+    for i, x in enumerate(xs):
+        if i in (0, n_stations - 1):
+            half_width = 0.0
+        else:
+            half_width = float(_resample_below(shape._scale_section(float(x), u, v), z_lid_hull_m, 2)[-1, 0])
+        for j in range(n_lid + 1):
+            verts.append([x, half_width * j / n_lid, z_lid_hull_m])
+    m = n_lid + 1
+    for i in range(n_stations - 1):
+        for j in range(n_lid):
+            faces.append([i * m + j, (i + 1) * m + j, (i + 1) * m + j + 1, i * m + j + 1])
+    return _clean(np.array(verts), np.array(faces))
+
+
+def make_body(shape: HullShape, draft_m: float, x_cg_hull_m: float, kg_m: float, resolution: str = "fine",
+              lid: bool = True):
+    """capytaine FloatingBody of the wetted hull, capytaine frame (origin on the waterline below the CG)."""
+    cpt = _capytaine()
+    res = RESOLUTIONS[resolution]
+    shift = np.array([-x_cg_hull_m, 0.0, -draft_m])
+    v, f = wetted_hull_mesh(shape, draft_m, res["n_stations"], res["n_girth"], half=True)
+    half = cpt.Mesh(v + shift, [list(map(int, x)) for x in f], name="kayak_half", auto_check=False)
+    mesh = cpt.ReflectionSymmetricMesh(half=half, plane="xOz", name="kayak_wetted")
+    lid_mesh = None
+    if lid:
+        lv, lf = _lid_half(shape, 0.9 * draft_m, res["n_lid_stations"], res["n_lid"])
+        lid_half = cpt.Mesh(lv + shift, [list(map(int, x)) for x in lf], name="lid_half", auto_check=False)
+        lid_mesh = cpt.ReflectionSymmetricMesh(half=lid_half, plane="xOz", name="kayak_lid")
+    rc = np.array([0.0, 0.0, kg_m - draft_m])
+    return cpt.FloatingBody(mesh=mesh, lid_mesh=lid_mesh, dofs=cpt.rigid_body_dofs(rotation_center=rc),
+                            center_of_mass=rc, name="kayak")
+
+
+def to_body_matrix(m_cap: np.ndarray) -> np.ndarray:
+    """(…, 6, 6) matrix from capytaine's frame to ours: S M S."""
+    s = S_CAPYTAINE_TO_BODY
+    return m_cap * s[:, None] * s[None, :]
+
+
+def to_body_excitation(x_cap: np.ndarray, heading_rad: np.ndarray, cap_heading_rad: np.ndarray) -> np.ndarray:
+    """(nw, nb_cap, 6) capytaine excitation -> (nw, nb, 6) ours: X(beta) = S conj(X_cap(-beta))."""
+    idx = []
+    for b in heading_rad:
+        target = (-b) % (2 * math.pi)
+        d = np.abs(np.angle(np.exp(1j * (cap_heading_rad - target))))
+        k = int(np.argmin(d))
+        if d[k] > 1e-9:
+            raise ValueError(f"heading {b!r} rad: capytaine direction {target!r} rad was not computed")
+        idx.append(k)
+    return np.conj(x_cap[:, idx, :]) * S_CAPYTAINE_TO_BODY
+
+
+def solve(body, omega_rad_s: np.ndarray, cap_heading_rad: np.ndarray, rho: float, g: float, n_jobs: int = 1,
+          progress: bool = False) -> dict[str, np.ndarray]:
+    """Radiation (6 DOF, every omega and omega = inf) and diffraction (every heading) in capytaine's frame."""
+    cpt = _capytaine()
+    from capytaine.bem.airy_waves import froude_krylov_force
+
+    nw, nb = len(omega_rad_s), len(cap_heading_rad)
+    problems = []
+    for w in [*omega_rad_s, np.inf]:
+        problems += [cpt.RadiationProblem(body=body, radiating_dof=d, omega=float(w), rho=rho, g=g) for d in DOF_NAMES]
+        if np.isfinite(w):
+            problems += [cpt.DiffractionProblem(body=body, wave_direction=float(b), omega=float(w), rho=rho, g=g)
+                         for b in cap_heading_rad]
+    solver = cpt.BEMSolver()
+    results = solver.solve_all(problems, n_jobs=n_jobs, progress_bar=progress)
+    a = np.zeros((nw, 6, 6))
+    b = np.zeros((nw, 6, 6))
+    a_inf = np.zeros((6, 6))
+    diff = np.zeros((nw, nb, 6), dtype=complex)
+    fk = np.zeros((nw, nb, 6), dtype=complex)
+    wi = {float(w): i for i, w in enumerate(omega_rad_s)}
+    bi = {float(x): i for i, x in enumerate(cap_heading_rad)}
+    for r in results:
+        pb = r.problem
+        if isinstance(pb, cpt.RadiationProblem):
+            j = DOF_NAMES.index(pb.radiating_dof)
+            for i, dof in enumerate(DOF_NAMES):
+                if math.isinf(float(pb.omega)):
+                    a_inf[i, j] = r.added_mass[dof]
+                else:
+                    a[wi[float(pb.omega)], i, j] = r.added_mass[dof]
+                    b[wi[float(pb.omega)], i, j] = r.radiation_damping[dof]
+        else:
+            k, m = wi[float(pb.omega)], bi[float(pb.wave_direction)]
+            f = froude_krylov_force(pb)
+            for i, dof in enumerate(DOF_NAMES):
+                diff[k, m, i] = r.forces[dof]
+                fk[k, m, i] = f[dof]
+    return {"added_mass": a, "radiation_damping": b, "added_mass_inf": a_inf, "diffraction": diff,
+            "froude_krylov": fk, "n_problems": len(problems)}
+
+
+def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS_KG, kg_m: float = DEFAULT_KG_M,
+                   omega_rad_s: np.ndarray | None = None, heading_rad: np.ndarray | None = None,
+                   resolution: str = "fine", rho: float = RHO_WATER_KG_M3, g: float = GRAVITY_M_S2,
+                   n_jobs: int = 1, progress: bool = False, command: str = "") -> HydroDatabase:
+    """Hydrostatics + BEM database of ``shape`` at ``mass_kg`` / ``kg_m`` (see the module docstring).
+
+    ``heading_rad`` must be uniform over [0, 2 pi) from 0 with <= 15 deg spacing for a valid database;
+    ``solve`` can be called directly for other sets (the tests' coarse rebuild does).
+    """
+    cpt = _capytaine()
+    shape = HullShape() if shape is None else shape
+    if resolution not in RESOLUTIONS:
+        raise ValueError(f"resolution = {resolution!r} must be one of {sorted(RESOLUTIONS)}")
+    omega = default_omega_grid() if omega_rad_s is None else np.asarray(omega_rad_s, dtype=float)
+    heading = default_heading_grid() if heading_rad is None else np.asarray(heading_rad, dtype=float)
+    if omega.ndim != 1 or omega.size < 2 or np.any(np.diff(omega) <= 0) or omega[0] <= 0:
+        raise ValueError(f"omega_rad_s must be a strictly increasing positive 1-D grid, got {omega!r}")
+    if n_jobs not in (1, 2):
+        raise ValueError(f"n_jobs = {n_jobs!r} must be 1 or 2 (the machine is shared)")
+    t0 = time.perf_counter()
+    sections = hull_sections(shape, 401, 64)
+    hs = compute_hydrostatics(sections, mass_kg, kg_m, rho, g)
+    heel, gz = gz_curve(sections, hs)
+    sink, vol = immersion_curve(sections, hs)
+    body = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution)
+    cap_heading = np.sort((-heading) % (2 * math.pi))
+    cap_heading[np.isclose(cap_heading, 2 * math.pi)] = 0.0
+    cap_heading = np.unique(np.round(cap_heading, 12))
+    out = solve(body, omega, cap_heading, rho, g, n_jobs=n_jobs, progress=progress)
+    exc_cap = out["diffraction"] + out["froude_krylov"]
+    elapsed = time.perf_counter() - t0
+    meta = {
+        "description": "Ocean Kayak Prowler 13 class hull, parametric mesh (asv_gym.physics.hull.geometry)",
+        "capytaine_version": cpt.__version__,
+        "numpy_version": np.__version__,
+        "hull_shape": shape.to_dict(),
+        "mass_kg": mass_kg, "kg_m": kg_m, "rho_kg_m3": rho, "g_m_s2": g,
+        "resolution": resolution, **{f"mesh_{k}": v for k, v in RESOLUTIONS[resolution].items()},
+        "panel_count": int(body.mesh.nb_faces), "lid_panel_count": int(body.lid_mesh.nb_faces) if body.lid_mesh else 0,
+        "minimal_computable_wavelength_m": float(body.minimal_computable_wavelength),
+        "first_irregular_frequency_estimate_rad_s": float(body.first_irregular_frequency_estimate(g=g)),
+        "n_problems": out["n_problems"], "omega_rad_s": omega.tolist(), "heading_deg": np.degrees(heading).tolist(),
+        "x_cg_hull_frame_m": hs.x_cg_hull_m, "waterline_length_m": hs.waterline_length_m,
+        "bm_t_m": hs.bm_t_m, "bm_l_m": hs.bm_l_m, "kb_m": hs.kb_m,
+        "water_depth": "infinite", "conventions": "asv_gym.physics.hull.database module docstring",
+        "gz_model": "constant displacement (free to heave), trim fixed at zero",
+        "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "build_seconds": round(elapsed, 1),
+        "build_command": command or "asv_gym.physics.hull.build.build_database()",
+    }
+    return HydroDatabase(
+        omega_rad_s=omega, heading_rad=heading,
+        added_mass=to_body_matrix(out["added_mass"]), added_mass_inf=to_body_matrix(out["added_mass_inf"]),
+        radiation_damping=to_body_matrix(out["radiation_damping"]),
+        excitation=to_body_excitation(exc_cap, heading, cap_heading),
+        froude_krylov=to_body_excitation(out["froude_krylov"], heading, cap_heading),
+        restoring=hs.restoring, displacement_m3=float(hs.displacement_m3), draft_m=float(hs.draft_m),
+        waterplane_area_m2=float(hs.waterplane_area_m2), centre_of_buoyancy_m=hs.centre_of_buoyancy_m,
+        gm_transverse_m=float(hs.gm_t_m), gm_longitudinal_m=float(hs.gm_l_m), gz_heel_rad=heel, gz_m=gz,
+        sinkage_m=sink, immersed_volume_m3=vol, meta=meta)
+
+
+def command_line() -> str:
+    return "python -m asv_gym.physics.hull " + " ".join(sys.argv[1:])

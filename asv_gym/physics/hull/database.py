@@ -1,0 +1,215 @@
+"""Hydrodynamic database of the hull: the contract between the BEM build and the simulator.
+
+A :class:`HydroDatabase` holds, on a frequency grid ``omega_rad_s`` (nw,) and a heading grid
+``heading_rad`` (nb,), the added mass A(w), radiation damping B(w), infinite-frequency added mass,
+the complex first-order excitation X(w, beta) (Froude-Krylov + diffraction) and its Froude-Krylov part,
+the hydrostatic restoring matrix and the hull's hydrostatic curves, with provenance in ``meta``.
+
+Conventions (all arrays; converted from capytaine's at build time by ``build.py``):
+
+* DOF order (surge, sway, heave, roll, pitch, yaw); body frame x forward, y starboard, z down,
+  origin and rotation centre at the CG. Units: kg, kg m, kg m^2 (A), N s/m ... (B), N/m, N, N m/rad (C).
+  capytaine's frame is x forward, y port, z up, so with S = diag(1, -1, -1, 1, -1, -1):
+  A_ours = S A_cap S, B_ours = S B_cap S, X_ours = S X_cap.
+* Heading beta = direction the waves travel toward, relative to the body x axis, positive toward
+  starboard: 0 following sea, pi head sea, +pi/2 waves travelling toward starboard (coming from port).
+  capytaine's wave_direction is positive toward port: beta_cap = -beta.
+* Phase: for a wave elevation at the body origin zeta(t) = a cos(w t + eps), the load in DOF i is
+  tau_i(t) = a |X_i| cos(w t + eps + arg X_i). capytaine's complex amplitudes use exp(-i w t), so
+  X_ours = S conj(X_cap(beta_cap = -beta)). Checks (tests): long waves give heave X_3 -> -rho g A_wp
+  (real, negative: a crest pushes the hull up, z down) and, in beam sea beta = +pi/2,
+  sway X_2 -> +i (rho V + A22) w^2 (the water's acceleration leads the elevation by a quarter period).
+
+File format: an ``.npz`` (numpy arrays only; ``meta`` is a 1-element unicode array holding JSON), read
+with ``allow_pickle=False``; written atomically (temp file in the same folder + ``os.replace``).
+"""
+
+from __future__ import annotations
+
+import functools
+import io
+import json
+import math
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT_DATABASE_PATH = Path(__file__).resolve().parent / "data" / "kayak_hydro.npz"
+MAX_HEADING_SPACING_RAD = math.radians(15.0) + 1e-9
+
+# DOF sign vector between capytaine's frame (x fwd, y port, z up) and ours (x fwd, y stbd, z down).
+S_CAPYTAINE_TO_BODY = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
+
+_ARRAY_FIELDS = ("omega_rad_s", "heading_rad", "added_mass", "added_mass_inf", "radiation_damping", "excitation",
+                 "froude_krylov", "restoring", "centre_of_buoyancy_m", "gz_heel_rad", "gz_m", "sinkage_m",
+                 "immersed_volume_m3")
+_SCALAR_FIELDS = ("displacement_m3", "draft_m", "waterplane_area_m2", "gm_transverse_m", "gm_longitudinal_m")
+
+
+@dataclass(frozen=True)
+class HydroDatabase:
+    """Frequency-domain hydrodynamic coefficients of one hull (see the module docstring for conventions)."""
+
+    omega_rad_s: np.ndarray  # (nw,) strictly increasing [rad/s]
+    heading_rad: np.ndarray  # (nb,) uniform over [0, 2 pi), heading_rad[0] == 0
+    added_mass: np.ndarray  # (nw, 6, 6) kg, kg m, kg m^2
+    added_mass_inf: np.ndarray  # (6, 6) infinite-frequency added mass
+    radiation_damping: np.ndarray  # (nw, 6, 6) kg/s, kg m/s, kg m^2/s
+    excitation: np.ndarray  # (nw, nb, 6) complex128, FK + diffraction, per metre of wave amplitude
+    froude_krylov: np.ndarray  # (nw, nb, 6) complex128, FK part alone
+    restoring: np.ndarray  # (6, 6) hydrostatic restoring about the CG (N/m, N, N m/rad)
+    displacement_m3: float
+    draft_m: float
+    waterplane_area_m2: float
+    centre_of_buoyancy_m: np.ndarray  # (3,) body frame, relative to the CG
+    gm_transverse_m: float
+    gm_longitudinal_m: float
+    gz_heel_rad: np.ndarray  # (ng,) heel 0..pi
+    gz_m: np.ndarray  # (ng,) righting arm, > 0 rights the hull
+    sinkage_m: np.ndarray  # (ns,) relative to the design waterline, > 0 deeper
+    immersed_volume_m3: np.ndarray  # (ns,) upright submerged volume at that sinkage
+    meta: dict  # provenance
+
+    def __post_init__(self) -> None:
+        _validate(self, "HydroDatabase")
+
+    @property
+    def n_omega(self) -> int:
+        return int(self.omega_rad_s.size)
+
+    @property
+    def n_heading(self) -> int:
+        return int(self.heading_rad.size)
+
+
+def _expected_shapes(nw: int, nb: int, ng: int, ns: int) -> dict[str, tuple[int, ...]]:
+    return {"omega_rad_s": (nw,), "heading_rad": (nb,), "added_mass": (nw, 6, 6), "added_mass_inf": (6, 6),
+            "radiation_damping": (nw, 6, 6), "excitation": (nw, nb, 6), "froude_krylov": (nw, nb, 6),
+            "restoring": (6, 6), "centre_of_buoyancy_m": (3,), "gz_heel_rad": (ng,), "gz_m": (ng,),
+            "sinkage_m": (ns,), "immersed_volume_m3": (ns,)}
+
+
+def _validate(db: HydroDatabase, where: str) -> None:
+    """Shapes, dtypes, finiteness and grid rules; ValueError naming ``where`` and the problem."""
+    for name in _ARRAY_FIELDS:
+        v = getattr(db, name)
+        if not isinstance(v, np.ndarray):
+            raise ValueError(f"{where}: {name} must be a numpy array, got {type(v).__name__}")
+        complex_field = name in ("excitation", "froude_krylov")
+        if complex_field and v.dtype != np.complex128:
+            raise ValueError(f"{where}: {name} has dtype {v.dtype}, expected complex128")
+        if not complex_field and v.dtype != np.float64:
+            raise ValueError(f"{where}: {name} has dtype {v.dtype}, expected float64")
+    for name in ("omega_rad_s", "heading_rad", "gz_heel_rad", "sinkage_m"):
+        if getattr(db, name).ndim != 1 or getattr(db, name).size < 2:
+            raise ValueError(f"{where}: {name} must be 1-D with >= 2 points, got shape {getattr(db, name).shape}")
+    shapes = _expected_shapes(db.omega_rad_s.size, db.heading_rad.size, db.gz_heel_rad.size, db.sinkage_m.size)
+    for name, shape in shapes.items():
+        if getattr(db, name).shape != shape:
+            raise ValueError(f"{where}: {name} has shape {getattr(db, name).shape}, expected {shape}")
+    for name in _ARRAY_FIELDS:
+        if not np.all(np.isfinite(getattr(db, name))):
+            raise ValueError(f"{where}: {name} contains non-finite values")
+    for name in _SCALAR_FIELDS:
+        v = getattr(db, name)
+        if not isinstance(v, float) or not math.isfinite(v):
+            raise ValueError(f"{where}: {name} = {v!r} must be a finite float")
+    for name in ("displacement_m3", "draft_m", "waterplane_area_m2"):
+        if getattr(db, name) <= 0:
+            raise ValueError(f"{where}: {name} = {getattr(db, name)!r} must be > 0")
+    for name in ("omega_rad_s", "gz_heel_rad", "sinkage_m"):
+        if np.any(np.diff(getattr(db, name)) <= 0):
+            raise ValueError(f"{where}: {name} must be strictly increasing")
+    if db.omega_rad_s[0] <= 0:
+        raise ValueError(f"{where}: omega_rad_s must be > 0, got {db.omega_rad_s[0]!r}")
+    h = db.heading_rad
+    if h[0] != 0.0:
+        raise ValueError(f"{where}: heading_rad[0] = {h[0]!r} must be 0")
+    step = 2 * math.pi / h.size
+    if not np.allclose(h, step * np.arange(h.size), atol=1e-9):
+        raise ValueError(f"{where}: heading_rad must be uniform over [0, 2 pi) (k 2 pi / {h.size})")
+    if step > MAX_HEADING_SPACING_RAD:
+        raise ValueError(f"{where}: heading spacing {math.degrees(step):.2f} deg exceeds 15 deg")
+    if not isinstance(db.meta, dict):
+        raise ValueError(f"{where}: meta must be a dict, got {type(db.meta).__name__}")
+
+
+def save_database(db: HydroDatabase, path: str | os.PathLike) -> None:
+    """Write ``db`` to an ``.npz`` atomically (temp file in the same folder, then os.replace)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {name: getattr(db, name) for name in _ARRAY_FIELDS}
+    arrays.update({name: np.array(getattr(db, name), dtype=np.float64) for name in _SCALAR_FIELDS})
+    arrays["meta"] = np.array([json.dumps(db.meta, sort_keys=True)])
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez_compressed(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def load_database(path: str | os.PathLike) -> HydroDatabase:
+    """Read and validate a database file (never unpickles). ValueError naming the file and the problem."""
+    path = Path(path)
+    where = f"hydrodynamic database {str(path)!r}"
+    if not path.is_file():
+        raise ValueError(f"{where}: file not found")
+    try:
+        raw = path.read_bytes()
+        with np.load(io.BytesIO(raw), allow_pickle=False) as npz:
+            if not isinstance(npz, np.lib.npyio.NpzFile):
+                raise ValueError(f"{where}: not an npz archive")
+            data = {}
+            for key in (*_ARRAY_FIELDS, *_SCALAR_FIELDS, "meta"):
+                if key not in npz.files:
+                    raise ValueError(f"{where}: missing key {key!r}")
+                data[key] = npz[key]
+    except ValueError as exc:
+        if str(exc).startswith(where):
+            raise
+        # numpy raises ValueError("Object arrays cannot be loaded when allow_pickle=False") for pickles
+        raise ValueError(f"{where}: unreadable ({exc})") from exc
+    except (OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        raise ValueError(f"{where}: not a valid npz archive ({type(exc).__name__}: {exc})") from exc
+    kwargs = {}
+    for key in _ARRAY_FIELDS:
+        kwargs[key] = data[key]
+    for key in _SCALAR_FIELDS:
+        v = data[key]
+        if v.shape != () or v.dtype != np.float64:
+            raise ValueError(f"{where}: {key} must be a float64 scalar, got shape {v.shape} dtype {v.dtype}")
+        kwargs[key] = float(v)
+    m = data["meta"]
+    if m.shape != (1,) or m.dtype.kind != "U":
+        raise ValueError(f"{where}: meta must be a 1-element unicode array holding JSON")
+    try:
+        meta = json.loads(str(m[0]))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{where}: meta is not valid JSON ({exc})") from exc
+    if not isinstance(meta, dict):
+        raise ValueError(f"{where}: meta JSON must be an object")
+    kwargs["meta"] = meta
+    try:
+        return HydroDatabase(**kwargs)
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("HydroDatabase", where, 1)) from None
+
+
+@functools.lru_cache(maxsize=1)
+def default_database() -> HydroDatabase:
+    """The shipped database of the default kayak (52 kg, KG 0.21 m), loaded once and cached."""
+    return load_database(DEFAULT_DATABASE_PATH)
+
+
+def field_names() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(HydroDatabase))

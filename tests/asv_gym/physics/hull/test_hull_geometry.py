@@ -1,0 +1,62 @@
+"""The parametric hull: the spec dimensions, watertightness and orientation of the meshes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from asv_gym.physics.hull.geometry import (
+    HullShape,
+    closed_hull_mesh,
+    face_centres,
+    face_normals,
+    waterline_ends_m,
+    wetted_hull_mesh,
+)
+
+
+def _area_vector(v, f):
+    p = v[f]
+    return 0.5 * np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+
+
+def test_dimensions_match_the_spec():
+    s = HullShape()
+    v, f = closed_hull_mesh(s)
+    ext = v.max(axis=0) - v.min(axis=0)
+    assert ext[0] == pytest.approx(4.1, abs=1e-9)  # Prowler 13: 4.1 m overall
+    assert ext[1] == pytest.approx(0.71, abs=1e-9)  # 0.71 m max beam
+    assert v[:, 2].min() == pytest.approx(0.0, abs=1e-12)  # baseline at the keel
+
+
+def test_closed_hull_is_watertight_and_outward():
+    v, f = closed_hull_mesh(HullShape())
+    # Closed surface: the vector area sums to zero (divergence theorem), and every edge is shared by two faces.
+    assert np.linalg.norm(_area_vector(v, f).sum(axis=0)) < 1e-10
+    edges = {}
+    for face in f:
+        u = list(dict.fromkeys(face.tolist()))
+        for a, b in zip(u, u[1:] + u[:1]):
+            edges[(min(a, b), max(a, b))] = edges.get((min(a, b), max(a, b)), 0) + 1
+    assert set(edges.values()) == {2}
+    # outward normals: the divergence-theorem volume is positive
+    vol = np.sum(face_centres(v, f)[:, 2] * _area_vector(v, f)[:, 2])
+    assert vol > 0.4
+
+
+def test_wetted_mesh_open_at_waterline_and_outward():
+    s = HullShape()
+    draft = 0.045
+    v, f = wetted_hull_mesh(s, draft, 41, 6)
+    assert v[:, 2].max() == pytest.approx(draft, abs=1e-12)  # nothing above the waterline
+    c, n = face_centres(v, f), face_normals(v, f)
+    assert np.all(c[:, 2] < draft)  # no lid panel on z = draft
+    # outward: bottom panels point down, side panels away from the centre line
+    bottom = c[:, 2] < 0.2 * draft
+    assert np.all(n[bottom, 2] < 0)
+    side = ~bottom & (np.abs(c[:, 1]) > 0.1)
+    assert np.all(n[side, 1] * c[side, 1] > 0)
+    half_v, half_f = wetted_hull_mesh(s, draft, 41, 6, half=True)
+    assert half_v[:, 1].min() >= -1e-12 and len(half_f) * 2 == len(f)
+    x_aft, x_fwd = waterline_ends_m(s, draft)
+    assert v[:, 0].min() == pytest.approx(x_aft) and v[:, 0].max() == pytest.approx(x_fwd)
