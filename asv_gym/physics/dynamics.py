@@ -10,17 +10,22 @@
   the hull (the waves' orbital velocity; ``sea/loads.py``), rotated into body axes (linear part;
   the water's rotation is neglected). C_A (Kirchhoff form, Munk moment kept) and the viscous
   damping D_v act on nu_r (Fossen 2021 sec. 10.3; PythonVehicleSimulator ``otter.py``), C_RB on
-  nu. **Root cause fixed:** with C_A on the absolute velocity, the heave added mass times the
-  wave-frequency heave and pitch velocities (A33 q w) gave a mean surge force against the waves
-  (-0.18 m/s mean surge in the literal paper sea); a hull riding the waves moves with the water,
-  its relative velocity is small, and so is that term.
+  nu. C_A uses the manoeuvring added masses A11, A22, A66 only: the Kirchhoff terms are the
+  ideal-fluid, deeply submerged body's, and a surface hull's heave, roll and pitch added masses
+  are wave-frequency (seakeeping) quantities that belong in M alone (Fossen 2021 ch. 5-6: the
+  seakeeping model is linear in them). **Root cause fixed:** with the heave added mass in C_A,
+  the wave-frequency heave and pitch velocities gave a mean surge force A33 q w against the
+  waves (-0.18 m/s mean surge in the literal paper sea with the old estimates), and with the
+  BEM's heave added mass at the heave natural frequency (4.7 m here) a Munk roll moment
+  (A33 - A22) v w that exceeded the roll stiffness in code 6 and rolled the hull over.
 * D_v: linear + quadratic surge drag, linear sway and yaw damping, quadratic yaw damping,
   strip-theory cross-flow drag, linear viscous heave, roll and pitch damping. B_rad: linear
   radiation damping of heave, roll and pitch at their natural frequencies (database), on the
   absolute velocity (waves radiate from the hull's motion).
 * g(eta): heave C33 z + C35 theta, pitch C55 sin(theta) + C35 z (the database's hydrostatic
-  restoring matrix), roll rho g V GZ(phi) cos(theta) from the hull's righting-arm curve, which
-  falls to zero past the deck edge, so a capsize is the hull's, not a limit's.
+  restoring matrix), roll rho g V GZ(phi - phi_w) cos(theta) from the hull's righting-arm curve
+  about the wave's effective slope phi_w (``sea/loads.py``), which falls to zero past the deck
+  edge, so a capsize is the hull's, not a limit's.
 
 Setting M_A = 0 (``added_mass_scale=0``), D = 0 and g = 0 gives back the paper's eq. 1
 exactly: m v_dot + omega x m v = F, J omega_dot + omega x J omega = M.
@@ -40,9 +45,6 @@ from .params import (
     N_GZ,
     P_A11,
     P_A22,
-    P_A33,
-    P_A44,
-    P_A55,
     P_A66,
     P_B33,
     P_B44,
@@ -50,6 +52,7 @@ from .params import (
     P_CDT,
     P_G33,
     P_G35,
+    P_G44,
     P_G55,
     P_GZ,
     P_IXX,
@@ -142,8 +145,9 @@ def state_derivative(x, tau, water, P, out) -> None:
     """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above.
 
     ``x`` (12,) state, ``tau`` (6,) external body loads (thrust + waves, N and N m),
-    ``water`` (3,) the water particle velocity at the hull, NED (m/s), ``P`` the packed
-    parameters; writes ``out`` (12,) = [eta_dot, nu_dot].
+    ``water`` (4,): the water particle velocity at the hull, NED (m/s), and the waves'
+    Froude-Krylov roll moment K_FK (N m; the roll righting moment acts about phi_w = K_FK / C44,
+    ``sea/loads.py``), ``P`` the packed parameters; writes ``out`` (12,) = [eta_dot, nu_dot].
     """
     phi, theta, psi = x[3], x[4], x[5]
     u, v, w, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
@@ -162,18 +166,19 @@ def state_derivative(x, tau, water, P, out) -> None:
     wr = w - (R[0][2] * water[0] + R[1][2] * water[1] + R[2][2] * water[2])
 
     # Coriolis-centripetal, Kirchhoff form [omega x (M_lin v); omega x (M_ang omega) + v x (M_lin v)]:
-    # rigid body on nu (eq. 1's omega x terms), added mass on nu_r
+    # rigid body on nu (eq. 1's omega x terms); added mass on nu_r with the manoeuvring added
+    # masses A11, A22, A66 only (module docstring)
     m = P[P_MRB]
     px, py, pz = m * u, m * v, m * w
     hx, hy, hz = P[P_IXX] * p, P[P_IYY] * q, P[P_IZZ] * r
-    ax, ay, az = P[P_A11] * ur, P[P_A22] * vr, P[P_A33] * wr
-    bx, by, bz = P[P_A44] * p, P[P_A55] * q, P[P_A66] * r
-    c0 = q * (pz + az) - r * (py + ay)
-    c1 = r * (px + ax) - p * (pz + az)
+    ax, ay = P[P_A11] * ur, P[P_A22] * vr
+    bz = P[P_A66] * r
+    c0 = q * pz - r * (py + ay)
+    c1 = r * (px + ax) - p * pz
     c2 = p * (py + ay) - q * (px + ax)
-    c3 = q * (hz + bz) - r * (hy + by) + vr * az - wr * ay
-    c4 = r * (hx + bx) - p * (hz + bz) + wr * ax - ur * az
-    c5 = p * (hy + by) - q * (hx + bx) + ur * ay - vr * ax
+    c3 = q * (hz + bz) - r * hy - wr * ay
+    c4 = r * hx - p * (hz + bz) + wr * ax
+    c5 = p * hy - q * hx + ur * ay - vr * ax
 
     # damping: viscous on nu_r, radiation on nu
     ycf, ncf = crossflow_drag(vr, r, P)
@@ -186,7 +191,7 @@ def state_derivative(x, tau, water, P, out) -> None:
 
     # hydrostatic restoring g(eta): heave on the NED z of the CG, roll from the GZ curve
     g2 = P[P_G33] * x[2] + P[P_G35] * theta
-    g3 = righting_moment(phi, P) * ct
+    g3 = righting_moment(phi - water[3] / P[P_G44], P) * ct
     g4 = P[P_G55] * st + P[P_G35] * x[2]
 
     out[6] = (tau[0] - c0 - d0) / P[P_M11]

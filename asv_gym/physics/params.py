@@ -246,7 +246,7 @@ class KayakParams:
 # Indices of the packed parameter vector read by the compiled kernels.
 (P_M11, P_M22, P_M33, P_M44, P_M55, P_M66,          # total mass matrix diagonal
  P_MRB, P_IXX, P_IYY, P_IZZ,                          # rigid body
- P_A11, P_A22, P_A33, P_A44, P_A55, P_A66,            # added mass (C_A on the relative velocity)
+ P_A11, P_A22, P_A33, P_A44, P_A55, P_A66,            # added mass (C_A: A11, A22, A66 on nu_r)
  P_XU, P_XUU, P_YV, P_NR, P_NRR,                      # viscous linear / quadratic damping
  P_ZW, P_KP, P_MQ,                                    # viscous heave / roll / pitch damping
  P_B33, P_B44, P_B55,                                 # radiation damping

@@ -50,7 +50,7 @@ from .params import (
     pack_params,
 )
 from .sea.drift import drift_advance, drift_coefficient_n_m
-from .sea.filter import encounter_frequency, wave_filter_advance, wave_filter_coefficients
+from .sea.filter import LOAD_LOWPASS_PEAK_FACTOR, encounter_frequency, wave_filter_advance, wave_filter_coefficients
 from .sea.layout import (
     CP_A,
     CP_CMU,
@@ -75,6 +75,7 @@ from .sea.layout import (
     W_DELTA,
     W_DFX,
     W_DFY,
+    W_KFK,
     W_LP1,
     W_LP2,
     W_PSI_X,
@@ -135,7 +136,7 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         return
     act = row[C_ACT:C_ACT + 2]
     wave = row[C_WAVE:C_WAVE + N_WAVE]
-    water = wave[W_UN:W_WD + 1]
+    water = wave[W_UN:W_KFK + 1]  # water velocity (NED) and the Froude-Krylov roll moment
     sea = row[C_SEA:C_SEA + N_SEA]
     cv = comp[i]
     w = work[i]
@@ -163,8 +164,9 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         if model == WAVE_FILTER:
             we = encounter_frequency(sea[S_W0], xi[6], sea[S_DIR] - xi[5])
             coef = wave_filter_coefficients(sea, we * h)
-            a_lp = 1.0 - math.exp(-P[P_WC] * h)
-            r_lp = we / P[P_WC]
+            wc = min(P[P_WC], LOAD_LOWPASS_PEAK_FACTOR * sea[S_W0])
+            a_lp = 1.0 - math.exp(-wc * h)
+            r_lp = we / wc
     for _ in range(n_sub):
         # actuators: slew-rate limited steering, first-order thrust lag (exact)
         act[A_ALPHA] += min(dmax, max(-dmax, a_cmd - act[A_ALPHA]))
@@ -267,7 +269,10 @@ class BatchSimulator:
             raise TypeError(f"params must be a KayakParams, got {type(self.params).__name__}")
         self.packed = pack_params(self.params)
         db = self.params.hydro
-        self.hx = np.ascontiguousarray(np.concatenate([db.excitation.real, db.excitation.imag], axis=2))
+        x = db.excitation.copy()
+        x[:, :, 3] -= db.froude_krylov[:, :, 3]  # roll: the Froude-Krylov part goes with the GZ curve
+        fk4 = db.froude_krylov[:, :, 3:4]
+        self.hx = np.ascontiguousarray(np.concatenate([x.real, x.imag, fk4.real, fk4.imag], axis=2))
         self._omega_grid = db.omega_rad_s
         self.physics_dt = float(physics_dt)
         self.control_dt = float(control_dt)
@@ -376,7 +381,7 @@ class BatchSimulator:
         det = P[P_G33] * P[P_G55] - P[P_G35] ** 2
         dz = (P[P_G55] * tau[2] - P[P_G35] * tau[4]) / det
         dtheta = (P[P_G33] * tau[4] - P[P_G35] * tau[2]) / det
-        dphi = tau[3] / P[P_G44]
+        dphi = (tau[3] + self.wave[i, W_KFK]) / P[P_G44]
         x[2] += dz
         x[3] += max(-0.5, min(0.5, dphi))
         x[4] += max(-0.5, min(0.5, dtheta))

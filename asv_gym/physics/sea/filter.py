@@ -30,11 +30,15 @@ Choices where the paper is silent (tested in ``tests/asv_gym/physics/sea``):
   integral of w^2 |h|^2 diverges) and, with a constant peak-frequency gain, it drove the hull's
   12-13 rad/s heave resonance hard (heave-velocity spread 3.2 m/s in code 6 against the sea's
   sqrt(m2) = 0.98 m/s). A real hull does not feel that tail: waves shorter than the hull average
-  out along it, and the database's heave excitation falls with frequency. So the loads see the
-  elevation through a first-order low-pass at the database's heave roll-off frequency w_c
-  (where |X_3| has fallen to 1/sqrt(2) of its long-wave value), with the excitation at the
-  encounter frequency divided by the low-pass's response there, X / H(i w_e), so the loads at
-  the peak are unchanged. The load spectrum then decays as w^-4 and the heave velocity is finite.
+  out along it, and the database's heave excitation falls with frequency; nor does a real sea
+  have eq. 10's tail. So the loads see the elevation through a first-order low-pass at
+  w_c = min(w_hull, 2 w0): w_hull the database's heave roll-off (where |X_3| has fallen to
+  1/sqrt(2) of its long-wave value: 2.2 rad/s for this hull), 2 w0 where eq. 10's tail starts to
+  exceed the modified PM spectrum (by 2x at 2.4 w0, 5x at 4 w0). The excitation at the encounter
+  frequency is divided by the low-pass's response there, X / H(i w_e), so the loads at the peak
+  are unchanged. The load spectrum then decays as w^-4 and the heave velocity is finite: a
+  free-floating hull in long-crested beam seas of code 6 has a heave-velocity spread of 0.86 m/s
+  (the spectral model: 0.91 m/s; with w_c = 3 w0: 1.01 m/s; the old model: 3.2 m/s).
 * **Water velocity.** The orbital velocity at the hull is w0 zeta (horizontal, along the mean
   direction) and w0 zeta_q (vertical, down), times e^{-k T / 2}.
 """
@@ -52,6 +56,8 @@ from ..params import GRAVITY_M_S2
 from .layout import S_DIR, S_LAMBDA, S_M0, S_W0, W_Z1, W_Z2
 from .noise import normal_pair
 from .spectra import spectrum
+
+LOAD_LOWPASS_PEAK_FACTOR = 2.0  # w_c <= 2 w0 (module docstring)
 
 
 def filter_psd(w: np.ndarray, w0_rad_s: float, lam: float, sigma: float) -> np.ndarray:
@@ -125,5 +131,5 @@ def encounter_of(sea: np.ndarray, u_m_s: float, psi_rad: float) -> float:
     return float(encounter_frequency(float(sea[S_W0]), u_m_s, float(sea[S_DIR]) - psi_rad))
 
 
-__all__ = ["filter_psd", "fit_damping_ratio", "encounter_frequency", "wave_filter_coefficients",
-           "wave_filter_advance"]
+__all__ = ["LOAD_LOWPASS_PEAK_FACTOR", "filter_psd", "fit_damping_ratio", "encounter_frequency",
+           "wave_filter_coefficients", "wave_filter_advance"]

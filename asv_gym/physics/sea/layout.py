@@ -16,6 +16,8 @@
     W_TIME       the sea's clock (s)
     W_UN, W_UE, W_WD   water particle velocity at the hull, NED (m/s), used by the
                  relative-velocity damping and added-mass Coriolis terms
+    W_KFK        the Froude-Krylov roll moment of the waves (N m); the dynamics take the roll
+                 righting moment about the wave's effective slope phi_w = W_KFK / C44
     W_LP1, W_LP2 filter model: the low-passed quadrature and in-phase elevation (m) that
                  drive its loads (``filter.py``)
     W_PSI_X      heading at which the components' excitation was last interpolated (rad; NaN:
@@ -31,12 +33,14 @@ column 0 for the peak frequency):
     CP_DRIFT          mean drift force per metre of facing waterline, 1/2 rho g a^2 R (1 - e^{-2kT}) (N/m)
     CP_DECAY          orbital velocity depth factor e^{-k T / 2} at half the draft (-)
     CP_X .. CP_X+11   excitation X_i(w, beta) per unit amplitude at the heading W_PSI_X,
-                      real parts (6) then imaginary parts (6)
+                      real parts (6) then imaginary parts (6); the roll entries exclude the
+                      Froude-Krylov part, which is in CP_X+12 (real) and CP_X+13 (imaginary)
 """
 
 WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
 WAVE_MODELS = ("filter", "spectral")
 S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_DRIFT, S_NCOMP, N_SEA = range(9)
-W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, N_WAVE = range(13)
+W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, N_WAVE = range(14)
 CP_W, CP_K, CP_CMU, CP_SMU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(11)
-N_CP = CP_X + 12
+N_CP = CP_X + 14
+N_HX = 14  # columns of the database table the kernel reads (see ``BatchSimulator``)

@@ -19,6 +19,14 @@ encounter frequency by itself, following seas included. X is interpolated biline
 (w, beta) from the database when the heading has changed by more than 1 deg; the phases are
 evaluated at every physics sub-step.
 
+**Roll.** The Froude-Krylov part of the roll moment is the hydrostatic pressure of the
+sloping surface: linear theory writes it as C44 phi_w, phi_w the wave's effective roll slope,
+which grows without bound with the slope, while the hull's real righting moment saturates
+(its GZ curve). So it is kept apart (``W_KFK``) and the dynamics take the roll righting moment
+about the wave slope, -rho g V GZ(phi - phi_w) with phi_w = K_FK / C44 (``dynamics.py``): the
+same as the linear loads at small angles, and a capsize happens when the hull's roll *relative to
+the water* passes the GZ curve's vanishing angle.
+
 **Filter model** (``wave_model="filter"``): eq. 10 (``filter.py``), loads from its low-passed
 elevation with X at the peak frequency (row 0 of the component table).
 """
@@ -45,6 +53,7 @@ from .layout import (
     S_W0,
     W_DFX,
     W_DFY,
+    W_KFK,
     W_LP1,
     W_LP2,
     W_PSI_X,
@@ -88,10 +97,11 @@ def fast_sincos(x: float):
 
 @njit(cache=True, error_model="numpy")
 def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
-    """Bilinear interpolation of the database's X in (w, beta) into cv[CP_X:CP_X + 12, k].
+    """Bilinear interpolation of the database's X in (w, beta) into cv[CP_X:CP_X + 14, k].
 
-    ``hx`` (n_w, n_beta, 12): real then imaginary parts of X for the 6 DOF on a frequency grid
-    and a uniform heading grid over [0, 2 pi); ``cv`` is the vehicle's component table with
+    ``hx`` (n_w, n_beta, 14): real then imaginary parts of X for the 6 DOF (roll without its
+    Froude-Krylov part), then the Froude-Krylov roll moment's, on a frequency grid and a
+    uniform heading grid over [0, 2 pi); ``cv`` is the vehicle's component table with
     component k's frequency index CP_J and weight CP_FW (computed at reset).
     """
     nw, nb = hx.shape[0], hx.shape[1]
@@ -104,7 +114,7 @@ def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
     j = int(cv[CP_J, k])
     j1 = j + 1 if j + 1 < nw else j
     fw = cv[CP_FW, k]
-    for c in range(12):
+    for c in range(14):
         lo = (1.0 - fb) * hx[j, ib, c] + fb * hx[j, ib1, c]
         hi = (1.0 - fb) * hx[j1, ib, c] + fb * hx[j1, ib1, c]
         cv[CP_X + c, k] = (1.0 - fw) * lo + fw * hi
@@ -156,6 +166,7 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     t3 = 0.0
     t4 = 0.0
     t5 = 0.0
+    kfk = 0.0
     for k in range(n):
         cm, sm = cv[CP_CMU, k], cv[CP_SMU, k]
         sn, cs = fast_sincos(cv[CP_W, k] * t - cv[CP_K, k] * (x * cm + y * sm) + cv[CP_EPS, k])
@@ -170,6 +181,7 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
         t3 += cv[CP_X + 3, k] * ac - cv[CP_X + 9, k] * asn
         t4 += cv[CP_X + 4, k] * ac - cv[CP_X + 10, k] * asn
         t5 += cv[CP_X + 5, k] * ac - cv[CP_X + 11, k] * asn
+        kfk += cv[CP_X + 12, k] * ac - cv[CP_X + 13, k] * asn
         vo = cv[CP_W, k] * cv[CP_DECAY, k]
         uh = vo * ac
         un += uh * cm
@@ -186,6 +198,7 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     wave[W_UN] = un
     wave[W_UE] = ue
     wave[W_WD] = wd
+    wave[W_KFK] = kfk
 
 
 @njit(cache=True, error_model="numpy")
@@ -200,6 +213,8 @@ def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
     for j in range(6):
         xr, xi = cv[CP_X + j, 0], cv[CP_X + 6 + j, 0]
         tau[j] += (xr - xi * r_lp) * zc - (xi + xr * r_lp) * zs
+    xr, xi = cv[CP_X + 12, 0], cv[CP_X + 13, 0]
+    wave[W_KFK] = (xr - xi * r_lp) * zc - (xi + xr * r_lp) * zs
     vo = sea[S_W0] * cv[CP_DECAY, 0]
     wave[W_UN] = vo * zc * cv[CP_CMU, 0]
     wave[W_UE] = vo * zc * cv[CP_SMU, 0]
