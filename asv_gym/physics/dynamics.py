@@ -191,7 +191,8 @@ def state_derivative(x, tau, water, P, out) -> None:
 
     # hydrostatic restoring g(eta): heave on the NED z of the CG, roll from the GZ curve
     g2 = P[P_G33] * x[2] + P[P_G35] * theta
-    g3 = righting_moment(phi - water[3] / P[P_G44], P) * ct
+    phi_w = water[3] / P[P_G44] if P[P_G44] > 0.0 else 0.0  # the wave's effective roll slope
+    g3 = righting_moment(phi - phi_w, P) * ct
     g4 = P[P_G55] * st + P[P_G35] * x[2]
 
     out[6] = (tau[0] - c0 - d0) / P[P_M11]

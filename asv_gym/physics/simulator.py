@@ -364,11 +364,11 @@ class BatchSimulator:
         sv[S_K] = sea.wavenumber_rad_m
         self.rng[i] = np.uint64(sea.noise_seed)
         self.wave[i] = 0.0
-        self.wave[i, W_PSI_X] = math.nan
         self.comp[i] = 0.0
         if m0 <= 0.0:
             sv[S_MODEL] = WAVE_CALM
             return
+        self.wave[i, W_PSI_X] = math.nan  # forces the first excitation refresh
         sv[S_MODEL] = WAVE_SPECTRAL if sea.wave_model == "spectral" else WAVE_FILTER
         sv[S_NCOMP] = self._set_components(i, sea)
         if sea.wave_model == "filter":

@@ -8,14 +8,19 @@ import pytest
 
 from asv_gym.physics import KayakParams, sample_sea
 from asv_gym.physics.params import (
+    P_B33,
+    P_B44,
+    P_B55,
     P_CDT,
     P_G33,
     P_G44,
+    P_G35,
     P_G55,
     P_KP,
     P_MQ,
     P_NR,
     P_NRR,
+    P_RHOGV,
     P_XU,
     P_XUU,
     P_YV,
@@ -37,7 +42,8 @@ def calm(params):
 
 def _packed_without_damping_and_restoring(p: KayakParams) -> np.ndarray:
     P = pack_params(p).copy()
-    for k in (P_XU, P_XUU, P_YV, P_NR, P_NRR, P_CDT, P_ZW, P_KP, P_MQ, P_G33, P_G44, P_G55):
+    for k in (P_XU, P_XUU, P_YV, P_NR, P_NRR, P_CDT, P_ZW, P_KP, P_MQ, P_B33, P_B44, P_B55, P_G33, P_G44, P_G55,
+              P_G35, P_RHOGV):
         P[k] = 0.0
     return P
 

@@ -88,30 +88,35 @@ def test_thrust_off_coasts_to_rest(params, calm):
 
 @pytest.fixture(scope="module")
 def free_decays(params, calm):
-    """Heave 3 cm, roll 0.2 rad, pitch 0.1 rad released from rest; 4 s at 5 ms steps."""
+    """Heave 3 cm, roll 0.05 rad (below the chine's emergence: the linear part of the GZ
+    curve), pitch 0.03 rad released from rest; 6 s at 5 ms steps."""
     dt = 0.005
     sim = BatchSimulator(3, params, physics_dt=dt, control_dt=dt)
-    for i, (k, v) in enumerate(((2, 0.03), (3, 0.2), (4, 0.1))):
+    for i, (k, v) in enumerate(((2, 0.03), (3, 0.05), (4, 0.03))):
         x = np.zeros(12)
         x[k] = v
         sim.reset_vehicle(i, calm, x)
-    traj = _run(sim, np.zeros(2), int(4.0 / dt))
+    traj = _run(sim, np.zeros(2), int(6.0 / dt))
     t = dt * np.arange(1, traj.shape[0] + 1)
     return t, traj
 
 
 @pytest.mark.parametrize("mode,vehicle,index,zeta_name", [
-    ("heave", 0, 2, "heave_damping_ratio"), ("roll", 1, 3, "roll_damping_ratio"),
-    ("pitch", 2, 4, "pitch_damping_ratio")])
+    ("heave", 0, 2, "heave_viscous_damping_ratio"), ("roll", 1, 3, "roll_viscous_damping_ratio"),
+    ("pitch", 2, 4, "pitch_viscous_damping_ratio")])
 def test_free_decay_period_and_damping(free_decays, params, mode, vehicle, index, zeta_name):
     """Released heave/roll/pitch decays as a damped oscillator: the zero-crossing period
-    equals 2 pi sqrt(M/G) / sqrt(1 - zeta^2) (KayakParams) and the log decrement gives
-    back zeta; the periods are in physics.md's 0.4-0.7 s ballpark."""
+    equals 2 pi sqrt(M/C) / sqrt(1 - zeta^2) and the log decrement gives back zeta, the viscous
+    ratio plus the database's radiation damping at the natural frequency, B / (2 sqrt(C M)),
+    recomputed here from the database; the periods lie in 0.7-1.1 s."""
     t, traj = free_decays
     y = traj[:, vehicle, index]
-    y0 = {2: 0.03, 3: 0.2, 4: 0.1}[index]
-    zeta = getattr(params, zeta_name)
+    y0 = {2: 0.03, 3: 0.05, 4: 0.03}[index]
+    db = params.hydro
     tn = params.natural_periods_s[index - 2]
+    M = params.mass_matrix_diag[index]
+    b = float(np.interp(2 * math.pi / tn, db.omega_rad_s, db.radiation_damping[:, index, index]))
+    zeta = getattr(params, zeta_name) + b / (2 * math.sqrt(db.restoring[index, index] * M))
     td_analytic = tn / math.sqrt(1 - zeta**2)
 
     s = np.sign(y)
@@ -126,12 +131,18 @@ def test_free_decay_period_and_damping(free_decays, params, mode, vehicle, index
           f"damping ratio {zeta_meas:.3f} (param {zeta})")
     assert len(c) == 6
     assert td == pytest.approx(td_analytic, rel=0.03)
-    assert 0.4 <= td <= 0.7 and 0.4 <= tn <= 0.7
+    assert 0.7 <= td <= 1.2 and 0.7 <= tn <= 1.1
     assert zeta_meas == pytest.approx(zeta, rel=0.10)
     assert abs(y[-1]) < 1e-3 * y0  # decayed
     assert np.abs(y).max() <= y0 * (1 + 1e-9)  # released from rest: never exceeds the release
+    # roll is decoupled (port-starboard symmetry); heave and pitch couple through C35 (2.5 % of
+    # sqrt(C33 C55) for this hull: the waterplane's centre is not at the CG)
     others = [k for k in (2, 3, 4) if k != index]
-    assert np.abs(traj[:, vehicle, others]).max() < 1e-12  # the three modes are decoupled at rest
+    coupled = {2: 4, 4: 2}.get(index)
+    for k in others:
+        scale = {2: 0.03, 3: 0.05, 4: 0.03}[k]
+        bound = 0.05 * scale if k == coupled else 1e-12
+        assert np.abs(traj[:, vehicle, k]).max() < bound
 
 
 @pytest.fixture(scope="module")

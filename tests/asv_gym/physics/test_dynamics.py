@@ -18,6 +18,8 @@ from asv_gym.physics.dynamics import (
 )
 from asv_gym.physics.params import GRAVITY_M_S2, P_CDT, RHO_WATER_KG_M3, pack_params
 
+STILL_WATER = np.zeros(4)  # water velocity (NED) and Froude-Krylov roll moment: none
+
 
 def _random_states(n: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
@@ -63,8 +65,7 @@ def test_delivered_thrust_matches_physics_md(params):
 def test_rigid_body_limit_is_paper_eqs_1_and_5(strip_loads):
     """With M_A = 0, D = 0 and g = 0 the kinetics are the paper's eq. 5:
     v_dot = -omega x v + F / m,  omega_dot = J^-1 (M - omega x J omega)."""
-    p = KayakParams(added_mass_surge_frac=0.0, added_mass_sway_frac=0.0, added_mass_heave_frac=0.0,
-                    added_mass_roll_frac=0.0, added_mass_pitch_frac=0.0, added_mass_yaw_frac=0.0)
+    p = KayakParams(added_mass_scale=0.0)
     P = strip_loads(p)
     m = p.mass_kg
     J = np.diag(p.inertia_kg_m2)
@@ -72,7 +73,7 @@ def test_rigid_body_limit_is_paper_eqs_1_and_5(strip_loads):
     out = np.empty(12)
     for x in _random_states(50, 1):
         tau = rng.normal(0, 40, 6)
-        state_derivative(x, tau, P, out)
+        state_derivative(x, tau, STILL_WATER, P, out)
         v, w = x[6:9], x[9:12]
         v_dot = -np.cross(w, v) + tau[0:3] / m
         w_dot = np.linalg.solve(J, tau[3:6] - np.cross(w, J @ w))
@@ -87,7 +88,7 @@ def test_coriolis_centripetal_forces_do_no_work(params, strip_loads):
     M = params.mass_matrix_diag
     out = np.empty(12)
     for x in _random_states(100, 2):
-        state_derivative(x, np.zeros(6), P, out)
+        state_derivative(x, np.zeros(6), STILL_WATER, P, out)
         nu = x[6:12]
         power = float(nu @ (M * out[6:12]))
         scale = float(np.abs(nu * M * out[6:12]).sum()) + 1e-12
@@ -101,7 +102,7 @@ def test_damping_dissipates_energy(params):
     out = np.empty(12)
     for x in _random_states(100, 3):
         x[2:5] = 0.0  # no restoring (heave, roll, pitch at equilibrium)
-        state_derivative(x, np.zeros(6), P, out)
+        state_derivative(x, np.zeros(6), STILL_WATER, P, out)
         nu = x[6:12]
         assert float(nu @ (params.mass_matrix_diag * out[6:12])) < 0
 
@@ -112,35 +113,65 @@ def test_hull_at_rest_in_calm_water_is_in_equilibrium(params):
         x = np.zeros(12)
         x[0:2] = 5.0, -3.0
         x[5] = psi
-        state_derivative(x, np.zeros(6), pack_params(params), out)
+        state_derivative(x, np.zeros(6), STILL_WATER, pack_params(params), out)
         assert np.array_equal(out, np.zeros(12))
 
 
 def test_hydrostatic_restoring(params):
-    """Heave G33 = rho g C_w L B, roll G44 = m g GM_T (restoring moment G44 sin phi cos theta),
-    pitch G55 = rho g I_L; each pushes back toward the calm waterline, computed here from the
-    hull data independently of ``KayakParams.restoring_n``."""
+    """Heave C33 = rho g A_wp (with the heave-pitch coupling C35), pitch C55 (+ C35 z), roll
+    rho g V GZ(phi) (the hull's righting-arm curve; GZ'(0) = GM_T): each pushes back toward the
+    calm waterline. Expected values from the database's restoring matrix, waterplane area and GZ
+    table, independently of ``pack_params``."""
     p = params
+    db = p.hydro
     rg = RHO_WATER_KG_M3 * GRAVITY_M_S2
-    L, B = p.waterline_length_m, p.waterline_beam_m
-    g33 = rg * p.waterplane_coefficient * L * B
-    g44 = p.mass_kg * GRAVITY_M_S2 * p.gm_transverse_m
-    g55 = rg * p.pitch_waterplane_inertia_factor * p.waterplane_coefficient * L**3 * B / 12.0
+    assert db.restoring[2, 2] == pytest.approx(rg * db.waterplane_area_m2, rel=1e-6)
+    assert db.restoring[3, 3] == pytest.approx(rg * db.displacement_m3 * db.gm_transverse_m, rel=1e-6)
+    c35 = db.restoring[2, 4]
     M = p.mass_matrix_diag
     P = pack_params(p)
     out = np.empty(12)
     x = np.zeros(12)
     x[2] = 0.03  # 3 cm deeper than the calm waterline (z down)
-    state_derivative(x, np.zeros(6), P, out)
-    assert out[8] == pytest.approx(-g33 * 0.03 / M[2], rel=1e-12)
+    state_derivative(x, np.zeros(6), STILL_WATER, P, out)
+    assert out[8] == pytest.approx(-db.restoring[2, 2] * 0.03 / M[2], rel=1e-12)
+    assert out[10] == pytest.approx(-c35 * 0.03 / M[4], rel=1e-12)
+    for phi in (0.05, 0.4, 1.0):
+        x = np.zeros(12)
+        x[3] = phi
+        state_derivative(x, np.zeros(6), STILL_WATER, P, out)
+        gz = float(np.interp(phi, db.gz_heel_rad, db.gz_m))
+        assert out[9] == pytest.approx(-rg * db.displacement_m3 * gz / M[3], rel=5e-3)  # linear interpolation on the 2-deg kernel table
+        x[3] = -phi
+        state_derivative(x, np.zeros(6), STILL_WATER, P, out)
+        assert out[9] == pytest.approx(rg * db.displacement_m3 * gz / M[3], rel=5e-3)
+    # small angles: the GZ curve's slope is GM_T
     x = np.zeros(12)
-    x[3] = 0.4
-    state_derivative(x, np.zeros(6), P, out)
-    assert out[9] == pytest.approx(-g44 * math.sin(0.4) / M[3], rel=1e-12)
+    x[3] = 0.01
+    state_derivative(x, np.zeros(6), STILL_WATER, P, out)
+    assert out[9] == pytest.approx(-db.restoring[3, 3] * 0.01 / M[3], rel=0.02)
     x = np.zeros(12)
     x[4] = -0.1
-    state_derivative(x, np.zeros(6), P, out)
-    assert out[10] == pytest.approx(-g55 * math.sin(-0.1) / M[4], rel=1e-12)
+    state_derivative(x, np.zeros(6), STILL_WATER, P, out)
+    assert out[10] == pytest.approx(-db.restoring[4, 4] * math.sin(-0.1) / M[4], rel=1e-12)
+
+
+def test_roll_restoring_acts_about_the_wave_slope(params):
+    """With a Froude-Krylov roll moment K_FK in the water vector, the hull is in roll equilibrium
+    at phi_w = K_FK / C44, and the restoring about that angle follows the GZ curve."""
+    P = pack_params(params)
+    c44 = params.hydro.restoring[3, 3]
+    out = np.empty(12)
+    x = np.zeros(12)
+    x[3] = 0.2
+    water = np.array([0.0, 0.0, 0.0, 0.2 * c44])
+    state_derivative(x, np.zeros(6), water, P, out)
+    assert out[9] == pytest.approx(0.0, abs=1e-12)
+    x[3] = 0.0
+    state_derivative(x, np.zeros(6), water, P, out)
+    gz = float(np.interp(0.2, params.hydro.gz_heel_rad, params.hydro.gz_m))
+    rg = RHO_WATER_KG_M3 * GRAVITY_M_S2
+    assert out[9] == pytest.approx(rg * params.displacement_m3 * gz / params.mass_matrix_diag[3], rel=5e-3)
 
 
 def test_crossflow_drag_opposes_sway_and_yaw(params):
@@ -170,7 +201,7 @@ def test_munk_moment_is_destabilising(params, strip_loads):
     x = np.zeros(12)
     x[6], x[7] = 1.5, 0.2
     out = np.empty(12)
-    state_derivative(x, np.zeros(6), P, out)
+    state_derivative(x, np.zeros(6), STILL_WATER, P, out)
     M = params.mass_matrix_diag
     assert out[11] == pytest.approx(-(M[1] - M[0]) * 1.5 * 0.2 / M[5], rel=1e-12)
     assert out[11] < 0

@@ -12,9 +12,11 @@ from scipy.spatial.transform import Rotation
 
 from asv_gym.physics import euler_rate_matrix_array, rotation_matrix
 from asv_gym.physics.dynamics import rk4_step, state_derivative
-from asv_gym.physics.params import P_M11, P_M22, P_M33, pack_params
+from asv_gym.physics.params import P_A11, P_A22, P_M11, P_M22, P_M33, P_MRB, pack_params
 
 S, C, T = math.sin, math.cos, math.tan
+
+STILL_WATER = np.zeros(4)  # water velocity (NED) and Froude-Krylov roll moment: none
 
 
 def eq2(phi: float, theta: float, psi: float) -> np.ndarray:
@@ -150,7 +152,7 @@ def test_state_derivative_kinematics_is_eq7(params):
         x[2] = rng.uniform(-0.1, 0.1)
         x[3:6] = phi, theta, psi
         x[6:12] = rng.normal(0, 1, 6)
-        state_derivative(x, rng.normal(0, 50, 6), P, out)
+        state_derivative(x, rng.normal(0, 50, 6), STILL_WATER, P, out)
         np.testing.assert_allclose(out[0:3], eq2(phi, theta, psi) @ x[6:9], rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(out[3:6], eq4(phi, theta) @ x[9:12], rtol=1e-13, atol=1e-13)
 
@@ -161,7 +163,8 @@ def test_constant_body_velocity_integrates_to_inertial_displacement(psi, params,
     a constant body velocity at a fixed attitude stays constant and the RK4-integrated
     position after t seconds is R_i^b v_b t, at any heading."""
     P = strip_loads(params)
-    P[P_M22] = P[P_M33] = P[P_M11]
+    P[P_A11] = P[P_A22] = 0.0  # no added mass in the Coriolis terms ...
+    P[P_M11] = P[P_M22] = P[P_M33] = P[P_MRB]  # ... and isotropic translational inertia
     phi, theta = 0.1, -0.05
     vb = np.array([1.7, -0.4, 0.05])
     x = np.zeros(12)
@@ -171,7 +174,7 @@ def test_constant_body_velocity_integrates_to_inertial_displacement(psi, params,
     work = np.empty((5, 12))
     h, n = 0.05, 400
     for _ in range(n):
-        rk4_step(x, tau, P, h, work)
+        rk4_step(x, tau, STILL_WATER, P, h, work)
     np.testing.assert_allclose(x[0:3], eq2(phi, theta, psi) @ vb * (h * n), rtol=0, atol=1e-9)
     np.testing.assert_allclose(x[6:9], vb, rtol=0, atol=1e-12)
     np.testing.assert_allclose(x[3:6], [phi, theta, psi], rtol=0, atol=1e-12)

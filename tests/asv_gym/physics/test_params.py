@@ -11,14 +11,14 @@ from asv_gym.physics import KayakParams
 from asv_gym.physics.params import GRAVITY_M_S2, N_PARAMS, RHO_WATER_KG_M3, pack_params
 
 
-@pytest.mark.parametrize("name,value", [("mass_kg", -52.0), ("gm_transverse_m", -0.1),
+@pytest.mark.parametrize("name,value", [("mass_kg", -52.0), ("roll_viscous_damping_ratio", -0.1),
                                         ("surge_time_constant_s", -1.0), ("max_thrust_n", -150.0)])
 def test_negative_value_raises_naming_the_field(name, value):
     with pytest.raises(ValueError, match=name):
         KayakParams(**{name: value})
 
 
-@pytest.mark.parametrize("name", ["mass_kg", "roll_damping_ratio", "thruster_x_m", "max_pitch_rad"])
+@pytest.mark.parametrize("name", ["mass_kg", "roll_viscous_damping_ratio", "thruster_x_m", "max_pitch_rad"])
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
 def test_non_finite_value_raises_naming_the_field(name, value):
     with pytest.raises(ValueError, match=name):
@@ -41,35 +41,51 @@ def test_thruster_lever_arm_may_be_negative_and_defaults_are_valid():
     assert p.thruster_x_m == -1.8
     d = KayakParams().to_dict()
     assert set(d) == {f.name for f in fields(KayakParams)}
+    assert d.pop("hydro_database") is None  # the shipped database
     assert all(math.isfinite(v) for v in d.values())
     assert pack_params(KayakParams()).shape == (N_PARAMS,)
 
 
-def test_hydrostatics_match_physics_md(params):
-    """Unmanned 52 kg load case: draft ~4.8 cm, GM_T 0.68 m (physics.md sec. 2)."""
-    assert params.displacement_m3 == pytest.approx(52.0 / 1025.0)
-    assert params.draft_m == pytest.approx(0.048, abs=0.002)
+def test_hydrostatics_come_from_the_database(params):
+    """Unmanned 52 kg load case: the database floats exactly the configured mass, at a draft of
+    4.5-5 cm (physics.md's Otter-style estimate: ~4.8 cm)."""
+    assert params.displacement_m3 * RHO_WATER_KG_M3 == pytest.approx(52.0, rel=1e-3)
+    assert params.draft_m == pytest.approx(0.048, abs=0.004)
     assert params.inertia_kg_m2[0] == pytest.approx(52.0 * 0.248**2)
+    assert params.restoring_n[0] == pytest.approx(RHO_WATER_KG_M3 * GRAVITY_M_S2 * params.waterplane_area_m2,
+                                                   rel=1e-6)
 
 
-def test_natural_periods_formula_and_ballpark(params):
-    """T_i = 2 pi sqrt(M_ii / G_ii) with M_ii = (1 + added-mass fraction) * rigid term, G from
-    the hull data; physics.md gives 0.54 / 0.66 / 0.41 s for heave / roll / pitch (estimates):
-    all must lie in 0.4-0.7 s."""
+def test_a_mass_that_does_not_float_the_database_hull_is_refused():
+    with pytest.raises(ValueError, match="mass_kg = 80.0 does not float the hull"):
+        KayakParams(mass_kg=80.0)
+    with pytest.raises(TypeError, match="hydro_database"):
+        KayakParams(hydro_database=3)
+
+
+def test_natural_periods_use_the_added_mass_at_the_natural_frequency(params):
+    """T_i = 2 pi sqrt((M_RB,ii + A_ii(w_n)) / C_ii) with w_n = 2 pi / T_i: the fixed point is
+    consistent with the database's A(w) (recomputed here with numpy), and the radiation damping
+    is the database's B(w_n). Heave, roll and pitch periods lie in 0.7-1.1 s (physics.md's
+    Otter-style estimates, 0.54 / 0.66 / 0.41 s, had no frequency-dependent added mass)."""
+    import numpy as np
+
     p = params
-    rg = RHO_WATER_KG_M3 * GRAVITY_M_S2
-    L, B, m = p.waterline_length_m, p.waterline_beam_m, p.mass_kg
-    g33 = rg * p.waterplane_coefficient * L * B
-    g44 = m * GRAVITY_M_S2 * p.gm_transverse_m
-    g55 = rg * p.pitch_waterplane_inertia_factor * p.waterplane_coefficient * L**3 * B / 12.0
-    m33 = m * (1 + p.added_mass_heave_frac)
-    m44 = m * p.roll_gyration_radius_m**2 * (1 + p.added_mass_roll_frac)
-    m55 = m * p.pitch_gyration_radius_m**2 * (1 + p.added_mass_pitch_frac)
-    expected = [2 * math.pi * math.sqrt(mm / g) for mm, g in ((m33, g33), (m44, g44), (m55, g55))]
-    assert p.natural_periods_s == pytest.approx(expected, rel=1e-12)
-    for t in p.natural_periods_s:
-        assert 0.4 <= t <= 0.7
-    assert p.natural_periods_s[1] == pytest.approx(0.66, abs=0.02)  # roll, physics.md
+    db = p.hydro
+    rigid = [p.mass_kg, p.inertia_kg_m2[0], p.inertia_kg_m2[1]]
+    for j, (i, t) in enumerate(zip((2, 3, 4), p.natural_periods_s, strict=True)):
+        wn = 2 * math.pi / t
+        a = float(np.interp(wn, db.omega_rad_s, db.added_mass[:, i, i]))
+        b = float(np.interp(wn, db.omega_rad_s, db.radiation_damping[:, i, i]))
+        assert p.mass_matrix_diag[i] == pytest.approx(rigid[j] + a, rel=1e-6)
+        assert t == pytest.approx(2 * math.pi * math.sqrt((rigid[j] + a) / db.restoring[i, i]), rel=1e-9)
+        assert p.radiation_damping_diag[i] == pytest.approx(b, rel=1e-6)
+        assert 0.7 <= t <= 1.1
+    # manoeuvring DOFs: the lowest tabulated frequency, no radiation damping
+    for i in (0, 1, 5):
+        assert p.added_mass_diag[i] == pytest.approx(db.added_mass[0, i, i])
+        assert p.radiation_damping_diag[i] == 0.0
+    assert KayakParams(added_mass_scale=0.0).added_mass_diag.tolist() == [0.0] * 6
 
 
 def test_steady_speed_and_thrust_match_the_documented_top_speed(params):

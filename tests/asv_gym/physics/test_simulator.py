@@ -28,8 +28,8 @@ def _commands(n: int, steps: int, seed: int, amax: float = 0.7) -> np.ndarray:
 
 
 def _trajectory(sim: BatchSimulator, commands: np.ndarray) -> np.ndarray:
-    """Full record (steps, n, 12 + 2 + 3) of state, actuator and wave state."""
-    out = np.empty((commands.shape[0], sim.n, 17))
+    """Full record (steps, n, 12 + 2 + N_WAVE) of state, actuator and wave state."""
+    out = np.empty((commands.shape[0], sim.n, 14 + sim.wave.shape[1]))
     for k, cmd in enumerate(commands):
         sim.step(cmd)
         out[k] = np.concatenate([sim.state, sim.actuator, sim.wave], axis=1)
@@ -102,9 +102,9 @@ def test_long_random_run_in_the_roughest_seas_stays_valid_and_bounded(params, se
     """10^5 control steps (100 vehicles x 1000 steps = 100 s each) with random steering and
     thrust: no NaN/inf, no status raised, and bounded motions:
     |z| <= 1.5 Hs (the hull follows the surface; 1.5 Hs is a 6-sigma elevation),
-    |roll| < 1.0 rad and |pitch| < 0.8 rad (limits 1.2), speed < 4 m/s, |r| < 2 rad/s.
-    Measured maxima (this seed): code 6: |z|/Hs 1.08, roll 0.23, pitch 0.16 rad, speed 2.3 m/s;
-    paper: |z|/Hs 0.87, roll 0.86, pitch 0.45 rad, speed 2.6 m/s."""
+    |roll| < 1.0 rad and |pitch| < 0.8 rad (limits 1.2), speed < 6 m/s (2.2 m/s top speed plus
+    the water's orbital velocity, which the hull rides: ~1 m/s spread in code 6), |r| < 2 rad/s.
+    Measured maxima (this seed): printed with ``-s``."""
     n, steps = 100, 1000
     rng = np.random.default_rng(77)
     seas = [sample_sea(sea, rng, params) for _ in range(n)]
@@ -132,7 +132,7 @@ def test_long_random_run_in_the_roughest_seas_stays_valid_and_bounded(params, se
     assert np.all(sim.status == STATUS_OK)
     assert z_rel <= 1.5
     assert roll < 1.0 and pitch < 0.8
-    assert speed < 4.0 and yaw_rate < 2.0
+    assert speed < 6.0 and yaw_rate < 2.0
     assert np.all(np.abs(sim.state[:, 5]) <= np.pi)  # heading kept in [-pi, pi]
 
 
@@ -143,7 +143,8 @@ def test_invalid_states_get_a_status_and_are_frozen(params):
     exactly as they would without them."""
     codes = [3, 3, 3, 3, 3]
     sim = _batch(params, codes, 60)
-    bad = {1: (3, 1.5, STATUS_CAPSIZE), 2: (7, np.nan, STATUS_NONFINITE), 3: (4, 1.3, STATUS_PITCH)}
+    # far enough past the limits that the reset's wave-equilibrium offset (< 0.2 rad in code 3) keeps them there
+    bad = {1: (3, 1.5, STATUS_CAPSIZE), 2: (7, np.nan, STATUS_NONFINITE), 3: (4, 1.45, STATUS_PITCH)}
     for i, (k, v, _) in bad.items():
         x = np.zeros(12)
         x[k] = v
@@ -172,17 +173,19 @@ def test_invalid_states_get_a_status_and_are_frozen(params):
 def test_capsize_during_a_step_is_flagged_and_frozen(params, calm):
     """A hull rolling over fast (roll 1.0 rad, roll rate 8 rad/s) crosses the 1.2 rad limit
     within the step: STATUS_CAPSIZE, the finite state at the end of that step is kept, and
-    nothing moves afterwards; a hull rolling back from the same angle stays valid."""
+    nothing moves afterwards; a hull rolling back gently from 0.6 rad (below the GZ curve's
+    maximum; the kinetic energy of 8 rad/s, 170 J, would carry it over the other side: the GZ
+    curve stores only ~50 J up to 1.2 rad) rights itself and stays valid."""
     sim = BatchSimulator(2, params)
-    for i, p_rate in enumerate((8.0, -8.0)):
+    for i, (phi, p_rate) in enumerate(((1.0, 8.0), (0.6, -1.0))):
         x = np.zeros(12)
-        x[3], x[9], x[6] = 1.0, p_rate, 1.0
+        x[3], x[9], x[6] = phi, p_rate, 1.0
         sim.reset_vehicle(i, calm, x, thrust_fraction=1.0)
     sim.step(np.array([[0.3, 1.0], [0.3, 1.0]]))
     assert sim.status[0] == STATUS_CAPSIZE and sim.status[1] == STATUS_OK
     assert np.all(np.isfinite(sim.state[0])) and abs(sim.state[0, 3]) > params.max_roll_rad
     frozen = sim.state[0].copy(), sim.actuator[0].copy()
-    for _ in range(20):
+    for _ in range(40):
         sim.step(np.array([[0.3, 1.0], [0.3, 1.0]]))
     assert np.array_equal(sim.state[0], frozen[0]) and np.array_equal(sim.actuator[0], frozen[1])
     assert sim.status[1] == STATUS_OK and abs(sim.state[1, 3]) < 0.2  # the other one righted itself

@@ -196,3 +196,43 @@ def test_encounter_frequency_seen_on_board(wave_model):
         print(f"\n{wave_model} {'head' if sign > 0 else 'following'}: peak {peak:.3f} rad/s, predicted {we:.3f}")
         assert peak == pytest.approx(we, rel=0.08)
         assert abs(peak / w0 - 1) > 0.25
+
+
+def test_sea_state_0_is_flat(params):
+    """Code 0: the elevation is exactly zero and the hull feels no wave load, even manoeuvring."""
+    n = 4
+    sim = BatchSimulator(n, params)
+    for i in range(n):
+        sim.reset_vehicle(i, sample_sea(0, np.random.default_rng(i), params))
+    rng = np.random.default_rng(2)
+    for _ in range(500):
+        sim.step(np.column_stack([rng.uniform(-0.6, 0.6, n), rng.uniform(0, 1, n)]))
+        assert np.array_equal(sim.wave_elevation_m, np.zeros(n))
+        assert np.array_equal(sim.state[:, 2:5], np.zeros((n, 3)))  # no heave, roll, pitch
+    assert np.all(np.hypot(sim.state[:, 0], sim.state[:, 1]) > 10)  # while it did move
+
+
+@pytest.mark.parametrize("wave_model", ["spectral", "filter"])
+def test_significant_height_holds_for_moving_hulls(wave_model):
+    """Hulls under random steering and thrust (speed 0-2.2 m/s, every heading) with the
+    default drift: 4 std / Hs pooled is still 1 within 5 % (the spectral model's phase at the
+    moving hull; the filter's exact discretisation at any encounter frequency)."""
+    n = 32
+    sim = BatchSimulator(n, KayakParams())
+    seas = [sample_sea(4, np.random.default_rng(900 + i), None, None, wave_model) for i in range(n)]
+    for i, sea in enumerate(seas):
+        sim.reset_vehicle(i, sea)
+    rng = np.random.default_rng(1)
+    steps = 3000
+    elev = np.empty((steps, n))
+    cmd = np.zeros((n, 2))
+    for k in range(steps):
+        if k % 50 == 0:
+            cmd[:, 0] = rng.uniform(-0.6, 0.6, n)
+            cmd[:, 1] = rng.uniform(0.0, 1.0, n)
+        sim.step(cmd)
+        elev[k] = sim.wave_elevation_m
+    hs = np.array([s.hs_m for s in seas])
+    ratio = 4 * math.sqrt(float(np.mean(elev.var(axis=0) / hs**2)))
+    assert ratio == pytest.approx(1.0, abs=0.05)
+    assert np.all(sim.status == 0)
