@@ -141,7 +141,8 @@ def test_hydrostatic_restoring(params):
         x[3] = phi
         state_derivative(x, np.zeros(6), STILL_WATER, P, out)
         gz = float(np.interp(phi, db.gz_heel_rad, db.gz_m))
-        assert out[9] == pytest.approx(-rg * db.displacement_m3 * gz / M[3], rel=5e-3)  # linear interpolation on the 2-deg kernel table
+        # 5e-3: linear interpolation on the kernel's 2-deg table
+        assert out[9] == pytest.approx(-rg * db.displacement_m3 * gz / M[3], rel=5e-3)
         x[3] = -phi
         state_derivative(x, np.zeros(6), STILL_WATER, P, out)
         assert out[9] == pytest.approx(rg * db.displacement_m3 * gz / M[3], rel=5e-3)

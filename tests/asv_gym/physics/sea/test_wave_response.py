@@ -207,7 +207,8 @@ def test_froude_krylov_roll_is_kept_apart_for_the_gz_curve():
 def test_wave_load_signs_at_a_crest():
     """A regular wave with its crest at the CG: the heave load lifts the hull (Z < 0, z down);
     a quarter period later the surface rises toward the bow in a following sea (slope up ahead)
-    and the pitch load is bow-up, M = C55 k a in the long-wave limit; in a beam sea toward starboard the horizontal water
+    and the pitch load is bow-up, M = C55 k a in the long-wave limit; in a beam sea toward
+    starboard the horizontal water
     acceleration at the crest's zero crossing pushes the hull along the wave (Y > 0)."""
     from asv_gym.physics.sea.loads import spectral_sample
 
