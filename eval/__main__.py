@@ -9,18 +9,24 @@ Examples::
 
 Every policy runs the same episodes (``asv_gym.seeds.test_seeds(episodes, seed)``). The
 report (report.md, report.html, results.json, PNG figures) is written to a temporary folder
-next to ``--out`` and moved into place only when complete. Bad arguments (unknown policy,
-sea state or trajectory; missing or corrupt policy files) exit with status 2 and write nothing.
+next to ``--out`` and swapped into place only when complete (an atomic exchange of the two
+folders on Linux: an interruption at any moment leaves the old or the new report at ``--out``).
+Bad arguments (unknown policy, sea state or trajectory; missing or corrupt policy files; an
+``--out`` that cannot be written) exit with status 2 and write nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
+import errno
 import os
+import re
 import shlex
 import shutil
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -35,21 +41,41 @@ class UsageError(ValueError):
     """A bad command-line value (exit status 2)."""
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """'(default: X)' appended unless the help already names its default."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS) or not action.option_strings:
+            return text
+        return super()._get_help_string(action) or text
+
+
+def prog_name() -> str:
+    """``asv-eval`` when run through the console script, else ``python -m eval``."""
+    base = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    if base in ("", "-c", "-m") or base.endswith(".py"):
+        return "python -m eval"
+    return base
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m eval", description=__doc__.splitlines()[0],
+    p = argparse.ArgumentParser(prog=prog_name(), description=__doc__.splitlines()[0], formatter_class=HelpFormatter,
                                 epilog="Report: report.md / report.html / results.json in --out.")
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"report folder (default {DEFAULT_OUT})")
     p.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), metavar="NAME_OR_PATH",
-                   help="lyapunov, los_pid, ppo, sac (train/pretrained/<name>) or exported policy folders; "
-                        f"names win over same-named folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")
+                   help="lyapunov, los_pid, ppo, sac (train/pretrained/<name>), exported policy folders or "
+                        "training run folders (their export_best/ or export/); names win over same-named "
+                        f"folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")
     p.add_argument("--sea-states", nargs="+", default=list(DEFAULT_SEA_STATES), metavar="SEA",
                    help=f"WMO codes 0-6, paper, paper_consistent (default: {' '.join(DEFAULT_SEA_STATES)})")
     p.add_argument("--trajectories", nargs="+", default=list(DEFAULT_TRAJECTORIES), metavar="TRAJ",
                    help="line, circle, lawnmower, figure8, random, hover (default: line)")
-    p.add_argument("--episodes", type=int, default=20, metavar="N", help="episodes per (policy, sea, trajectory)")
+    p.add_argument("--episodes", type=int, default=20, metavar="N",
+                   help="episodes per (policy, sea, trajectory) (default: 20)")
     p.add_argument("--seed", type=int, default=0, metavar="OFFSET", help="offset into the test seeds (default 0)")
     p.add_argument("--episode-s", type=float, default=120.0, metavar="S", help="episode length in s (default 120)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
     return p
 
 
@@ -90,19 +116,123 @@ def check_target(out: Path) -> None:
                              f"({', '.join(REPORT_MARKERS)}); refusing to replace it")
 
 
-def publish(tmp: Path, out: Path) -> None:
-    """Move the finished report ``tmp`` to ``out``; an existing report is swapped out, then deleted."""
+def folder_problem(path: Path) -> str | None:
+    """Why ``path`` cannot become a writable folder (a file on the way, ``/proc``...), or None; writes nothing."""
+    if path.exists() and not path.is_dir():
+        return None  # check_target names this case
+    base = path
+    while not base.exists():
+        if base.is_symlink():
+            return f"{base} is a dangling symbolic link"
+        if base.parent == base:
+            break
+        base = base.parent
+    if not base.is_dir():
+        return f"{base} is not a folder, so {path} cannot be created"
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".probe-", dir=base))
+    except OSError as e:
+        return f"cannot create folders in {base} ({e.strerror or e})"
+    return None
+
+
+# test hook: called with "before_swap", "between_renames" (two-rename fallback only) and "after_swap"
+_PUBLISH_HOOK: Callable[[str], None] | None = None
+
+
+def _hook(stage: str) -> None:
+    if _PUBLISH_HOOK is not None:
+        _PUBLISH_HOOK(stage)
+
+
+def _rename_exchange(a: Path, b: Path) -> bool:
+    """Atomically exchange ``a`` and ``b`` (Linux ``renameat2(RENAME_EXCHANGE)``); False where unsupported."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).renameat2
+    except (AttributeError, OSError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    if fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP):
+        return False  # an old kernel or a file system without the flag: the two-rename fallback
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _old_name(out: Path, pid: int) -> Path:
+    return out.with_name(f".{out.name}.old-{pid}")
+
+
+def publish(tmp: Path, out: Path, exchange: bool = True) -> None:
+    """Move the finished report ``tmp`` to ``out``, replacing an existing report.
+
+    With an existing report the two folders are exchanged atomically, then the old one (now at
+    ``tmp``) is deleted: whatever interrupts this, ``out`` holds the old or the new report. Where
+    the exchange is unsupported, ``out`` is renamed to ``.NAME.old-PID`` first; an exception
+    (KeyboardInterrupt included) puts it back at once, and after a SIGKILL between the renames
+    ``recover_interrupted(out)`` (run by the next ``python -m eval``) moves it back.
+    """
     if not out.exists():
+        _hook("before_swap")
         os.replace(tmp, out)
+        _hook("after_swap")
         return
-    old = out.with_name(f".{out.name}.old-{os.getpid()}")
+    _hook("before_swap")
+    if exchange and _rename_exchange(tmp, out):
+        _hook("after_swap")
+        shutil.rmtree(tmp, ignore_errors=True)
+        return
+    old = _old_name(out, os.getpid())
     os.replace(out, old)
     try:
+        _hook("between_renames")
         os.replace(tmp, out)
-    except OSError:
-        os.replace(old, out)
+    except BaseException:
+        if not out.exists():
+            os.replace(old, out)
         raise
+    _hook("after_swap")
     shutil.rmtree(old, ignore_errors=True)
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def recover_interrupted(out: Path) -> list[str]:
+    """Undo what a killed ``python -m eval`` left next to ``out``; returns what was done.
+
+    ``.NAME.old-PID`` of a dead PID is the previous report: moved back when ``out`` is missing,
+    else deleted; ``.NAME.tmp-PID-*`` of a dead PID is an unfinished report: deleted. Folders
+    of live processes (another evaluation now running) are left alone.
+    """
+    done: list[str] = []
+    parent = out.parent
+    if not parent.is_dir():
+        return done
+    pat = re.compile(rf"^\.{re.escape(out.name)}\.(old|tmp)-(\d+)(-.*)?$")
+    for p in sorted(parent.iterdir()):
+        m = pat.match(p.name)
+        if not m or not p.is_dir() or p.is_symlink() or _pid_alive(int(m.group(2))):
+            continue
+        if m.group(1) == "old" and not out.exists() and not out.is_symlink():
+            os.replace(p, out)
+            done.append(f"restored the report {out} from {p.name} (an evaluation was killed while publishing)")
+        else:
+            shutil.rmtree(p, ignore_errors=True)
+            done.append(f"removed {p.name} left by a killed evaluation")
+    return done
 
 
 def print_summary(ev: Any) -> None:
@@ -149,6 +279,11 @@ def main(argv: list[str] | None = None) -> int:
         trajs = parse_trajectories(args.trajectories)
         if len(set(args.policies)) != len(args.policies):
             raise UsageError(f"a policy is given twice in --policies {' '.join(args.policies)}")
+        problem = folder_problem(out)
+        if problem:
+            raise UsageError(f"--out {str(out)!r}: {problem}")
+        for msg in recover_interrupted(out):
+            print(f"python -m eval: {msg}", file=sys.stderr)
         check_target(out)
         try:
             specs = [resolve_policy(p) for p in args.policies]
@@ -164,7 +299,8 @@ def main(argv: list[str] | None = None) -> int:
     ev = evaluate(specs, seas, trajs, args.episodes, args.seed, args.episode_s, progress=not args.no_progress)
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    # the pid in the name lets a later run tell a dead process's leftover from a running evaluation
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-", dir=out.parent))
     try:
         umask = os.umask(0)
         os.umask(umask)

@@ -115,6 +115,26 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
     return PolicySpec(name or Path(path).name, lambda env: policy, iface, source=str(path), info=info)
 
 
+RUN_EXPORTS = ("export_best", "export")  # python -m train.export's default output, then the trainer's own
+
+
+def run_folder_spec(run: Path, name: str) -> PolicySpec:
+    """A training run folder: its ``export_best/`` (best validation model, made by ``python -m train.export``)
+    or else ``export/`` (final model, written by the trainer); without either, say how to export."""
+    for sub in RUN_EXPORTS:
+        if (run / sub / "policy.json").is_file():
+            import sys
+
+            print(f"python -m eval: {run} is a training run; evaluating its {sub}/ "
+                  f"({'best validation' if sub == 'export_best' else 'final'} model)", file=sys.stderr)
+            spec = exported_spec(run / sub, name)
+            spec.info["run_folder"] = str(run)
+            return spec
+    raise PolicyError(f"{str(run)!r} is a training run folder without an exported policy ({' or '.join(RUN_EXPORTS)}"
+                      f"/policy.json). Export it first: python -m train.export {run}  (writes {run}/export_best), "
+                      f"then pass {run}/export_best or {run}")
+
+
 def resolve_policy(arg: str) -> PolicySpec:
     """A policy name (``lyapunov``, ``los_pid``, ``ppo``, ``sac``) or an exported policy folder."""
     if arg in BASELINE_POLICIES:
@@ -127,6 +147,8 @@ def resolve_policy(arg: str) -> PolicySpec:
         spec.source = f"train/pretrained/{arg}"
         return spec
     p = Path(arg)
+    if p.is_dir() and not (p / "policy.json").exists() and (p / "config.yaml").is_file():
+        return run_folder_spec(p, arg)
     if p.exists():
         return exported_spec(p, arg)
     raise PolicyError(f"unknown policy {arg!r}; valid: {', '.join(POLICY_NAMES)}, or the path of an exported "

@@ -14,8 +14,10 @@ checked before training starts; a bad one exits with status 2.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -24,23 +26,78 @@ def _sea_state(s: str) -> int | str:
     return int(s) if s.lstrip("-").isdigit() else s
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Raw description/epilog; '(default: X)' appended unless the help already says its default."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS) or not action.option_strings:
+            return text
+        return super()._get_help_string(action) or text
+
+
+def prog_name(module: str, script: str) -> str:
+    """``asv-train`` when run through the console script, else ``python -m train`` (from ``sys.argv[0]``)."""
+    base = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    if base in ("", "__main__.py", "-c", "-m") or base.endswith(".py"):
+        return f"python -m {module}"
+    return script if base.startswith(script) else base
+
+
+def _config_defaults() -> dict[str, dict[str, Any]]:
+    """The shipped YAML configs (for the help texts; plain PyYAML, no torch import)."""
+    import yaml
+
+    here = Path(__file__).resolve().parent / "configs"
+    out: dict[str, dict[str, Any]] = {}
+    for algo in ("ppo", "sac"):
+        try:
+            out[algo] = yaml.safe_load((here / f"{algo}.yaml").read_text()) or {}
+        except (OSError, yaml.YAMLError):
+            out[algo] = {}
+    return out
+
+
+def _both(d: dict[str, dict[str, Any]], key: str, sub: str | None = None) -> str:
+    def get(algo: str) -> Any:
+        v = d[algo].get(key)
+        v = v.get(sub) if sub and isinstance(v, dict) else v
+        return " ".join(map(str, v)) if isinstance(v, list) else v
+
+    a, b = get("ppo"), get("sac")
+    return str(a) if a == b else f"PPO {a}, SAC {b}"
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m train", description="Train PPO/SAC on ASVTracking-v0.",
-                                formatter_class=argparse.RawDescriptionHelpFormatter,
-                                epilog="Hyper-parameters: train/configs/ppo.yaml, train/configs/sac.yaml.")
-    p.add_argument("--algo", choices=("ppo", "sac"), help="algorithm (required unless --resume)")
+    d = _config_defaults()
+    p = argparse.ArgumentParser(prog=prog_name("train", "asv-train"), description="Train PPO/SAC on ASVTracking-v0.",
+                                formatter_class=HelpFormatter,
+                                epilog="Hyper-parameters: train/configs/ppo.yaml, train/configs/sac.yaml "
+                                       "(every key can be set with -p).")
+    p.add_argument("--algo", choices=("ppo", "sac"), help="algorithm (default: none; required unless --resume)")
     p.add_argument("--config", metavar="FILE", help="YAML config (default: train/configs/<algo>.yaml)")
-    p.add_argument("--timesteps", type=int, metavar="N", help="total timesteps (n_timesteps)")
-    p.add_argument("--seed", type=int, metavar="S", help="training seed (asv_gym.seeds training range)")
-    p.add_argument("--n-envs", type=int, metavar="K", help="number of vehicles in the vector env")
+    p.add_argument("--timesteps", type=int, metavar="N",
+                   help="total timesteps, all envs together (default: n_timesteps of the config: "
+                        f"{_both(d, 'n_timesteps')}); rounded up to whole rollouts")
+    p.add_argument("--seed", type=int, metavar="S",
+                   help="training seed (asv_gym.seeds training range; default: seed of the config, "
+                        f"{_both(d, 'seed')})")
+    p.add_argument("--n-envs", type=int, metavar="K",
+                   help=f"vehicles in the vector env (default: n_envs of the config: {_both(d, 'n_envs')})")
     p.add_argument("--sea-states", nargs="+", type=_sea_state, metavar="SEA",
-                   help="sea states drawn per episode (WMO codes 0-6, 'paper', 'paper_consistent')")
-    p.add_argument("--trajectories", nargs="+", metavar="TRAJ", help="trajectories drawn per episode")
-    p.add_argument("--out", metavar="DIR", help="run folder (default runs/<algo>_s<seed>_<time>)")
-    p.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its latest checkpoint")
+                   help="sea states drawn per episode: WMO codes 0-6, 'paper', 'paper_consistent' "
+                        f"(default: env_kwargs.sea_state of the config: {_both(d, 'env_kwargs', 'sea_state')})")
+    p.add_argument("--trajectories", nargs="+", metavar="TRAJ",
+                   help="trajectories drawn per episode (default: env_kwargs.trajectory of the config: "
+                        f"{_both(d, 'env_kwargs', 'trajectory')})")
+    p.add_argument("--out", metavar="DIR", help="run folder (default: runs/<algo>_s<seed>_<time>)")
+    p.add_argument("--resume", metavar="DIR",
+                   help="continue the run in DIR from its newest loadable checkpoint (default: a new run)")
     p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config key (YAML value; dotted keys for nested: policy_kwargs.net_arch=[64,64])")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+                   help="override a config key, repeatable (YAML value; dotted keys for nested ones: "
+                        "policy_kwargs.net_arch=[64,64]; default: none)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (terminal) or progress lines (log file) (default: shown)")
     return p
 
 
@@ -72,6 +129,12 @@ def main(argv: list[str] | None = None) -> int:
         overrides["env_kwargs"] = env_over
 
     try:
+        if args.out is not None:
+            from .io import folder_problem
+
+            problem = folder_problem(args.out)
+            if problem:
+                parser.error(f"--out {args.out}: {problem}")
         if args.resume:
             run = Path(args.resume)
             if not (run / "config.yaml").exists():
@@ -91,7 +154,14 @@ def main(argv: list[str] | None = None) -> int:
         else:
             if not args.algo:
                 parser.error("--algo is required (or --resume DIR)")
-            cfg = C.resolve(args.algo, args.config, overrides, args.param)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", C.ConfigWarning)
+                cfg = C.resolve(args.algo, args.config, overrides, args.param)
+            for w in caught:
+                if issubclass(w.category, C.ConfigWarning):
+                    print(f"warning: {w.message}", file=sys.stderr)
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
             stamp = time.strftime("%Y%m%d_%H%M%S")
             out = Path(args.out) if args.out else Path("runs") / f"{args.algo}_s{cfg['seed']}_{stamp}"
         train(cfg, out, progress=not args.no_progress, resume=bool(args.resume), argv=argv_list,

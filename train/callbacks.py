@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import json
 import re
+import sys
+import time
 from collections import deque
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -65,15 +68,78 @@ def save_replay_buffer(model: Any, path: str | Path) -> None:
 
 
 # ---------------------------------------------------------------------- checkpoints
-def latest_checkpoint(ckpt_dir: str | Path) -> dict[str, Any] | None:
-    """The last *complete* checkpoint: ``latest.json`` is written after every file of it."""
-    p = Path(ckpt_dir) / "latest.json"
+def _inside(ckpt_dir: Path, name: Any) -> bool:
+    """``name`` is a plain file name of ``ckpt_dir`` (no folder part, no ``..``, no link leaving it)."""
+    if not isinstance(name, str) or not name or Path(name).name != name or name in (".", ".."):
+        return False
+    target = (ckpt_dir / name).resolve()
+    return target.parent == ckpt_dir.resolve()
+
+
+def read_latest_pointer(ckpt_dir: str | Path) -> tuple[dict[str, Any] | None, str | None]:
+    """``(info, problem)``: the checkpoint ``latest.json`` names, or why it cannot be used."""
+    d = Path(ckpt_dir)
+    p = d / "latest.json"
     if not p.exists():
-        return None
-    info = json.loads(p.read_text())
-    if not (Path(ckpt_dir) / info["model"]).exists():
-        return None
-    return info
+        return None, f"{p} is missing"
+    try:
+        with open(p, "rb") as f:
+            info = json.loads(f.read(1 << 16).decode("utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
+        return None, f"{p} is unreadable (truncated or corrupt: {e})"
+    if not isinstance(info, dict) or "model" not in info:
+        return None, f"{p} names no model"
+    for key in ("model", "vecnormalize", "replay_buffer"):
+        if key in info and not _inside(d, info[key]):
+            return None, f"{p} names {str(info[key])[:200]!r} for {key}, which is outside {d}: refused"
+    if not (d / info["model"]).is_file():
+        return None, f"{p} names {info['model']}, which does not exist"
+    if not isinstance(info.get("num_timesteps"), int):
+        m = CKPT_RE.match(info["model"])
+        info["num_timesteps"] = int(m.group(1)) if m else -1
+    return info, None
+
+
+def scan_checkpoints(ckpt_dir: str | Path) -> list[dict[str, Any]]:
+    """Every ``model_<N>_steps.zip`` of ``ckpt_dir`` as a checkpoint record, newest first."""
+    d = Path(ckpt_dir)
+    if not d.is_dir():
+        return []
+    out = []
+    for p in d.iterdir():
+        m = CKPT_RE.match(p.name)
+        if m and p.is_file() and _inside(d, p.name):
+            n = int(m.group(1))
+            info: dict[str, Any] = {"num_timesteps": n, "model": p.name}
+            for key, name in (("vecnormalize", f"vecnormalize_{n}_steps.npz"),
+                              ("replay_buffer", f"replay_buffer_{n}_steps.pkl")):
+                if (d / name).is_file():
+                    info[key] = name
+            out.append(info)
+    return sorted(out, key=lambda i: -i["num_timesteps"])
+
+
+def checkpoint_candidates(ckpt_dir: str | Path, log: Callable[[str], None] = print) -> Iterator[dict[str, Any]]:
+    """Checkpoints to resume from, best first: the one ``latest.json`` names, then the others, newest first.
+
+    A missing, truncated or out-of-folder ``latest.json`` is reported through ``log`` and the
+    folder is scanned instead, so an older complete checkpoint is never ignored (and overwritten).
+    """
+    info, problem = read_latest_pointer(ckpt_dir)
+    if problem is not None and ((Path(ckpt_dir) / "latest.json").exists() or scan_checkpoints(ckpt_dir)):
+        log(f"warning: {problem}; scanning {ckpt_dir} for checkpoints")
+    seen = set()
+    if info is not None:
+        seen.add(info["model"])
+        yield info
+    for c in scan_checkpoints(ckpt_dir):
+        if c["model"] not in seen:
+            yield c
+
+
+def latest_checkpoint(ckpt_dir: str | Path) -> dict[str, Any] | None:
+    """The newest checkpoint whose files exist (``latest.json`` first; ``None`` if there is none)."""
+    return next(checkpoint_candidates(ckpt_dir, log=lambda m: None), None)
 
 
 class AtomicCheckpointCallback(BaseCallback):
@@ -86,25 +152,29 @@ class AtomicCheckpointCallback(BaseCallback):
     """
 
     def __init__(self, save_freq: int, ckpt_dir: str | Path, save_replay_buffer: bool = False, keep: int = 0,
-                 verbose: int = 0) -> None:
+                 verbose: int = 0, save_interval_s: float = 0.0, clock: Callable[[], float] = time.monotonic) -> None:
         super().__init__(verbose)
         self.save_freq = int(save_freq)
+        self.save_interval_s = float(save_interval_s)
+        self.clock = clock
         self.ckpt_dir = Path(ckpt_dir)
         self.save_rb = save_replay_buffer
         self.keep = keep
         self._last_saved_bucket: int | None = None
+        self._last_save_time = clock()
 
     def _init_callback(self) -> None:
         self.ckpt_dir.mkdir(parents=True, exist_ok=True)
         self._last_saved_bucket = self.model.num_timesteps // self.save_freq if self.save_freq > 0 else None
+        self._last_save_time = self.clock()
 
     def _on_rollout_start(self) -> None:
-        if self.save_freq <= 0:
-            return
-        bucket = self.model.num_timesteps // self.save_freq
-        if bucket != self._last_saved_bucket:
+        # by steps (save_freq) and by wall time (save_interval_s): a crash loses at most the shorter of both
+        due_steps = self.save_freq > 0 and self.model.num_timesteps // self.save_freq != self._last_saved_bucket
+        due_time = (self.save_interval_s > 0 and self.model.num_timesteps > 0
+                    and self.clock() - self._last_save_time >= self.save_interval_s)
+        if due_steps or due_time:
             self.save()
-            self._last_saved_bucket = bucket
 
     def _on_step(self) -> bool:
         return True
@@ -121,6 +191,9 @@ class AtomicCheckpointCallback(BaseCallback):
             files["replay_buffer"] = f"replay_buffer_{n}_steps.pkl"
             save_replay_buffer(self.model, self.ckpt_dir / files["replay_buffer"])
         atomic_write_json(self.ckpt_dir / "latest.json", files)
+        if self.save_freq > 0:
+            self._last_saved_bucket = n // self.save_freq
+        self._last_save_time = self.clock()
         self._prune(n)
         if self.verbose:
             print(f"checkpoint at {n} steps -> {self.ckpt_dir}")
@@ -149,8 +222,11 @@ class ValidationEvalCallback(EvalCallback):
 
     def __init__(self, eval_env: VecEnv, eval_dir: str | Path, n_eval_episodes: int, eval_freq: int,
                  verbose: int = 0) -> None:
+        """``eval_freq`` in *timesteps* (all envs together): validation runs when the global step count
+        crosses a multiple of it, so a resumed run keeps the schedule of an uninterrupted one."""
         super().__init__(eval_env, n_eval_episodes=n_eval_episodes, eval_freq=eval_freq, log_path=None,
                          best_model_save_path=None, deterministic=True, verbose=verbose, warn=False)
+        self._last_bucket = 0
         self.eval_dir = Path(eval_dir)
         self.evaluations_rms: list[list[float]] = []
         self._rms_buffer: list[float] = []
@@ -169,6 +245,15 @@ class ValidationEvalCallback(EvalCallback):
 
     def _init_callback(self) -> None:
         self.eval_dir.mkdir(parents=True, exist_ok=True)
+        now = int(self.model.num_timesteps)
+        self._last_bucket = now // self.eval_freq if self.eval_freq > 0 else 0
+        # evaluations after the resumed checkpoint belong to a lost future: they are redone at the same steps
+        keep = [i for i, t in enumerate(self.evaluations_timesteps) if t <= now]
+        if len(keep) < len(self.evaluations_timesteps):
+            self.evaluations_timesteps = [self.evaluations_timesteps[i] for i in keep]
+            self.evaluations_results = [self.evaluations_results[i] for i in keep]
+            self.evaluations_length = [self.evaluations_length[i] for i in keep]
+            self.evaluations_rms = [self.evaluations_rms[i] for i in keep if i < len(self.evaluations_rms)]
 
     def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
         if locals_["done"]:
@@ -177,8 +262,12 @@ class ValidationEvalCallback(EvalCallback):
                 self._rms_buffer.append(float(rms))
 
     def _on_step(self) -> bool:
-        if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
+        if self.eval_freq <= 0:
             return True
+        bucket = int(self.num_timesteps) // self.eval_freq
+        if bucket == self._last_bucket:
+            return True
+        self._last_bucket = bucket
         if self.model.get_vec_normalize_env() is not None:
             sync_envs_normalization(self.training_env, self.eval_env)
         self._rms_buffer = []
@@ -194,6 +283,7 @@ class ValidationEvalCallback(EvalCallback):
         mean_reward = float(np.mean(rewards))
         mean_rms = float(np.mean(self._rms_buffer)) if self._rms_buffer else float("nan")
         self.last_mean_reward = mean_reward
+        self.last_mean_rms = mean_rms
         if self.verbose:
             print(f"eval at {self.num_timesteps}: reward {mean_reward:.1f} +/- {np.std(rewards):.1f}, "
                   f"RMS tracking error {mean_rms:.2f} m, length {np.mean(lengths):.0f}")
@@ -250,3 +340,77 @@ class EpisodeMetricsCallback(BaseCallback):
     def _on_rollout_end(self) -> None:
         if self.buf:
             self.logger.record("rollout/ep_rms_tracking_error", float(np.mean(self.buf)))
+
+
+class ProgressLogCallback(BaseCallback):
+    """A progress line every ``interval_s`` of wall time (for logs: stdout that is not a terminal).
+
+    Shows the *global* step count against the global target (rounded up to whole rollouts,
+    since SB3 only stops between rollouts), the speed since the last line and the latest
+    validation RMS tracking error.
+    """
+
+    def __init__(self, target: int, final: int, rollout: int | None, interval_s: float,
+                 eval_cb: ValidationEvalCallback | None = None, stream: Any = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        super().__init__()
+        self.target, self.final, self.rollout = target, final, rollout
+        self.interval_s = float(interval_s)
+        self.eval_cb = eval_cb
+        self.stream = stream
+        self.clock = clock
+        self._t0 = self._t_last = clock()
+        self._n_last = 0
+
+    def _init_callback(self) -> None:
+        self._t0 = self._t_last = self.clock()
+        self._n_last = int(self.model.num_timesteps)
+        note = (f" (n_timesteps {self.target:,} rounded up to whole rollouts of {self.rollout:,} steps)"
+                if self.final != self.target and self.rollout else "")
+        self._print(f"training from {self._n_last:,} to {self.final:,} steps{note}")
+
+    def _print(self, msg: str) -> None:
+        print(msg, file=self.stream or sys.stdout, flush=True)
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        now = self.clock()
+        if now - self._t_last >= self.interval_s:
+            self.line(now)
+
+    def _on_training_end(self) -> None:
+        if int(self.model.num_timesteps) != self._n_last:
+            self.line(self.clock())
+
+    def line(self, now: float) -> None:
+        n = int(self.model.num_timesteps)
+        rate = (n - self._n_last) / max(now - self._t_last, 1e-9)
+        rms = getattr(self.eval_cb, "last_mean_rms", None)
+        rms_txt = f"{rms:.2f} m" if rms is not None and np.isfinite(rms) else "-"
+        self._print(f"steps {n:,}/{self.final:,} ({100.0 * n / self.final:.0f} %), {rate:,.0f} steps/s, "
+                    f"latest validation RMS tracking error {rms_txt}")
+        self._t_last, self._n_last = now, n
+
+
+class GlobalProgressBarCallback(BaseCallback):
+    """SB3's progress bar on the global step count: ``initial`` = resumed steps, ``total`` = final steps."""
+
+    def __init__(self, final: int) -> None:
+        super().__init__()
+        self.final = final
+        self.pbar: Any = None
+
+    def _on_training_start(self) -> None:
+        from tqdm.rich import tqdm
+
+        self.pbar = tqdm(total=self.final, initial=int(self.model.num_timesteps), unit="steps")
+
+    def _on_step(self) -> bool:
+        self.pbar.update(self.training_env.num_envs)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.pbar.refresh()
+        self.pbar.close()

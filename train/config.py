@@ -9,6 +9,8 @@ from __future__ import annotations
 import copy
 import inspect
 import math
+import reprlib
+import warnings
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -28,8 +30,8 @@ ALGOS: dict[str, type] = {"ppo": PPO, "sac": SAC}
 FRAMEWORK_KEYS: dict[str, Any] = {
     "algo": None, "n_timesteps": 100_000, "n_envs": 8, "policy": "MlpPolicy", "policy_kwargs": {},
     "normalize": True, "env_kwargs": {}, "eval_freq": 25_000, "eval_episodes": 10, "eval_envs": 5,
-    "save_freq": 50_000, "seed": 0, "save_replay_buffer": False, "keep_checkpoints": 0, "device": "cpu",
-    "verbose": 0,
+    "save_freq": 50_000, "save_interval_s": 600.0, "seed": 0, "save_replay_buffer": False, "keep_checkpoints": 0,
+    "device": "cpu", "verbose": 0, "progress_interval_s": 60.0,
 }
 # SB3 kwargs that need Python objects (not expressible in YAML) or that this package sets itself
 _EXCLUDED_ALGO_KWARGS = {"self", "policy", "env", "policy_kwargs", "seed", "tensorboard_log", "verbose", "device",
@@ -52,8 +54,127 @@ ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "el
                                            "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
 
 
+# YAML guards: a config is small; aliases must not expand it (a "billion laughs" file of a few
+# hundred bytes otherwise reaches gigabytes), and nesting must not exhaust the recursion limit
+MAX_YAML_BYTES = 1 << 20
+MAX_YAML_EXPANDED = 200_000   # scalar characters + nodes after expanding every alias
+MAX_YAML_DEPTH = 64
+
+# keys both algorithms accept with a different meaning: a PPO habit must not silently change SAC
+CROSS_MEANING: dict[str, dict[str, str]] = {
+    "n_steps": {"ppo": "the rollout length per env between updates",
+                "sac": "the n of n-step returns in the TD target (1 = standard SAC)"},
+    "ent_coef": {"ppo": "a fixed entropy-bonus weight in the loss",
+                 "sac": "the entropy temperature alpha ('auto' = learned)"},
+}
+# hyper-parameter ranges (lo, hi, lo_open, hi_open); schedules are checked at their start value
+RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "gamma": (0.0, 1.0, True, False), "gae_lambda": (0.0, 1.0, False, False),
+    "learning_rate": (0.0, 1.0, True, False), "clip_range": (0.0, 10.0, True, False),
+    "clip_range_vf": (0.0, math.inf, True, True), "tau": (0.0, 1.0, True, False),
+    "vf_coef": (0.0, math.inf, False, True), "max_grad_norm": (0.0, math.inf, True, True),
+    "target_kl": (0.0, math.inf, True, True), "n_epochs": (1, math.inf, False, True),
+    "n_steps": (1, math.inf, False, True), "batch_size": (1, math.inf, False, True),
+    "buffer_size": (1, math.inf, False, True), "learning_starts": (0, math.inf, False, True),
+    "target_update_interval": (1, math.inf, False, True), "sde_sample_freq": (-1, math.inf, False, True),
+}
+NORMALIZE_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "clip_obs": (0.0, math.inf, True, True), "clip_reward": (0.0, math.inf, True, True),
+    "epsilon": (0.0, 1.0, True, False), "gamma": (0.0, 1.0, True, False)}
+
+_short_repr = reprlib.Repr()
+_short_repr.maxstring = 60
+_short_repr.maxother = 60
+_short_repr.maxlist = _short_repr.maxdict = _short_repr.maxtuple = 6
+_short_repr.maxlevel = 3
+
+
+def short(v: Any) -> str:
+    """A bounded repr for error messages (a config value may be huge)."""
+    return _short_repr.repr(v)
+
+
+def clip_text(text: str, limit: int = 400) -> str:
+    """``text`` cut to ``limit`` characters (messages of other code may quote a whole value)."""
+    return text if len(text) <= limit else text[:limit] + f"... [{len(text) - limit} more characters]"
+
+
 class ConfigError(ValueError):
     """A bad configuration key or value (reported before training starts)."""
+
+
+class ConfigWarning(UserWarning):
+    """A config value that is legal but probably not what was meant."""
+
+
+def _in_range(v: float, rng: tuple[float, float, bool, bool]) -> bool:
+    lo, hi, lo_open, hi_open = rng
+    return (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+
+
+def _range_text(rng: tuple[float, float, bool, bool]) -> str:
+    lo, hi, lo_open, hi_open = rng
+    return f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+
+def _yaml_expanded_size(root: yaml.Node) -> int:
+    """Size of ``root`` with every alias expanded, computed on the shared node graph (no expansion)."""
+    memo: dict[int, int] = {}
+    depth_of: dict[int, int] = {id(root): 0}
+    order: list[yaml.Node] = []
+    stack = [root]
+    seen: set[int] = set()
+    while stack:  # iterative DFS: a deep file must not hit the recursion limit here
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        order.append(node)
+        d = depth_of[id(node)]
+        if d > MAX_YAML_DEPTH:
+            raise ConfigError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels")
+        for child in _children(node):
+            depth_of.setdefault(id(child), d + 1)
+            if id(child) in seen and id(child) not in memo:
+                raise ConfigError("YAML holds a recursive alias")
+            stack.append(child)
+    for node in reversed(order):
+        if isinstance(node, yaml.ScalarNode):
+            memo[id(node)] = 1 + len(node.value)
+        else:
+            memo[id(node)] = 1 + sum(memo.get(id(c), 0) for c in _children(node))
+    return memo[id(root)]
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    if isinstance(node, yaml.MappingNode):
+        return [x for kv in node.value for x in kv]
+    return []
+
+
+def safe_yaml_load(text: str, where: str) -> Any:
+    """``yaml.safe_load`` with bounded size, nesting and alias expansion; errors -> ``ConfigError``."""
+    if len(text) > MAX_YAML_BYTES:
+        raise ConfigError(f"{where}: {len(text)} characters of YAML (limit {MAX_YAML_BYTES})")
+    loader = yaml.SafeLoader(text)
+    try:
+        try:
+            node = loader.get_single_node()
+        except RecursionError:
+            raise ConfigError(f"{where}: YAML nested too deeply") from None
+        if node is None:
+            return None
+        size = _yaml_expanded_size(node)
+        if size > MAX_YAML_EXPANDED:
+            raise ConfigError(f"{where}: YAML expands to {size} nodes + characters through aliases "
+                              f"(limit {MAX_YAML_EXPANDED}); refused")
+        return loader.construct_document(node)
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{where} is not valid YAML: {clip_text(str(e))}") from None
+    finally:
+        loader.dispose()
 
 
 def algo_kwarg_defaults(algo: str) -> dict[str, Any]:
@@ -66,12 +187,18 @@ def default_config_path(algo: str) -> Path:
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
+    p = Path(path)
+    if not p.exists():
+        raise ConfigError(f"config file {path} not found")
+    if not p.is_file():
+        raise ConfigError(f"config file {path} is not a regular file (a folder?)")
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"config file {path} not found") from None
-    except yaml.YAMLError as e:
-        raise ConfigError(f"config file {path} is not valid YAML: {e}") from None
+        with open(p, "rb") as f:
+            raw = f.read(MAX_YAML_BYTES + 1)
+        text = raw.decode("utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError(f"config file {path} cannot be read: {e}") from None
+    data = safe_yaml_load(text, f"config file {path}")
     if data is None:
         data = {}
     if not isinstance(data, dict):
@@ -82,15 +209,12 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
 def parse_override(item: str) -> tuple[list[str], Any]:
     """``key=value`` or ``a.b=value`` (nested); the value is parsed as YAML."""
     if "=" not in item:
-        raise ConfigError(f"override {item!r} must look like key=value")
+        raise ConfigError(f"override {short(item)} must look like key=value")
     key, raw = item.split("=", 1)
     key = key.strip()
     if not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"override {item!r} has an empty key")
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError as e:
-        raise ConfigError(f"override {item!r}: value is not valid YAML: {e}") from None
+        raise ConfigError(f"override {short(item)} has an empty key")
+    value = safe_yaml_load(raw, f"override {short(item)}: value")
     return key.split("."), value
 
 
@@ -101,7 +225,7 @@ def apply_override(cfg: dict[str, Any], path: list[str], value: Any) -> None:
         if nxt is None:
             nxt = node[part] = {}
         if not isinstance(nxt, dict):
-            raise ConfigError(f"override {'.'.join(path)}: {part!r} is not a mapping")
+            raise ConfigError(f"override {'.'.join(path)}: {short(part)} is not a mapping")
         node = nxt
     node[path[-1]] = value
 
@@ -123,12 +247,12 @@ def parse_schedule(key: str, v: Any) -> float | LinearSchedule:
             return LinearSchedule(float(v[4:]), 0.0, 1.0)
         except ValueError:
             pass
-    raise ConfigError(f"{key} = {v!r} must be a number or a schedule string like 'lin_3e-4'")
+    raise ConfigError(f"{key} = {short(v)} must be a number or a schedule string like 'lin_3e-4'")
 
 
 def _check_algo_kwarg(algo: str, key: str, v: Any, default: Any) -> None:
     def bad(expect: str) -> ConfigError:
-        return ConfigError(f"{key} = {v!r} ({type(v).__name__}) must be {expect} for {algo}")
+        return ConfigError(f"{key} = {short(v)} ({type(v).__name__}) must be {expect} for {algo}")
 
     if key in _SCHEDULE_KEYS:
         if v is None and default is None:
@@ -162,7 +286,7 @@ def _check_algo_kwarg(algo: str, key: str, v: Any, default: Any) -> None:
 def resolve_activation(name: Any) -> type[nn.Module]:
     key = str(name).lower().replace("nn.", "").replace("torch.", "")
     if key not in ACTIVATIONS:
-        raise ConfigError(f"policy_kwargs.activation_fn = {name!r}; valid: {', '.join(ACTIVATIONS)}")
+        raise ConfigError(f"policy_kwargs.activation_fn = {short(name)}; valid: {', '.join(ACTIVATIONS)}")
     return ACTIVATIONS[key]
 
 
@@ -178,7 +302,7 @@ def build_policy_kwargs(algo: str, pk: dict[str, Any]) -> dict[str, Any]:
             ok = set(arch) <= set(heads) and all(isinstance(a, list) and all(_is_int(n) and n >= 1 for n in a)
                                                  for a in arch.values())
         if not ok:
-            raise ConfigError(f"policy_kwargs.net_arch = {arch!r} must be a list of layer sizes or a mapping "
+            raise ConfigError(f"policy_kwargs.net_arch = {short(arch)} must be a list of layer sizes or a mapping "
                               f"with keys {heads}")
     return out
 
@@ -198,7 +322,7 @@ def build_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
 
 def check_env_kwargs(env_kwargs: Any) -> None:
     if not isinstance(env_kwargs, dict):
-        raise ConfigError(f"env_kwargs must be a mapping, got {env_kwargs!r}")
+        raise ConfigError(f"env_kwargs must be a mapping, got {short(env_kwargs)}")
     bad = set(env_kwargs) - set(ENV_KWARGS)
     if bad:
         raise ConfigError(f"unknown env_kwargs key(s) {sorted(bad)}; valid: {', '.join(ENV_KWARGS)}")
@@ -207,24 +331,24 @@ def check_env_kwargs(env_kwargs: Any) -> None:
     try:  # the env's own validation (sea states, trajectories, ranges)
         ASVTrackingVectorEnv(1, **build_env_kwargs(env_kwargs)).close()
     except (ValueError, TypeError, KeyError) as e:
-        raise ConfigError(f"bad env_kwargs {env_kwargs!r}: {e}") from None
+        raise ConfigError(f"bad env_kwargs {short(env_kwargs)}: {clip_text(str(e))}") from None
 
 
 def validate(cfg: dict[str, Any]) -> dict[str, Any]:
     """Check every key and value of a resolved config; returns it (unchanged)."""
     algo = cfg.get("algo")
     if algo not in ALGOS:
-        raise ConfigError(f"algo = {algo!r}; valid: {', '.join(ALGOS)}")
+        raise ConfigError(f"algo = {short(algo)}; valid: {', '.join(ALGOS)}")
     algo_defaults = algo_kwarg_defaults(algo)
     unknown = set(cfg) - set(FRAMEWORK_KEYS) - set(algo_defaults)
     if unknown:
-        raise ConfigError(f"unknown config key(s) {sorted(unknown)} for {algo}; valid: "
+        raise ConfigError(f"unknown config key(s) {short(sorted(map(str, unknown)))} for {algo}; valid: "
                           f"{', '.join(sorted(set(FRAMEWORK_KEYS) | set(algo_defaults)))}")
     for key, lo in (("n_timesteps", 1), ("n_envs", 1), ("eval_episodes", 1), ("eval_envs", 1), ("eval_freq", 0),
                     ("save_freq", 0), ("keep_checkpoints", 0), ("verbose", 0)):
         v = cfg[key]
         if not (_is_int(v) and v >= lo):
-            raise ConfigError(f"{key} = {v!r} must be an integer >= {lo}")
+            raise ConfigError(f"{key} = {short(v)} must be an integer >= {lo}")
     from asv_gym.seeds import training_seed
 
     try:
@@ -232,9 +356,9 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
     except ValueError as e:
         raise ConfigError(f"seed: {e}") from None
     if cfg["policy"] != "MlpPolicy":
-        raise ConfigError(f"policy = {cfg['policy']!r}; only 'MlpPolicy' is supported (flat observations)")
+        raise ConfigError(f"policy = {short(cfg['policy'])}; only 'MlpPolicy' is supported (flat observations)")
     if not isinstance(cfg["policy_kwargs"], dict):
-        raise ConfigError(f"policy_kwargs must be a mapping, got {cfg['policy_kwargs']!r}")
+        raise ConfigError(f"policy_kwargs must be a mapping, got {short(cfg['policy_kwargs'])}")
     build_policy_kwargs(algo, cfg["policy_kwargs"])
     norm = cfg["normalize"]
     if isinstance(norm, dict):
@@ -243,29 +367,109 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
             raise ConfigError(f"unknown normalize key(s) {sorted(bad)}; valid: {', '.join(NORMALIZE_KEYS)}")
         for k, t in NORMALIZE_KEYS.items():
             if k in norm and not (isinstance(norm[k], bool) if t is bool else _is_num(norm[k])):
-                raise ConfigError(f"normalize.{k} = {norm[k]!r} must be {'true/false' if t is bool else 'a number'}")
+                want = "true/false" if t is bool else "a number"
+                raise ConfigError(f"normalize.{k} = {short(norm[k])} must be {want}")
     elif not isinstance(norm, bool):
-        raise ConfigError(f"normalize = {norm!r} must be true, false or a mapping of VecNormalize options")
+        raise ConfigError(f"normalize = {short(norm)} must be true, false or a mapping of VecNormalize options")
     for key in ("save_replay_buffer",):
         if not isinstance(cfg[key], bool):
-            raise ConfigError(f"{key} = {cfg[key]!r} must be true or false")
-    if not isinstance(cfg["device"], str):
-        raise ConfigError(f"device = {cfg['device']!r} must be a string like 'cpu'")
+            raise ConfigError(f"{key} = {short(cfg[key])} must be true or false")
+    check_device(cfg["device"])
+    for key in ("save_interval_s", "progress_interval_s"):
+        v = cfg[key]
+        if not (_is_num(v) and v >= 0):
+            raise ConfigError(f"{key} = {short(v)} must be a number of seconds >= 0 (0: off)")
     for key, v in cfg.items():
         if key in algo_defaults:
             _check_algo_kwarg(algo, key, v, algo_defaults[key])
+            _check_range(key, v)
+    if isinstance(norm, dict):
+        for k, rng in NORMALIZE_RANGES.items():
+            if k in norm and not _in_range(float(norm[k]), rng):
+                raise ConfigError(f"normalize.{k} = {short(norm[k])} must be in {_range_text(rng)}")
+    if algo == "ppo" and cfg.get("n_steps", 2048) * cfg["n_envs"] < 2:
+        raise ConfigError(f"n_steps * n_envs = {cfg.get('n_steps', 2048) * cfg['n_envs']} must be > 1 for PPO "
+                          "(advantage normalisation needs two samples)")
+    if algo == "sac":
+        starts = cfg.get("learning_starts", algo_defaults["learning_starts"])
+        final = rounded_target(cfg)[0]
+        if final <= starts:
+            # refused, not warned: the export of a run that never took a gradient step is an untrained
+            # (random) policy that looks like a finished one; nothing useful could be written
+            raise ConfigError(f"SAC would never train: n_timesteps = {cfg['n_timesteps']} (run ends at {final} "
+                              f"steps) <= learning_starts = {starts}; raise --timesteps above {starts} "
+                              f"or lower -p learning_starts")
     check_env_kwargs(cfg["env_kwargs"])
     return cfg
+
+
+def check_device(device: Any) -> None:
+    """``device`` must be ``auto`` or a torch device string (``cpu``, ``cuda``, ``cuda:1``...)."""
+    import torch
+
+    if not isinstance(device, str):
+        raise ConfigError(f"device = {short(device)} must be a string like 'cpu', 'cuda' or 'auto'")
+    if device == "auto":
+        return
+    try:
+        torch.device(device)
+    except (RuntimeError, ValueError):
+        raise ConfigError(f"device = {short(device)} is not a torch device; valid: 'cpu', 'cuda', 'cuda:<n>', "
+                          "'mps', 'auto'") from None
+
+
+def _check_range(key: str, v: Any) -> None:
+    rng = RANGES.get(key)
+    if rng is None or v is None:
+        return
+    if key in _SCHEDULE_KEYS:
+        sched = parse_schedule(key, v)
+        x = float(sched.start) if isinstance(sched, LinearSchedule) else float(sched)
+    elif _is_num(v):
+        x = float(v)
+    else:
+        return
+    if not _in_range(x, rng):
+        raise ConfigError(f"{key} = {short(v)} is out of range: must be in {_range_text(rng)}")
+
+
+def rollout_size(cfg: dict[str, Any]) -> int | None:
+    """Timesteps per rollout (the granularity of the step count), None when episode-based (SAC)."""
+    if cfg["algo"] == "ppo":
+        return int(cfg.get("n_steps", 2048)) * cfg["n_envs"]
+    tf = cfg.get("train_freq", 1)
+    if isinstance(tf, list | tuple):
+        if tf[1] != "step":
+            return None
+        tf = tf[0]
+    return int(tf) * cfg["n_envs"]
+
+
+def rounded_target(cfg: dict[str, Any]) -> tuple[int, int | None]:
+    """``(final step count, rollout size)``: SB3 stops after the rollout that reaches ``n_timesteps``."""
+    r = rollout_size(cfg)
+    n = cfg["n_timesteps"]
+    return (n if r is None else -(-n // r) * r), r
+
+
+def cross_meaning_warnings(algo: str, keys: set[str]) -> list[str]:
+    """Messages for keys the user set that the other algorithm's shipped config uses, meaning something else
+    (``n_steps`` on SAC: n-step returns, not PPO's rollout length); keys of this algorithm's own shipped
+    config are its normal knobs and not warned about."""
+    other = "sac" if algo == "ppo" else "ppo"
+    own, theirs = load_yaml(default_config_path(algo)), load_yaml(default_config_path(other))
+    return [f"{k} for {algo} is {m[algo]}; in {other} it is {m[other]}. Check that this is meant."
+            for k, m in CROSS_MEANING.items() if k in keys and k not in own and k in theirs]
 
 
 def resolve(algo: str, config_file: str | Path | None = None, overrides: dict[str, Any] | None = None,
             dotted: list[str] | None = None) -> dict[str, Any]:
     """Defaults <- YAML file (default ``train/configs/<algo>.yaml``) <- CLI overrides <- ``-p`` items."""
     if algo not in ALGOS:
-        raise ConfigError(f"algo = {algo!r}; valid: {', '.join(ALGOS)}")
+        raise ConfigError(f"algo = {short(algo)}; valid: {', '.join(ALGOS)}")
     file_cfg = load_yaml(config_file or default_config_path(algo))
     if file_cfg.get("algo", algo) != algo:
-        raise ConfigError(f"config file {config_file} is for algo {file_cfg['algo']!r}, not {algo!r}")
+        raise ConfigError(f"config file {config_file} is for algo {short(file_cfg['algo'])}, not {short(algo)}")
     cfg = copy.deepcopy(FRAMEWORK_KEYS)
     cfg.update(copy.deepcopy(file_cfg))
     cfg["algo"] = algo
@@ -274,14 +478,19 @@ def resolve(algo: str, config_file: str | Path | None = None, overrides: dict[st
             cfg["env_kwargs"] = {**(cfg.get("env_kwargs") or {}), **value}
         else:
             cfg[key] = value
+    user_keys = set(overrides or {}) | (set(file_cfg) if config_file else set())
     for item in dotted or []:
         path, value = parse_override(item)
         apply_override(cfg, path, value)
+        user_keys.add(path[0])
     if cfg.get("env_kwargs") is None:
         cfg["env_kwargs"] = {}
     if cfg.get("policy_kwargs") is None:
         cfg["policy_kwargs"] = {}
-    return validate(cfg)
+    validate(cfg)
+    for msg in cross_meaning_warnings(algo, user_keys):
+        warnings.warn(msg, ConfigWarning, stacklevel=2)
+    return cfg
 
 
 def algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:

@@ -64,12 +64,17 @@ def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajec
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n")[0])
-    p.add_argument("policy", help="exported policy folder or policy.json")
-    p.add_argument("--sea-state", default="3", help="sea state (default 3)")
-    p.add_argument("--trajectory", nargs="+", default=["line"], help="trajectories, one evaluation each")
-    p.add_argument("--episodes", type=int, default=20)
-    p.add_argument("--split", choices=("test", "validation"), default="test")
+    from .__main__ import HelpFormatter
+
+    p = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n")[0],
+                                formatter_class=HelpFormatter)
+    p.add_argument("policy", help="exported policy folder, policy.json or policy.safetensors")
+    p.add_argument("--sea-state", default="3", help="sea state: WMO code 0-6, paper or paper_consistent (default: 3)")
+    p.add_argument("--trajectory", nargs="+", default=["line"],
+                   help="trajectories, one evaluation each (default: line)")
+    p.add_argument("--episodes", type=int, default=20, help="episodes per trajectory, run in parallel (default: 20)")
+    p.add_argument("--split", choices=("test", "validation"), default="test",
+                   help="seed split: test (report numbers) or validation (choose between policies) (default: test)")
     args = p.parse_args(argv)
     sea: Any = int(args.sea_state) if args.sea_state.isdigit() else args.sea_state
     policy = load_policy(args.policy)

@@ -22,6 +22,8 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
+import stat
 import sys
 from pathlib import Path
 from typing import Any
@@ -42,6 +44,7 @@ WEIGHTS_NAME = "policy.safetensors"
 META_NAME = "policy.json"
 MAX_JSON_BYTES = 4 << 20
 MAX_TENSOR_BYTES = 64 << 20
+MAX_JSON_DEPTH = 32  # policy.json nests 5 levels; deeper is not an export (and would exhaust recursion)
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
                                            "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
 _ACT_NAMES = {cls: name for name, cls in ACTIVATIONS.items()}
@@ -121,6 +124,8 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
                           "epsilon": float(vecnormalize.epsilon) if norm_obs else None},
         "env_id": "ASVTracking-v0", "env_kwargs": env_kwargs,
         "training": {"seed": cfg.get("seed"), "num_timesteps": int(model.num_timesteps),
+                     "n_updates": int(getattr(model, "_n_updates", 0)),
+                     "trained": int(getattr(model, "_n_updates", 0)) > 0,
                      "n_envs": cfg.get("n_envs"), "source": source, "config": cfg},
         "versions": versions(),
         "tensors_sha256": hashlib.sha256(blob).hexdigest(),
@@ -143,13 +148,59 @@ def _resolve(path: str | Path) -> tuple[Path, Path]:
     raise PolicyFileError(f"{p}: give a folder, a .json or a .safetensors file of an exported policy")
 
 
-def _read(p: Path, limit: int) -> bytes:
-    if not p.is_file():
+def _read(p: Path, limit: int, folder: Path | None = None) -> bytes:
+    """At most ``limit`` bytes of the regular file ``p``, read with a bounded read.
+
+    Refused: a path whose real location (symbolic links followed) leaves ``folder``, anything
+    but a regular file (FIFO, device, socket: opened non-blocking so a FIFO cannot hang the
+    loader), a file over the limit, and a file reporting size 0 that yields data (``/proc``,
+    ``/sys``: ``st_size`` is no bound there).
+    """
+    if not (p.exists() or p.is_symlink()):
         raise PolicyFileError(f"policy file {p} is missing")
-    size = p.stat().st_size
-    if size > limit:
-        raise PolicyFileError(f"policy file {p} is {size} bytes (limit {limit}): not an exported policy")
-    return p.read_bytes()
+    if folder is not None:
+        real, root = p.resolve(), folder.resolve()
+        if real != root and root not in real.parents:
+            raise PolicyFileError(f"policy file {p} resolves to {real}, outside the policy folder {root}; refused")
+    try:
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError as e:
+        raise PolicyFileError(f"policy file {p} cannot be opened: {e.strerror or e}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise PolicyFileError(f"policy file {p} is not a regular file (FIFO, device or socket); refused")
+        if st.st_size > limit:
+            raise PolicyFileError(f"policy file {p} is {st.st_size} bytes (limit {limit}): not an exported policy")
+        chunks, total = [], 0
+        while total <= limit:
+            try:
+                chunk = os.read(fd, min(1 << 20, limit + 1 - total))
+            except OSError as e:
+                raise PolicyFileError(f"policy file {p} cannot be read: {e.strerror or e}") from None
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+    finally:
+        os.close(fd)
+    if total > limit:
+        raise PolicyFileError(f"policy file {p} holds more than {limit} bytes: not an exported policy")
+    if st.st_size == 0 and total > 0:
+        raise PolicyFileError(f"policy file {p} reports size 0 but has content (a /proc or /sys file?); refused")
+    return b"".join(chunks)
+
+
+def _json_depth_ok(x: Any, limit: int) -> bool:
+    """Nesting of parsed JSON at most ``limit`` (iterative: no recursion on hostile input)."""
+    stack = [(x, 1)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict | list):
+            if d > limit:
+                return False
+            stack.extend((c, d + 1) for c in (v.values() if isinstance(v, dict) else v))
+    return True
 
 
 def _find_serialized(x: Any, where: str = "") -> str | None:
@@ -274,11 +325,16 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     or, when ``env`` is given, spaces that differ from the env's.
     """
     meta_path, weights_path = _resolve(path)
-    raw = _read(meta_path, MAX_JSON_BYTES)
+    folder = Path(path) if Path(path).is_dir() else meta_path.parent
+    raw = _read(meta_path, MAX_JSON_BYTES, folder)
     try:
         meta = json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise PolicyFileError(f"{meta_path} is not valid JSON (corrupt or truncated?): {e}") from None
+    except RecursionError:
+        raise PolicyFileError(f"{meta_path}: JSON nested too deeply; not an exported policy") from None
+    if not _json_depth_ok(meta, MAX_JSON_DEPTH):
+        raise PolicyFileError(f"{meta_path}: JSON nested deeper than {MAX_JSON_DEPTH} levels; not an exported policy")
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise PolicyFileError(f"{meta_path} is not an {FORMAT} file (format = "
                               f"{meta.get('format') if isinstance(meta, dict) else type(meta).__name__!r})")
@@ -298,7 +354,7 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     norm = meta.get("normalization")
     if not (isinstance(norm, dict) and isinstance(norm.get("obs"), bool)):
         raise PolicyFileError(f"{meta_path}: bad normalization {norm!r}")
-    blob = _read(weights_path, MAX_TENSOR_BYTES)
+    blob = _read(weights_path, MAX_TENSOR_BYTES, folder)
     digest = hashlib.sha256(blob).hexdigest()
     if digest != meta.get("tensors_sha256"):
         raise PolicyFileError(f"{weights_path} does not match the sha256 recorded in {meta_path.name} "
@@ -319,13 +375,44 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
                               f"(expected {sorted(expected)})")
     for name, shape in expected.items():
         t = tensors[name]
-        if t.shape != shape or t.dtype.kind != "f" or not np.isfinite(t).all():
+        # layers run in float32: a float64 1e39 is finite in the file and inf after the cast
+        compute = t.astype(np.float32) if name.startswith("layers.") else t.astype(np.float64)
+        if t.shape != shape or t.dtype.kind != "f" or not np.isfinite(compute).all():
             raise PolicyFileError(f"{weights_path}: tensor {name} has shape {t.shape} / dtype {t.dtype} "
-                                  f"(expected finite floats of shape {shape})")
+                                  f"(expected floats of shape {shape}, finite in the compute dtype)")
+    if norm["obs"]:
+        _check_normalization(tensors, weights_path)
     policy = ExportedPolicy(meta, tensors, meta_path)
+    _check_outputs_finite(policy, weights_path)
     if env is not None:
         policy.check_env(env)
     return policy
+
+
+def _check_normalization(tensors: dict[str, np.ndarray], where: Path) -> None:
+    """VecNormalize statistics must describe a valid normalisation: var >= 0, epsilon > 0, clip > 0."""
+    var, eps, clip = tensors["obs_var"], float(tensors["obs_epsilon"][0]), float(tensors["obs_clip"][0])
+    if (var < 0).any():
+        raise PolicyFileError(f"{where}: obs_var has negative entries (min {var.min():g}); a variance is >= 0")
+    if not eps > 0:
+        raise PolicyFileError(f"{where}: obs_epsilon = {eps:g} must be > 0")
+    if not clip > 0:
+        raise PolicyFileError(f"{where}: obs_clip = {clip:g} must be > 0")
+
+
+def _check_outputs_finite(policy: ExportedPolicy, where: Path) -> None:
+    """Finite weights can still overflow float32 in a product: probe the corners, centre and random points
+    of the observation box (fixed generator) and refuse a policy that returns a non-finite action."""
+    low = np.nan_to_num(policy.obs_low.astype(np.float64), neginf=-1e6, posinf=1e6).ravel()
+    high = np.nan_to_num(policy.obs_high.astype(np.float64), neginf=-1e6, posinf=1e6).ravel()
+    rng = np.random.default_rng(0)
+    probe = np.vstack([low, high, 0.5 * (low + high), np.zeros_like(low),
+                       rng.uniform(low, high, (64, low.size))]).astype(np.float32)
+    with np.errstate(all="ignore"):
+        out = np.asarray(policy.net(torch.from_numpy(policy.normalize(probe))).numpy())
+    if not np.isfinite(out).all():
+        raise PolicyFileError(f"{where}: the network returns non-finite outputs on points of the observation "
+                              "space (weights overflow float32); refused")
 
 
 # ---------------------------------------------------------------------- CLI

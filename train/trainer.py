@@ -11,6 +11,7 @@ Run folder layout::
     OUT/model.zip  OUT/vecnormalize.npz   final model
     OUT/export/                  policy.safetensors + policy.json (pickle-free, see train.export)
     OUT/learning_curve.png
+    OUT/.lock                    flock of the training that uses the folder (stale once its process died)
 """
 
 from __future__ import annotations
@@ -33,13 +34,15 @@ from . import config as C
 from .callbacks import (
     AtomicCheckpointCallback,
     EpisodeMetricsCallback,
+    GlobalProgressBarCallback,
+    ProgressLogCallback,
     ValidationEvalCallback,
-    latest_checkpoint,
+    checkpoint_candidates,
     load_vecnormalize_stats,
     save_model,
     save_vecnormalize,
 )
-from .io import atomic_write_json, atomic_write_text
+from .io import LockError, RunLock, atomic_write_json, atomic_write_text, clean_stale_temporaries, folder_problem
 from .vec_env import ASVSB3VecEnv
 
 
@@ -148,57 +151,136 @@ def _quote(a: str) -> str:
 
 def train(cfg: dict[str, Any], out_dir: str | Path, progress: bool = True, resume: bool = False,
           argv: list[str] | None = None, args: dict[str, Any] | None = None) -> BaseAlgorithm:
-    """Train ``cfg`` (validated) into ``out_dir``; ``resume=True`` continues from the latest checkpoint."""
+    """Train ``cfg`` (validated) into ``out_dir``; ``resume=True`` continues from the latest checkpoint.
+
+    The run folder is locked for the whole run (``RunLock``): a second training or resume into it
+    raises ``RunError`` while the first one lives.
+    """
     torch.set_num_threads(1)  # 2 cores; the env runs in this process
     out = Path(out_dir)
-    ckpt_dir, eval_dir = out / "checkpoints", out / "eval"
-    state_file = out / "run_state.json"
-    ckpt = None
-    if resume:
-        ckpt = latest_checkpoint(ckpt_dir)
-        if ckpt is None and not (out / "config.yaml").exists():
-            raise RunError(f"{out} holds no run to resume (no config.yaml / checkpoints/latest.json)")
-        generation = json.loads(state_file.read_text())["generation"] + 1 if state_file.exists() else 1
-    else:
+    problem = folder_problem(out)
+    if problem:
+        raise RunError(f"--out {out}: {problem}")
+    if not resume:
         if (out / "config.yaml").exists():
             raise RunError(f"{out} already holds a run; use --resume {out} or another --out")
-        generation = 0
         check_config_buildable(cfg)
     out.mkdir(parents=True, exist_ok=True)
+    try:
+        lock = RunLock(out).acquire()
+    except LockError as e:
+        raise RunError(str(e)) from None
+    try:
+        if not resume and (out / "config.yaml").exists():  # a run that started and ended before the lock
+            raise RunError(f"{out} already holds a run; use --resume {out} or another --out")
+        return _train_locked(cfg, out, progress, resume, argv, args)
+    finally:
+        lock.release()
+
+
+def _generation(state_file: Path) -> int:
+    try:
+        return int(json.loads(state_file.read_text())["generation"]) + 1
+    except FileNotFoundError:
+        return 1
+    except (ValueError, KeyError, TypeError, OSError) as e:
+        print(f"warning: {state_file} unreadable ({e}); counting this resume as generation 1")
+        return 1
+
+
+def _resume_points(out: Path) -> list[tuple[str, Path, Path | None, Path | None]]:
+    """``(label, model, vecnormalize, replay buffer)`` to try, best first: checkpoints, then the final model."""
+    ckpt_dir = out / "checkpoints"
+    pts: list[tuple[str, Path, Path | None, Path | None]] = []
+    for c in checkpoint_candidates(ckpt_dir):
+        pts.append((f"checkpoint {ckpt_dir / c['model']}", ckpt_dir / c["model"],
+                    ckpt_dir / c["vecnormalize"] if "vecnormalize" in c else None,
+                    ckpt_dir / c["replay_buffer"] if "replay_buffer" in c else None))
+    if (out / "model.zip").is_file():
+        vn = out / "vecnormalize.npz"
+        pts.append((f"final model {out / 'model.zip'}", out / "model.zip", vn if vn.is_file() else None, None))
+    return pts
+
+
+def _load_resume_point(cfg: dict[str, Any], out: Path, env: VecEnv) -> BaseAlgorithm | None:
+    """The newest loadable checkpoint; unreadable ones are reported and skipped, never overwritten."""
+    pts = _resume_points(out)
+    failed: list[str] = []
+    for label, model_path, vn_path, rb_path in pts:
+        try:
+            model = C.ALGOS[cfg["algo"]].load(model_path, env=env, device=cfg["device"],
+                                              custom_objects=_custom_objects(cfg))
+            if isinstance(env, VecNormalize):
+                if vn_path is None:
+                    raise FileNotFoundError("its VecNormalize statistics are missing")
+                load_vecnormalize_stats(env, vn_path)
+        except Exception as e:  # BadZipFile, "No data found", EOFError, torch errors ...: a broken file
+            failed.append(label)
+            print(f"warning: {label} cannot be loaded ({type(e).__name__}: {str(e)[:200]}); trying an older one")
+            continue
+        if failed:
+            print(f"falling back to {label} ({len(failed)} newer unreadable)")
+        if rb_path is not None and hasattr(model, "load_replay_buffer"):
+            try:
+                model.load_replay_buffer(rb_path)
+            except Exception as e:
+                print(f"warning: replay buffer {rb_path} cannot be loaded ({type(e).__name__}); resuming with an "
+                      "empty buffer")
+        elif cfg.get("save_replay_buffer") and hasattr(model, "replay_buffer"):
+            print("warning: no replay buffer for this checkpoint; resuming with an empty buffer")
+        return model
+    if failed:
+        raise RunError(f"no loadable checkpoint in {out}: {', '.join(failed)} are all unreadable. Refusing to start "
+                       f"from scratch over them: move {out / 'checkpoints'} away (or use another --out)")
+    return None
+
+
+def _train_locked(cfg: dict[str, Any], out: Path, progress: bool, resume: bool, argv: list[str] | None,
+                  args: dict[str, Any] | None) -> BaseAlgorithm:
+    ckpt_dir, eval_dir = out / "checkpoints", out / "eval"
+    state_file = out / "run_state.json"
+    # we hold the lock: temporaries in the run folder belong to killed writers
+    stale = clean_stale_temporaries([out, ckpt_dir, eval_dir, out / "export"])
+    if stale:
+        print(f"removed {len(stale)} temporary file(s) of an interrupted write: {', '.join(p.name for p in stale)}")
+    generation = _generation(state_file) if resume else 0
+    if resume and not (out / "config.yaml").exists():
+        raise RunError(f"{out} holds no run to resume (no config.yaml)")
+    env = make_train_env(cfg, out / "monitor" / f"train_{generation}", generation)
+    model = _load_resume_point(cfg, out, env) if resume else None
     _save_run_metadata(out, cfg, argv, args, generation)
     atomic_write_json(state_file, {"generation": generation, "status": "running"})
-
-    env = make_train_env(cfg, out / "monitor" / f"train_{generation}", generation)
     eval_env = make_eval_env(cfg)
     tb_dir = out / "tb"
-    if ckpt is not None:
-        model = C.ALGOS[cfg["algo"]].load(ckpt_dir / ckpt["model"], env=env, device=cfg["device"],
-                                          custom_objects=_custom_objects(cfg))
+    if model is not None:
         model.tensorboard_log = str(tb_dir)
-        if "vecnormalize" in ckpt and isinstance(env, VecNormalize):
-            load_vecnormalize_stats(env, ckpt_dir / ckpt["vecnormalize"])
-        if "replay_buffer" in ckpt and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(ckpt_dir / ckpt["replay_buffer"])
-        print(f"resuming {out} from {ckpt['num_timesteps']} / {cfg['n_timesteps']} steps")
+        print(f"resuming {out} from {model.num_timesteps} / {cfg['n_timesteps']} steps")
     else:
         if resume:
             print(f"no checkpoint in {ckpt_dir}: starting {out} from scratch")
         model = build_model(cfg, env, tb_dir)
+    resumed = resume and model.num_timesteps > 0
     # the model's set_random_seed() seeded the env with its torch seed: reseed from the training split
     env.seed(env_seed_base(cfg["seed"], cfg["n_envs"], generation))
 
-    n_envs = cfg["n_envs"]
     ckpt_cb = AtomicCheckpointCallback(cfg["save_freq"], ckpt_dir, cfg["save_replay_buffer"],
-                                       cfg["keep_checkpoints"], verbose=cfg["verbose"])
+                                       cfg["keep_checkpoints"], verbose=cfg["verbose"],
+                                       save_interval_s=cfg["save_interval_s"])
     callbacks: list[Any] = [ckpt_cb, EpisodeMetricsCallback()]
+    eval_cb = None
     if cfg["eval_freq"] > 0:
-        # EvalCallback counts env.step calls, each of which is n_envs timesteps
-        callbacks.append(ValidationEvalCallback(eval_env, eval_dir, cfg["eval_episodes"],
-                                                max(cfg["eval_freq"] // n_envs, 1), verbose=1))
+        eval_cb = ValidationEvalCallback(eval_env, eval_dir, cfg["eval_episodes"], cfg["eval_freq"], verbose=1)
+        callbacks.append(eval_cb)
+    final, rollout = C.rounded_target(cfg)
+    if progress and sys.stdout.isatty():
+        callbacks.append(GlobalProgressBarCallback(final))
+    elif progress:  # a log file: periodic lines instead of a bar
+        callbacks.append(ProgressLogCallback(cfg["n_timesteps"], final, rollout, cfg["progress_interval_s"],
+                                             eval_cb))
     remaining = cfg["n_timesteps"] - int(model.num_timesteps)
     if remaining > 0:
-        model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), progress_bar=progress,
-                    tb_log_name=cfg["algo"], reset_num_timesteps=ckpt is None)
+        model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), progress_bar=False,
+                    tb_log_name=cfg["algo"], reset_num_timesteps=not resumed)
     else:
         print(f"nothing left to train: {model.num_timesteps} >= n_timesteps = {cfg['n_timesteps']}")
     finish(model, cfg, out, ckpt_cb)
@@ -216,7 +298,9 @@ def finish(model: BaseAlgorithm, cfg: dict[str, Any], out: Path, ckpt_cb: Atomic
     save_model(model, out / "model.zip")
     if vn is not None:
         save_vecnormalize(vn, out / "vecnormalize.npz")
-    if cfg["save_freq"] > 0:
+    if cfg["save_freq"] > 0 or cfg["save_interval_s"] > 0:
+        if ckpt_cb.model is None:  # nothing was trained in this process: the callback was never initialised
+            ckpt_cb.init_callback(model)
         ckpt_cb.save()
     export_policy(model, vn, out / "export", cfg, source=str(out / "model.zip"))
     try:
