@@ -63,7 +63,7 @@ def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajec
             "terminated": int(terminated_any.sum()), "seeds": seed_desc}
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     from .__main__ import HelpFormatter
 
     p = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n")[0],
@@ -75,7 +75,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=20, help="episodes per trajectory, run in parallel (default: 20)")
     p.add_argument("--split", choices=("test", "validation"), default="test",
                    help="seed split: test (report numbers) or validation (choose between policies) (default: test)")
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     sea: Any = int(args.sea_state) if args.sea_state.isdigit() else args.sea_state
     policy = load_policy(args.policy)
     for traj in args.trajectory:

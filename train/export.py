@@ -376,7 +376,8 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     for name, shape in expected.items():
         t = tensors[name]
         # layers run in float32: a float64 1e39 is finite in the file and inf after the cast
-        compute = t.astype(np.float32) if name.startswith("layers.") else t.astype(np.float64)
+        with np.errstate(over="ignore"):
+            compute = t.astype(np.float32) if name.startswith("layers.") else t.astype(np.float64)
         if t.shape != shape or t.dtype.kind != "f" or not np.isfinite(compute).all():
             raise PolicyFileError(f"{weights_path}: tensor {name} has shape {t.shape} / dtype {t.dtype} "
                                   f"(expected floats of shape {shape}, finite in the compute dtype)")

@@ -299,7 +299,7 @@ def finish(model: BaseAlgorithm, cfg: dict[str, Any], out: Path, ckpt_cb: Atomic
     if vn is not None:
         save_vecnormalize(vn, out / "vecnormalize.npz")
     if cfg["save_freq"] > 0 or cfg["save_interval_s"] > 0:
-        if ckpt_cb.model is None:  # nothing was trained in this process: the callback was never initialised
+        if getattr(ckpt_cb, "model", None) is None:  # nothing trained in this process: callback not initialised
             ckpt_cb.init_callback(model)
         ckpt_cb.save()
     export_policy(model, vn, out / "export", cfg, source=str(out / "model.zip"))

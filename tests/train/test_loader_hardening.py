@@ -1,0 +1,168 @@
+"""Issue 9 section 4 (policy loader) and section 6 (learning curve).
+
+Every test here failed on the code before the fix (the docstring of each says how).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from safetensors.numpy import load as st_load
+from safetensors.numpy import save as st_save
+
+from train import PolicyFileError, load_policy
+from train.export import MAX_JSON_BYTES, _read
+
+
+@pytest.fixture
+def export_copy(trained_runs: dict[str, Path], tmp_path: Path) -> Path:
+    dst = tmp_path / "export"
+    shutil.copytree(trained_runs["ppo"] / "export", dst)
+    return dst
+
+
+def _retamper(folder: Path, **changes: np.ndarray) -> None:
+    """Replace tensors and recompute the sha256 in policy.json: a consistent, deliberate tampering."""
+    tensors = dict(st_load((folder / "policy.safetensors").read_bytes()))
+    tensors.update(changes)
+    blob = st_save(tensors, metadata={"format": "asv-gym-policy"})
+    (folder / "policy.safetensors").write_bytes(blob)
+    meta = json.loads((folder / "policy.json").read_text())
+    meta["tensors_sha256"] = hashlib.sha256(blob).hexdigest()
+    (folder / "policy.json").write_text(json.dumps(meta))
+
+
+@pytest.mark.parametrize("depth", [995, 100_000])
+def test_deeply_nested_json_is_a_policy_file_error(export_copy: Path, depth: int) -> None:
+    """Before: RecursionError escaped (from json.loads at 100000, from the ':serialized:' scan at 995)."""
+    text = (export_copy / "policy.json").read_text()
+    nested = "[" * depth + "]" * depth
+    (export_copy / "policy.json").write_text(text[:-2].rstrip().rstrip("}") + f', "extra": {nested}}}')
+    with pytest.raises(PolicyFileError, match="nested"):
+        load_policy(export_copy)
+
+
+def test_weights_that_overflow_float32_are_refused(export_copy: Path) -> None:
+    """Before: float64 weights of 1e39 loaded (finite in float64, inf after the cast) and predict gave NaN."""
+    w = st_load((export_copy / "policy.safetensors").read_bytes())["layers.0.weight"].astype(np.float64)
+    w[0, 0] = 1e39
+    _retamper(export_copy, **{"layers.0.weight": w})
+    with pytest.raises(PolicyFileError, match="finite in the compute dtype"):
+        load_policy(export_copy)
+
+
+def test_finite_weights_whose_products_overflow_are_refused(export_copy: Path) -> None:
+    """Before: float32 output-layer weights of 3e38 loaded (finite) and the layer overflowed to inf / NaN."""
+    t = st_load((export_copy / "policy.safetensors").read_bytes())
+    last = max(int(k.split(".")[1]) for k in t if k.startswith("layers."))
+    _retamper(export_copy, **{f"layers.{last}.weight": np.full_like(t[f"layers.{last}.weight"], 3e38),
+                              f"layers.{last}.bias": np.full_like(t[f"layers.{last}.bias"], 3e38)})
+    with pytest.raises(PolicyFileError, match="non-finite outputs"):
+        load_policy(export_copy)
+
+
+@pytest.mark.parametrize("name,value,needle", [
+    ("obs_var", "negative", "obs_var has negative entries"),
+    ("obs_epsilon", np.array([-1e-8]), "obs_epsilon"),
+    ("obs_epsilon", np.array([0.0]), "obs_epsilon"),
+    ("obs_clip", np.array([0.0]), "obs_clip"),
+    ("obs_clip", np.array([-10.0]), "obs_clip"),
+])
+def test_invalid_normalisation_statistics_are_refused(export_copy: Path, name: str, value: object,
+                                                      needle: str) -> None:
+    """Before: negative obs_var / obs_epsilon loaded and predict returned NaN (sqrt of a negative)."""
+    if isinstance(value, str):
+        var = st_load((export_copy / "policy.safetensors").read_bytes())["obs_var"].copy()
+        var[3] = -5.0
+        value = var
+    _retamper(export_copy, **{name: value})
+    with pytest.raises(PolicyFileError, match=needle):
+        load_policy(export_copy)
+
+
+def test_an_untampered_retamper_still_loads(export_copy: Path) -> None:
+    """The helper itself changes nothing but the bytes: the policy must still load (guards the tests above)."""
+    _retamper(export_copy)
+    assert np.isfinite(load_policy(export_copy).predict(np.zeros(25, dtype=np.float32))[0]).all()
+
+
+# ---------------------------------------------------------------------- bounded reads of regular files
+def test_symlink_leaving_the_policy_folder_is_refused(export_copy: Path, tmp_path: Path) -> None:
+    """Before: a policy.json symlinked to a file elsewhere was followed and loaded."""
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    shutil.move(export_copy / "policy.json", outside / "policy.json")
+    (export_copy / "policy.json").symlink_to(outside / "policy.json")
+    with pytest.raises(PolicyFileError, match="outside the policy folder"):
+        load_policy(export_copy)
+    # a link that stays inside the folder is fine
+    (export_copy / "policy.json").unlink()
+    (export_copy / "v1").mkdir()
+    shutil.move(outside / "policy.json", export_copy / "v1" / "policy.json")
+    (export_copy / "policy.json").symlink_to("v1/policy.json")
+    load_policy(export_copy)
+
+
+def test_symlink_into_proc_is_refused(export_copy: Path) -> None:
+    """Before: a policy.safetensors symlinked to /proc/self/pagemap raised a bare OSError."""
+    (export_copy / "policy.safetensors").unlink()
+    (export_copy / "policy.safetensors").symlink_to("/proc/self/pagemap")
+    with pytest.raises(PolicyFileError, match="outside the policy folder"):
+        load_policy(export_copy)
+
+
+def test_fifo_is_refused_without_blocking(export_copy: Path) -> None:
+    """Before: a FIFO was reported as 'missing'. Opened non-blocking, so the test cannot hang."""
+    (export_copy / "policy.safetensors").unlink()
+    os.mkfifo(export_copy / "policy.safetensors")
+    with pytest.raises(PolicyFileError, match="not a regular file"):
+        load_policy(export_copy)
+
+
+def test_proc_file_of_size_zero_is_refused() -> None:
+    """Before: the st_size limit let /proc files (st_size 0, any content) through."""
+    p = Path("/proc/self/status")
+    if not p.exists():
+        pytest.skip("no /proc")
+    assert p.stat().st_size == 0
+    with pytest.raises(PolicyFileError, match="size 0"):
+        _read(p, MAX_JSON_BYTES)
+
+
+def test_read_is_bounded_even_when_the_size_lies(tmp_path: Path) -> None:
+    """A regular file over the limit is refused (and a limit of n reads at most n + 1 bytes)."""
+    p = tmp_path / "big.json"
+    p.write_bytes(b" " * 1001)
+    with pytest.raises(PolicyFileError, match="limit 1000"):
+        _read(p, 1000)
+    assert _read(p, 1001) == b" " * 1001
+
+
+# ---------------------------------------------------------------------- learning curve
+def test_learning_curve_smooths_and_plots_the_rms_tracking_error(trained_runs: dict[str, Path],
+                                                                tmp_path: Path) -> None:
+    """Before: the window was len // 50 = 1 episode below 100 episodes ("smoothed" = raw) and the monitor's
+    rms_tracking_error was not plotted."""
+    from train.plot import learning_curve_data, plot_learning_curve, smooth
+
+    rng = np.random.default_rng(0)
+    y = rng.normal(0.0, 1.0, 60)
+    s, w = smooth(y)
+    assert w == 6 and len(s) == 60  # n // 10, at least 5
+    np.testing.assert_allclose(s[10], y[5:11].mean())
+    # a moving average of w independent unit-variance samples has variance 1/w: well below the raw 1
+    assert np.var(s[w:]) < 0.5 * np.var(y)
+
+    run = trained_runs["sac"]
+    data = learning_curve_data(run)
+    tr = data["train"]
+    assert np.isfinite(tr["rms"]).all() and (tr["rms"] > 0).all()
+    assert tr["window"] >= min(5, len(tr["rms"])) and tr["window"] > 1
+    assert data["validation"]["rms"] is not None and np.isfinite(data["validation"]["rms"]).all()
+    assert plot_learning_curve(run, tmp_path / "lc.png").stat().st_size > 1000
