@@ -403,9 +403,14 @@ class GlobalProgressBarCallback(BaseCallback):
         self.pbar: Any = None
 
     def _on_training_start(self) -> None:
+        import warnings
+
+        from tqdm import TqdmExperimentalWarning
         from tqdm.rich import tqdm
 
-        self.pbar = tqdm(total=self.final, initial=int(self.model.num_timesteps), unit="steps")
+        with warnings.catch_warnings():  # tqdm.rich is "experimental"; SB3's own bar uses it too
+            warnings.simplefilter("ignore", TqdmExperimentalWarning)
+            self.pbar = tqdm(total=self.final, initial=int(self.model.num_timesteps), unit="steps")
 
     def _on_step(self) -> bool:
         self.pbar.update(self.training_env.num_envs)

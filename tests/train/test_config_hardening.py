@@ -15,7 +15,7 @@ import pytest
 from train_helpers import REPO, subprocess_env
 
 from train import config as C
-from train.__main__ import HelpFormatter, build_parser, main
+from train.__main__ import build_parser, main
 
 
 def _bomb(levels: int, width: int = 8) -> str:
@@ -75,6 +75,7 @@ def test_hyper_parameters_out_of_range_are_refused_sac(item: str) -> None:
 
 
 def test_valid_edges_are_accepted() -> None:
+    """Control (passes before and after): the closed ends of the ranges stay legal."""
     cfg = C.resolve("ppo", None, None, ["gamma=1.0", "gae_lambda=0", "clip_range=lin_0.1", "device=auto"])
     assert cfg["gamma"] == 1.0
     C.resolve("sac", None, None, ["tau=1.0", "learning_starts=0", "device=cpu"])
@@ -113,6 +114,8 @@ def test_bad_paths_and_device_exit_2_and_write_nothing(tmp_path: Path, capsys: p
 
 # ---------------------------------------------------------------------- help texts
 def _check_every_option_documents_its_default(parser: argparse.ArgumentParser) -> None:
+    from train.__main__ import HelpFormatter
+
     fmt = HelpFormatter(parser.prog)
     for action in parser._actions:
         if isinstance(action, argparse._HelpAction):
@@ -126,9 +129,9 @@ def _check_every_option_documents_its_default(parser: argparse.ArgumentParser) -
 def test_train_and_train_evaluate_help_show_every_default() -> None:
     """Before: --algo, --timesteps, --seed, ... (train) and --episodes, --split (train.evaluate) had no default
     in their help."""
+    _check_every_option_documents_its_default(build_parser())
     from train.evaluate import build_parser as evaluate_parser
 
-    _check_every_option_documents_its_default(build_parser())
     _check_every_option_documents_its_default(evaluate_parser())
     text = build_parser().format_help()
     cfg = C.load_yaml(C.default_config_path("ppo"))

@@ -87,7 +87,8 @@ def test_invalid_normalisation_statistics_are_refused(export_copy: Path, name: s
 
 
 def test_an_untampered_retamper_still_loads(export_copy: Path) -> None:
-    """The helper itself changes nothing but the bytes: the policy must still load (guards the tests above)."""
+    """Control (passes before and after): re-saving unchanged tensors with a new sha256 still loads, so the
+    refusals above come from the tampered values, not from the re-saving."""
     _retamper(export_copy)
     assert np.isfinite(load_policy(export_copy).predict(np.zeros(25, dtype=np.float32))[0]).all()
 
@@ -136,7 +137,7 @@ def test_proc_file_of_size_zero_is_refused() -> None:
 
 
 def test_read_is_bounded_even_when_the_size_lies(tmp_path: Path) -> None:
-    """A regular file over the limit is refused (and a limit of n reads at most n + 1 bytes)."""
+    """Control (passes before and after): a regular file over the limit is refused, one at it is read whole."""
     p = tmp_path / "big.json"
     p.write_bytes(b" " * 1001)
     with pytest.raises(PolicyFileError, match="limit 1000"):

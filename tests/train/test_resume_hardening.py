@@ -17,7 +17,6 @@ import pytest
 from train_helpers import REPO, subprocess_env, tiny_config
 
 from train.__main__ import main
-from train.io import LockError, RunLock
 from train.trainer import train
 
 
@@ -115,6 +114,8 @@ def test_stale_temporaries_of_killed_writes_are_removed(run_copy: Path, capsys: 
 # ---------------------------------------------------------------------- lock
 def test_run_folder_lock_is_exclusive_and_dies_with_its_process(tmp_path: Path) -> None:
     """Before: no lock at all (train.io.RunLock did not exist); two trainings mixed their files."""
+    from train.io import LockError, RunLock
+
     folder = tmp_path / "run"
     folder.mkdir()
     code = ("import sys, time; from train.io import RunLock; RunLock(sys.argv[1]).acquire(); "
@@ -137,6 +138,8 @@ def test_run_folder_lock_is_exclusive_and_dies_with_its_process(tmp_path: Path) 
 
 def test_second_training_into_a_locked_folder_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Before: both trainings ran into one --out. Also checks the SAC n_steps warning on the CLI."""
+    from train.io import RunLock
+
     out = tmp_path / "run"
     out.mkdir()
     with RunLock(out):
@@ -215,6 +218,27 @@ def test_validation_schedule_and_progress_totals_survive_a_resume(tmp_path: Path
     assert _evaluated_at(part) == [256, 512, 768, 1024], "validation must follow the global step count"
     assert "training from 384 to 1,024 steps" in out and "steps 512/1,024" in out
     assert (part / "eval" / "best.json").is_file()
+
+
+def test_progress_bar_counts_global_steps_after_a_resume() -> None:
+    """Before: SB3's bar counted from 0 against the steps left (shown as 851,968/844,352 after a resume)."""
+    from stable_baselines3 import PPO
+
+    from train.callbacks import GlobalProgressBarCallback
+    from train.vec_env import ASVSB3VecEnv
+
+    model = PPO("MlpPolicy", ASVSB3VecEnv(2, episode_s=5.0), n_steps=16, batch_size=16,
+                policy_kwargs={"net_arch": [4]}, device="cpu")
+    model.num_timesteps = 384
+    cb = GlobalProgressBarCallback(final=1024)
+    cb.init_callback(model)
+    cb.on_training_start({}, {})
+    try:
+        assert cb.pbar.n == 384 and cb.pbar.total == 1024
+        cb.on_step()
+        assert cb.pbar.n == 386  # one vector step = n_envs timesteps
+    finally:
+        cb.on_training_end()
 
 
 # ---------------------------------------------------------------------- SAC that would never train
