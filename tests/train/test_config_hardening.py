@@ -38,8 +38,8 @@ def test_yaml_alias_bomb_is_refused_quickly_with_a_short_message(tmp_path: Path)
 
 
 def test_error_messages_never_print_whole_values() -> None:
-    """Before: a bad 30,000-item sea-state list was printed in full in the error (~100 kB)."""
-    big = "[" + ", ".join(["3"] * 29_999 + ["9"]) + "]"
+    """Before: a bad 3,000-item sea-state list was printed in full in the error (~10 kB)."""
+    big = "[" + ", ".join(["3"] * 2_999 + ["9"]) + "]"
     with pytest.raises(C.ConfigError, match="sea") as exc:
         C.resolve("ppo", None, None, [f"env_kwargs.sea_state={big}"])
     assert len(str(exc.value)) < 2000
