@@ -254,6 +254,8 @@ class ValidationEvalCallback(EvalCallback):
             self.evaluations_results = [self.evaluations_results[i] for i in keep]
             self.evaluations_length = [self.evaluations_length[i] for i in keep]
             self.evaluations_rms = [self.evaluations_rms[i] for i in keep if i < len(self.evaluations_rms)]
+        last = self.evaluations_rms[-1] if self.evaluations_rms else []
+        self.last_mean_rms = float(np.mean(last)) if last else float("nan")  # for progress lines of a resumed run
 
     def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
         if locals_["done"]:
