@@ -16,6 +16,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import asv_gym
 from asv_gym import ASVTrackingEnv
+from asv_gym.physics.sea.layout import W_UE, W_UN
 
 ACTION_MODES = ("rudder", "rudder_thrust")
 # WMO / Douglas significant wave height ranges (m) the docs promise for codes 0-6
@@ -246,7 +247,8 @@ def test_terminated_when_the_tracking_error_exceeds_max_distance():
 
 
 def test_truncated_exactly_at_episode_s():
-    env = gym.make("asv_gym:ASVTracking-v1")  # default 120 s = 1200 steps, TimeLimit too
+    # default 120 s = 1200 steps; calm water, so holding the rudder at zero keeps the hull on the line
+    env = gym.make("asv_gym:ASVTracking-v1", sea_state=0)
     assert env.spec.max_episode_steps == 1200
     env.reset(seed=1, options={"initial_state": {"along_track_m": 0.0, "cross_track_m": 0.0,
                                                  "heading_error_rad": 0.0}})
@@ -280,7 +282,10 @@ def test_paper_scenario_starts_where_the_paper_says():
     assert d["along_track_error"] == 0.0 and d["cross_track_error"] == 10.0
     assert d["heading_error"] == np.float32(math.pi / 18)
     assert d["reference_curvature"] == 0.0
-    assert d["u"] == pytest.approx(env.reference_speed_m_s, rel=1e-6)
+    # the hull starts at the reference speed through the water, riding the wave's orbital velocity
+    un, ue = env.core.sim.wave[0, W_UN], env.core.sim.wave[0, W_UE]
+    u_water = math.cos(math.pi / 18) * un + math.sin(math.pi / 18) * ue
+    assert d["u"] == pytest.approx(env.reference_speed_m_s + u_water, rel=1e-6)
     assert info["sea"]["hs_m"] == pytest.approx(0.8) and info["sea"]["tp_s"] == pytest.approx(2.0)
     # same start for every seed
     _, info2 = env.reset(seed=99, options={"scenario": "paper"})
