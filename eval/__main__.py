@@ -95,7 +95,7 @@ def _parse_unique(values: list[str], check: Any, what: str, convert: Any = str) 
 
 
 def parse_sea_states(values: list[str]) -> list[Any]:
-    from asv_gym.physics.sea_states import get_sea_state
+    from asv_gym.physics.sea.states import get_sea_state
 
     return _parse_unique(values, get_sea_state, "sea state", lambda v: int(v) if v.isdigit() else v)
 

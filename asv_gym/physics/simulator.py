@@ -60,6 +60,7 @@ from .sea.layout import (
     CP_FW,
     CP_J,
     CP_K,
+    CP_MU,
     CP_SMU,
     CP_W,
     N_CP,
@@ -331,6 +332,7 @@ class BatchSimulator:
         cv[CP_K, :n] = k
         cv[CP_CMU, :n] = np.cos(mu)
         cv[CP_SMU, :n] = np.sin(mu)
+        cv[CP_MU, :n] = mu
         cv[CP_A, :n] = amp
         cv[CP_EPS, :n] = eps
         cv[CP_J, :n], cv[CP_FW, :n] = self._frequency_index(w)

@@ -28,6 +28,7 @@ row per field, so each field is contiguous over the components (the filter model
 column 0 for the peak frequency):
     CP_W, CP_K        frequency (rad/s) and deep-water wavenumber w^2 / g (rad/m)
     CP_CMU, CP_SMU    cos and sin of its direction mu (travelling toward, NED)
+    CP_MU             mu itself (rad), for the heading-grid lookup
     CP_A, CP_EPS      amplitude (m) and phase (rad)
     CP_J, CP_FW       index and weight of w in the database's frequency grid
     CP_DRIFT          mean drift force per metre of facing waterline, 1/2 rho g a^2 R (1 - e^{-2kT}) (N/m)
@@ -41,6 +42,6 @@ WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
 WAVE_MODELS = ("filter", "spectral")
 S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_DRIFT, S_NCOMP, N_SEA = range(9)
 W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, N_WAVE = range(14)
-CP_W, CP_K, CP_CMU, CP_SMU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(11)
+CP_W, CP_K, CP_CMU, CP_SMU, CP_MU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(12)
 N_CP = CP_X + 14
 N_HX = 14  # columns of the database table the kernel reads (see ``BatchSimulator``)

@@ -47,6 +47,7 @@ from .layout import (
     CP_FW,
     CP_J,
     CP_K,
+    CP_MU,
     CP_SMU,
     CP_W,
     CP_X,
@@ -143,7 +144,7 @@ def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
     for k in range(n):
         cb = cv[CP_CMU, k] * cp + cv[CP_SMU, k] * sp  # cos(mu - psi)
         sb = cv[CP_SMU, k] * cp - cv[CP_CMU, k] * sp  # sin(mu - psi)
-        interpolate_excitation(hx, cv, k, math.atan2(sb, cb))
+        interpolate_excitation(hx, cv, k, cv[CP_MU, k] - psi)
         d = cv[CP_DRIFT, k] * facing_length_m(cb, sb, P)
         fx += d * cb
         fy += d * sb
