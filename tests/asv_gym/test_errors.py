@@ -151,3 +151,38 @@ def test_bad_reset_option_raises_value_error_naming_it(vector, options, pattern)
     env = ASVTrackingVectorEnv(2) if vector else ASVTrackingEnv()
     with pytest.raises(ValueError, match=pattern):
         env.reset(seed=0, options=options)
+
+
+# ---------------------------------------------------------------- wave model and database
+@pytest.mark.parametrize(("kwargs", "pattern"), [
+    ({"wave_model": "jonswap"}, r"unknown wave_model 'jonswap'; valid: 'filter', 'spectral'"),
+    ({"n_wave_components": 0}, r"n_wave_components = 0 must be an integer in \[1, 512\]"),
+    ({"n_wave_components": 2.5}, r"n_wave_components = 2.5"),
+    ({"n_wave_components": True}, r"n_wave_components = True"),
+    ({"wave_spreading_s": 0.5}, r"wave_spreading_s = 0.5 must be a number >= 1"),
+    ({"wave_spreading_s": math.nan}, r"wave_spreading_s = nan"),
+])
+@pytest.mark.parametrize("cls", [ASVTrackingEnv, ASVTrackingVectorEnv])
+def test_bad_wave_arguments_raise_value_error_naming_them(cls, kwargs, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        cls(**kwargs)
+
+
+def test_a_users_database_file_is_used_and_a_missing_one_is_named(tmp_path):
+    """KayakParams(hydro_database=FILE) loads the user's own database (here a copy of the
+    shipped one: the same episode bit for bit); a missing file is a ValueError naming it."""
+    import shutil
+
+    from asv_gym import KayakParams
+    from asv_gym.physics.hull.database import DEFAULT_DATABASE_PATH
+
+    own = tmp_path / "my_hull.npz"
+    shutil.copy(DEFAULT_DATABASE_PATH, own)
+    runs = []
+    for p in (None, KayakParams(hydro_database=str(own))):
+        env = ASVTrackingEnv(sea_state=4, params=p)
+        env.reset(seed=3)
+        runs.append([env.step(np.array([0.2], np.float32))[0] for _ in range(20)])
+    assert np.array_equal(np.array(runs[0]), np.array(runs[1]))
+    with pytest.raises(ValueError, match="nope.npz"):
+        KayakParams(hydro_database=str(tmp_path / "nope.npz"))

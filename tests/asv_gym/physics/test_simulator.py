@@ -223,3 +223,24 @@ def test_stored_command_is_kept_by_step_without_argument(params):
         assert np.array_equal(sim.command, cmd)
         b[k] = np.concatenate([sim.state, sim.actuator, sim.wave], axis=1)
     assert np.array_equal(a, b)
+
+
+def test_a_million_random_steps_across_every_sea_state_stay_finite(params):
+    """10^6 vehicle-control-steps (1000 vehicles x 1000 steps) with random steering and thrust,
+    the vehicles spread over codes 0-6 and both presets: never a non-finite value; a vehicle
+    may capsize in the roughest seas (a real, GZ-curve capsize), nothing else."""
+    n, steps = 1000, 1000
+    rng = np.random.default_rng(2024)
+    sim = BatchSimulator(n, params)
+    for i in range(n):
+        sim.reset_vehicle(i, sample_sea(SEA_CYCLE[i % len(SEA_CYCLE)], rng, params))
+    cmd = np.zeros((n, 2))
+    for k in range(steps):
+        if k % 10 == 0:
+            cmd[:, 0] = rng.uniform(-1.0, 1.0, n) * params.max_steering_angle_rad
+            cmd[:, 1] = rng.uniform(0.0, 1.0, n)
+        sim.step(cmd)
+    assert np.all(np.isfinite(sim.state)) and np.all(np.isfinite(sim.wave))
+    assert set(np.unique(sim.status)) <= {STATUS_OK, STATUS_CAPSIZE}
+    print(f"\n10^6 random steps: {int((sim.status == STATUS_CAPSIZE).sum())} capsized of {n}")
+    assert (sim.status == STATUS_CAPSIZE).mean() < 0.02
