@@ -1,5 +1,19 @@
-"""Physics of the kayak ASV, apart from any env code: parameters, kinematics (eqs. 2-4),
-kinetics (eqs. 1, 5-9), waves (eq. 10), sea states and the batched compiled simulator."""
+"""Physics of the kayak ASV, apart from any env code.
+
+The package is laid out so that each physical effect is found from folder and file names:
+
+* ``params.py``      ``KayakParams``: every parameter with its source, and what follows from the
+                     hydrodynamic database (added mass, radiation damping, restoring, GZ curve)
+* ``kinematics.py``  the paper's eqs. 2-4 (rotation, Euler-rate matrix)
+* ``dynamics.py``    the 6-DOF kinetics (eqs. 1, 5-9 in the standard marine form)
+* ``hull/``          the hull's geometry, hydrostatics and BEM hydrodynamic database (capytaine)
+* ``sea/``           spectra, sea states, the spectral and eq. 10 wave models, their loads, drift
+* ``simulator.py``   the batched compiled time stepping that joins them (numba)
+
+Hull and sea are folders because each has several parts that a reader looks up separately
+(a wave-body problem has a body side and a sea side); the kernel stays apart from both because
+it only sequences them.
+"""
 
 from .kinematics import euler_rate_matrix_array, rotation_matrix
 from .params import KayakParams
