@@ -85,7 +85,7 @@ class KayakParams:
     drift_relative_std: float = 0.5  # std of the drift about its mean, relative, estimate
 
     # --- validity domain ---
-    max_roll_rad: float = 1.2  # |phi| above this counts as a capsize (beyond the GZ curve's vanishing angle)
+    max_roll_rad: float | None = None  # |phi| above this is a capsize; None: the GZ curve's vanishing angle [HDB]
     max_pitch_rad: float = 1.2  # keeps away from the theta = pi/2 Euler singularity (eq. 4)
 
     def __post_init__(self) -> None:
@@ -95,11 +95,14 @@ class KayakParams:
                 if v is not None and not isinstance(v, str):
                     raise TypeError(f"KayakParams.hydro_database = {v!r} must be a path (str) or None")
                 continue
+            if f.name == "max_roll_rad" and v is None:
+                continue
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise TypeError(f"KayakParams.{f.name} = {v!r} must be a number")
             if not math.isfinite(v):
                 raise ValueError(f"KayakParams.{f.name} = {v!r} must be finite")
-        positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database")]
+        positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database")
+                    and getattr(self, f.name) is not None]
         for name in positive:
             if getattr(self, name) < 0:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be >= 0")
@@ -204,6 +207,22 @@ class KayakParams:
         return tuple(2 * math.pi * math.sqrt(M[i] / g) for i, g in ((2, g33), (3, g44), (4, g55)))
 
     @cached_property
+    def vanishing_angle_rad(self) -> float:
+        """The roll angle where the database's GZ curve first falls back to zero (rad; pi if never)."""
+        db = self.hydro
+        h, gz = db.gz_heel_rad, db.gz_m
+        j = np.nonzero((gz[1:] <= 0.0) & (gz[:-1] > 0.0) & (h[1:] > 0.0))[0]
+        if j.size == 0:
+            return math.pi
+        k = int(j[0])
+        return float(h[k] + gz[k] * (h[k + 1] - h[k]) / (gz[k] - gz[k + 1]))
+
+    @property
+    def capsize_roll_rad(self) -> float:
+        """|phi| beyond which the hull counts as capsized: ``max_roll_rad`` or the vanishing angle."""
+        return self.vanishing_angle_rad if self.max_roll_rad is None else float(self.max_roll_rad)
+
+    @cached_property
     def gz_table_m(self) -> np.ndarray:
         """Righting arm GZ(phi) (m) on the kernel's grid of N_GZ heel angles 0..pi."""
         db = self.hydro
@@ -286,7 +305,7 @@ def pack_params(p: KayakParams) -> np.ndarray:
     v[P_TMAX], v[P_U0], v[P_TTHR] = p.max_thrust_n, p.zero_thrust_speed_m_s, p.thrust_time_constant_s
     v[P_XP], v[P_AMAX], v[P_ARATE] = p.thruster_x_m, p.max_steering_angle_rad, p.max_steering_rate_rad_s
     v[P_DRIFT_TC], v[P_DRIFT_STD] = p.drift_time_constant_s, p.drift_relative_std
-    v[P_MAXROLL], v[P_MAXPITCH] = p.max_roll_rad, p.max_pitch_rad
+    v[P_MAXROLL], v[P_MAXPITCH] = p.capsize_roll_rad, p.max_pitch_rad
     v[P_WC] = p.excitation_rolloff_rad_s
     v[P_GZ:P_GZ + N_GZ] = p.gz_table_m
     return v

@@ -20,7 +20,8 @@ arguments (numba's call overhead grows with each one); ``state``, ``actuator``, 
 
 A vehicle whose state leaves the valid domain gets a non-zero ``status`` and is frozen
 until reset (never integrated into NaN): STATUS_NONFINITE, STATUS_CAPSIZE (|phi| above
-``max_roll_rad``), STATUS_PITCH (|theta| above ``max_pitch_rad``, near eq. 4's singularity).
+``KayakParams.capsize_roll_rad``: by default the GZ curve's angle of vanishing stability,
+82 deg for the shipped hull), STATUS_PITCH (|theta| above ``max_pitch_rad``, near eq. 4's singularity).
 The state is checked after every control step and also before it, so a vehicle reset into
 an invalid state is flagged at its first step and left exactly as it was put.
 """

@@ -42,6 +42,7 @@ def test_thruster_lever_arm_may_be_negative_and_defaults_are_valid():
     d = KayakParams().to_dict()
     assert set(d) == {f.name for f in fields(KayakParams)}
     assert d.pop("hydro_database") is None  # the shipped database
+    assert d.pop("max_roll_rad") is None  # capsize at the GZ curve's vanishing angle
     assert all(math.isfinite(v) for v in d.values())
     assert pack_params(KayakParams()).shape == (N_PARAMS,)
 
@@ -97,3 +98,16 @@ def test_steady_speed_and_thrust_match_the_documented_top_speed(params):
     u_half = params.steady_speed_m_s(0.5)
     assert 0.5 * 2.19 < u_half < 2.19
     assert params.steady_speed_m_s(0.0) == 0.0
+
+
+def test_capsize_angle_is_the_gz_curves_vanishing_angle(params):
+    """By default a capsize is flagged where the hull's GZ curve falls back to zero (the angle
+    of vanishing stability, here found by numpy on the database's curve), not at an arbitrary
+    limit; an explicit max_roll_rad overrides it."""
+    import numpy as np
+
+    db = params.hydro
+    after = np.nonzero((db.gz_heel_rad > 0.1) & (db.gz_m <= 0.0))[0][0]
+    assert db.gz_heel_rad[after - 1] <= params.capsize_roll_rad <= db.gz_heel_rad[after]
+    assert math.radians(60) < params.capsize_roll_rad < math.radians(100)
+    assert KayakParams(max_roll_rad=1.0).capsize_roll_rad == 1.0

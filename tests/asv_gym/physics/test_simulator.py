@@ -183,7 +183,7 @@ def test_capsize_during_a_step_is_flagged_and_frozen(params, calm):
         sim.reset_vehicle(i, calm, x, thrust_fraction=1.0)
     sim.step(np.array([[0.3, 1.0], [0.3, 1.0]]))
     assert sim.status[0] == STATUS_CAPSIZE and sim.status[1] == STATUS_OK
-    assert np.all(np.isfinite(sim.state[0])) and abs(sim.state[0, 3]) > params.max_roll_rad
+    assert np.all(np.isfinite(sim.state[0])) and abs(sim.state[0, 3]) > params.capsize_roll_rad
     frozen = sim.state[0].copy(), sim.actuator[0].copy()
     for _ in range(40):
         sim.step(np.array([[0.3, 1.0], [0.3, 1.0]]))
