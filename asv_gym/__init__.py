@@ -6,6 +6,8 @@
 
 from gymnasium.envs.registration import register, registry
 
+# first of the package: sets the thread defaults before numba starts its pool (asv_gym/threads.py)
+from . import threads  # noqa: F401
 from .envs import ASVTrackingEnv, ASVTrackingVectorEnv, RewardWeights
 from .observation import OBS_NAMES, decode_observation
 from .physics import SEA_STATE_NAMES, KayakParams, get_sea_state
@@ -13,12 +15,13 @@ from .trajectories import TRAJECTORY_NAMES
 
 __version__ = "0.1.0"
 ENV_ID = "ASVTracking-v0"
-MAX_EPISODE_STEPS = 1200  # 120 s at the default control_dt = 0.1 s
 
 if ENV_ID not in registry:
     register(id=ENV_ID, entry_point="asv_gym.envs.tracking:ASVTrackingEnv",
              vector_entry_point="asv_gym.envs.vector:ASVTrackingVectorEnv",
-             max_episode_steps=MAX_EPISODE_STEPS)
+             # the env truncates itself after episode_s / control_dt steps; a TimeLimit from the
+             # spec would cut episode_s=240 or control_dt=0.05 at 1200 steps
+             max_episode_steps=None)
 
 __all__ = ["ASVTrackingEnv", "ASVTrackingVectorEnv", "KayakParams", "RewardWeights", "decode_observation",
            "OBS_NAMES", "SEA_STATE_NAMES", "TRAJECTORY_NAMES", "get_sea_state", "ENV_ID"]

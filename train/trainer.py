@@ -28,6 +28,7 @@ from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from asv_gym.seeds import VALIDATION_SEED_START, training_seed, validation_seed
+from asv_gym.threads import configure_torch_threads
 
 from . import config as C
 from .callbacks import (
@@ -149,7 +150,7 @@ def _quote(a: str) -> str:
 def train(cfg: dict[str, Any], out_dir: str | Path, progress: bool = True, resume: bool = False,
           argv: list[str] | None = None, args: dict[str, Any] | None = None) -> BaseAlgorithm:
     """Train ``cfg`` (validated) into ``out_dir``; ``resume=True`` continues from the latest checkpoint."""
-    torch.set_num_threads(1)  # 2 cores; the env runs in this process
+    configure_torch_threads()  # one intra-op thread unless OMP_NUM_THREADS is set (asv_gym/threads.py)
     out = Path(out_dir)
     ckpt_dir, eval_dir = out / "checkpoints", out / "eval"
     state_file = out / "run_state.json"

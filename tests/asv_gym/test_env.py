@@ -246,8 +246,8 @@ def test_terminated_when_the_tracking_error_exceeds_max_distance():
 
 
 def test_truncated_exactly_at_episode_s():
-    env = gym.make("asv_gym:ASVTracking-v0")  # default 120 s = 1200 steps, TimeLimit too
-    assert env.spec.max_episode_steps == 1200
+    env = gym.make("asv_gym:ASVTracking-v0")  # default 120 s = 1200 steps, truncated by the env itself
+    assert env.spec.max_episode_steps is None
     env.reset(seed=1, options={"initial_state": {"along_track_m": 0.0, "cross_track_m": 0.0,
                                                  "heading_error_rad": 0.0}})
     flags = [env.step(np.zeros(1, np.float32))[2:4] for _ in range(1200)]

@@ -9,6 +9,9 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 REPO = Path(__file__).resolve().parents[2]
 
 SCRIPT = textwrap.dedent("""
@@ -20,7 +23,7 @@ SCRIPT = textwrap.dedent("""
     env = gym.make("asv_gym:ASVTracking-v0", trajectory="circle")
     assert "asv_gym" in sys.modules and "ASVTracking-v0" in gym.registry
     assert type(env.unwrapped).__name__ == "ASVTrackingEnv"
-    assert env.spec.id == "ASVTracking-v0" and env.spec.max_episode_steps == 1200
+    assert env.spec.id == "ASVTracking-v0" and env.spec.max_episode_steps is None
     obs, info = env.reset(seed=0)
     assert info["trajectory"] == "circle" and env.observation_space.contains(obs)
     obs, r, te, tr, info = env.step(np.zeros(1, np.float32))
@@ -49,4 +52,32 @@ def test_import_registers_both_entry_points():
     spec = gym.spec(asv_gym.ENV_ID)
     assert spec.entry_point == "asv_gym.envs.tracking:ASVTrackingEnv"
     assert spec.vector_entry_point == "asv_gym.envs.vector:ASVTrackingVectorEnv"
-    assert spec.max_episode_steps == asv_gym.MAX_EPISODE_STEPS == 1200
+    assert spec.max_episode_steps is None  # the env truncates itself (episode_s)
+
+
+@pytest.mark.parametrize("kwargs, steps", [({"episode_s": 240.0}, 2400), ({"control_dt": 0.05}, 2400),
+                                           ({}, 1200), ({"episode_s": 12.0, "control_dt": 0.05}, 240)])
+def test_make_and_make_vec_keep_the_envs_own_episode_length(kwargs, steps):
+    """Issue 9 sec. 2 (failed before: the spec's max_episode_steps=1200 cut episode_s=240 and
+    control_dt=0.05 at 1200 steps through gym.make's TimeLimit and make_vec's max_episode_steps)."""
+    import gymnasium as gym
+
+    import asv_gym  # noqa: F401
+
+    env = gym.make("ASVTracking-v0", sea_state=0, **kwargs)  # calm: zero steering stays on the line
+    env.reset(seed=0, options={"initial_state": {"along_track_m": 0.0, "cross_track_m": 0.0,
+                                                 "heading_error_rad": 0.0}})
+    a = np.zeros(1, np.float32)
+    n, done = 0, False
+    while not done:
+        _, _, te, tr, _ = env.step(a)
+        n += 1
+        assert not te
+        done = tr
+    assert n == steps
+    venv = gym.make_vec("ASVTracking-v0", num_envs=2, vectorization_mode="vector_entry_point", sea_state=0,
+                        **kwargs)
+    venv.reset(seed=0, options={"initial_state": {"along_track_m": 0.0, "cross_track_m": 0.0,
+                                                  "heading_error_rad": 0.0}})
+    trunc = [venv.step(np.zeros((2, 1), np.float32))[3].all() for _ in range(steps)]
+    assert trunc.index(True) == steps - 1
