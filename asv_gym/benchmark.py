@@ -1,4 +1,4 @@
-"""Step-rate benchmark: ``python -m asv_gym.benchmark [--json] [--seconds S] [--repeats R]``.
+"""Step-rate benchmark: ``python -m asv_gym.benchmark [--json] [--seconds S] [--repeats R] [--load [N]]``.
 
 Measures, in one process and interleaved (so machine noise hits all alike), env-steps per
 second of gymnasium's Pendulum-v1 (reference), ``gym.make("asv_gym:ASVTracking-v0")`` and
@@ -7,16 +7,23 @@ vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 
 ``kernel_1``, ``kernel_1024``), each the median of R timed runs. Actions are zero (steering
 centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
 env by its NEXT_STEP autoreset), so reset costs are included.
+
+``--load N`` (N = 1 if omitted) times the same table twice per repeat, idle and with N
+competing busy processes (pure-Python spin loops started and stopped by the benchmark, so
+anyone can see how the speeds degrade when the CPU is shared), and prints both columns.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import statistics
+import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import gymnasium as gym
 import numpy as np
@@ -78,8 +85,34 @@ def _kernel_rate(n: int, seconds: float) -> float:
             return k / dt
 
 
-def run(seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
-    """Median env-steps/s of each configuration (keys as in ``--json``)."""
+# a busy neighbour: spins until stopped, and also stops by itself once its parent is gone
+# (killed benchmark: the orphan is re-parented and sees a new parent pid)
+_SPIN = "import os\nparent = os.getppid()\nwhile os.getppid() == parent:\n    for _ in range(100000):\n        pass\n"
+
+
+@contextlib.contextmanager
+def busy_neighbours(n: int) -> Iterator[list[subprocess.Popen]]:
+    """Run ``n`` CPU-bound spinning processes for the duration of the block; always stopped after it."""
+    procs: list[subprocess.Popen] = []
+    try:
+        for _ in range(n):
+            procs.append(subprocess.Popen([sys.executable, "-c", _SPIN], stdin=subprocess.DEVNULL,
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        time.sleep(0.2)  # let them start spinning before anything is timed
+        yield procs
+    finally:
+        for p in procs:
+            p.kill()
+        for p in procs:
+            p.wait()
+
+
+def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, float] | dict[str, dict[str, float]]:
+    """Median env-steps/s of each configuration (keys as in ``--json``).
+
+    ``load`` > 0: ``{"idle": {...}, "loaded": {...}}``, each repeat timing every configuration
+    idle and then next to ``load`` busy processes.
+    """
     benches: dict[str, Callable[[], float]] = {}
     pend = gym.make("Pendulum-v1")
     single = gym.make("asv_gym:ASVTracking-v0")
@@ -91,10 +124,44 @@ def run(seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
     for n in (1, 1024):
         benches[f"kernel_{n}"] = (lambda m: lambda: _kernel_rate(m, seconds))(n)
     samples: dict[str, list[float]] = {k: [] for k in benches}
+    loaded: dict[str, list[float]] = {k: [] for k in benches}
     for _ in range(repeats):
         for k, f in benches.items():
             samples[k].append(f())
-    return {k: statistics.median(v) for k, v in samples.items()}
+        if load:
+            with busy_neighbours(load):
+                for k, f in benches.items():
+                    loaded[k].append(f())
+    idle = {k: statistics.median(v) for k, v in samples.items()}
+    if not load:
+        return idle
+    return {"idle": idle, "loaded": {k: statistics.median(v) for k, v in loaded.items()}}
+
+
+LABELS = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v0 (gym.make)",
+          "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024"}
+
+
+def _label(k: str) -> str:
+    return LABELS[k] if k in LABELS else f"vector env, N = {k.split('_')[1]}"
+
+
+def _table(res: dict[str, float], loaded: dict[str, float] | None, load: int) -> list[str]:
+    ref = res["pendulum_v1"]
+    if loaded is None:
+        lines = [f"{'configuration':<28}{'env-steps/s':>14}{'x Pendulum-v1':>16}"]
+        lines += [f"{_label(k):<28}{v:>14,.0f}{v / ref:>16.2f}" for k, v in res.items()]
+        return lines
+    busy = f"{load} busy" if load > 1 else "1 busy"
+    lines = [f"{'':<28}{'idle':>25}{'with ' + busy:>24}",
+             f"{'configuration':<28}{'env-steps/s':>13}{'x Pendulum':>12}{'env-steps/s':>13}{'x idle':>11}"]
+    lines += [f"{_label(k):<28}{v:>13,.0f}{v / ref:>12.2f}{loaded[k]:>13,.0f}{loaded[k] / v:>11.2f}"
+              for k, v in res.items()]
+    lines.append("")
+    for name, big, small in (("vector env N = 1024 / N = 64", "vector_1024", "vector_64"),
+                             ("kernel N = 1024 / N = 1", "kernel_1024", "kernel_1")):
+        lines.append(f"{name:<28}{res[big] / res[small]:>12.2f}x idle{loaded[big] / loaded[small]:>12.2f}x loaded")
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,21 +169,38 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="print one JSON line of env-steps/s")
     ap.add_argument("--seconds", type=float, default=1.0, help="length of one timed run (default 1.0)")
     ap.add_argument("--repeats", type=int, default=5, help="timed runs per configuration; medians (default 5)")
+    ap.add_argument("--load", type=int, nargs="?", const=1, default=0, metavar="N",
+                    help="also time every configuration next to N busy processes (N = 1 if omitted; default: off); "
+                         "--json then prints {\"idle\": {...}, \"loaded\": {...}}")
     args = ap.parse_args(argv)
     if not args.seconds > 0 or args.repeats < 1:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
-    res = run(args.seconds, args.repeats)
+    if not 0 <= args.load <= 64:
+        ap.error(f"--load {args.load} must be in [0, 64] busy processes")
+    res = run(args.seconds, args.repeats, args.load)
     if args.json:
-        print(json.dumps({k: round(v, 1) for k, v in res.items()}))
+        if args.load:
+            print(json.dumps({part: {k: round(v, 1) for k, v in d.items()} for part, d in res.items()}))
+        else:
+            print(json.dumps({k: round(v, 1) for k, v in res.items()}))
         return 0
-    ref = res["pendulum_v1"]
-    print(f"{'configuration':<28}{'env-steps/s':>14}{'x Pendulum-v1':>16}")
-    labels = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v0 (gym.make)",
-              "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024"}
-    for k, v in res.items():
-        label = labels[k] if k in labels else f"vector env, N = {k.split('_')[1]}"
-        print(f"{label:<28}{v:>14,.0f}{v / ref:>16.2f}")
+    if args.load:
+        lines = _table(res["idle"], res["loaded"], args.load)
+    else:
+        lines = _table(res, None, 0)
+    print("\n".join(lines))
+    print(f"(threading: numba layer {_threading_layer()}, OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', '')!r}, "
+          f"{os.cpu_count()} CPUs)")
     return 0
+
+
+def _threading_layer() -> str:
+    import numba
+
+    try:
+        return numba.threading_layer()
+    except ValueError:  # no parallel kernel ran
+        return "not started"
 
 
 if __name__ == "__main__":

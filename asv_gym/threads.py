@@ -34,6 +34,17 @@ def numba_pool_started() -> bool:
     return bool(parallel is not None and getattr(parallel, "_is_initialized", False))
 
 
+def parallel_kernel_useful() -> bool:
+    """False when numba has a single thread (``NUMBA_NUM_THREADS=1``, ``numba.set_num_threads(1)``, one CPU).
+
+    The env then runs its serial kernel at every N: the parallel one would only add the
+    thread pool's launch and barrier to each call.
+    """
+    import numba
+
+    return numba.get_num_threads() > 1
+
+
 def configure_numba_threading() -> dict[str, str]:
     """Fill in ``NUMBA_THREAD_DEFAULTS`` for variables that are unset; returns those it set.
 
@@ -67,5 +78,5 @@ def configure_torch_threads(num_threads: int = 1) -> int:
 
 configure_numba_threading()  # on import: ``asv_gym/__init__.py`` imports this module first
 
-__all__ = ["configure_numba_threading", "configure_torch_threads", "numba_pool_started", "NUMBA_THREAD_DEFAULTS",
-           "TORCH_THREAD_VARIABLES"]
+__all__ = ["configure_numba_threading", "parallel_kernel_useful", "configure_torch_threads", "numba_pool_started",
+           "NUMBA_THREAD_DEFAULTS", "TORCH_THREAD_VARIABLES"]

@@ -51,6 +51,7 @@ from ..physics.simulator import (
     compile_twice,
 )
 from ..physics.waves import W_Z2
+from ..threads import parallel_kernel_useful
 from ..trajectories import (
     DS_M,
     HOVER_SPEED_M_S,
@@ -339,7 +340,7 @@ class TrackingCore:
             config.control_dt, self.sim.physics_dt, self.sim.n_sub, float(config.reference_timing == "hull"))
         self.consts = np.concatenate([self.sim.packed, env_consts, self.obs_low.astype(np.float64),
                                       self.obs_high.astype(np.float64)])
-        parallel = self.sim.parallel
+        parallel = self.sim.parallel and parallel_kernel_useful()  # serial when numba has one thread
         self._step_kernel = _env_step_parallel if parallel else _env_step_serial
         self._observe_kernel = _observe_parallel if parallel else _observe_serial
         self._amax = p.max_steering_angle_rad

@@ -33,3 +33,62 @@ def test_json_output_is_one_line_with_positive_rates():
 def test_bad_arguments_are_rejected():
     res = _run("--json", "--seconds", "0")
     assert res.returncode == 2 and "--seconds 0.0 must be > 0" in res.stderr
+
+
+def _spinners() -> list[int]:
+    """Pids of live busy-neighbour processes of the benchmark (matched by their code)."""
+    from asv_gym.benchmark import _SPIN
+
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                cmd = (d / "cmdline").read_bytes().split(b"\0")
+                state = (d / "stat").read_text().rsplit(")", 1)[1].split()[0]
+            except OSError:
+                continue
+            if _SPIN.encode() in cmd and state != "Z":
+                out.append(int(d.name))
+    return out
+
+
+def test_load_option_prints_idle_and_loaded_tables_and_stops_its_neighbours():
+    """Issue 9 sec. 1 (failed before: no --load option, argparse exit 2)."""
+    res = _run("--json", "--seconds", "0.05", "--repeats", "1", "--load")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout.strip().splitlines()[-1])
+    assert set(data) == {"idle", "loaded"} and set(data["idle"]) == set(data["loaded"]) == KEYS
+    assert all(v > 0 for part in data.values() for v in part.values())
+    res = _run("--seconds", "0.05", "--repeats", "1", "--load", "2")
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.splitlines()
+    assert "with 2 busy" in lines[0] and max(map(len, lines)) <= 80
+    assert any(ln.startswith("vector env N = 1024 / N = 64") and "x loaded" in ln for ln in lines)
+    assert _spinners() == []
+    bad = _run("--load", "-1")
+    assert bad.returncode == 2 and "--load -1 must be in [0, 64]" in bad.stderr
+
+
+def test_busy_neighbours_are_stopped_on_error_and_die_with_their_parent():
+    import pytest
+
+    from asv_gym.benchmark import busy_neighbours
+
+    with pytest.raises(RuntimeError), busy_neighbours(2) as procs:
+        assert all(p.poll() is None for p in procs)
+        raise RuntimeError("boom")
+    assert all(p.returncode is not None for p in procs)
+    # a benchmark killed with SIGKILL cannot clean up: its orphaned neighbours notice and exit
+    code = ("import os, time\nfrom asv_gym.benchmark import busy_neighbours\n"
+            "with busy_neighbours(1) as p:\n    print(p[0].pid, flush=True)\n    os.kill(os.getpid(), 9)\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
+    res = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True, text=True, timeout=60)
+    assert res.returncode == -9
+    pid = int(res.stdout.split()[0])
+    import time
+
+    for _ in range(300):  # polls for up to 30 s on a loaded machine; it exits within milliseconds
+        if pid not in _spinners():
+            break
+        time.sleep(0.1)
+    assert pid not in _spinners()

@@ -110,3 +110,14 @@ def test_trainer_uses_the_shared_torch_thread_set_up():
     """train/trainer.py calls configure_torch_threads instead of its own torch.set_num_threads(1)."""
     src = (REPO / "train" / "trainer.py").read_text()
     assert "configure_torch_threads()" in src and "torch.set_num_threads(" not in src
+
+
+def test_vector_env_runs_serial_when_numba_has_one_thread():
+    """With one numba thread the parallel kernel is only overhead (failed before: N >= 256 always parallel)."""
+    code = textwrap.dedent("""
+        import asv_gym
+        from asv_gym.envs import core
+        print("KERNEL", asv_gym.ASVTrackingVectorEnv(512).core._step_kernel is core._env_step_parallel)
+    """)
+    assert _lines(_python(code, NUMBA_NUM_THREADS="1"), "KERNEL") == ["False"]
+    assert _lines(_python(code, NUMBA_NUM_THREADS="2"), "KERNEL") == ["True"]
