@@ -119,50 +119,137 @@ def _as_tuple(x: Any) -> tuple:
     return (x,)
 
 
+MAX_PHYSICS_DT_S = 0.05  # RK4 stability and wave sampling (asv_gym/physics/simulator.py)
+# initial_state ranges: offsets within max_distance_m (checked separately); a heading error is
+# an angle; the speed from rest to twice the hull's full-thrust calm-water speed (~2.4 m/s)
+INITIAL_HEADING_RANGE_RAD = (-math.pi, math.pi)
+INITIAL_SPEED_RANGE_M_S = (0.0, 5.0)
+
+
+def check_real(name: str, v: Any) -> float:
+    """``v`` as a float; bools, strings and other non-numbers raise TypeError naming ``name``."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} = {v!r} must be a real number, not {type(v).__name__}")
+    return float(v)
+
+
+def check_range(name: str, v: Any, lo: float, hi: float, unit: str = "") -> float:
+    """``check_real`` and finite within [lo, hi] (ValueError naming the value given and the range)."""
+    x = check_real(name, v)
+    if not (math.isfinite(x) and lo <= x <= hi):
+        raise ValueError(f"{name} = {v!r}{unit} must be in [{lo}, {hi}]")
+    return x
+
+
+def canonical_sea_state(sea_state: Any) -> int | str:
+    """The one rule for ``sea_state`` values: a WMO code 0-6 as an int (numpy ints too), as an
+    integral float (``3.0``, as YAML or JSON may give it) or as its string (``"3"``, as a CLI
+    gives it), or a preset name (``"paper"``, ``"paper_consistent"``). Returns the int code or
+    the name; anything else raises ValueError (bools, ``3.5``, unknown names) or TypeError."""
+    if isinstance(sea_state, (float, np.floating)):
+        if not (math.isfinite(sea_state) and float(sea_state).is_integer()):
+            raise ValueError(f"unknown sea state {sea_state!r}; valid: WMO codes 0-6 (integral floats too) or "
+                             "'paper', 'paper_consistent'")
+        sea_state = int(sea_state)
+    if not isinstance(sea_state, (int, np.integer, str, bool, np.bool_)):
+        raise TypeError(f"sea_state {sea_state!r} must be a WMO code 0-6 or a preset name, "
+                        f"not {type(sea_state).__name__}")
+    get_sea_state(sea_state)  # bools and unknown codes or names: ValueError
+    if isinstance(sea_state, str):
+        return int(sea_state) if sea_state.isdigit() else sea_state
+    return int(sea_state)
+
+
 def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str = "rudder",
                 control_dt: float = 0.1, physics_dt: float = 0.05, episode_s: float = 120.0,
                 cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
                 preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                 params: KayakParams | None = None, reward: RewardWeights | None = None,
                 reference_timing: str | None = None) -> TrackingConfig:
-    """Validate the env's keyword arguments; every bad value raises ValueError naming it.
+    """Validate the env's keyword arguments: a bad value raises ValueError naming it, a wrong
+    type (a bool or string for a number, a dict for ``params``) TypeError.
 
     ``reference_timing`` None picks "hull" for ``action_mode="rudder"`` and "clock" otherwise.
     """
     seas = _as_tuple(sea_state)
     if not seas:
         raise ValueError("sea_state: empty list; give a WMO code 0-6, 'paper' or 'paper_consistent'")
-    for s in seas:
-        get_sea_state(s)
+    seas = tuple(canonical_sea_state(s) for s in seas)
     trajs = _as_tuple(trajectory)
     if not trajs:
         raise ValueError("trajectory: empty list")
     for t in trajs:
+        if not isinstance(t, str):
+            raise TypeError(f"trajectory {t!r} must be a name (str), not {type(t).__name__}")
         check_trajectory_name(t)
     if action_mode not in ACTION_MODES:
         raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
     for name, v, lo, hi in (("control_dt", control_dt, 1e-3, 1.0), ("episode_s", episode_s, 1.0, 3600.0),
                             ("cruise_thrust", cruise_thrust, 0.05, 1.0), ("max_distance_m", max_distance_m, 1.0, 1e3),
                             ("preview_dt_s", preview_dt_s, 0.1, 30.0)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
-            raise ValueError(f"{name} = {v!r} must be in [{lo}, {hi}]")
+        check_range(name, v, lo, hi)
+    if isinstance(n_preview, (bool, np.bool_)) or not isinstance(n_preview, (int, np.integer, float, np.floating)):
+        raise TypeError(f"n_preview = {n_preview!r} must be an integer in [0, 20], not {type(n_preview).__name__}")
     if not (isinstance(n_preview, (int, np.integer)) and 0 <= n_preview <= 20):
         raise ValueError(f"n_preview = {n_preview!r} must be an integer in [0, 20]")
-    if wave_direction_rad is not None and not math.isfinite(wave_direction_rad):
-        raise ValueError(f"wave_direction_rad = {wave_direction_rad!r} must be finite or None (random)")
+    h = check_real("physics_dt", physics_dt)
+    if not (math.isfinite(h) and 0.0 < h <= MAX_PHYSICS_DT_S):
+        raise ValueError(f"physics_dt = {physics_dt!r} s must be in (0, {MAX_PHYSICS_DT_S}]")
+    wave_direction_rad = check_wave_direction(wave_direction_rad)
+    if params is not None and not isinstance(params, KayakParams):
+        raise TypeError(f"params must be a KayakParams, got {type(params).__name__}")
     if reward is not None and not isinstance(reward, RewardWeights):
         raise TypeError(f"reward must be a RewardWeights, got {type(reward).__name__}")
     if reference_timing is None:
         reference_timing = "hull" if action_mode == "rudder" else "clock"
     if reference_timing not in REFERENCE_TIMINGS:
         raise ValueError(f"unknown reference_timing {reference_timing!r}; valid: {', '.join(REFERENCE_TIMINGS)}")
-    physics_dt = min(physics_dt, control_dt)
+    physics_dt = min(h, float(control_dt))  # a physics step never longer than the control step
     return TrackingConfig(
         sea_state=seas, trajectory=trajs, action_mode=action_mode, control_dt=float(control_dt),
         physics_dt=float(physics_dt), episode_s=float(episode_s), cruise_thrust=float(cruise_thrust),
         max_distance_m=float(max_distance_m), n_preview=int(n_preview), preview_dt_s=float(preview_dt_s),
-        wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, params=params or KayakParams(),
-        reward=reward or RewardWeights())
+        wave_direction_rad=wave_direction_rad, reference_timing=reference_timing,
+        params=params if params is not None else KayakParams(),
+        reward=reward if reward is not None else RewardWeights())
+
+
+def check_wave_direction(v: Any, name: str = "wave_direction_rad") -> float | None:
+    """None (drawn per episode) or a finite angle in rad, as the constructor and ``reset`` take it."""
+    if v is None:
+        return None
+    x = check_real(name, v)
+    if not math.isfinite(x):
+        raise ValueError(f"{name} = {v!r} must be finite or None (random)")
+    return x
+
+
+def check_initial_state(user: Any, max_distance_m: float) -> dict[str, float]:
+    """``reset(options={"initial_state": ...})``: known keys, real numbers, each within its range."""
+    if not isinstance(user, dict):
+        raise TypeError(f"initial_state must be a dict with keys {', '.join(INITIAL_STATE_KEYS)}, "
+                        f"not {type(user).__name__}")
+    bad = set(user) - set(INITIAL_STATE_KEYS)
+    if bad:
+        raise ValueError(f"unknown initial_state key(s) {sorted(bad, key=str)}; valid: {', '.join(INITIAL_STATE_KEYS)}")
+    out = {}
+    within = f" m (must be within max_distance_m = {max_distance_m})"
+    ranges = {"along_track_m": (-max_distance_m, max_distance_m, within),
+              "cross_track_m": (-max_distance_m, max_distance_m, within),
+              "heading_error_rad": (*INITIAL_HEADING_RANGE_RAD, " rad"),
+              "speed_m_s": (*INITIAL_SPEED_RANGE_M_S, " m/s")}
+    for k, v in user.items():
+        x = check_real(f"initial_state[{k!r}]", v)
+        if not math.isfinite(x):
+            raise ValueError(f"initial_state[{k!r}] = {v!r} must be finite")
+        lo, hi, unit = ranges[k]
+        # offsets: strictly inside, the hull would start terminated on the boundary
+        inside = lo < x < hi if k in ("along_track_m", "cross_track_m") else lo <= x <= hi
+        if not inside:
+            brackets = f"({lo:g}, {hi:g})" if k in ("along_track_m", "cross_track_m") else f"[{lo:g}, {hi:g}]"
+            raise ValueError(f"initial_state[{k!r}] = {v!r} must be in {brackets}{unit}")
+        out[k] = x
+    return out
 
 
 @njit(cache=True, error_model="numpy")
@@ -394,9 +481,10 @@ class TrackingCore:
         scenario = options.get("scenario")
         if scenario is not None and scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario {scenario!r}; valid: {', '.join(SCENARIOS)}")
-        sea_name = options.get("sea_state", sea_choice)
+        sea_name = canonical_sea_state(options["sea_state"]) if "sea_state" in options else sea_choice
         traj_name = check_trajectory_name(options.get("trajectory", "line" if scenario == "paper" else traj_choice))
-        direction = options.get("wave_direction_rad", cfg.wave_direction_rad)
+        direction = (check_wave_direction(options["wave_direction_rad"], 'options["wave_direction_rad"]')
+                     if "wave_direction_rad" in options else cfg.wave_direction_rad)
         sea = sample_sea(sea_name, rng, cfg.params, direction)
         traj = self._traj_cache.get(traj_name)
         if traj is None:
@@ -409,16 +497,8 @@ class TrackingCore:
         if scenario == "paper":
             # paper sec. V.A: zeta(0) = [0, 0, pi/18], chi_1(0) = [0, 10, 0] off the x-axis line
             init.update(along_track_m=0.0, cross_track_m=10.0, heading_error_rad=math.pi / 18)
-        user = options.get("initial_state") or {}
-        bad = set(user) - set(INITIAL_STATE_KEYS)
-        if bad:
-            raise ValueError(f"unknown initial_state key(s) {sorted(bad)}; valid: {', '.join(INITIAL_STATE_KEYS)}")
-        for k, v in user.items():
-            if not math.isfinite(float(v)):
-                raise ValueError(f"initial_state[{k!r}] = {v!r} must be finite")
-            init[k] = float(v)
-        if abs(init["cross_track_m"]) >= cfg.max_distance_m or abs(init["along_track_m"]) >= cfg.max_distance_m:
-            raise ValueError(f"initial offset {init} must be within max_distance_m = {cfg.max_distance_m}")
+        user = options.get("initial_state")
+        init.update(check_initial_state(user if user is not None else {}, cfg.max_distance_m))
         rx, ry, rpsi = traj.table[0, R_X], traj.table[0, R_Y], traj.table[0, R_PSI]
         c, s = math.cos(rpsi), math.sin(rpsi)
         state = np.zeros(12)
@@ -490,8 +570,12 @@ class TrackingCore:
 
 
 def validate_actions(actions: Any, shape: Sequence[int]) -> np.ndarray:
-    """Actions as float64 of exactly ``shape``; NaN/inf or a wrong shape raise ValueError."""
-    a = np.asarray(actions, dtype=np.float64)
+    """Actions as float64 of exactly ``shape``; NaN/inf or a wrong shape raise ValueError, bools,
+    strings and other non-numbers TypeError (``np.array([True])`` is no steering command)."""
+    raw = np.asarray(actions)
+    if raw.dtype.kind not in "fiu":
+        raise TypeError(f"action {actions!r} must hold real numbers in [-1, 1], not {raw.dtype} values")
+    a = raw.astype(np.float64, copy=False)
     if a.shape != tuple(shape):
         raise ValueError(f"action of shape {a.shape} does not match the action space shape {tuple(shape)}")
     if not np.isfinite(a).all():

@@ -32,8 +32,8 @@ class ASVTrackingEnv(gym.Env):
     ``Box(-1, 1, (2,), float32)``, steering as above and thrust, where -1..1 maps linearly
     to 0..100 % of static thrust (no reverse). The steering actuator is rate limited
     (60 deg/s) and the thrust lags (0.3 s). Out-of-range values are clipped; NaN/inf or a
-    wrong shape raise ``ValueError``. A positive angle turns the hull to port (the thruster
-    is aft of the CG; paper eq. 9).
+    wrong shape raise ``ValueError``, bool or non-numeric actions ``TypeError``. A positive
+    angle turns the hull to port (the thruster is aft of the CG; paper eq. 9).
 
     ## Observation Space
 
@@ -70,8 +70,9 @@ class ASVTrackingEnv(gym.Env):
     U(-2, 2) m, cross-track U(-5, 5) m, heading error U(-30, 30) deg (with hull timing a
     start ahead of the path's origin is absorbed: the reference point starts at the hull's
     projection). ``reset`` options:
-    ``sea_state``, ``trajectory``, ``wave_direction_rad``, ``initial_state`` (a dict with
-    ``along_track_m``, ``cross_track_m``, ``heading_error_rad``, ``speed_m_s``) and
+    ``sea_state``, ``trajectory``, ``wave_direction_rad`` (finite), ``initial_state`` (a dict
+    with ``along_track_m`` and ``cross_track_m`` inside (-max_distance_m, max_distance_m),
+    ``heading_error_rad`` in [-pi, pi], ``speed_m_s`` in [0, 5]) and
     ``scenario="paper"``: the paper's sec. V.A simulation, zeta(0) = [0, 0, pi/18] and
     chi_1(0) = [0, 10, 0] from the straight line along the x-axis (10 m to starboard,
     heading 10 deg further away). The reset ``info["sea"]`` describes the drawn sea
@@ -89,7 +90,10 @@ class ASVTrackingEnv(gym.Env):
     action_mode="rudder", control_dt=0.1, episode_s=120.0, render_mode=None)``
 
     * ``sea_state``: WMO code 0-6, ``"paper"`` (literal 0.8 m / 0.5 Hz) or
-      ``"paper_consistent"``; a list draws one per episode (domain randomisation).
+      ``"paper_consistent"``; a list draws one per episode (domain randomisation). A code
+      may be an int (numpy ints too), an integral float (``3.0``) or its string (``"3"``);
+      all mean the same sea (``core.canonical_sea_state``). Numbers such as ``control_dt``
+      must be real numbers (a bool or a string is a ``TypeError``).
     * ``trajectory``: ``line``, ``circle``, ``lawnmower``, ``figure8``, ``random``,
       ``hover``, or a list of them.
     * ``action_mode``: ``"rudder"`` or ``"rudder_thrust"``.
@@ -146,7 +150,7 @@ class ASVTrackingEnv(gym.Env):
         core = self.core
         # fast path for the common case (an ndarray of the right shape); validate_actions
         # produces the precise errors
-        if type(action) is np.ndarray and action.shape == self._act_shape:
+        if type(action) is np.ndarray and action.shape == self._act_shape and action.dtype.kind == "f":
             a = action.tolist()
             if not all(map(math.isfinite, a)):
                 validate_actions(action, self._act_shape)

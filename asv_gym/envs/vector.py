@@ -10,7 +10,37 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..physics.params import KayakParams
-from .core import RewardWeights, TrackingCore, make_config, validate_actions
+from .core import RewardWeights, TrackingCore, check_real, make_config, validate_actions
+
+
+def _check_count(name: str, v: Any) -> int:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise TypeError(f"{name} = {v!r} must be an integer >= 1, not {type(v).__name__}")
+    if v < 1:
+        raise ValueError(f"{name} = {v!r} must be an integer >= 1")
+    return int(v)
+
+
+def _seed_list(seed: Any, n: int) -> list[int | None]:
+    """``reset(seed=...)``: an int s (sub-env i gets s + i) or a list of N ints / None, each >= 0."""
+    def ok(s: Any) -> bool:
+        return isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_))
+
+    if ok(seed):
+        seeds: list[Any] = [int(seed) + i for i in range(n)]
+    elif isinstance(seed, (list, tuple, np.ndarray)):
+        seeds = list(seed)
+        if len(seeds) != n:
+            raise ValueError(f"got {len(seeds)} seeds for {n} envs")
+    else:
+        raise TypeError(f"seed = {seed!r} must be None, a non-negative int or a list of {n} ints / None, "
+                        f"not {type(seed).__name__}")
+    for s in seeds:
+        if s is not None and not ok(s):
+            raise TypeError(f"seed {s!r} must be a non-negative int or None, not {type(s).__name__}")
+        if s is not None and s < 0:
+            raise ValueError(f"seed {s!r} must be a non-negative int")
+    return seeds
 
 
 class ASVTrackingVectorEnv(VectorEnv):
@@ -27,6 +57,8 @@ class ASVTrackingVectorEnv(VectorEnv):
       shorter (as ``gym.make``'s TimeLimit over the single env). The env truncates by
       itself (``make_vec`` adds no TimeLimit).
 
+    Rendering: ``render()`` returns a tuple of one frame per sub-env.
+
     Seeding: ``reset(seed=s)`` seeds sub-env i with ``s + i``, so it reproduces a single
     ``ASVTrackingEnv`` reset with seed ``s + i``, autoresets included. Infos are batched
     arrays with gymnasium's ``_key`` masks.
@@ -42,16 +74,14 @@ class ASVTrackingVectorEnv(VectorEnv):
                  params: KayakParams | None = None, reward: RewardWeights | None = None,
                  reference_timing: str | None = None, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  max_episode_steps: int | None = None, render_mode: str | None = None) -> None:
-        if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
-            raise ValueError(f"num_envs = {num_envs!r} must be an integer >= 1")
+        _check_count("num_envs", num_envs)
         if max_episode_steps is not None:
-            if not (isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1):
-                raise ValueError(f"max_episode_steps = {max_episode_steps!r} must be an integer >= 1")
-            limit_s = max_episode_steps * control_dt
+            _check_count("max_episode_steps", max_episode_steps)
+            limit_s = max_episode_steps * check_real("control_dt", control_dt)
             if episode_s is None:
                 episode_s = limit_s
-            elif isinstance(episode_s, (int, float)):  # anything else: make_config names it
-                episode_s = min(episode_s, limit_s)
+            else:
+                episode_s = min(check_real("episode_s", episode_s), limit_s)
         elif episode_s is None:
             episode_s = 120.0  # the single env's default
         try:
@@ -77,7 +107,7 @@ class ASVTrackingVectorEnv(VectorEnv):
         self._generators: list[np.random.Generator] = [np.random.default_rng() for _ in range(self.num_envs)]
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         self._needs_reset = True
-        self._renderer = None
+        self._renderers: list | None = None
 
     @property
     def np_random_seeds(self) -> list[np.random.Generator]:
@@ -93,9 +123,7 @@ class ASVTrackingVectorEnv(VectorEnv):
         if mask.shape != (self.num_envs,):
             raise ValueError(f"reset_mask of shape {mask.shape} must have shape ({self.num_envs},)")
         if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"got {len(seeds)} seeds for {self.num_envs} envs")
+            seeds = _seed_list(seed, self.num_envs)
             for i, s in enumerate(seeds):
                 if mask[i] and s is not None:
                     self._generators[i], _ = seeding.np_random(int(s))
@@ -105,8 +133,9 @@ class ASVTrackingVectorEnv(VectorEnv):
         self.core.observe()
         self._autoreset[idx] = False
         self._needs_reset = False
-        if self._renderer is not None:
-            self._renderer.reset(self.core, 0)
+        if self._renderers is not None:
+            for i in idx:
+                self._renderers[i].reset(self.core, int(i))
         info = self.core.batch_info()
         info["sea"] = self._sea_info()
         info["trajectory"] = np.array(self.core.trajectory_names, dtype=object)
@@ -152,8 +181,15 @@ class ASVTrackingVectorEnv(VectorEnv):
             info["final_info"] = final_info
             info["_final_info"] = done.copy()
         self._autoreset = done
-        if self._renderer is not None:
-            self._renderer.record(core, 0)
+        if self._renderers is not None:
+            restarted = set(reset_now.tolist())
+            if mode == AutoresetMode.SAME_STEP:
+                restarted |= set(np.flatnonzero(done).tolist())
+            for i, r in enumerate(self._renderers):
+                if i in restarted:
+                    r.reset(core, i)
+                else:
+                    r.record(core, i)
         info["sea"] = self._sea_info()
         return core.obs.copy(), rewards, terminated, truncated, self._masked(info)
 
@@ -171,14 +207,21 @@ class ASVTrackingVectorEnv(VectorEnv):
             out[f"_{k}"] = m.copy()
         return out
 
-    def render(self):
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One (400, 400, 3) uint8 top view per sub-env, a tuple (gymnasium's VectorEnv
+        convention, as ``SyncVectorEnv``); None without ``render_mode``.
+
+        The wakes are recorded from the first ``render`` call on (every step then records
+        all N sub-envs: about 1 us each; each frame takes about 1.5 ms to draw).
+        """
         if self.render_mode is None:
             return None
         from ..rendering import TopViewRenderer
-        if self._renderer is None:
-            self._renderer = TopViewRenderer()
-            self._renderer.reset(self.core, 0)
-        return self._renderer.draw(self.core, 0)
+        if self._renderers is None:
+            self._renderers = [TopViewRenderer() for _ in range(self.num_envs)]
+            for i, r in enumerate(self._renderers):
+                r.reset(self.core, i)
+        return tuple(r.draw(self.core, i) for i, r in enumerate(self._renderers))
 
     def close_extras(self, **kwargs: Any) -> None:
-        self._renderer = None
+        self._renderers = None

@@ -151,3 +151,113 @@ def test_bad_reset_option_raises_value_error_naming_it(vector, options, pattern)
     env = ASVTrackingVectorEnv(2) if vector else ASVTrackingEnv()
     with pytest.raises(ValueError, match=pattern):
         env.reset(seed=0, options=options)
+
+
+# ---------------------------------------------------------------- issue 9 sec. 5
+# Each test below failed before the fix (the values were accepted, or raised a Python-internals
+# message); a few cases that already held (reward={}, a short seed list, sea_state=3.5) sit beside them.
+@pytest.mark.parametrize(("kwargs", "pattern"), [
+    ({"control_dt": True}, r"control_dt = True must be a real number, not bool"),
+    ({"episode_s": True}, r"episode_s = True must be a real number, not bool"),
+    ({"episode_s": "120"}, r"episode_s = '120' must be a real number, not str"),
+    ({"cruise_thrust": np.bool_(True)}, r"cruise_thrust = np.True_ must be a real number"),
+    ({"n_preview": True}, r"n_preview = True must be an integer in \[0, 20\], not bool"),
+    ({"n_preview": "5"}, r"n_preview = '5' must be an integer"),
+    ({"physics_dt": "0.05"}, r"physics_dt = '0.05' must be a real number, not str"),
+    ({"wave_direction_rad": True}, r"wave_direction_rad = True must be a real number"),
+    ({"wave_direction_rad": "north"}, r"wave_direction_rad = 'north' must be a real number"),
+    ({"params": {}}, r"params must be a KayakParams, got dict"),
+    ({"reward": {}}, r"reward must be a RewardWeights, got dict"),
+    ({"sea_state": None}, r"sea_state None must be a WMO code 0-6 or a preset name, not NoneType"),
+    ({"trajectory": 3}, r"trajectory 3 must be a name \(str\), not int"),
+])
+@pytest.mark.parametrize("cls", [ASVTrackingEnv, ASVTrackingVectorEnv])
+def test_wrong_types_raise_type_error_naming_the_argument(cls, kwargs, pattern):
+    with pytest.raises(TypeError, match=pattern):
+        cls(**kwargs)
+
+
+@pytest.mark.parametrize("cls", [ASVTrackingEnv, ASVTrackingVectorEnv])
+def test_physics_dt_message_shows_the_value_given(cls):
+    # before: "physics_dt = 0.1 s must be in (0, 0.05]", the value after clamping to control_dt
+    with pytest.raises(ValueError, match=re.escape("physics_dt = 0.2 s must be in (0, 0.05]")):
+        cls(physics_dt=0.2)
+    with pytest.raises(ValueError, match=re.escape("physics_dt = nan s must be in (0, 0.05]")):
+        cls(physics_dt=math.nan)
+
+
+@pytest.mark.parametrize("same", [3, "3", 3.0, np.int64(3), np.float32(3.0)])
+def test_one_rule_for_sea_state_values(same):
+    """An int code, its string and an integral float are one sea (before: 3.0 was rejected)."""
+    ref = ASVTrackingEnv(sea_state=3)
+    env = ASVTrackingEnv(sea_state=same)
+    assert env.config.sea_state == (3,) and type(env.config.sea_state[0]) is int
+    o1, i1 = ref.reset(seed=5)
+    o2, i2 = env.reset(seed=5)
+    assert np.array_equal(o1, o2) and i1["sea"] == i2["sea"]
+    _, i3 = ref.reset(seed=5, options={"sea_state": same})
+    assert i3["sea"] == i1["sea"]
+    assert ASVTrackingEnv(sea_state=["paper", 2.0]).config.sea_state == ("paper", 2)
+
+
+@pytest.mark.parametrize(("options", "exc", "pattern"), [
+    ({"wave_direction_rad": math.nan}, ValueError, r'options\["wave_direction_rad"\] = nan must be finite'),
+    ({"wave_direction_rad": math.inf}, ValueError, r'options\["wave_direction_rad"\] = inf must be finite'),
+    ({"wave_direction_rad": "east"}, TypeError, r"must be a real number, not str"),
+    ({"initial_state": {"speed_m_s": 1e6}}, ValueError,
+     re.escape("initial_state['speed_m_s'] = 1000000.0 must be in [0, 5] m/s")),
+    ({"initial_state": {"speed_m_s": -50}}, ValueError,
+     re.escape("initial_state['speed_m_s'] = -50 must be in [0, 5]")),
+    ({"initial_state": {"heading_error_rad": 1e300}}, ValueError,
+     re.escape("initial_state['heading_error_rad'] = 1e+300 must be in [-3.14159, 3.14159] rad")),
+    ({"initial_state": {"along_track_m": -50.0}}, ValueError,
+     re.escape("initial_state['along_track_m'] = -50.0 must be in (-50, 50) m")),
+    ({"initial_state": {"cross_track_m": True}}, TypeError, r"initial_state\['cross_track_m'\] = True must be a real"),
+    ({"initial_state": {"cross_track_m": "1"}}, TypeError, r"must be a real number, not str"),
+    ({"initial_state": [1.0]}, TypeError, r"initial_state must be a dict"),
+    ({"sea_state": 3.5}, ValueError, r"unknown sea state 3.5"),
+    ({"sea_state": None}, TypeError, r"sea_state None must be"),
+])
+@pytest.mark.parametrize("vector", [False, True])
+def test_bad_reset_options_are_rejected_like_the_constructor(vector, options, exc, pattern):
+    env = ASVTrackingVectorEnv(2) if vector else ASVTrackingEnv()
+    with pytest.raises(exc, match=pattern):
+        env.reset(seed=0, options=options)
+
+
+def test_a_valid_wave_direction_and_initial_speed_in_reset_are_used():
+    env = ASVTrackingEnv(sea_state=3)
+    obs, info = env.reset(seed=0, options={"wave_direction_rad": 1.0, "initial_state": {"speed_m_s": 0.0}})
+    assert info["sea"]["direction_rad"] == 1.0 and info["speed"] < 0.2  # at rest but for the wave orbital motion
+
+
+@pytest.mark.parametrize("action", [np.array([True]), [True], np.array(["0.1"]), np.array([None])])
+@pytest.mark.parametrize("vector", [False, True])
+def test_bool_and_non_numeric_actions_raise_type_error(vector, action):
+    env = ASVTrackingVectorEnv(1) if vector else ASVTrackingEnv()
+    env.reset(seed=0)
+    a = np.asarray(action).reshape(1, 1) if vector else action
+    with pytest.raises(TypeError, match="must hold real numbers in \\[-1, 1\\]"):
+        env.step(a)
+    env.step(np.zeros((1, 1) if vector else 1, np.int64))  # integer actions are numbers: fine
+
+
+@pytest.mark.parametrize(("seed", "exc", "pattern"), [
+    (1.5, TypeError, r"seed = 1.5 must be None, a non-negative int or a list of 2 ints / None, not float"),
+    (True, TypeError, r"seed = True must be None"),
+    ("7", TypeError, r"seed = '7' must be None"),
+    ([0, 1.5], TypeError, r"seed 1.5 must be a non-negative int or None, not float"),
+    ([0, -1], ValueError, r"seed -1 must be a non-negative int"),
+    ([0], ValueError, r"got 1 seeds for 2 envs"),
+])
+def test_vector_env_bad_seed_gets_a_clear_message(seed, exc, pattern):
+    env = ASVTrackingVectorEnv(2)
+    with pytest.raises(exc, match=pattern):
+        env.reset(seed=seed)
+
+
+def test_vector_env_counts_reject_bools():
+    with pytest.raises(TypeError, match="num_envs = True must be an integer >= 1, not bool"):
+        ASVTrackingVectorEnv(True)
+    with pytest.raises(TypeError, match="max_episode_steps = 2.0 must be an integer"):
+        ASVTrackingVectorEnv(2, max_episode_steps=2.0)

@@ -68,17 +68,30 @@ def test_render_without_render_mode_returns_none():
     assert venv.render() is None
 
 
-def test_vector_env_renders_sub_env_zero():
+def test_vector_env_renders_one_frame_per_sub_env():
+    """gymnasium's VectorEnv convention: a tuple of per-env frames (failed before: one frame, sub-env 0).
+
+    Sub-env i reset with seed s + i is the single env reset with seed s + i, so its frame
+    must be that env's frame pixel for pixel, wake included.
+    """
     venv = ASVTrackingVectorEnv(3, render_mode="rgb_array", sea_state=0)
-    single = ASVTrackingEnv(render_mode="rgb_array", sea_state=0)
+    singles = [ASVTrackingEnv(render_mode="rgb_array", sea_state=0) for _ in range(3)]
     venv.reset(seed=4)
-    single.reset(seed=4)
+    for i, env in enumerate(singles):
+        env.reset(seed=4 + i)
+    venv.render()
+    for env in singles:
+        env.render()
     for _ in range(10):
-        venv.step(np.zeros((3, 1), np.float32))
-        single.step(np.zeros(1, np.float32))
-    frame = venv.render()
-    assert frame.dtype == np.uint8 and frame.shape == (400, 400, 3)
-    assert np.array_equal(frame, single.render())
+        venv.step(np.full((3, 1), 0.3, np.float32))
+        for env in singles:
+            env.step(np.full(1, 0.3, np.float32))
+    frames = venv.render()
+    assert isinstance(frames, tuple) and len(frames) == 3
+    for frame, env in zip(frames, singles, strict=True):
+        assert frame.dtype == np.uint8 and frame.shape == (400, 400, 3)
+        assert np.array_equal(frame, env.render())
+    assert not np.array_equal(frames[0], frames[1])  # different seeds, different starts
 
 
 def test_rendering_env_pickles_and_renders_after():
