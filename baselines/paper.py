@@ -169,27 +169,36 @@ def plot_fig6(res: dict[str, Any], path: str) -> None:
 
 
 def _fmt(x: np.ndarray) -> str:
+    """Mean and max over the seeds that got there, and "(n)" for the n that never did (19 chars)."""
     finite = x[np.isfinite(x)]
     never = int((~np.isfinite(x)).sum())
-    s = f"mean {finite.mean():5.1f} max {finite.max():5.1f}" if len(finite) else "never"
-    return s + (f" (never: {never})" if never else "")
+    s = f"{finite.mean():6.1f}{finite.max():7.1f}" if len(finite) else f"{'never':>13}"
+    return f"{s}{f'({never})' if never else '':>6}"
 
 
 def summary_lines(results: Sequence[dict[str, Any]]) -> list[str]:
-    lines = [f"{'sea':>18} | first |e|<1 m [s]      | stays |e|<1 m from [s] | within 0.5 m: mean/min/pooled"]
+    """The terminal table, at most 80 columns wide."""
+    t = f"{'mean':>6}{'max':>7}{'(nev)':>6}"
+    lines = [f"{'':16} {'first |e| < 1 m, s':>19} {'|e| < 1 m from, s':>19} {'within 0.5 m (frac.)':>22}",
+             f"{'sea':16} {t} {t} {'mean':>7}{'min':>7}{'pooled':>8}"]
     for res in results:
         m = res["metrics"]
         f = m["frac_within_0p5"]
-        lines.append(f"{res['sea']!r:>18} | {_fmt(m['first_below_1m_s']):22s} | {_fmt(m['settle_1m_s']):22s} | "
-                     f"{f.mean():.3f} / {f.min():.3f} / {m['pooled_frac_within_0p5']:.3f}")
+        lines.append(f"{str(res['sea']):16} {_fmt(m['first_below_1m_s'])} {_fmt(m['settle_1m_s'])} "
+                     f"{f.mean():7.3f}{f.min():7.3f}{m['pooled_frac_within_0p5']:8.3f}")
+    lines.append("(nev): seeds that never got there; mean and max over the others")
     return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m baselines.paper", description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default="reports/paper", help="output directory (created)")
-    parser.add_argument("--seeds", type=int, default=10, help="number of wave seeds per sea")
-    parser.add_argument("--controller", default="lyapunov", choices=BASELINE_NAMES)
+    parser = argparse.ArgumentParser(prog="python -m baselines.paper", description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--out", default="reports/paper", metavar="DIR",
+                        help="output directory (created): fig5_<sea>.png, fig6_<sea>.png, summary.json")
+    parser.add_argument("--seeds", type=int, default=10, metavar="N",
+                        help="number of wave seeds per sea (the held-out test seeds of asv_gym.seeds)")
+    parser.add_argument("--controller", default="lyapunov", choices=BASELINE_NAMES,
+                        help="baseline controller to run")
     args = parser.parse_args(argv)
     if args.seeds < 1:
         parser.error("--seeds must be >= 1")

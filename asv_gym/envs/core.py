@@ -259,7 +259,15 @@ def _wrap(a):
 
 @njit(cache=True, error_model="numpy")
 def _ref_at(ref, i, s, ds):
-    """Linear interpolation of vehicle i's reference table at arc length s."""
+    """Linear interpolation of vehicle i's reference table at arc length s.
+
+    Before the start (s < 0, a hull that starts behind the path's origin under hull timing)
+    the path continues straight back along its initial heading, so the reference point is
+    the hull's projection there too; past the end it stays at the last point.
+    """
+    if s < 0.0:
+        p0 = ref[i, 0, 2]
+        return ref[i, 0, 0] + s * math.cos(p0), ref[i, 0, 1] + s * math.sin(p0), p0, 0.0
     n = ref.shape[1]
     f = s / ds
     j = int(f)
@@ -511,7 +519,9 @@ class TrackingCore:
         self.ref_speed[i] = traj.speed_m_s
         self.steps[i] = 0
         self.t[i] = 0.0
-        self.arc[i] = 0.0
+        # hull timing: a start behind the origin is absorbed too (the reference point starts
+        # at the hull's projection on the path's straight backward extension, see _ref_at)
+        self.arc[i] = min(0.0, init["along_track_m"]) if cfg.reference_timing == "hull" else 0.0
         advance_reference(i, self.sim.buf, self.ref, self.consts)
         self.sim.buf[i, E_PREV_ALPHA] = 0.0
         self.seas[i] = sea

@@ -67,9 +67,10 @@ class ASVTrackingEnv(gym.Env):
     ## Starting State
 
     The hull starts at the cruise speed, near the reference's start: along-track offset
-    U(-2, 2) m, cross-track U(-5, 5) m, heading error U(-30, 30) deg (with hull timing a
-    start ahead of the path's origin is absorbed: the reference point starts at the hull's
-    projection). ``reset`` options:
+    U(-2, 2) m, cross-track U(-5, 5) m, heading error U(-30, 30) deg (with hull timing the
+    along-track offset is absorbed: the reference point starts at the hull's projection on
+    the path, which for a start behind the path's origin is its straight backward extension,
+    so the first tracking error is the cross-track offset). ``reset`` options:
     ``sea_state``, ``trajectory``, ``wave_direction_rad`` (finite), ``initial_state`` (a dict
     with ``along_track_m`` and ``cross_track_m`` inside (-max_distance_m, max_distance_m),
     ``heading_error_rad`` in [-pi, pi], ``speed_m_s`` in [0, 5]) and

@@ -354,3 +354,24 @@ def test_domain_randomisation_draws_from_the_lists():
     assert {c for c, _ in seen} == {2, 4} and {t for _, t in seen} == {"circle", "figure8"}
     _, info = env.reset(seed=0, options={"sea_state": 5, "trajectory": "lawnmower"})
     assert info["sea"]["code"] == 5 and info["trajectory"] == "lawnmower"
+
+
+@pytest.mark.parametrize("along", [-2.0, -0.5, 1.5])
+@pytest.mark.parametrize("trajectory", ["line", "circle"])
+def test_hull_timing_absorbs_a_start_behind_or_ahead_of_the_origin(along, trajectory):
+    """Issue 9 sec. 6 (failed before for along < 0: the reference point stayed at the path's
+    origin, so the tracking error was hypot(along, cross), 3.67 against 3.20 m of cross-track
+    error in README's snippet). The projection is exact for the straight backward extension;
+    on the circle the Newton projection leaves O(1e-3) m (curvature 1/30 m^-1)."""
+    env = ASVTrackingEnv(sea_state=0, trajectory=trajectory)
+    _, info = env.reset(seed=0, options={"initial_state": {"along_track_m": along, "cross_track_m": 3.0,
+                                                           "heading_error_rad": 0.0}})
+    assert abs(info["along_track_error"]) < 1e-2
+    assert info["tracking_error"] == pytest.approx(abs(info["cross_track_error"]), abs=1e-2)
+    for _ in range(20):
+        _, _, _, _, info = env.step(np.zeros(1, np.float32))
+        assert info["tracking_error"] == pytest.approx(abs(info["cross_track_error"]), abs=2e-2)
+    # clock timing keeps the time-parameterised reference: the offset stays in the error
+    clock = ASVTrackingEnv(sea_state=0, reference_timing="clock")
+    _, info = clock.reset(seed=0, options={"initial_state": {"along_track_m": along, "cross_track_m": 3.0}})
+    assert info["along_track_error"] == pytest.approx(along, abs=1e-9)

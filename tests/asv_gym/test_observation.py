@@ -91,8 +91,11 @@ def test_preview_rotates_with_the_hull_and_heading_error_sign():
 
 def test_circle_curvature_is_positive_to_starboard():
     env = ASVTrackingEnv(sea_state=0, trajectory="circle")
-    obs, _ = env.reset(seed=0)
+    obs, _ = env.reset(seed=0, options={"initial_state": {"along_track_m": 0.5}})
     assert decode_observation(obs)["reference_curvature"] == pytest.approx(1 / 30)
+    # behind the origin the reference is the path's straight backward extension (hull timing)
+    obs, _ = env.reset(seed=0, options={"initial_state": {"along_track_m": -0.5}})
+    assert decode_observation(obs)["reference_curvature"] == 0.0
 
 
 def test_positive_steering_turns_the_hull_to_port():

@@ -68,3 +68,24 @@ def test_paper_cli_writes_figures(tmp_path):
     for n in names:
         if n.endswith(".png"):
             assert (tmp_path / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_paper_summary_fits_80_columns_and_help_shows_defaults(capsys):
+    """Issue 9 sec. 6 (failed before: 101-column lines, cut at 80 in a terminal; --help without defaults)."""
+    import pytest
+
+    from baselines.paper import main, summary_lines
+
+    res = [{"sea": s, "metrics": {"first_below_1m_s": np.array([13.5, np.inf, 120.0]),
+                                  "settle_1m_s": np.array([np.inf, np.inf, np.inf]),
+                                  "frac_within_0p5": np.array([0.88, 0.5, 1.0]), "pooled_frac_within_0p5": 0.79}}
+           for s in (0, "paper", "paper_consistent")]
+    lines = summary_lines(res)
+    assert max(map(len, lines)) <= 80
+    assert [ln.split()[0] for ln in lines[2:5]] == ["0", "paper", "paper_consistent"]
+    assert lines[2].split()[1:4] == ["66.8", "120.0", "(1)"]  # mean of 13.5 and 120 and "never" in lines[2] and "(3)" in lines[2]
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    assert "(default: 10)" in out and "(default: reports/paper)" in out and "(default: lyapunov)" in out
