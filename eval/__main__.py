@@ -105,7 +105,12 @@ def publish(tmp: Path, out: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
-def print_summary(ev: Any) -> None:
+def print_summary(ev: Any, width: int | None = None) -> None:
+    """The RMS tables on stdout, at most ``width`` columns (the terminal's; 80 when piped).
+
+    Sea states that do not fit beside each other go into further tables with the policy
+    column repeated, so no cell or policy name is ever cut.
+    """
     from rich.console import Console
     from rich.table import Table
 
@@ -113,19 +118,36 @@ def print_summary(ev: Any) -> None:
 
     cfg = ev.config
     by = {(r["policy"], r["sea_state"], r["trajectory"]): r for r in ev.records}
-    console = Console()
-    if not console.is_terminal:  # piped: no wrapping of the CI cells at 80 columns
-        console = Console(width=max(80, 12 + 22 * len(cfg["sea_states"])))
+    console = Console(width=width) if width is not None else Console()
+    width = console.width
+    names = [p["name"] for p in cfg["policies"]]
+    name_w = max(len("policy"), *map(len, names))
     for traj in cfg["trajectories"]:
         for title, key, ci_key in (("RMS tracking error (m)", "rms_error_m", "rms_error_ci95"),
                                    ("RMS cross-track error (m)", "rms_cross_track_m", "rms_cross_track_ci95")):
-            table = Table(title=f"{title}, trajectory '{traj}': mean [95 % CI] over {cfg['episodes']} episodes")
-            table.add_column("policy")
+            cells = {(n, s): fmt_ci(by[(n, s, traj)], key, ci_key) for n in names for s in cfg["sea_states"]}
+            col_w = {s: max(len(sea_label(s)), *(len(cells[(n, s)]) for n in names)) for s in cfg["sea_states"]}
+            # a rich table with box borders takes 3 columns per cell plus 1
+            chunks: list[list[Any]] = [[]]
+            used = name_w + 4
             for s in cfg["sea_states"]:
-                table.add_column(sea_label(s), justify="right")
-            for p in cfg["policies"]:
-                table.add_row(p["name"], *[fmt_ci(by[(p["name"], s, traj)], key, ci_key) for s in cfg["sea_states"]])
-            console.print(table)
+                if chunks[-1] and used + col_w[s] + 3 > width:
+                    chunks.append([])
+                    used = name_w + 4
+                chunks[-1].append(s)
+                used += col_w[s] + 3
+            for k, seas in enumerate(chunks):
+                part = f" ({k + 1}/{len(chunks)})" if len(chunks) > 1 else ""
+                # the title on its own line: as a table title it would wrap to the table's width
+                console.print(f"{title}, trajectory '{traj}': mean [95 % CI] over {cfg['episodes']} episodes{part}",
+                              style="italic", highlight=False)
+                table = Table()
+                table.add_column("policy", no_wrap=True, min_width=name_w)
+                for s in seas:
+                    table.add_column(sea_label(s), justify="right", no_wrap=True, min_width=col_w[s])
+                for n in names:
+                    table.add_row(n, *[cells[(n, s)] for s in seas])
+                console.print(table)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -83,7 +83,8 @@ def test_paper_summary_fits_80_columns_and_help_shows_defaults(capsys):
     lines = summary_lines(res)
     assert max(map(len, lines)) <= 80
     assert [ln.split()[0] for ln in lines[2:5]] == ["0", "paper", "paper_consistent"]
-    assert lines[2].split()[1:4] == ["66.8", "120.0", "(1)"]  # mean of 13.5 and 120 and "never" in lines[2] and "(3)" in lines[2]
+    assert lines[2].split()[1:4] == ["66.8", "120.0", "(1)"]  # mean of 13.5 and 120
+    assert "never" in lines[2] and "(3)" in lines[2]
     with pytest.raises(SystemExit) as e:
         main(["--help"])
     assert e.value.code == 0

@@ -162,3 +162,34 @@ def test_existing_report_is_replaced_and_other_folders_are_refused(tmp_path: Pat
     assert run_main(["--policies", "los_pid", "--out", str(precious), *SMALL_ARGS]) == 2
     assert "refusing" in capsys.readouterr().err
     assert (precious / "notes.txt").read_text() == "keep me"
+
+
+def test_summary_tables_fit_the_terminal_without_cutting_names(capsys):
+    """Issue 9 sec. 6 (failed before: at 80 columns rich cut the cells, 'lyapu…', 'pape…')."""
+    from types import SimpleNamespace
+
+    from eval.__main__ import print_summary
+
+    seas = [0, 1, 2, 3, 4, 5, "paper", "paper_consistent"]
+    names = ["lyapunov", "los_pid", "ppo", "sac"]
+    records = [{"policy": p, "sea_state": s, "trajectory": "line", "rms_error_m": 0.5 + 0.01 * i,
+                "rms_error_ci95": [0.38, 0.77], "rms_cross_track_m": 0.45, "rms_cross_track_ci95": [0.3, 0.6]}
+               for i, (p, s) in enumerate((p, s) for p in names for s in seas)]
+    ev = SimpleNamespace(config={"sea_states": seas, "trajectories": ["line"], "episodes": 20,
+                                 "policies": [{"name": n} for n in names]}, records=records)
+    for width in (80, 120):
+        print_summary(ev, width=width)
+        out = capsys.readouterr().out
+        lines = out.splitlines()
+        assert max(map(len, lines)) <= width
+        assert "…" not in out
+        for n in names:  # every policy name in full
+            assert f" {n} " in out
+        for s in ("WMO 0", "WMO 5", "paper", "paper_consistent"):
+            assert s in out
+        assert "0.50 [0.38, 0.77]" in out and "0.57 [0.38, 0.77]" in out
+    # 80 columns: the 8 sea states split over several tables, each with all 4 policies
+    print_summary(ev, width=80)
+    out = capsys.readouterr().out
+    n_tables = out.count("RMS tracking error") + out.count("RMS cross-track error")
+    assert n_tables > 2 and out.count(" lyapunov ") == n_tables
