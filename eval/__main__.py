@@ -50,6 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, metavar="OFFSET", help="offset into the test seeds (default 0)")
     p.add_argument("--episode-s", type=float, default=120.0, metavar="S", help="episode length in s (default 120)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--log-hist", action="store_true",
+                   help="logarithmic count axis on the error histograms, so the tail is visible (default: linear)")
     return p
 
 
@@ -191,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700
-        write_report(ev, tmp, "python -m eval" + ("" if not argv else " " + shlex.join(argv)))
+        write_report(ev, tmp, "python -m eval" + ("" if not argv else " " + shlex.join(argv)), log_hist=args.log_hist)
         publish(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -55,14 +55,42 @@ def _colours(names: Sequence[str]) -> dict[str, Any]:
     return {n: cmap(i % 10) for i, n in enumerate(names)}
 
 
-def fig_rms_vs_sea(ev: Evaluation, path: Path) -> None:
-    """RMS tracking and cross-track error vs sea state, mean with 95 % CI, one line per policy."""
+def _save(fig: Any, path: Path | None) -> Any:
+    """Save ``fig`` to ``path`` and close it; ``path`` None returns the open figure (for tests)."""
+    fig.tight_layout()
+    if path is None:
+        return fig
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return None
+
+
+def _is_code(sea: Any) -> bool:
+    return isinstance(sea, (int, np.integer)) and not isinstance(sea, bool)
+
+
+def sea_positions(seas: Sequence[Any]) -> tuple[np.ndarray, list[int], list[int]]:
+    """x positions of the sea states in ``fig_rms_vs_sea``: a WMO code at its own value (an
+    ordinal scale, joined by lines), then the named presets one slot apart after a gap
+    (categories, never joined to the codes). Returns (x, indices of codes, indices of presets)."""
+    codes = [i for i, s in enumerate(seas) if _is_code(s)]
+    presets = [i for i, s in enumerate(seas) if not _is_code(s)]
+    x = np.zeros(len(seas))
+    x[codes] = [float(seas[i]) for i in codes]
+    start = max(x[codes]) + 1.5 if codes else 0.0
+    x[presets] = start + np.arange(len(presets))
+    return x, codes, presets
+
+
+def fig_rms_vs_sea(ev: Evaluation, path: Path | None) -> Any:
+    """RMS tracking and cross-track error vs sea state, mean with 95 % CI, one line per policy
+    over the WMO codes; the named seas (``paper``, ...) as separate points right of a divider."""
     cfg = ev.config
     names = [p["name"] for p in cfg["policies"]]
     seas, trajs = cfg["sea_states"], cfg["trajectories"]
     col = _colours(names)
     fig, axes = plt.subplots(len(trajs), 2, figsize=(12, 4.2 * len(trajs)), squeeze=False)
-    xs = np.arange(len(seas))
+    xs, codes, presets = sea_positions(seas)
     width = 0.24
     for row, traj in enumerate(trajs):
         for c, (key, ci_key, title) in enumerate((("rms_error_m", "rms_error_ci95", "RMS tracking error"),
@@ -74,24 +102,28 @@ def fig_rms_vs_sea(ev: Evaluation, path: Path) -> None:
                 y = np.array([recs[s][key] if recs[s][key] is not None else np.nan for s in seas], dtype=float)
                 ci = np.array([[np.nan, np.nan] if recs[s][ci_key][0] is None else recs[s][ci_key] for s in seas],
                               dtype=float)
-                err = np.abs(np.stack([y - ci[:, 0], ci[:, 1] - y]))
+                err = np.nan_to_num(np.abs(np.stack([y - ci[:, 0], ci[:, 1] - y])))
                 off = (i - (len(names) - 1) / 2) * width / max(1, len(names) - 1)
-                ax.errorbar(xs + off, y, yerr=np.nan_to_num(err), marker="o", ms=4, capsize=3, color=col[name],
-                            label=name)
+                for idx, ls, marker, label in ((codes, "-", "o", name), (presets, "none", "s", None)):
+                    if not idx:
+                        continue
+                    ax.errorbar(xs[idx] + off, y[idx], yerr=err[:, idx], ls=ls, marker=marker, ms=4, capsize=3,
+                                color=col[name], label=label if label is not None or not codes else None)
+            if codes and presets:
+                ax.axvline(max(xs[codes]) + 0.75, color="0.6", ls="--", lw=0.8)
             ax.set_xticks(xs, [sea_label(s) for s in seas], rotation=20)
-            ax.set_xlabel("sea state")
+            ax.set_xlabel("sea state (WMO codes: lines; named seas: separate points)" if codes and presets
+                          else "sea state")
             ax.set_ylabel(f"{title} (m)")
             ax.set_title(f"{title}, trajectory {traj!r}")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    return _save(fig, path)
 
 
-def fig_histogram(ev: Evaluation, sea: Any, traj: str, path: Path) -> None:
+def fig_histogram(ev: Evaluation, sea: Any, traj: str, path: Path | None, log_count: bool = False) -> Any:
     """Fig. 6 analogue: overlaid histograms of the per-step tracking error (left) and |cross-track
-    error| (right), one colour per policy."""
+    error| (right), one colour per policy; ``log_count``: logarithmic count axis (shows the tail)."""
     names = [p["name"] for p in ev.config["policies"]]
     col = _colours(names)
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
@@ -110,20 +142,25 @@ def fig_histogram(ev: Evaluation, sea: Any, traj: str, path: Path) -> None:
             ax.hist(d, bins=bins, weights=w, histtype="step", lw=1.4, color=col[n], label=n)
         ax.axvline(0.5, color="k", ls=":", lw=1)
         ax.set_xlabel(f"{what} (m); last bin: all samples >= {upper:.1f} m")
-        ax.set_ylabel("fraction of samples")
+        if log_count:
+            ax.set_yscale("log")
+        ax.set_ylabel("fraction of samples" + (" (log scale)" if log_count else ""))
         ax.set_title(f"{what}, sea state {sea_label(sea)}, trajectory {traj!r}")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    return _save(fig, path)
 
 
-def fig_episode(ev: Evaluation, path: Path) -> None:
-    """Fig. 5 analogue: one episode (the same seed) per policy, path vs reference and heading vs time."""
+def fig_episode(ev: Evaluation, path: Path | None) -> Any:
+    """Fig. 5 analogue: one episode (the same seed) per policy: path vs reference, heading vs
+    time and steering angle vs time, each row on one scale for all policies (``sharex/sharey``)."""
     names = [p["name"] for p in ev.config["policies"]]
     k = ev.showcase_episode
-    fig, axes = plt.subplots(2, len(names), figsize=(4.6 * len(names), 7), squeeze=False)
+    fig, axes = plt.subplots(3, len(names), figsize=(4.6 * len(names), 10), squeeze=False, sharex="row",
+                             sharey="row")
+    from asv_gym.physics.params import KayakParams
+
+    amax_deg = math.degrees(KayakParams().max_steering_angle_rad)  # eval runs the default hull
     for j, n in enumerate(names):
         ro = ev.showcase[n]
         m = ~np.isnan(ro["x"][:, k])
@@ -133,7 +170,6 @@ def fig_episode(ev: Evaluation, path: Path) -> None:
         ax.plot(ro["x"][m, k], ro["y"][m, k], "b-", lw=1.2, label="ASV")
         ax.plot(ro["x"][0, k], ro["y"][0, k], "bo", ms=4)
         ax.set_xlabel("x, north (m)")
-        ax.set_ylabel("y, east (m)")
         ax.set_title(f"{n}: path")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
@@ -144,17 +180,29 @@ def fig_episode(ev: Evaluation, path: Path) -> None:
         ax.plot(t, np.degrees(psi_ref), "r--", lw=1.2, label="reference heading")
         ax.plot(t, np.degrees(psi), "b-", lw=1.0, label="heading")
         ax.set_xlabel("time (s)")
-        ax.set_ylabel("heading (deg)")
         rms = float(np.sqrt(np.nanmean(ro["tracking_error"][:, k] ** 2)))
         ax.set_title(f"{n}: heading (RMS e {rms:.2f} m)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
+        ax = axes[2, j]
+        alpha = ro["rudder_angle"][m, k]
+        tv = float(np.sum(np.abs(np.diff(alpha))))
+        ax.plot(t, np.degrees(alpha), "b-", lw=0.8)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xlabel("time (s)")
+        ax.set_title(f"{n}: steering angle (TV {tv:.1f} rad)")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("y, east (m)")
+    axes[1, 0].set_ylabel("heading (deg)")
+    axes[2, 0].set_ylabel("steering angle alpha (deg)")
+    axes[2, 0].set_ylim(-1.08 * amax_deg, 1.08 * amax_deg)
+    for ax in axes[2]:
+        ax.axhline(amax_deg, color="0.5", ls=":", lw=0.8)
+        ax.axhline(-amax_deg, color="0.5", ls=":", lw=0.8)
     sea, traj = ev.showcase_key
     fig.suptitle(f"Representative episode: seed {ev.showcase[names[0]].seeds[k]}, sea state {sea_label(sea)}, "
                  f"trajectory {traj!r}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    return _save(fig, path)
 
 
 # ---------------------------------------------------------------------- content
@@ -202,7 +250,7 @@ METHOD_TEXT = [
 ]
 
 
-def build_blocks(ev: Evaluation, figures: dict[str, str], command: str) -> list[Block]:
+def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist: bool = False) -> list[Block]:
     cfg = ev.config
     names = [p["name"] for p in cfg["policies"]]
     seas, trajs = cfg["sea_states"], cfg["trajectories"]
@@ -245,13 +293,15 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str) -> list[
             b.append(("table", ["policy", "IQM RMS e (m) [95 % CI]"],
                       [[n, f"{_num(v, 2)} [{_num(lo, 2)}, {_num(hi, 2)}]"] for n, (v, lo, hi) in agg.items()]))
     b.append(("img", figures["rms"], "RMS tracking error (left) and RMS cross-track error (right) against sea "
-                                     "state: mean over episodes with 95 % bootstrap CI, one line per policy."))
+                                     "state: mean over episodes with 95 % bootstrap CI, one line per policy over "
+                                     "the WMO codes; named seas (paper, paper_consistent) are separate points."))
     sea, traj = ev.showcase_key
     b.append(("img", figures["episode"],
               f"Fig. 5 analogue: the episode with the median RMS error of "
               f"{REFERENCE_POLICY if REFERENCE_POLICY in names else names[0]} in sea state {sea_label(sea)}, "
               f"trajectory '{traj}', run by every policy (same seed): path (y vs x, NED: x north, y east) against "
-              "the reference on top, heading against the reference heading below."))
+              "the reference on top, heading against the reference heading, and the steering angle with its "
+              "limits and total variation (TV) below; each row on one scale for all policies."))
     for traj in trajs:
         for s in seas:
             b.append(("h2", f"Sea state {sea_label(s)}, trajectory '{traj}'"))
@@ -269,7 +319,7 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str) -> list[
             b.append(("img", figures[("hist", s, traj)],
                       "Fig. 6 analogue: histograms of the per-step tracking error (left) and cross-track error "
                       f"(right), sea state {sea_label(s)}, trajectory '{traj}', all episodes pooled; dotted line: "
-                      "0.5 m."))
+                      "0.5 m" + ("; logarithmic count axis." if log_hist else ".")))
     return b
 
 
@@ -342,8 +392,12 @@ def results_json(ev: Evaluation) -> str:
     return json.dumps(ev.results(), indent=1, allow_nan=False) + "\n"
 
 
-def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m eval") -> dict[str, Path]:
-    """Write results.json, the PNG figures, report.md and report.html into ``folder`` (must exist)."""
+def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m eval",
+                 log_hist: bool = False) -> dict[str, Path]:
+    """Write results.json, the PNG figures, report.md and report.html into ``folder`` (must exist).
+
+    ``log_hist``: the histograms get a logarithmic count axis (``python -m eval --log-hist``).
+    """
     folder = Path(folder)
     (folder / "results.json").write_text(results_json(ev), encoding="utf-8")
     figures: dict[Any, str] = {"rms": "rms_vs_sea_state.png", "episode": "episode.png"}
@@ -353,8 +407,8 @@ def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m e
         for s in ev.config["sea_states"]:
             name = f"histogram_{_slug(s)}_{_slug(traj)}.png"
             figures[("hist", s, traj)] = name
-            fig_histogram(ev, s, traj, folder / name)
-    blocks = build_blocks(ev, figures, command)
+            fig_histogram(ev, s, traj, folder / name, log_count=log_hist)
+    blocks = build_blocks(ev, figures, command, log_hist)
     (folder / "report.md").write_text(render_markdown(blocks), encoding="utf-8")
     (folder / "report.html").write_text(render_html(blocks, folder), encoding="utf-8")
     return {"results": folder / "results.json", "markdown": folder / "report.md", "html": folder / "report.html"}
