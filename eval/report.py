@@ -358,7 +358,9 @@ CSS = ("body{font-family:system-ui,sans-serif;max-width:1300px;margin:2em auto;p
        "table{border-collapse:collapse;margin:0.6em 0;font-size:0.85em}"
        "td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}td:first-child,th:first-child{text-align:left}"
        "th{background:#f2f2f2}img{max-width:100%}figure{margin:1em 0}figcaption{font-size:0.9em;color:#444}"
-       "code{background:#f4f4f4;padding:0 3px}table.left td{text-align:left}")
+       "code{background:#f4f4f4;padding:0 3px}table.left td{text-align:left}"
+       # a number and its CI never split over two lines; a wide table scrolls instead
+       "td{white-space:nowrap}div.scroll{overflow-x:auto;max-width:100%}")
 
 
 def render_html(blocks: Sequence[Block], folder: Path) -> str:
@@ -378,7 +380,7 @@ def render_html(blocks: Sequence[Block], folder: Path) -> str:
             rows = ["<tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in blk[1]) + "</tr>"]
             rows += ["<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in blk[2]]
             cls = " class=\"left\"" if len(blk) > 3 and blk[3] == "left" else ""
-            out.append(f"<table{cls}>" + "".join(rows) + "</table>")
+            out.append(f"<div class=\"scroll\"><table{cls}>" + "".join(rows) + "</table></div>")
         elif kind == "img":
             data = base64.b64encode((folder / blk[1]).read_bytes()).decode("ascii")
             out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:image/png;base64,{data}\">"

@@ -97,3 +97,11 @@ def test_rms_figure_never_joins_named_seas_to_wmo_codes():
         assert all(math.isfinite(v) for v in fig.axes[0].get_ylim())
     finally:
         plt.close(fig)
+
+
+def test_html_tables_never_split_a_value_from_its_ci(small_report):
+    """Seen in report.html at 1300 px (failed before): '0.57 [0.37,' / '0.75]' on two lines."""
+    _, out = small_report
+    page = (out / "report.html").read_text()
+    assert "td{white-space:nowrap}" in page
+    assert page.count("<table") == page.count('<div class="scroll"><table')
