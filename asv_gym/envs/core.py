@@ -121,7 +121,7 @@ def _as_tuple(x: Any) -> tuple:
 
 MAX_PHYSICS_DT_S = 0.05  # RK4 stability and wave sampling (asv_gym/physics/simulator.py)
 # initial_state ranges: offsets within max_distance_m (checked separately); a heading error is
-# an angle; the speed from rest to twice the hull's full-thrust calm-water speed (~2.4 m/s)
+# an angle; the speed from rest to about twice the full-thrust calm-water speed (2.19 m/s)
 INITIAL_HEADING_RANGE_RAD = (-math.pi, math.pi)
 INITIAL_SPEED_RANGE_M_S = (0.0, 5.0)
 

@@ -52,10 +52,11 @@ class ASVTrackingVectorEnv(VectorEnv):
       returns reward 0), ``SAME_STEP`` (reset inside the finishing step; its last
       observation and info go to ``info["final_obs"]`` / ``info["final_info"]``, as SB3
       needs) or ``DISABLED`` (call ``reset(options={"reset_mask": mask})`` yourself).
-    * ``max_episode_steps``: passed by ``gym.make_vec`` (the spec's 1200 unless given);
-      episodes last ``max_episode_steps`` steps, or ``episode_s`` if that is given and
-      shorter (as ``gym.make``'s TimeLimit over the single env). The env truncates by
-      itself (``make_vec`` adds no TimeLimit).
+    * ``max_episode_steps``: None (default; the registration sets none) or a step limit,
+      e.g. ``gym.make_vec(..., max_episode_steps=500)``: episodes then last
+      ``max_episode_steps`` steps, or ``episode_s`` if that is given and shorter (as
+      ``gym.make``'s TimeLimit over the single env). The env truncates by itself
+      (``make_vec`` adds no TimeLimit).
 
     Rendering: ``render()`` returns a tuple of one frame per sub-env.
 
