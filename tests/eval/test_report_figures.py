@@ -52,6 +52,9 @@ def test_histogram_log_count_option(small_report, log_count):
 
 
 def test_log_hist_reaches_the_report(small_report, tmp_path):
+    from eval.__main__ import build_parser
+
+    assert build_parser().parse_args(["--log-hist"]).log_hist and not build_parser().parse_args([]).log_hist
     ev, _ = small_report
     write_report(ev, tmp_path, log_hist=True)
     assert "logarithmic count axis" in (tmp_path / "report.md").read_text()
