@@ -213,7 +213,7 @@ class ASVTrackingVectorEnv(VectorEnv):
         convention, as ``SyncVectorEnv``); None without ``render_mode``.
 
         The wakes are recorded from the first ``render`` call on (every step then records
-        all N sub-envs: about 1 us each; each frame takes about 1.5 ms to draw).
+        the position of all N sub-envs, and each call draws N frames: render a small N).
         """
         if self.render_mode is None:
             return None
