@@ -46,7 +46,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"WMO codes 0-6, paper, paper_consistent (default: {' '.join(DEFAULT_SEA_STATES)})")
     p.add_argument("--trajectories", nargs="+", default=list(DEFAULT_TRAJECTORIES), metavar="TRAJ",
                    help="line, circle, lawnmower, figure8, random, hover (default: line)")
-    p.add_argument("--episodes", type=int, default=20, metavar="N", help="episodes per (policy, sea, trajectory) (default 20)")
+    p.add_argument("--episodes", type=int, default=20, metavar="N",
+                   help="episodes per (policy, sea, trajectory) (default 20)")
     p.add_argument("--seed", type=int, default=0, metavar="OFFSET", help="offset into the test seeds (default 0)")
     p.add_argument("--episode-s", type=float, default=120.0, metavar="S", help="episode length in s (default 120)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
