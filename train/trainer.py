@@ -29,6 +29,7 @@ from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from asv_gym.seeds import VALIDATION_SEED_START, training_seed, validation_seed
+from asv_gym.threads import configure_torch_threads
 
 from . import config as C
 from .callbacks import (
@@ -156,7 +157,7 @@ def train(cfg: dict[str, Any], out_dir: str | Path, progress: bool = True, resum
     The run folder is locked for the whole run (``RunLock``): a second training or resume into it
     raises ``RunError`` while the first one lives.
     """
-    torch.set_num_threads(1)  # 2 cores; the env runs in this process
+    configure_torch_threads()  # one intra-op thread unless OMP_NUM_THREADS is set (asv_gym/threads.py)
     out = Path(out_dir)
     problem = folder_problem(out)
     if problem:
