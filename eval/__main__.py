@@ -237,7 +237,6 @@ def recover_interrupted(out: Path) -> list[str]:
     return done
 
 
-def print_summary(ev: Any) -> None:
 def print_summary(ev: Any, width: int | None = None) -> None:
     """The RMS tables on stdout, at most ``width`` columns (the terminal's; 80 when piped).
 
