@@ -4,7 +4,9 @@ Measures, in one process and interleaved (so machine noise hits all alike), env-
 second of gymnasium's Pendulum-v1 (reference), ``gym.make("asv_gym:ASVTracking-v1")`` and
 the native vector env at N = 1, 64 and 1024 (``gym.make_vec``, vector entry point), plus
 vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 (keys
-``kernel_1``, ``kernel_1024``), each the median of R timed runs. Actions are zero (steering
+``kernel_1``, ``kernel_1024``), each the median of R timed runs. These use the default spectral
+sea (32 components, sea state 3); the ``*_filter`` rows repeat the single env, the vector env at
+N = 1024 and the kernel at N = 1024 with the paper's eq. 10 (``wave_model="filter"``). Actions are zero (steering
 centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
 env by its NEXT_STEP autoreset), so reset costs are included.
 
@@ -65,14 +67,14 @@ def _vector_rate(env: gym.vector.VectorEnv, seconds: float) -> float:
             return n / dt
 
 
-def _kernel_rate(n: int, seconds: float) -> float:
+def _kernel_rate(n: int, seconds: float, wave_model: str = "spectral") -> float:
     """Vehicle-control-steps/s of the bare compiled simulator (no env), sea state 3."""
     from asv_gym.physics import BatchSimulator, sample_sea
 
     sim = BatchSimulator(n)
     rng = np.random.default_rng(0)
     for i in range(n):
-        sim.reset_vehicle(i, sample_sea(3, rng, sim.params), thrust_fraction=0.5)
+        sim.reset_vehicle(i, sample_sea(3, rng, sim.params, wave_model=wave_model), thrust_fraction=0.5)
     sim.command[:] = (0.05, 0.5)  # a steady turn keeps every vehicle in the valid domain
     sim.step()
     k, t0 = 0, time.perf_counter()
@@ -123,6 +125,12 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
         benches[f"vector_{n}"] = (lambda v: lambda: _vector_rate(v, seconds))(venv)
     for n in (1, 1024):
         benches[f"kernel_{n}"] = (lambda m: lambda: _kernel_rate(m, seconds))(n)
+    single_f = gym.make("asv_gym:ASVTracking-v1", wave_model="filter")
+    venv_f = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point",
+                          wave_model="filter")
+    benches["single_filter"] = lambda: _single_rate(single_f, seconds)
+    benches["vector_1024_filter"] = lambda: _vector_rate(venv_f, seconds)
+    benches["kernel_1024_filter"] = lambda: _kernel_rate(1024, seconds, "filter")
     samples: dict[str, list[float]] = {k: [] for k in benches}
     loaded: dict[str, list[float]] = {k: [] for k in benches}
     for _ in range(repeats):
@@ -139,7 +147,9 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
 
 
 LABELS = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v1 (gym.make)",
-          "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024"}
+          "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024",
+          "single_filter": "eq. 10 filter: gym.make", "vector_1024_filter": "eq. 10 filter: vector 1024",
+          "kernel_1024_filter": "eq. 10 filter: kernel 1024"}
 
 
 def _label(k: str) -> str:
