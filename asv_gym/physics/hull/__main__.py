@@ -92,7 +92,8 @@ def _summary(args: argparse.Namespace) -> int:
     print(f"panels {m['panel_count']}, capytaine {m['capytaine_version']}, built {m['date_utc']}")
     for w in (1.0, 3.0, 6.0, 10.0):
         k = int(np.argmin(np.abs(db.omega_rad_s - w)))
-        print(f"w = {db.omega_rad_s[k]:5.2f} rad/s  A diag {np.diag(db.added_mass[k])}  B diag {np.diag(db.radiation_damping[k])}")
+        print(f"w = {db.omega_rad_s[k]:5.2f} rad/s  A diag {np.diag(db.added_mass[k])}  "
+              f"B diag {np.diag(db.radiation_damping[k])}")
     return 0
 
 

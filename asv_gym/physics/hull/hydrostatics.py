@@ -165,7 +165,7 @@ def _integrate_linear(x: np.ndarray, f: np.ndarray, power: int) -> float:
     h = np.diff(x)
     mid = 0.5 * (x[1:] + x[:-1])
     total = 0.0
-    for ti, wi in zip(t, w):
+    for ti, wi in zip(t, w, strict=True):
         xq = mid + 0.5 * h * ti
         fq = f[:-1] + (f[1:] - f[:-1]) * (0.5 + 0.5 * ti)
         total += float(np.sum(0.5 * h * wi * fq * xq**power))
@@ -236,7 +236,8 @@ def righting_arm(sections: HullSections, hs: Hydrostatics, phi_rad: float) -> fl
     return float(dz * math.sin(phi_rad) - dy * math.cos(phi_rad))
 
 
-def gz_curve(sections: HullSections, hs: Hydrostatics, heel_rad: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def gz_curve(sections: HullSections, hs: Hydrostatics,
+             heel_rad: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Roll righting-arm curve GZ(phi) on phi in [0, pi] (default 1 deg steps). GZ(-phi) = -GZ(phi)."""
     if heel_rad is None:
         heel_rad = np.radians(np.arange(0.0, 180.5, 1.0))

@@ -36,7 +36,7 @@ def test_closed_hull_is_watertight_and_outward():
     edges = {}
     for face in f:
         u = list(dict.fromkeys(face.tolist()))
-        for a, b in zip(u, u[1:] + u[:1]):
+        for a, b in zip(u, u[1:] + u[:1], strict=True):
             edges[(min(a, b), max(a, b))] = edges.get((min(a, b), max(a, b)), 0) + 1
     assert set(edges.values()) == {2}
     # outward normals: the divergence-theorem volume is positive

@@ -164,7 +164,9 @@ def test_immersion_curve(sections, hs):
     assert np.interp(0.0, s, v) == pytest.approx(hs.displacement_m3, rel=0.01)  # linear interpolation on 61 pts
     # dV/ds at the waterline = A_wp (a central difference of +-1 mm: curvature error < 1 %)
     ds = 1e-3
-    slope = (immersed_volume(sections, 0.0, hs.draft_m + ds)[0] - immersed_volume(sections, 0.0, hs.draft_m - ds)[0]) / (2 * ds)
+    v_up = immersed_volume(sections, 0.0, hs.draft_m + ds)[0]
+    v_down = immersed_volume(sections, 0.0, hs.draft_m - ds)[0]
+    slope = (v_up - v_down) / (2 * ds)
     assert slope == pytest.approx(hs.waterplane_area_m2, rel=0.01)
     assert s[-1] > 0.2  # deck awash at the lowest deck point, about 0.25 m above the waterline
 
