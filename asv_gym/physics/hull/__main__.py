@@ -71,7 +71,7 @@ def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         db = build_database(mass_kg=mass, kg_m=kg, heading_rad=default_heading_grid(step),
                             resolution="coarse" if args.coarse else "fine", n_jobs=args.n_jobs,
                             progress=args.progress, command=command_line())
-    except ValueError as exc:  # e.g. a mass that sinks the hull
+    except (ValueError, ImportError) as exc:  # e.g. a mass that sinks the hull, or capytaine missing
         parser.error(str(exc))
     save_database(db, args.out)
     m = db.meta

@@ -6,9 +6,13 @@ Steps (``build_database``):
 2. the wetted surface below the design waterline, open at the waterline (no lid in the hull mesh: a
    closing panel at z = 0 ruins the heave Froude-Krylov force, physics.md s3b), as a capytaine
    ``ReflectionSymmetricMesh`` about xOz (port/starboard symmetry: capytaine solves two half-size
-   systems instead of one full one); an *internal lid* slightly below the waterline, passed as
-   ``lid_mesh``, removes the irregular frequencies (the first is estimated near 15 rad/s for this
-   shallow hull); the hull's own integrals (forces, FK) use the hull panels only;
+   systems instead of one full one); an *internal lid* at half the draft below the waterline, passed
+   as ``lid_mesh``, removes the irregular frequencies (the first is estimated near 15 rad/s for this
+   shallow hull: without the lid B33 drops 10 % at 14.5 rad/s); the hull's own integrals (forces, FK)
+   use the hull panels only. Measured on the fine mesh: with the lid at 0.5 T, A33, B33, A22, B22 and
+   |X3| at 3, 8 and 12 rad/s agree with the lid-free solution within 1 %; a lid at 0.9 T (4 mm below
+   the surface, 10x closer than its panel size) was off by 4-9 %. The omega = inf problems use the
+   hull without a lid (no irregular frequencies there; the lid moved A(inf) by 4-9 %);
 3. radiation problems for the six rigid-body DOFs about the CG (finite frequencies and omega = inf)
    and diffraction problems for every heading; total excitation = diffraction + Froude-Krylov
    (``capytaine.bem.airy_waves.froude_krylov_force``: a ``DiffractionResult``'s forces are the
@@ -59,8 +63,9 @@ def default_heading_grid(step_deg: float = 15.0) -> np.ndarray:
 
 # Mesh resolutions. "fine": panels of about 4.5 x 4 cm (capytaine's minimal computable wavelength
 # ~0.24 m, below the 0.27 m wavelength at 15 rad/s). "coarse": for quick checks and CI (~0.9 m minimal wavelength).
-# The internal lid only needs to be fine enough for the irregular modes (~ the beam), hence far coarser.
-RESOLUTIONS = {"fine": {"n_stations": 101, "n_girth": 8, "n_lid_stations": 35, "n_lid": 3},
+# The internal lid's panels are no larger than the hull's (a 35 x 3 lid moved A33 / B33 at 11-15 rad/s by up
+# to 2.5 % / 6 % against a 71 x 6 one, and trips capytaine's resolution check above 10 rad/s).
+RESOLUTIONS = {"fine": {"n_stations": 101, "n_girth": 8, "n_lid_stations": 81, "n_lid": 7},
                "coarse": {"n_stations": 31, "n_girth": 3, "n_lid_stations": 11, "n_lid": 1}}
 
 
@@ -90,9 +95,12 @@ def _lid_half(shape: HullShape, z_lid_hull_m: float, n_stations: int, n_lid: int
             verts.append([x, half_width * j / n_lid, z_lid_hull_m])
     m = n_lid + 1
     for i in range(n_stations - 1):
-        for j in range(n_lid):
-            faces.append([i * m + j, (i + 1) * m + j, (i + 1) * m + j + 1, i * m + j + 1])
+        for j in range(n_lid):  # normal pointing down (into the water below the lid), as capytaine wants
+            faces.append([i * m + j, i * m + j + 1, (i + 1) * m + j + 1, (i + 1) * m + j])
     return _clean(np.array(verts), np.array(faces))
+
+
+LID_DEPTH_FRACTION = 0.5  # internal lid at z = -0.5 draft (see the module docstring)
 
 
 def make_body(shape: HullShape, draft_m: float, x_cg_hull_m: float, kg_m: float, resolution: str = "fine",
@@ -106,7 +114,7 @@ def make_body(shape: HullShape, draft_m: float, x_cg_hull_m: float, kg_m: float,
     mesh = cpt.ReflectionSymmetricMesh(half=half, plane="xOz", name="kayak_wetted")
     lid_mesh = None
     if lid:
-        lv, lf = _lid_half(shape, 0.9 * draft_m, res["n_lid_stations"], res["n_lid"])
+        lv, lf = _lid_half(shape, (1.0 - LID_DEPTH_FRACTION) * draft_m, res["n_lid_stations"], res["n_lid"])
         lid_half = cpt.Mesh(lv + shift, [list(map(int, x)) for x in lf], name="lid_half", auto_check=False)
         lid_mesh = cpt.ReflectionSymmetricMesh(half=lid_half, plane="xOz", name="kayak_lid")
     rc = np.array([0.0, 0.0, kg_m - draft_m])
@@ -134,15 +142,20 @@ def to_body_excitation(x_cap: np.ndarray, heading_rad: np.ndarray, cap_heading_r
 
 
 def solve(body, omega_rad_s: np.ndarray, cap_heading_rad: np.ndarray, rho: float, g: float, n_jobs: int = 1,
-          progress: bool = False) -> dict[str, np.ndarray]:
-    """Radiation (6 DOF, every omega and omega = inf) and diffraction (every heading) in capytaine's frame."""
+          progress: bool = False, body_inf=None) -> dict[str, np.ndarray]:
+    """Radiation (6 DOF, every omega and omega = inf) and diffraction (every heading) in capytaine's frame.
+
+    ``body_inf`` (default ``body``) is used for the omega = inf radiation problems: pass the lid-free body.
+    """
     cpt = _capytaine()
     from capytaine.bem.airy_waves import froude_krylov_force
 
     nw, nb = len(omega_rad_s), len(cap_heading_rad)
+    body_inf = body if body_inf is None else body_inf
     problems = []
     for w in [*omega_rad_s, np.inf]:
-        problems += [cpt.RadiationProblem(body=body, radiating_dof=d, omega=float(w), rho=rho, g=g) for d in DOF_NAMES]
+        b_w = body if np.isfinite(w) else body_inf
+        problems += [cpt.RadiationProblem(body=b_w, radiating_dof=d, omega=float(w), rho=rho, g=g) for d in DOF_NAMES]
         if np.isfinite(w):
             problems += [cpt.DiffractionProblem(body=body, wave_direction=float(b), omega=float(w), rho=rho, g=g)
                          for b in cap_heading_rad]
@@ -200,10 +213,11 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
     heel, gz = gz_curve(sections, hs)
     sink, vol = immersion_curve(sections, hs)
     body = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution)
+    body_inf = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution, lid=False)
     cap_heading = np.sort((-heading) % (2 * math.pi))
     cap_heading[np.isclose(cap_heading, 2 * math.pi)] = 0.0
     cap_heading = np.unique(np.round(cap_heading, 12))
-    out = solve(body, omega, cap_heading, rho, g, n_jobs=n_jobs, progress=progress)
+    out = solve(body, omega, cap_heading, rho, g, n_jobs=n_jobs, progress=progress, body_inf=body_inf)
     exc_cap = out["diffraction"] + out["froude_krylov"]
     elapsed = time.perf_counter() - t0
     meta = {
@@ -221,6 +235,7 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
         "bm_t_m": hs.bm_t_m, "bm_l_m": hs.bm_l_m, "kb_m": hs.kb_m,
         "water_depth": "infinite", "conventions": "asv_gym.physics.hull.database module docstring",
         "gz_model": "constant displacement (free to heave), trim fixed at zero",
+        "lid": f"internal lid at z = -{LID_DEPTH_FRACTION} draft for finite omega; none for omega = inf",
         "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "build_seconds": round(elapsed, 1),
         "build_command": command or "asv_gym.physics.hull.build.build_database()",

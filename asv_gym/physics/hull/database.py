@@ -151,6 +151,7 @@ def save_database(db: HydroDatabase, path: str | os.PathLike) -> None:
             np.savez_compressed(fh, **arrays)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp creates 0600; a data file is world-readable
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -166,9 +167,10 @@ def load_database(path: str | os.PathLike) -> HydroDatabase:
         raise ValueError(f"{where}: file not found")
     try:
         raw = path.read_bytes()
-        with np.load(io.BytesIO(raw), allow_pickle=False) as npz:
-            if not isinstance(npz, np.lib.npyio.NpzFile):
-                raise ValueError(f"{where}: not an npz archive")
+        obj = np.load(io.BytesIO(raw), allow_pickle=False)
+        if not isinstance(obj, np.lib.npyio.NpzFile):
+            raise ValueError(f"{where}: not an npz archive (a single .npy array)")
+        with obj as npz:
             data = {}
             for key in (*_ARRAY_FIELDS, *_SCALAR_FIELDS, "meta"):
                 if key not in npz.files:
@@ -207,8 +209,14 @@ def load_database(path: str | os.PathLike) -> HydroDatabase:
 
 @functools.lru_cache(maxsize=1)
 def default_database() -> HydroDatabase:
-    """The shipped database of the default kayak (52 kg, KG 0.21 m), loaded once and cached."""
-    return load_database(DEFAULT_DATABASE_PATH)
+    """The shipped database of the default kayak (52 kg, KG 0.21 m), loaded once and cached.
+
+    Its arrays are read-only (the object is shared by every caller): copy before modifying.
+    """
+    db = load_database(DEFAULT_DATABASE_PATH)
+    for name in _ARRAY_FIELDS:
+        getattr(db, name).flags.writeable = False
+    return db
 
 
 def field_names() -> tuple[str, ...]:

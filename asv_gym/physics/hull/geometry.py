@@ -148,7 +148,7 @@ class HullShape:
         return u * scale, v * scale
 
     def section(self, x: float, n: int = 64) -> np.ndarray:
-        """Starboard-to-port-mirrored half section at station x: (n, 2) of (y >= 0, z) in metres, keel first."""
+        """Port half section at station x (the hull is symmetric): (n, 2) of (y >= 0, z) in metres, keel first."""
         u, v = self.normalised_sections(n)
         return self._scale_section(float(x), u, v)
 

@@ -31,14 +31,15 @@ def test_coarse_rebuild_matches_the_shipped_table():
     cpt = pytest.importorskip("capytaine")
     cpt.set_logging("ERROR")
     db = default_database()
-    body = make_body(HullShape(), db.draft_m, db.meta["x_cg_hull_frame_m"], db.meta["kg_m"], "coarse")
+    args = (HullShape(), db.draft_m, db.meta["x_cg_hull_frame_m"], db.meta["kg_m"], "coarse")
+    body, body_inf = make_body(*args), make_body(*args, lid=False)
     omega = np.array([1.0, 3.0])
     iw = [int(np.argmin(np.abs(db.omega_rad_s - w))) for w in omega]
     assert np.allclose(db.omega_rad_s[iw], omega)
     ours = np.array([math.pi / 2, math.pi])  # beam (toward starboard) and head seas
     ib = [int(np.argmin(np.abs(db.heading_rad - b))) for b in ours]
     cap = np.array([math.pi, 3 * math.pi / 2])
-    out = solve(body, omega, cap, RHO_WATER_KG_M3, GRAVITY_M_S2)
+    out = solve(body, omega, cap, RHO_WATER_KG_M3, GRAVITY_M_S2, body_inf=body_inf)
     a = to_body_matrix(out["added_mass"])
     b = to_body_matrix(out["radiation_damping"])
     x = to_body_excitation(out["diffraction"] + out["froude_krylov"], ours, cap)
@@ -48,12 +49,12 @@ def test_coarse_rebuild_matches_the_shipped_table():
     for k, j in enumerate(iw):
         for i in (1, 2, 4):  # sway, heave, pitch added mass
             assert a[k, i, i] == pytest.approx(db.added_mass[j, i, i], rel=tol), (omega[k], i)
-        assert a[k, 3, 3] == pytest.approx(db.added_mass[j, 3, 3], rel=0.2)  # roll: small, chine-sensitive
+        assert a[k, 3, 3] == pytest.approx(db.added_mass[j, 3, 3], rel=tol)
         assert b[k, 2, 2] == pytest.approx(db.radiation_damping[j, 2, 2], rel=tol)
         for m, i in ((0, 1), (0, 2), (0, 3), (1, 2), (1, 4)):  # beam: sway, heave, roll; head: heave, pitch
             ref = db.excitation[j, ib[m], i]
             assert abs(x[k, m, i] - ref) < tol * abs(ref), (omega[k], ours[m], i)
-    assert out["added_mass_inf"][2, 2] == pytest.approx(db.added_mass_inf[2, 2], rel=tol)
+    assert to_body_matrix(out["added_mass_inf"])[2, 2] == pytest.approx(db.added_mass_inf[2, 2], rel=tol)
 
 
 @pytest.mark.parametrize("argv", [

@@ -116,3 +116,20 @@ def test_pickled_object_array_is_refused(db, tmp_path):
     raw.write_bytes(pickle.dumps({"added_mass": 1}))
     with pytest.raises(ValueError, match="raw.npz"):
         load_database(raw)
+
+
+def test_single_npy_and_bad_meta(db, tmp_path):
+    p = tmp_path / "single.npz"
+    with open(p, "wb") as fh:
+        np.save(fh, np.zeros(3))
+    with pytest.raises(ValueError, match="single.npz.*not an npz"):
+        load_database(p)
+    arrays = _arrays(db)
+    arrays["meta"] = np.array(["{not json"])
+    with pytest.raises(ValueError, match="json.npz.*meta is not valid JSON"):
+        load_database(_write(tmp_path, "json.npz", arrays))
+
+
+def test_default_database_is_read_only(db):
+    with pytest.raises(ValueError):
+        db.added_mass[0, 0, 0] = 1.0
