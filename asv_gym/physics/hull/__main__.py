@@ -50,7 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.cmd == "build":
         return _build(parser, args)
-    return _summary(args)
+    try:
+        return _summary(args)
+    except ValueError as exc:  # a bad database file
+        parser.error(str(exc))
 
 
 def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:

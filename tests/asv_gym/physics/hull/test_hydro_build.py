@@ -79,3 +79,11 @@ def test_cli_mass_that_sinks_the_hull(tmp_path):
         main(["build", "--out", str(tmp_path / "x.npz"), "--mass-kg", "2000"])
     assert exc.value.code == 2
     assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_summary(tmp_path, capsys):
+    assert main(["summary"]) == 0
+    assert "GM_T" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:
+        main(["summary", str(tmp_path / "missing.npz")])
+    assert exc.value.code == 2
