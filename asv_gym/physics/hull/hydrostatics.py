@@ -16,7 +16,7 @@ y starboard, z down, origin at the CG (x_G = LCB at the design draft so the hull
 keel; y_G = 0; z_G = KG above the baseline). Roll phi > 0 is starboard down (the same physical
 rotation in both frames, the x axes coincide).
 
-Closed forms used (Biran & Lopez-Pulido ch. 2, 6; Fossen 2021 eq. 4.x, "G eta"):
+Closed forms used (Biran & Lopez-Pulido ch. 2, 6; Fossen 2021 ch. 4, the restoring matrix G of a floating vessel):
     BM_T = I_T / V,  BM_L = I_L(about the centre of flotation F) / V,  GM = KB + BM - KG,
     C33 = rho g A_wp,  C35 = C53 = -rho g A_wp (x_F - x_G),
     C44 = rho g V GM_T,  C55 = rho g (I_L + A_wp (x_F - x_G)^2 + V (KB - KG)).
