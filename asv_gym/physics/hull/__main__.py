@@ -50,7 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.cmd == "build":
         return _build(parser, args)
-    return _summary(args)
+    try:
+        return _summary(args)
+    except ValueError as exc:  # a bad database file
+        parser.error(str(exc))
 
 
 def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
@@ -71,7 +74,7 @@ def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         db = build_database(mass_kg=mass, kg_m=kg, heading_rad=default_heading_grid(step),
                             resolution="coarse" if args.coarse else "fine", n_jobs=args.n_jobs,
                             progress=args.progress, command=command_line())
-    except ValueError as exc:  # e.g. a mass that sinks the hull
+    except (ValueError, ImportError) as exc:  # e.g. a mass that sinks the hull, or capytaine missing
         parser.error(str(exc))
     save_database(db, args.out)
     m = db.meta
@@ -92,7 +95,8 @@ def _summary(args: argparse.Namespace) -> int:
     print(f"panels {m['panel_count']}, capytaine {m['capytaine_version']}, built {m['date_utc']}")
     for w in (1.0, 3.0, 6.0, 10.0):
         k = int(np.argmin(np.abs(db.omega_rad_s - w)))
-        print(f"w = {db.omega_rad_s[k]:5.2f} rad/s  A diag {np.diag(db.added_mass[k])}  B diag {np.diag(db.radiation_damping[k])}")
+        print(f"w = {db.omega_rad_s[k]:5.2f} rad/s  A diag {np.diag(db.added_mass[k])}  "
+              f"B diag {np.diag(db.radiation_damping[k])}")
     return 0
 
 

@@ -16,7 +16,7 @@ y starboard, z down, origin at the CG (x_G = LCB at the design draft so the hull
 keel; y_G = 0; z_G = KG above the baseline). Roll phi > 0 is starboard down (the same physical
 rotation in both frames, the x axes coincide).
 
-Closed forms used (Biran & Lopez-Pulido ch. 2, 6; Fossen 2021 eq. 4.x, "G eta"):
+Closed forms used (Biran & Lopez-Pulido ch. 2, 6; Fossen 2021 ch. 4, the restoring matrix G of a floating vessel):
     BM_T = I_T / V,  BM_L = I_L(about the centre of flotation F) / V,  GM = KB + BM - KG,
     C33 = rho g A_wp,  C35 = C53 = -rho g A_wp (x_F - x_G),
     C44 = rho g V GM_T,  C55 = rho g (I_L + A_wp (x_F - x_G)^2 + V (KB - KG)).
@@ -165,7 +165,7 @@ def _integrate_linear(x: np.ndarray, f: np.ndarray, power: int) -> float:
     h = np.diff(x)
     mid = 0.5 * (x[1:] + x[:-1])
     total = 0.0
-    for ti, wi in zip(t, w):
+    for ti, wi in zip(t, w, strict=True):
         xq = mid + 0.5 * h * ti
         fq = f[:-1] + (f[1:] - f[:-1]) * (0.5 + 0.5 * ti)
         total += float(np.sum(0.5 * h * wi * fq * xq**power))
@@ -236,7 +236,8 @@ def righting_arm(sections: HullSections, hs: Hydrostatics, phi_rad: float) -> fl
     return float(dz * math.sin(phi_rad) - dy * math.cos(phi_rad))
 
 
-def gz_curve(sections: HullSections, hs: Hydrostatics, heel_rad: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def gz_curve(sections: HullSections, hs: Hydrostatics,
+             heel_rad: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Roll righting-arm curve GZ(phi) on phi in [0, pi] (default 1 deg steps). GZ(-phi) = -GZ(phi)."""
     if heel_rad is None:
         heel_rad = np.radians(np.arange(0.0, 180.5, 1.0))
