@@ -36,6 +36,7 @@ column 0 for the peak frequency):
     CP_X .. CP_X+11   excitation X_i(w, beta) per unit amplitude at the heading W_PSI_X,
                       real parts (6) then imaginary parts (6); the roll entries exclude the
                       Froude-Krylov part, which is in CP_X+12 (real) and CP_X+13 (imaginary)
+    CP_AC, CP_AS      scratch: a cos(theta) and a sin(theta) of the latest sample
 """
 
 WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
@@ -43,5 +44,6 @@ WAVE_MODELS = ("filter", "spectral")
 S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_DRIFT, S_NCOMP, N_SEA = range(9)
 W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, N_WAVE = range(14)
 CP_W, CP_K, CP_CMU, CP_SMU, CP_MU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(12)
-N_CP = CP_X + 14
+CP_AC, CP_AS = CP_X + 14, CP_X + 15
+N_CP = CP_X + 16
 N_HX = 14  # columns of the database table the kernel reads (see ``BatchSimulator``)

@@ -40,6 +40,8 @@ from numba import njit
 from .drift import facing_length_m
 from .layout import (
     CP_A,
+    CP_AC,
+    CP_AS,
     CP_CMU,
     CP_DECAY,
     CP_DRIFT,
@@ -76,9 +78,11 @@ _TWO_OVER_PI = 0.6366197723675814
 @njit(cache=True, inline="always", error_model="numpy")
 def fast_sincos(x: float):
     """(sin x, cos x) in plain arithmetic: reduction to |r| <= pi/4 by a two-part pi/2, then
-    the Taylor series to r^13 / r^14 (truncation error < 3e-14). About 4x cheaper than two libm
-    calls here and, being plain IEEE arithmetic, identical on every machine; accurate to ~1e-12
-    absolute for |x| < 1e5 rad (a 6 rad/s component after 4.6 hours)."""
+    the Taylor series to r^13 / r^14 (truncation error < 3e-14), the quadrant applied without
+    branches. Several times cheaper than two libm calls, vectorisable by LLVM over a loop of
+    components, and, being plain IEEE arithmetic (no fast-math), the same bits in every SIMD lane
+    and on every machine; accurate to ~1e-12 absolute for |x| < 1e5 rad (a 6 rad/s component
+    after 4.6 hours)."""
     n = math.floor(x * _TWO_OVER_PI + 0.5)
     r = (x - n * _PIO2_HI) - n * _PIO2_LO
     r2 = r * r
@@ -87,13 +91,12 @@ def fast_sincos(x: float):
     c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
         -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0)))))))
     q = int(n) & 3
-    if q == 0:
-        return s, c
-    if q == 1:
-        return c, -s
-    if q == 2:
-        return -s, -c
-    return -c, s
+    q0 = q & 1
+    q1 = q >> 1
+    # quadrant q: sin x = [s, c, -s, -c][q], cos x = [c, -s, -c, s][q]
+    sin_x = (c if q0 else s) * (1.0 - 2.0 * q1)
+    cos_x = (s if q0 else c) * (1.0 - 2.0 * (q0 ^ q1))
+    return sin_x, cos_x
 
 
 @njit(cache=True, error_model="numpy")
@@ -155,7 +158,16 @@ def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
 @njit(cache=True, error_model="numpy")
 def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None:
     """Elevation, first-order loads (added to ``tau``) and water velocity at time t and
-    horizontal position (x, y) of the CG from the N harmonic components (module docstring)."""
+    horizontal position (x, y) of the CG from the N harmonic components (module docstring).
+
+    Two passes: the components' a cos(theta), a sin(theta) (element-wise, so LLVM vectorises
+    it), then the sums (sequential, in component order: the same bits as a scalar loop)."""
+    w, kk, cm, sm, eps, amp = cv[CP_W], cv[CP_K], cv[CP_CMU], cv[CP_SMU], cv[CP_EPS], cv[CP_A]
+    ac, asn = cv[CP_AC], cv[CP_AS]
+    for k in range(n):
+        sn, cs = fast_sincos(w[k] * t - kk[k] * (x * cm[k] + y * sm[k]) + eps[k])
+        ac[k] = amp[k] * cs
+        asn[k] = amp[k] * sn
     eta = 0.0
     etaq = 0.0
     un = 0.0
@@ -168,26 +180,27 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     t4 = 0.0
     t5 = 0.0
     kfk = 0.0
+    x0, x1, x2, x3, x4, x5 = cv[CP_X], cv[CP_X + 1], cv[CP_X + 2], cv[CP_X + 3], cv[CP_X + 4], cv[CP_X + 5]
+    y0, y1, y2, y3, y4, y5 = cv[CP_X + 6], cv[CP_X + 7], cv[CP_X + 8], cv[CP_X + 9], cv[CP_X + 10], cv[CP_X + 11]
+    fr, fi = cv[CP_X + 12], cv[CP_X + 13]
+    decay = cv[CP_DECAY]
     for k in range(n):
-        cm, sm = cv[CP_CMU, k], cv[CP_SMU, k]
-        sn, cs = fast_sincos(cv[CP_W, k] * t - cv[CP_K, k] * (x * cm + y * sm) + cv[CP_EPS, k])
-        a = cv[CP_A, k]
-        ac = a * cs
-        asn = a * sn
-        eta += ac
-        etaq += asn
-        t0 += cv[CP_X, k] * ac - cv[CP_X + 6, k] * asn
-        t1 += cv[CP_X + 1, k] * ac - cv[CP_X + 7, k] * asn
-        t2 += cv[CP_X + 2, k] * ac - cv[CP_X + 8, k] * asn
-        t3 += cv[CP_X + 3, k] * ac - cv[CP_X + 9, k] * asn
-        t4 += cv[CP_X + 4, k] * ac - cv[CP_X + 10, k] * asn
-        t5 += cv[CP_X + 5, k] * ac - cv[CP_X + 11, k] * asn
-        kfk += cv[CP_X + 12, k] * ac - cv[CP_X + 13, k] * asn
-        vo = cv[CP_W, k] * cv[CP_DECAY, k]
-        uh = vo * ac
-        un += uh * cm
-        ue += uh * sm
-        wd += vo * asn
+        c = ac[k]
+        s = asn[k]
+        eta += c
+        etaq += s
+        t0 += x0[k] * c - y0[k] * s
+        t1 += x1[k] * c - y1[k] * s
+        t2 += x2[k] * c - y2[k] * s
+        t3 += x3[k] * c - y3[k] * s
+        t4 += x4[k] * c - y4[k] * s
+        t5 += x5[k] * c - y5[k] * s
+        kfk += fr[k] * c - fi[k] * s
+        vo = w[k] * decay[k]
+        uh = vo * c
+        un += uh * cm[k]
+        ue += uh * sm[k]
+        wd += vo * s
     tau[0] += t0
     tau[1] += t1
     tau[2] += t2
