@@ -24,8 +24,9 @@ servo does not chase the wave-driven roll and pitch, which the hull's hydrostati
   the heading in waves.
 * ``M_EST`` (robust, bounded): M_max sat(r / eps_r), the boundary-layer form of the
   paper's "M_EST > max M_waves" term acting along omega (eq. 15 needs omega^T M_EST >=
-  omega^T M_waves). The simulator's first-order wave loads have no yaw component; what
-  remains after the model compensation is the sample-and-hold residual of the p q term.
+  omega^T M_waves). The sea's first-order yaw moment (the database's X_6, up to ~400 N m per
+  metre of wave amplitude in quartering seas at 5 rad/s) is not observed, so this bounded term
+  and the feedback are all the controller has against it.
   M_max = 5 N m (~10 % of the authority), eps_r = 0.1 rad/s. It cannot exceed the largest
   wave-group moment of the literal paper sea (that exceeds the actuator), and larger or
   thinner layers (15 N m, 0.02 rad/s) cost accuracy in the measurements below.
@@ -72,7 +73,8 @@ cancelled, e_dot = U psi_e and M66 r_dot = M_z, the summed law gives
 M66 e''' + b_psi e'' + (k_psi + |x_p| m a_d U) e' + |x_p| m a_p U e = 0. A triple pole at
 -w (w = 0.8 rad/s) fixes b_psi = 3 M66 w, the e' coefficient 3 M66 w^2 (of which a share
 0.3 is k_psi, the rest A_d) and A_p = M66 w^3 / (|x_p| m U). With the default KayakParams:
-k_psi = 56.6 N m/rad, b_psi = 236 N m s/rad, A_p = 0.303 s^-2, A_d = 0.796 s^-1.
+k_psi = 35.8 N m/rad, b_psi = 149 N m s/rad, A_p = 0.191 s^-2, A_d = 0.502 s^-1 (M66 = 62.1 kg m^2
+with the BEM database's yaw added mass).
 
 Tuned on the paper scenario (10 m off the line, heading +10 deg, 120 s) over 20-30 wave
 seeds (0 + i and 1000 + i, training range; tests and reports use the held-out test seeds)
@@ -100,10 +102,10 @@ from .common import BasePolicy, HullModel, along_track_thrust, decode, reference
 class LyapunovGains:
     """Gains of ``LyapunovController`` (SI units; see the module docstring)."""
 
-    k: tuple[float, float, float] = (1.0, 1.0, 56.6)  # K = diag, N m/rad (roll, pitch, heading)
-    b: tuple[float, float, float] = (1.0, 1.0, 236.0)  # B = diag, N m s/rad (only b_psi acts)
-    a_p: float = 0.303  # A_p, 1/s^2: lateral position gain
-    a_d: float = 0.796  # A_d, 1/s: lateral velocity gain
+    k: tuple[float, float, float] = (1.0, 1.0, 35.8)  # K = diag, N m/rad (roll, pitch, heading)
+    b: tuple[float, float, float] = (1.0, 1.0, 149.0)  # B = diag, N m s/rad (only b_psi acts)
+    a_p: float = 0.191  # A_p, 1/s^2: lateral position gain
+    a_d: float = 0.502  # A_d, 1/s: lateral velocity gain
     m_max: float = 5.0  # M_EST bound, N m
     eps_r: float = 0.1  # M_EST boundary layer, rad/s
     f_max: float = 3.0  # F_EST bound, N

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from gymnasium.vector import AutoresetMode
 
 import asv_gym
@@ -63,3 +64,23 @@ def test_check_detects_an_underdamped_loop():
     v = _lyapunov_trace(weak, seconds=30.0)
     dv = np.diff(v, axis=0)[10:]
     assert (dv > 1e-6 * v[0]).any(axis=0).all()  # V rises somewhere for every heading
+
+
+def test_design_gives_the_documented_gains_and_a_triple_pole():
+    """LyapunovGains.design: b_psi = 3 M66 w, k_psi + |x_p| m A_d U = 3 M66 w^2 (30 % k_psi) and
+    |x_p| m A_p U = M66 w^3 (w = 0.8 rad/s), so the linearised loop M66 s^3 + b s^2 + (k + |x_p| m
+    A_d U) s + |x_p| m A_p U has a triple root at -w (checked with numpy's roots); the values are
+    the ones the docstring and README quote (to their printed precision)."""
+    from asv_gym.physics import KayakParams
+    from baselines.lyapunov import LyapunovGains
+
+    p = KayakParams()
+    u = p.steady_speed_m_s(0.5)
+    g = LyapunovGains.design(p, u)
+    m66, lever, m = p.mass_matrix_diag[5], abs(p.thruster_x_m), p.mass_kg
+    roots = np.roots([m66, g.b[2], g.k[2] + lever * m * g.a_d * u, lever * m * g.a_p * u])
+    assert np.allclose(roots, -0.8, atol=2e-3)  # a triple root is ill-conditioned: ~1e-3 spread
+    assert g.k[2] == pytest.approx(0.3 * 3 * m66 * 0.64, rel=1e-12)
+    assert (g.k[2], g.b[2], g.a_p, g.a_d) == pytest.approx((35.8, 149.0, 0.191, 0.502), abs=5e-3, rel=2e-3)
+    d = LyapunovGains()
+    assert (d.k[2], d.b[2], d.a_p, d.a_d) == pytest.approx((g.k[2], g.b[2], g.a_p, g.a_d), rel=3e-3)
