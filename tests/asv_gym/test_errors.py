@@ -261,7 +261,9 @@ def test_bad_reset_options_are_rejected_like_the_constructor(vector, options, ex
 def test_a_valid_wave_direction_and_initial_speed_in_reset_are_used():
     env = ASVTrackingEnv(sea_state=3)
     obs, info = env.reset(seed=0, options={"wave_direction_rad": 1.0, "initial_state": {"speed_m_s": 0.0}})
-    assert info["sea"]["direction_rad"] == 1.0 and info["speed"] < 0.2  # at rest but for the wave orbital motion
+    # at rest in the water: the speed over ground is the wave's orbital velocity at the hull
+    un, ue = env.core.sim.wave[0, 4], env.core.sim.wave[0, 5]  # W_UN, W_UE
+    assert info["sea"]["direction_rad"] == 1.0 and info["speed"] == pytest.approx(math.hypot(un, ue), rel=0.05)
 
 
 @pytest.mark.parametrize("action", [np.array([True]), [True], np.array(["0.1"]), np.array([None])])
