@@ -34,6 +34,7 @@ import numpy as np
 from numba import njit, prange
 
 from .dynamics import delivered_thrust, rk4_step, thrust_force_and_moment
+from .kinematics import rotation_body_to_ned
 from .params import (
     GRAVITY_M_S2,
     P_AMAX,
@@ -388,12 +389,9 @@ class BatchSimulator:
         x[2] += dz
         x[3] += max(-0.5, min(0.5, dphi))
         x[4] += max(-0.5, min(0.5, dtheta))
-        # ride with the water: its orbital velocity in body axes (heading only; roll, pitch small)
-        un, ue, wd = self.wave[i, W_UN:W_WD + 1]
-        c, s_ = math.cos(x[5]), math.sin(x[5])
-        x[6] += c * un + s_ * ue
-        x[7] += -s_ * un + c * ue
-        x[8] += wd
+        # ride with the water: its orbital velocity in body axes, R^T v_water (eq. 2 transposed)
+        R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
+        x[6:9] += R.T @ self.wave[i, W_UN:W_WD + 1]
 
     def step(self, command: np.ndarray | None = None) -> None:
         """Advance all vehicles one control step.

@@ -16,7 +16,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import asv_gym
 from asv_gym import ASVTrackingEnv
-from asv_gym.physics.sea.layout import W_UE, W_UN
+from asv_gym.physics.sea.layout import W_UN
 
 ACTION_MODES = ("rudder", "rudder_thrust")
 # WMO / Douglas significant wave height ranges (m) the docs promise for codes 0-6
@@ -284,8 +284,10 @@ def test_paper_scenario_starts_where_the_paper_says():
     assert d["heading_error"] == np.float32(math.pi / 18)
     assert d["reference_curvature"] == 0.0
     # the hull starts at the reference speed through the water, riding the wave's orbital velocity
-    un, ue = env.core.sim.wave[0, W_UN], env.core.sim.wave[0, W_UE]
-    u_water = math.cos(math.pi / 18) * un + math.sin(math.pi / 18) * ue
+    from asv_gym.physics import rotation_matrix
+
+    v_water = env.core.sim.wave[0, W_UN:W_UN + 3]  # NED
+    u_water = (rotation_matrix(*info["euler"]).T @ v_water)[0]  # body surge component, eq. 2 transposed
     assert d["u"] == pytest.approx(env.reference_speed_m_s + u_water, rel=1e-6)
     assert info["sea"]["hs_m"] == pytest.approx(0.8) and info["sea"]["tp_s"] == pytest.approx(2.0)
     # same start for every seed
