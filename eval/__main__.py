@@ -75,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="episodes per (policy, sea, trajectory) (default: 20)")
     p.add_argument("--seed", type=int, default=0, metavar="OFFSET", help="offset into the test seeds (default 0)")
     p.add_argument("--episode-s", type=float, default=120.0, metavar="S", help="episode length in s (default 120)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
     p.add_argument("--log-hist", action="store_true",
                    help="logarithmic count axis on the error histograms, so the tail is visible (default: linear)")
     return p
