@@ -1,6 +1,7 @@
-"""Classical baselines for ``ASVTracking-v0``: the paper's Lyapunov controller and LOS-PID.
+"""Classical baselines for ``ASVTracking-v0``: the paper's Lyapunov controller, LOS-PID and an
+offset-free linear time-varying MPC (``mpc``, needs the ``mpc`` extra: osqp).
 
-Both are policies on the env observation alone, with SB3's
+All are policies on the env observation alone, with SB3's
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``,
 for a single observation (d,) or a batch (N, d). Build one with ``make(name, env)``.
 """
@@ -12,8 +13,9 @@ from typing import Any
 from .common import BasePolicy, rollout
 from .los_pid import LOSPIDController, LOSPIDGains
 from .lyapunov import LyapunovController, LyapunovGains
+from .mpc import MPCConfig, MPCController
 
-_REGISTRY = {"lyapunov": LyapunovController, "los_pid": LOSPIDController}
+_REGISTRY = {"lyapunov": LyapunovController, "los_pid": LOSPIDController, "mpc": MPCController}
 BASELINE_NAMES: tuple[str, ...] = tuple(_REGISTRY)
 
 
@@ -29,4 +31,4 @@ def make(name: str, env: Any, **kwargs: Any) -> BasePolicy:
 
 
 __all__ = ["BASELINE_NAMES", "make", "LyapunovController", "LyapunovGains", "LOSPIDController", "LOSPIDGains",
-           "BasePolicy", "rollout"]
+           "MPCController", "MPCConfig", "BasePolicy", "rollout"]

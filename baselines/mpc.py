@@ -1,0 +1,289 @@
+"""Model-predictive tracking controller: linear time-varying MPC solved with OSQP.
+
+Every control step, for every vehicle at once:
+
+1. **Measure** (observation only, ``asv_gym.decode_observation``): the hull's offset e and
+   heading psi_p relative to the path's closest point (on the osculating circle, as in
+   ``los_pid``), u, v, r, the delivered thrust fraction, the arc l from the reference point
+   to the closest point, and the path's curvature ahead: the observation's curvature at the
+   reference point and the circles through consecutive preview points, at their arc lengths.
+2. **Estimate disturbances** (a Luenberger observer with a constant-disturbance model): the
+   3-DOF model (``mpc_model``) predicts the present state from the previous one over one
+   control step with the steering the servo actually did; the prediction errors of v, r and
+   e, turned into a force, a moment and a velocity (M22 dv / dt, M66 dr / dt, de / dt), drive
+   first-order estimates d_Y (N), d_N (N m), d_e (m/s) with time constants ``tau_force_s``,
+   ``tau_moment_s``, ``tau_cross_s``. A constant lateral force (wave drift, wind) or a cross
+   current then leaves no steady offset: the model the QP predicts with includes it.
+3. **Linearise** the model about the nominal plan (the last solution, shifted by one control
+   step) over H steps of h s with RK4 and finite-difference Jacobians, and **condense** it
+   into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
+   ``rudder_thrust`` mode, the thrust commands f_0..f_H-1) from that plan.
+4. **Solve** one block-diagonal QP for the whole batch with OSQP (warm-started, polished):
+   minimise sum_k W_e e_k^2 + W_ed e_dot_k^2 + W_r (psi_p_dot)_k^2 (+ W_l l_k^2 + W_ld l_dot_k^2
+   with thrust) + R_a sum (alpha_k+1 - alpha_k)^2 (+ R_f sum (f_k - f_k-1)^2), the last stage
+   weighted ``terminal_weight`` times, subject to |alpha_k| <= alpha_max, |alpha_k+1 -
+   alpha_k| <= rate_max h and 0 <= f_k <= 1 (hard constraints). The cost has no term in
+   alpha itself or in the heading: holding a crab angle against a side force costs nothing,
+   which is what makes the tracking offset-free.
+5. **Apply** the angle the plan reaches one control step ahead, alpha_0 + (alpha_1 - alpha_0)
+   dt / h, clipped to what the servo can reach in dt (a no-op up to solver tolerance), and
+   in ``rudder_thrust`` mode f_0; in ``rudder`` mode the cruise thrust is held.
+
+State: one row per env (``state_size`` = 14 + 2 H): [started, d_Y, d_N, d_e, the previous
+measured model state (7), the previous thrust command, steering angle and curvature, the plan
+alpha_1..alpha_H, the plan f_0..f_H-1]; zero where ``episode_start`` is True (a zero row means "first step"). The
+policy object itself keeps only the OSQP problem objects (one per batch size; a warm start
+changes the solve time, not the polished solution) and solve-time statistics
+(``solve_stats``).
+
+Defaults (``MPCConfig``) and how they were chosen: h = 0.2 s (two control steps; the
+model's stiffest mode, the quadratic yaw damping at |r| = 0.5 rad/s, is ~11 rad/s and RK4
+needs h lambda < 2.8), H = 30 (a 6 s horizon, ~10 m of path at cruise: longer than the
+3-4 s the heading/cross-track chain needs to settle, and it reaches the second preview
+point). Weights, normalised by the size of an error one would accept: 1/(0.5 m)^2 on e,
+1/(0.25 m/s)^2 on e_dot, 1/(0.1 rad/s)^2 on psi_p_dot, 1/(rate_max h)^2 times
+``rate_weight`` on the steering increment; terminal weight 5. Tuning (training seeds 0 + i,
+validation seeds; never the test seeds) is in the README's ``mpc`` section.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+from .common import BasePolicy, decode
+from .mpc_model import NX, linearise_condense, observer_predict, pack_model
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    """Horizon, weights, observer and solver settings of ``MPCController`` (SI units)."""
+
+    step_s: float = 0.2  # h, prediction step (rounded to a multiple of control_dt)
+    horizon_steps: int = 30  # H
+    error_scale_m: float = 0.5  # W_e = 1 / scale^2
+    error_rate_scale_m_s: float = 0.25  # W_ed
+    yaw_rate_scale_rad_s: float = 0.1  # W_r on psi_p_dot = r - kappa s_dot
+    along_scale_m: float = 2.0  # W_l (rudder_thrust / clock timing)
+    along_rate_scale_m_s: float = 0.3  # W_ld
+    rate_weight: float = 1.0  # R_a = rate_weight / (rate_max h)^2
+    thrust_rate_scale: float = 0.1  # R_f = 1 / scale^2 (per step of h)
+    terminal_weight: float = 5.0
+    tau_force_s: float = 2.0  # observer time constants
+    tau_moment_s: float = 2.0
+    tau_cross_s: float = 5.0
+    max_force_n: float = 60.0  # bounds of the estimates
+    max_moment_nm: float = 30.0
+    max_cross_m_s: float = 0.5
+    disturbance_estimation: bool = True  # False: a plain (not offset-free) LTV MPC
+    eps: float = 1e-5  # OSQP eps_abs = eps_rel
+    max_iter: int = 4000
+    dual_warm_start: bool = False  # y = 0 each call: the solution is a function of (obs, state) only
+
+
+def _circle_curvature(p0: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+    """Signed curvature (1/m, > 0 turning to starboard in the hull frame) of the circle through 3 points."""
+    u, w = p1 - p0, p2 - p1
+    cross = u[..., 0] * w[..., 1] - u[..., 1] * w[..., 0]
+    den = np.linalg.norm(u, axis=-1) * np.linalg.norm(w, axis=-1) * np.linalg.norm(p2 - p0, axis=-1)
+    ok = den > 1e-6
+    return np.where(ok, 2.0 * cross / np.where(ok, den, 1.0), np.nan)
+
+
+class MPCController(BasePolicy):
+    """LTV-MPC on the 3-DOF model of ``KayakParams`` with disturbance estimation (module docstring).
+
+    ``MPCController(env, config=None)``; ``solve_stats()`` gives the measured time per call.
+    """
+
+    def __init__(self, env: Any, config: MPCConfig | None = None) -> None:
+        super().__init__(env)
+        import osqp  # the ``mpc`` extra
+
+        self._osqp = osqp
+        self.cfg = cfg = config or MPCConfig()
+        if cfg.horizon_steps < 2:
+            raise ValueError(f"MPCConfig.horizon_steps = {cfg.horizon_steps} must be >= 2")
+        self.n_h = max(1, int(round(cfg.step_s / self.dt)))
+        self.h = self.n_h * self.dt
+        self.H = int(cfg.horizon_steps)
+        self.thrust_mode = self.act_dim == 2
+        self.clock = self.config.reference_timing == "clock"
+        self.nw = self.H * (2 if self.thrust_mode else 1)
+        self.state_size = 14 + 2 * self.H
+        p = self.config.params
+        self.model = pack_model(p)
+        self.rate_step = p.max_steering_rate_rad_s * self.h
+        self.wg = np.array([1.0 / cfg.error_scale_m**2, 1.0 / cfg.error_rate_scale_m_s**2,
+                            1.0 / cfg.yaw_rate_scale_rad_s**2, 0.0, 0.0])
+        if self.thrust_mode:
+            self.wg[3] = 1.0 / cfg.along_scale_m**2 if self.clock else 0.0
+            self.wg[4] = 1.0 / cfg.along_rate_scale_m_s**2
+        self.r_da = cfg.rate_weight / self.rate_step**2
+        self.r_df = 1.0 / cfg.thrust_rate_scale**2
+        self._problems: dict[int, Any] = {}
+        self.timings: list[tuple[float, int]] = []
+        self.iters: list[int] = []  # (wall s of one predict call, vehicles)
+
+    # --- measurements -------------------------------------------------------------------
+    def measure(self, d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(X (N, NX) model state, curvature nodes: arc (N, P+1) m, curvature (N, P+1) 1/m)."""
+        kappa = d["reference_curvature"]
+        a, c = d["along_track_error"], d["cross_track_error"]
+        theta = np.arctan2(kappa * a, 1.0 - kappa * c)
+        rho = np.sqrt((kappa * a) ** 2 + (1.0 - kappa * c) ** 2)
+        e = (2.0 * c - kappa * (a * a + c * c)) / (1.0 + rho)
+        small = np.abs(kappa) < 1e-9
+        arc = np.where(small, a, theta / np.where(small, 1.0, kappa))
+        psi = np.arctan2(np.sin(d["heading_error"] - theta), np.cos(d["heading_error"] - theta))
+        X = np.stack([e, psi, d["u"], d["v"], d["r"], d["thrust_fraction"], arc], axis=1)
+        # curvature ahead: circles through consecutive preview points, at their arc lengths
+        n = len(kappa)
+        pv = d["preview"]
+        ce, se = np.cos(d["heading_error"]), np.sin(d["heading_error"])
+        p0 = np.stack([ce * -a + se * -c, -se * -a + ce * -c], axis=-1)  # reference point, hull frame
+        pts = np.concatenate([p0[:, None], pv], axis=1)  # (N, P+1, 2)
+        P = pv.shape[1]
+        nodes_s = np.zeros((n, P + 1))
+        nodes_k = np.repeat(kappa[:, None], P + 1, axis=1)
+        if P >= 1:
+            seg = np.linalg.norm(np.diff(pts, axis=1), axis=-1)
+            nodes_s[:, 1:] = np.cumsum(np.maximum(seg, 1e-3), axis=1)
+        else:
+            nodes_s = np.array([[0.0]]).repeat(n, 0)
+        if P >= 2:
+            kk = _circle_curvature(pts[:, :-2], pts[:, 1:-1], pts[:, 2:])  # at points 1..P-1
+            kk = np.where(np.isfinite(kk), kk, kappa[:, None])
+            nodes_k[:, 1:P] = kk
+            nodes_k[:, P] = kk[:, -1]
+        return X, nodes_s, nodes_k
+
+    # --- QP --------------------------------------------------------------------------------
+    def _problem(self, n: int) -> tuple[Any, np.ndarray]:
+        """The OSQP problem of a batch of n vehicles (built once per n) and its P-value index."""
+        if n in self._problems:
+            return self._problems[n]
+        H, nw = self.H, self.nw
+        blk = sp.triu(np.ones((nw, nw)), format="csc")
+        P = sp.block_diag([blk] * n, format="csc")
+        P.sort_indices()
+        cols = np.repeat(np.arange(P.shape[1]), np.diff(P.indptr))
+        rows = P.indices
+        # flat index into hess (n, nw, nw) of every stored value, in OSQP's order
+        pidx = (cols // nw) * nw * nw + (rows % nw) * nw + (cols % nw)
+        D = sp.eye(H, format="csc") - sp.eye(H, k=-1, format="csc")  # alpha_k+1 - alpha_k, alpha_0 fixed
+        Ablk = sp.vstack([sp.eye(H), D]) if not self.thrust_mode else sp.bmat(
+            [[sp.eye(H), None], [D, None], [None, sp.eye(H)]])
+        A = sp.block_diag([Ablk] * n, format="csc")
+        prob = self._osqp.OSQP()
+        m = A.shape[0]
+        prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, eps_abs=self.cfg.eps,
+                   eps_rel=self.cfg.eps, polishing=False, max_iter=self.cfg.max_iter, warm_starting=True)
+        self._problems[n] = (prob, pidx)
+        return prob, pidx
+
+    def _act(self, d: dict[str, np.ndarray], state: np.ndarray | None) -> tuple[
+            np.ndarray, np.ndarray | None, np.ndarray]:
+        t0 = time.perf_counter()
+        assert state is not None
+        cfg, H, dt, n_h = self.cfg, self.H, self.dt, self.n_h
+        n = d["u"].shape[0]
+        state = state.copy()
+        X, nodes_s, nodes_k = self.measure(d)
+        alpha0 = d["steering_angle"]
+        uref = np.ascontiguousarray(d["reference_speed"])
+        started = state[:, 0] > 0.5
+        dist = state[:, 1:4].copy()
+        xprev = state[:, 4:11]
+        fprev = state[:, 11]
+        plan_a = state[:, 14:14 + H]
+        plan_f = state[:, 14 + H:14 + 2 * H]
+        cruise = float(self.config.cruise_thrust)
+        if not self.thrust_mode:
+            fprev = np.full(n, cruise)
+        else:
+            fprev = np.where(started, fprev, d["thrust_fraction"])
+
+        # 2. disturbance observer (rows with a previous step)
+        if cfg.disturbance_estimation and started.any():
+            m22, m66 = self.model[1], self.model[2]
+            gains = np.array([dt / cfg.tau_force_s * m22, dt / cfg.tau_moment_s * m66, dt / cfg.tau_cross_s])
+            lim = np.array([cfg.max_force_n, cfg.max_moment_nm, cfg.max_cross_m_s])
+            xhat = np.empty(NX)
+            for i in np.flatnonzero(started):
+                observer_predict(np.ascontiguousarray(xprev[i]), state[i, 12], alpha0[i], fprev[i], state[i, 13],
+                                 uref[i], dist[i], self.model, dt, xhat)
+                innov = np.array([X[i, 3] - xhat[3], X[i, 4] - xhat[4], X[i, 0] - xhat[0]]) / dt
+                dist[i] = np.clip(dist[i] + gains * innov, -lim, lim)
+
+        # 3. nominal plan: the previous plan shifted by one control step
+        a_nom = np.empty((n, H + 1))
+        a_nom[:, 0] = alpha0
+        f_nom = np.empty((n, H))
+        frac = 1.0 / n_h
+        prev_a = np.concatenate([plan_a, plan_a[:, -1:]], axis=1)
+        a_shift = prev_a[:, :H] + frac * (prev_a[:, 1:] - prev_a[:, :H])
+        a_nom[:, 1:] = np.where(started[:, None], a_shift, alpha0[:, None])
+        if self.thrust_mode:
+            prev_f = np.concatenate([plan_f, plan_f[:, -1:]], axis=1)
+            f_shift = prev_f[:, :H] + frac * (prev_f[:, 1:] - prev_f[:, :H])
+            f_nom[:] = np.where(started[:, None], f_shift, fprev[:, None])
+        else:
+            f_nom[:] = cruise
+        hess = np.empty((n, self.nw, self.nw))
+        grad = np.empty((n, self.nw))
+        xnom = np.empty((n, H + 1, NX))
+        linearise_condense(np.ascontiguousarray(X), a_nom, f_nom, np.ascontiguousarray(fprev),
+                           np.ascontiguousarray(nodes_s), np.ascontiguousarray(nodes_k), uref, dist, self.model,
+                           self.h, self.wg, float(cfg.terminal_weight), self.r_da, self.r_df, self.thrust_mode,
+                           hess, grad, xnom)
+
+        # 4. bounds and solve
+        amax, rs = self.hull.alpha_max, self.rate_step
+        lo_a, hi_a = -amax - a_nom[:, 1:], amax - a_nom[:, 1:]
+        da = np.diff(a_nom, axis=1)
+        lo_r, hi_r = -rs - da, rs - da
+        blocks_l, blocks_u = [lo_a, lo_r], [hi_a, hi_r]
+        if self.thrust_mode:
+            blocks_l.append(-f_nom)
+            blocks_u.append(1.0 - f_nom)
+        lo = np.concatenate(blocks_l, axis=1).ravel()
+        hi = np.concatenate(blocks_u, axis=1).ravel()
+        prob, pidx = self._problem(n)
+        prob.update(Px=hess.ravel()[pidx], q=grad.ravel(), l=lo, u=hi)
+        if self.cfg.dual_warm_start:
+            prob.warm_start(x=np.zeros(n * self.nw))
+        else:
+            prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))
+        res = prob.solve()
+        self.iters.append(res.info.iter)
+        z = res.x
+        if z is None or not np.all(np.isfinite(z)):
+            z = np.zeros(n * self.nw)
+        z = z.reshape(n, self.nw)
+        alpha_plan = np.clip(a_nom[:, 1:] + z[:, :H], -amax, amax)
+        # 5. the angle one control step along the first ramp, within the servo's reach in dt
+        reach = self.config.params.max_steering_rate_rad_s * dt
+        cmd = alpha0 + (alpha_plan[:, 0] - alpha0) / n_h
+        cmd = np.clip(np.clip(cmd, alpha0 - reach, alpha0 + reach), -amax, amax)
+        f_cmd = None
+        if self.thrust_mode:
+            f_plan = np.clip(f_nom + z[:, H:], 0.0, 1.0)
+            f_cmd = f_plan[:, 0]
+            state[:, 11] = f_cmd
+            state[:, 14 + H:] = f_plan
+        else:
+            state[:, 11] = cruise
+        state[:, 0] = 1.0
+        state[:, 1:4] = dist
+        state[:, 4:11] = X
+        state[:, 12] = alpha0
+        state[:, 13] = nodes_k[:, 0]
+        state[:, 14:14 + H] = alpha_plan
+        self.timings.append((time.perf_counter() - t0, n))
+        return cmd, f_cmd, state

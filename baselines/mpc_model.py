@@ -1,0 +1,274 @@
+"""Compiled pieces of the ``mpc`` baseline: its 3-DOF prediction model in path coordinates,
+the one-step disturbance observer, and the linearisation + condensing of the tracking QP.
+
+Prediction model (per vehicle), state ``X`` = [e, psi_p, u, v, r, f, l]:
+
+* e (m): offset from the path's closest point (> 0 to starboard), psi_p (rad): heading
+  relative to the path tangent there, l (m): arc length from the reference point to the
+  hull's closest point (> 0: hull ahead; only ``reference_timing="clock"`` moves it);
+* u, v (m/s), r (rad/s): body surge, sway and yaw rate; f: delivered thrust fraction.
+
+Kinetics: the 6-DOF plant's surge, sway and yaw rows with roll, pitch and heave removed
+(Fossen 2021, eqs. 6.111-6.113 with the Kirchhoff Coriolis terms), from ``KayakParams``::
+
+    M11 u_dot = T cos(alpha) - X_u u - X_|u|u |u| u + M22 v r
+    M22 v_dot = T sin(alpha) - M11 u r - Y_v v + Y_cf(v, r) + d_Y
+    M66 r_dot = x_p T sin(alpha) - (M22 - M11) u v - N_r (1 + c |r|) r + N_cf(v, r) + d_N
+
+T = f T_max (1 - u / u_0) (eqs. 8-9), Y_cf / N_cf the strip-theory cross-flow drag, the thrust
+lag f_dot = (f_cmd - f) / T_thr, and d_Y (N), d_N (N m) the estimated constant disturbances.
+Kinematics on a path of curvature kappa(s) (Serret-Frenet, Fossen 2021 sec. 12.4)::
+
+    s_dot = (u cos psi_p - v sin psi_p) / (1 - kappa e)
+    e_dot = u sin psi_p + v cos psi_p + d_e
+    psi_p_dot = r - kappa s_dot,      l_dot = s_dot - U_ref
+
+d_e (m/s) is the third estimated disturbance: a constant cross-track velocity bias (a current,
+or the plant's roll/pitch projection of the velocity that the 3-DOF model does not have).
+
+The steering angle is the servo's: it ramps linearly from alpha_k to alpha_k+1 over a step
+of h s, with |alpha| <= alpha_max and |alpha_k+1 - alpha_k| <= rate_max h as hard QP
+constraints, so the model integrates it exactly as the rate-limited servo moves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# packed model constants (``pack_model``)
+(M_M11, M_M22, M_M66, M_XU, M_XUU, M_YV, M_NR, M_NRR, M_TMAX, M_U0, M_XP, M_TTHR, M_CDT, M_LWL,
+ N_MODEL) = range(15)
+NX = 7  # e, psi_p, u, v, r, f, l
+NG = 5  # cost outputs: e, e_dot, psi_p_dot, l, l_dot
+N_STRIPS = 8
+
+
+def pack_model(params) -> np.ndarray:
+    """The model constants of ``KayakParams`` as the float64 vector the kernels read."""
+    from asv_gym.physics.params import RHO_WATER_KG_M3
+
+    M = params.mass_matrix_diag
+    v = np.zeros(N_MODEL)
+    v[M_M11], v[M_M22], v[M_M66] = M[0], M[1], M[5]
+    v[M_XU] = M[0] / params.surge_time_constant_s
+    v[M_XUU] = params.surge_quadratic_drag_ns2_m2
+    v[M_YV] = M[1] / params.sway_time_constant_s
+    v[M_NR] = M[5] / params.yaw_time_constant_s
+    v[M_NRR] = params.yaw_quadratic_factor
+    v[M_TMAX], v[M_U0] = params.max_thrust_n, params.zero_thrust_speed_m_s
+    v[M_XP], v[M_TTHR] = params.thruster_x_m, params.thrust_time_constant_s
+    v[M_CDT] = 0.5 * RHO_WATER_KG_M3 * params.draft_m * params.crossflow_drag_coefficient
+    v[M_LWL] = params.waterline_length_m
+    return v
+
+
+@njit(cache=True, error_model="numpy")
+def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
+    """Right-hand side of the prediction model (module docstring) into ``out`` (NX,)."""
+    e, psi, u, v, r, f = x[0], x[1], x[2], x[3], x[4], x[5]
+    thrust = f * c[M_TMAX] * max(0.0, 1.0 - u / c[M_U0])
+    sa = math.sin(alpha)
+    # strip-theory cross-flow drag (Fossen 2021 sec. 6.7), as the plant's dynamics.crossflow_drag
+    L = c[M_LWL]
+    dx = L / N_STRIPS
+    ycf = 0.0
+    ncf = 0.0
+    for i in range(N_STRIPS):
+        xi = -0.5 * L + (i + 0.5) * dx
+        vr = v + xi * r
+        fs = -c[M_CDT] * dx * abs(vr) * vr
+        ycf += fs
+        ncf += xi * fs
+    m11, m22, m66 = c[M_M11], c[M_M22], c[M_M66]
+    cp, sp = math.cos(psi), math.sin(psi)
+    sdot = (u * cp - v * sp) / max(1.0 - kappa * e, 0.2)
+    out[0] = u * sp + v * cp + d[2]
+    out[1] = r - kappa * sdot
+    out[2] = (thrust * math.cos(alpha) - c[M_XU] * u - c[M_XUU] * abs(u) * u + m22 * v * r) / m11
+    out[3] = (thrust * sa - m11 * u * r - c[M_YV] * v + ycf + d[0]) / m22
+    out[4] = (c[M_XP] * thrust * sa - (m22 - m11) * u * v - c[M_NR] * (1.0 + c[M_NRR] * abs(r)) * r + ncf
+              + d[1]) / m66
+    out[5] = (fcmd - f) / c[M_TTHR]
+    out[6] = sdot - uref
+
+
+@njit(cache=True, error_model="numpy")
+def step(x, a0, a1, fcmd, kappa, uref, d, c, h, out, work) -> None:
+    """RK4 over h s with the steering angle ramping a0 -> a1 (the servo), thrust command held."""
+    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
+    am = 0.5 * (a0 + a1)
+    derivative(x, a0, fcmd, kappa, uref, d, c, k1)
+    for i in range(NX):
+        xt[i] = x[i] + 0.5 * h * k1[i]
+    derivative(xt, am, fcmd, kappa, uref, d, c, k2)
+    for i in range(NX):
+        xt[i] = x[i] + 0.5 * h * k2[i]
+    derivative(xt, am, fcmd, kappa, uref, d, c, k3)
+    for i in range(NX):
+        xt[i] = x[i] + h * k3[i]
+    derivative(xt, a1, fcmd, kappa, uref, d, c, k4)
+    for i in range(NX):
+        out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True, error_model="numpy")
+def outputs(x, kappa, uref, d, c, out, work) -> None:
+    """Cost outputs [e, e_dot, psi_p_dot, l, l_dot]: zero in steady tracking, crab angle or not."""
+    der = work[5]
+    derivative(x, 0.0, x[5], kappa, uref, d, c, der)
+    out[0] = x[0]
+    out[1] = der[0]
+    out[2] = der[1]
+    out[3] = x[6]
+    out[4] = der[6]
+
+
+@njit(cache=True, error_model="numpy")
+def interp_kappa(s, nodes_s, nodes_k) -> float:
+    """Curvature at arc s (m) from the reference point, linear between the preview nodes."""
+    n = nodes_s.shape[0]
+    if s <= nodes_s[0]:
+        return nodes_k[0]
+    for j in range(1, n):
+        if s <= nodes_s[j]:
+            w = (s - nodes_s[j - 1]) / max(nodes_s[j] - nodes_s[j - 1], 1e-9)
+            return nodes_k[j - 1] + w * (nodes_k[j] - nodes_k[j - 1])
+    return nodes_k[n - 1]
+
+
+@njit(cache=True, error_model="numpy")
+def observer_predict(xprev, a0, a1, fcmd, kappa, uref, d, c, dt, out) -> None:
+    """One control step of the model from the previous measured state (observer prediction)."""
+    work = np.empty((6, NX))
+    n_sub = 2
+    xa = xprev.copy()
+    for k in range(n_sub):
+        b0 = a0 + (a1 - a0) * k / n_sub
+        b1 = a0 + (a1 - a0) * (k + 1) / n_sub
+        step(xa, b0, b1, fcmd, kappa, uref, d, c, dt / n_sub, out, work)
+        xa[:] = out
+
+
+@njit(cache=True, error_model="numpy")
+def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
+                       thrust_mode, hess, grad, xnom):
+    """Linear time-varying condensed QP of every vehicle about its nominal plan.
+
+    ``X0`` (N, NX) measured states, ``abar`` (N, H+1) nominal steering angles (abar[:, 0] the
+    measured one), ``fbar`` (N, H) nominal thrust commands, ``fprev`` (N,) the last command.
+    Decision per vehicle: w = [d_alpha_1..d_alpha_H, (d_f_0..d_f_H-1)], deviations from the
+    nominal plan. Cost: sum_k ||W (g(X_k))||^2 (k = 1..H, terminal weight ``wterm``) + r_da
+    sum (alpha_k+1 - alpha_k)^2 + r_df sum (f_k - f_k-1)^2, with g linearised by finite
+    differences along the nominal rollout. Writes ``hess`` (N, nw, nw), ``grad`` (N, nw) and
+    the nominal states ``xnom`` (N, H+1, NX).
+    """
+    N, H = abar.shape[0], fbar.shape[1]
+    nw = hess.shape[1]
+    work = np.empty((6, NX))
+    G = np.zeros((NX, nw))
+    Gn = np.zeros((NX, nw))
+    A = np.zeros((NX, NX))
+    B = np.zeros((NX, 3))
+    Cg = np.zeros((NG, NX))
+    g0 = np.zeros(NG)
+    gp = np.zeros(NG)
+    xp = np.zeros(NX)
+    xn = np.zeros(NX)
+    xq = np.zeros(NX)
+    J = np.zeros((NG, nw))
+    eps = 1e-6
+    for i in range(N):
+        d = dist[i]
+        hs = hess[i]
+        gr = grad[i]
+        hs[:, :] = 0.0
+        gr[:] = 0.0
+        G[:, :] = 0.0
+        x = X0[i].copy()
+        xnom[i, 0] = x
+        s = x[6]  # arc of the closest point, from the reference point
+        for k in range(H):
+            kap = interp_kappa(s, nodes_s[i], nodes_k[i])
+            a0, a1, fc = abar[i, k], abar[i, k + 1], fbar[i, k]
+            step(x, a0, a1, fc, kap, uref[i], d, c, h, xn, work)
+            # finite-difference Jacobians of the step
+            for j in range(NX):
+                xq[:] = x
+                xq[j] += eps
+                step(xq, a0, a1, fc, kap, uref[i], d, c, h, xp, work)
+                for m in range(NX):
+                    A[m, j] = (xp[m] - xn[m]) / eps
+            step(x, a0 + eps, a1, fc, kap, uref[i], d, c, h, xp, work)
+            for m in range(NX):
+                B[m, 0] = (xp[m] - xn[m]) / eps
+            step(x, a0, a1 + eps, fc, kap, uref[i], d, c, h, xp, work)
+            for m in range(NX):
+                B[m, 1] = (xp[m] - xn[m]) / eps
+            step(x, a0, a1, fc + eps, kap, uref[i], d, c, h, xp, work)
+            for m in range(NX):
+                B[m, 2] = (xp[m] - xn[m]) / eps
+            # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]
+            for m in range(NX):
+                for q in range(nw):
+                    acc = 0.0
+                    for j in range(NX):
+                        acc += A[m, j] * G[j, q]
+                    Gn[m, q] = acc
+                if k >= 1:
+                    Gn[m, k - 1] += B[m, 0]
+                Gn[m, k] += B[m, 1]
+                if thrust_mode:
+                    Gn[m, H + k] += B[m, 2]
+            G[:, :] = Gn
+            # advance the nominal arc (for the curvature lookup) by the mean s_dot
+            sd = (x[2] * math.cos(x[1]) - x[3] * math.sin(x[1])) / max(1.0 - kap * x[0], 0.2)
+            sdn = (xn[2] * math.cos(xn[1]) - xn[3] * math.sin(xn[1])) / max(1.0 - kap * xn[0], 0.2)
+            s += 0.5 * h * (sd + sdn)
+            x[:] = xn
+            xnom[i, k + 1] = x
+            # output cost at X_k+1
+            kap1 = interp_kappa(s, nodes_s[i], nodes_k[i])
+            outputs(x, kap1, uref[i], d, c, g0, work)
+            for j in range(NX):
+                xq[:] = x
+                xq[j] += eps
+                outputs(xq, kap1, uref[i], d, c, gp, work)
+                for m in range(NG):
+                    Cg[m, j] = (gp[m] - g0[m]) / eps
+            scale = wterm if k == H - 1 else 1.0
+            for m in range(NG):
+                wm = wg[m] * scale
+                if wm == 0.0:
+                    continue
+                for q in range(nw):
+                    acc = 0.0
+                    for j in range(NX):
+                        acc += Cg[m, j] * G[j, q]
+                    J[m, q] = acc
+                for q in range(nw):
+                    gr[q] += wm * J[m, q] * g0[m]
+                    for p in range(q, nw):
+                        hs[q, p] += wm * J[m, q] * J[m, p]
+        # steering-increment cost: r_da sum_k (alpha_k+1 - alpha_k)^2, alpha_0 fixed
+        for k in range(H):
+            da = abar[i, k + 1] - abar[i, k]
+            hs[k, k] += r_da
+            gr[k] += r_da * da
+            if k >= 1:
+                hs[k - 1, k - 1] += r_da
+                hs[k - 1, k] -= r_da
+                gr[k - 1] -= r_da * da
+        if thrust_mode:
+            for k in range(H):
+                prev = fprev[i] if k == 0 else fbar[i, k - 1]
+                df = fbar[i, k] - prev
+                hs[H + k, H + k] += r_df
+                gr[H + k] += r_df * df
+                if k >= 1:
+                    hs[H + k - 1, H + k - 1] += r_df
+                    hs[H + k - 1, H + k] -= r_df
+                    gr[H + k - 1] -= r_df * df
+        # symmetric fill of the lower triangle is not needed: OSQP reads the upper one
