@@ -22,7 +22,10 @@ Every control step, for every vehicle at once:
    minimise sum_k W_e e_k^2 + W_ed e_dot_k^2 + W_r (psi_p_dot)_k^2 (+ W_l l_k^2 + W_ld l_dot_k^2
    with thrust) + R_a sum (alpha_k+1 - alpha_k)^2 (+ R_f sum (f_k - f_k-1)^2), the last stage
    weighted ``terminal_weight`` times, subject to |alpha_k| <= alpha_max, |alpha_k+1 -
-   alpha_k| <= rate_max h and 0 <= f_k <= 1 (hard constraints). The cost has no term in
+   alpha_k| <= rate_max h and f_min <= f_k <= 1 (hard constraints; the thrust range is
+   [0, 1], f_min = 0.1 because the thruster steers: at zero thrust the steering angle has no
+   effect, the linearised QP sees no way to turn, and a hull that has stopped to wait for a
+   slow reference stays stuck pointing away from it; measured on ``hover`` before the floor). The cost has no term in
    alpha itself or in the heading: holding a crab angle against a side force costs nothing,
    which is what makes the tracking offset-free.
 5. **Apply** the angle the plan reaches one control step ahead, alpha_0 + (alpha_1 - alpha_0)
@@ -74,6 +77,7 @@ class MPCConfig:
     rate_weight: float = 1.0  # R_a = rate_weight / (rate_max h)^2
     thrust_rate_scale: float = 0.1  # R_f = 1 / scale^2 (per step of h)
     terminal_weight: float = 5.0
+    min_thrust_fraction: float = 0.1  # f >= this in rudder_thrust mode: keeps steering authority (see docstring)
     tau_force_s: float = 2.0  # observer time constants
     tau_moment_s: float = 2.0
     tau_cross_s: float = 5.0
@@ -250,7 +254,7 @@ class MPCController(BasePolicy):
         lo_r, hi_r = -rs - da, rs - da
         blocks_l, blocks_u = [lo_a, lo_r], [hi_a, hi_r]
         if self.thrust_mode:
-            blocks_l.append(-f_nom)
+            blocks_l.append(cfg.min_thrust_fraction - f_nom)
             blocks_u.append(1.0 - f_nom)
         lo = np.concatenate(blocks_l, axis=1).ravel()
         hi = np.concatenate(blocks_u, axis=1).ravel()
@@ -273,7 +277,7 @@ class MPCController(BasePolicy):
         cmd = np.clip(np.clip(cmd, alpha0 - reach, alpha0 + reach), -amax, amax)
         f_cmd = None
         if self.thrust_mode:
-            f_plan = np.clip(f_nom + z[:, H:], 0.0, 1.0)
+            f_plan = np.clip(f_nom + z[:, H:], cfg.min_thrust_fraction, 1.0)
             f_cmd = f_plan[:, 0]
             state[:, 11] = f_cmd
             state[:, 14 + H:] = f_plan
