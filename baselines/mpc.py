@@ -85,9 +85,8 @@ class MPCConfig:
     max_moment_nm: float = 30.0
     max_cross_m_s: float = 0.5
     disturbance_estimation: bool = True  # False: a plain (not offset-free) LTV MPC
-    eps: float = 1e-5  # OSQP eps_abs = eps_rel
+    eps: float = 1e-6  # OSQP eps_abs = eps_rel
     max_iter: int = 4000
-    dual_warm_start: bool = False  # y = 0 each call: the solution is a function of (obs, state) only
 
 
 def _circle_curvature(p0: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
@@ -104,6 +103,8 @@ class MPCController(BasePolicy):
 
     ``MPCController(env, config=None)``; ``solve_stats()`` gives the measured time per call.
     """
+
+    RHO = 0.1  # OSQP's initial ADMM step size (its default)
 
     def __init__(self, env: Any, config: MPCConfig | None = None) -> None:
         super().__init__(env)
@@ -133,6 +134,20 @@ class MPCController(BasePolicy):
         self._problems: dict[int, Any] = {}
         self.timings: list[tuple[float, int]] = []
         self.iters: list[int] = []  # (wall s of one predict call, vehicles)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """As ``BasePolicy.predict``; a non-finite observation or state raises ValueError (the
+        QP would otherwise silently return garbage)."""
+        o = np.asarray(observation, dtype=np.float64)
+        bad = ~np.isfinite(o)
+        if bad.any():
+            idx = np.argwhere(bad)[0].tolist()
+            raise ValueError(f"observation has a non-finite entry {o[tuple(idx)]!r} at index {idx}; "
+                             "mpc needs finite observations")
+        if state is not None and not np.all(np.isfinite(np.asarray(state, dtype=np.float64))):
+            raise ValueError("mpc policy state has non-finite entries; pass the state predict returned, or None")
+        return super().predict(o, state, episode_start, deterministic)
 
     # --- measurements -------------------------------------------------------------------
     def measure(self, d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -186,7 +201,7 @@ class MPCController(BasePolicy):
         A = sp.block_diag([Ablk] * n, format="csc")
         prob = self._osqp.OSQP()
         m = A.shape[0]
-        prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, eps_abs=self.cfg.eps,
+        prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, rho=self.RHO, eps_abs=self.cfg.eps,
                    eps_rel=self.cfg.eps, polishing=False, max_iter=self.cfg.max_iter, warm_starting=True)
         self._problems[n] = (prob, pidx)
         return prob, pidx
@@ -259,12 +274,11 @@ class MPCController(BasePolicy):
         lo = np.concatenate(blocks_l, axis=1).ravel()
         hi = np.concatenate(blocks_u, axis=1).ravel()
         prob, pidx = self._problem(n)
+        prob.update_settings(rho=self.RHO)  # OSQP adapts rho in place: reset it, so no call depends on the last
         prob.update(Px=hess.ravel()[pidx], q=grad.ravel(), l=lo, u=hi)
-        if self.cfg.dual_warm_start:
-            prob.warm_start(x=np.zeros(n * self.nw))
-        else:
-            prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))
-        res = prob.solve()
+        # start from the nominal plan (x = 0) with zero duals: the solution depends on (obs, state) only
+        prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))
+        res = prob.solve(raise_error=False)
         self.iters.append(res.info.iter)
         z = res.x
         if z is None or not np.all(np.isfinite(z)):

@@ -40,7 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 epilog="Report: report.md / report.html / results.json in --out.")
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"report folder (default {DEFAULT_OUT})")
     p.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), metavar="NAME_OR_PATH",
-                   help="lyapunov, los_pid, ppo, sac (train/pretrained/<name>) or exported policy folders; "
+                   help="lyapunov, los_pid, mpc, ppo, sac (train/pretrained/<name>) or exported policy folders; "
                         f"names win over same-named folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")
     p.add_argument("--sea-states", nargs="+", default=list(DEFAULT_SEA_STATES), metavar="SEA",
                    help=f"WMO codes 0-6, paper, paper_consistent (default: {' '.join(DEFAULT_SEA_STATES)})")

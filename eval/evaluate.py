@@ -59,6 +59,15 @@ def episode_metrics(ro: Rollout, episode_s: float) -> dict[str, np.ndarray]:
     }
 
 
+def solve_time_summary(timings: Sequence[tuple[float, int]]) -> dict[str, float]:
+    """Mean and 99th percentile of the wall time per control step (one ``predict`` call for the
+    whole vector env), in ms, and the mean per vehicle-step."""
+    t = np.array([s for s, _ in timings], dtype=float)
+    n = np.array([k for _, k in timings], dtype=float)
+    return {"steps": float(len(t)), "mean_ms": float(1e3 * t.mean()), "p99_ms": float(1e3 * np.percentile(t, 99)),
+            "vehicles_mean": float(n.mean()), "per_vehicle_step_ms": float(1e3 * t.sum() / n.sum())}
+
+
 def _f(x: Any) -> float | None:
     """JSON-safe float: NaN/inf -> None."""
     x = float(x)
@@ -97,6 +106,9 @@ class Evaluation:
     showcase_episode: int
     wall_time_s: float = 0.0
     notes: list[str] = field(default_factory=list)
+    # policy -> solve-time summary (``solve_time_summary``) for policies that time themselves
+    # (``policy.timings``: (wall s, vehicles) per predict call, e.g. mpc); report only, not results.json
+    solve_times: dict[str, dict[str, float]] = field(default_factory=dict)
 
     def results(self) -> dict[str, Any]:
         return {"config": self.config, "results": self.records}
@@ -139,6 +151,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     cross_errors: dict[tuple[str, Any, str], np.ndarray] = {}
     showcase: dict[str, Rollout] = {}
     per_ep_all: dict[tuple[str, Any, str], dict[str, np.ndarray]] = {}
+    timings: dict[str, list[tuple[float, int]]] = {}
     jobs = [(traj, sea, spec) for traj in trajectories for sea in sea_states for spec in specs]
     bar = tqdm(total=len(jobs), desc="eval", unit="run", disable=not progress, dynamic_ncols=True)
     try:
@@ -151,7 +164,10 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
                     if key not in envs:
                         envs[key] = make_env(episodes, sea, traj, episode_s, **spec.env_kwargs)
                     env = envs[key]
-                    ro = run_episodes(env, spec.build(env), seeds)
+                    policy = spec.build(env)
+                    ro = run_episodes(env, policy, seeds)
+                    if getattr(policy, "timings", None):
+                        timings.setdefault(spec.name, []).extend(policy.timings)
                     k = (spec.name, sea, traj)
                     per_ep = episode_metrics(ro, episode_s)
                     per_ep_all[k] = per_ep
@@ -208,6 +224,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         "versions": versions(), **(config_extra or {}),
     }
     ev = Evaluation(config, records, errors, cross_errors, showcase, (show_sea, show_traj), show_ep)
+    ev.solve_times = {name: solve_time_summary(t) for name, t in timings.items()}
     for s in specs:
         if s.info.get("ignored_env_kwargs"):
             ev.notes.append(f"{s.name} was trained with env kwargs {s.info['ignored_env_kwargs']}; it is evaluated "

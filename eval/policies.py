@@ -16,7 +16,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-BASELINE_POLICIES = ("lyapunov", "los_pid")
+BASELINE_POLICIES = ("lyapunov", "los_pid", "mpc")
 AGENT_POLICIES = ("ppo", "sac")
 POLICY_NAMES = BASELINE_POLICIES + AGENT_POLICIES
 # env kwargs that define the policy's interface (action and observation spaces); the task
@@ -116,7 +116,7 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
 
 
 def resolve_policy(arg: str) -> PolicySpec:
-    """A policy name (``lyapunov``, ``los_pid``, ``ppo``, ``sac``) or an exported policy folder."""
+    """A policy name (``lyapunov``, ``los_pid``, ``mpc``, ``ppo``, ``sac``) or an exported policy folder."""
     if arg in BASELINE_POLICIES:
         return baseline_spec(arg)
     if arg in AGENT_POLICIES:

@@ -214,6 +214,11 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str) -> list[
                    f"{cfg['episode_s']:g} s, held-out test seeds {seeds[0]} .. {seeds[-1]} "
                    f"(`test_seeds({cfg['episodes']}, {cfg['seed_offset']})`). Evaluation wall time "
                    f"{ev.wall_time_s:.1f} s (rollouts and statistics)."))
+    for name, st in ev.solve_times.items():
+        b.append(("p", f"Solve time of `{name}` per control step (one call for all {st['vehicles_mean']:.0f} "
+                       f"vehicles of a vector env; wall clock, on a possibly loaded machine): mean "
+                       f"{st['mean_ms']:.2f} ms, p99 {st['p99_ms']:.2f} ms over {st['steps']:.0f} steps; "
+                       f"{st['per_vehicle_step_ms']:.3f} ms per vehicle-step."))
     rows = []
     for p in cfg["policies"]:
         extra = p.get("algo") or p.get("kind", "")

@@ -10,7 +10,12 @@ from gymnasium.vector import AutoresetMode
 
 import asv_gym
 import baselines
-from baselines import BASELINE_NAMES, LOSPIDController, LyapunovController, make
+from baselines import BASELINE_NAMES, LOSPIDController, LyapunovController, MPCController, make
+
+# batch vs single: the closed-form laws agree to rounding; mpc's batch is one OSQP problem whose
+# ADMM stops on the whole batch's residual, so rows agree to its tolerance (eps 1e-6), the far end of the plan least
+ATOL_ACTION = {"mpc": 1e-4}
+ATOL_STATE = {"mpc": 1e-3}  # its plan far ahead (rad) is the least determined part
 
 
 def _observations(action_mode: str = "rudder", n: int = 16, steps: int = 60) -> np.ndarray:
@@ -27,11 +32,12 @@ def _observations(action_mode: str = "rudder", n: int = 16, steps: int = 60) -> 
 
 
 def test_names_and_make():
-    assert set(BASELINE_NAMES) == {"lyapunov", "los_pid"}
+    assert set(BASELINE_NAMES) == {"lyapunov", "los_pid", "mpc"}
     env = asv_gym.ASVTrackingVectorEnv(num_envs=2)
     assert isinstance(make("lyapunov", env), LyapunovController)
     assert isinstance(make("los_pid", env), LOSPIDController)
-    with pytest.raises(ValueError, match="lyapunov.*los_pid"):
+    assert isinstance(make("mpc", env), MPCController)
+    with pytest.raises(ValueError, match="lyapunov.*los_pid.*mpc"):
         make("pid", env)
     with pytest.raises(TypeError):
         make("lyapunov", object())
@@ -53,9 +59,9 @@ def test_batch_equals_single_and_bounds(name, mode):
     for i in range(n):
         a_i, s_i = pol.predict(obs[i], None if state is None else state[i])
         assert a_i.shape == env.single_action_space.shape and a_i.dtype == np.float32
-        np.testing.assert_allclose(a_i, act[i], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(a_i, act[i], rtol=0, atol=ATOL_ACTION.get(name, 1e-6))
         if state is not None:
-            np.testing.assert_allclose(s_i, new_state[i], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(s_i, new_state[i], rtol=0, atol=ATOL_STATE.get(name, 1e-12))
     # same call twice -> same answer: no hidden state in the object
     act2, _ = pol.predict(obs, state)
     np.testing.assert_array_equal(act, act2)
