@@ -51,7 +51,6 @@ validation seeds; never the test seeds) is in the README's ``mpc`` section.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -59,7 +58,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from .common import BasePolicy, decode
+from .common import BasePolicy
 from .mpc_model import NX, linearise_condense, observer_predict, pack_model
 
 
@@ -108,7 +107,10 @@ class MPCController(BasePolicy):
 
     def __init__(self, env: Any, config: MPCConfig | None = None) -> None:
         super().__init__(env)
-        import osqp  # the ``mpc`` extra
+        try:
+            import osqp  # the ``mpc`` extra
+        except ImportError as e:
+            raise ImportError(f"baseline 'mpc' needs OSQP: pip install osqp (the 'mpc' extra): {e}") from None
 
         self._osqp = osqp
         self.cfg = cfg = config or MPCConfig()
@@ -201,8 +203,11 @@ class MPCController(BasePolicy):
         A = sp.block_diag([Ablk] * n, format="csc")
         prob = self._osqp.OSQP()
         m = A.shape[0]
-        prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, rho=self.RHO, eps_abs=self.cfg.eps,
-                   eps_rel=self.cfg.eps, polishing=False, max_iter=self.cfg.max_iter, warm_starting=True)
+        prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, rho=self.RHO,
+                   eps_abs=self.cfg.eps, eps_rel=self.cfg.eps, max_iter=self.cfg.max_iter, warm_starting=True,
+                   # no polishing: OSQP 1.x prints a line per solve when there is no active set
+                   # (osqp/osqp#785); a fixed rho interval: the default one depends on timing
+                   polishing=False, adaptive_rho_interval=25)
         self._problems[n] = (prob, pidx)
         return prob, pidx
 

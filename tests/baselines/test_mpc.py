@@ -1,0 +1,170 @@
+"""The ``mpc`` baseline: convergence and accuracy, hard constraints, offset-free tracking under
+a constant side force, batch/row equality, determinism, input checks, and the comparison with
+``lyapunov`` and ``los_pid`` it must win (issue 12)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import asv_gym
+from asv_gym.physics.params import KayakParams
+from asv_gym.seeds import test_seed as held_out_seed
+from baselines import MPCConfig, MPCController, make
+from baselines.common import rollout
+from baselines.paper import run_paper_scenario
+
+
+def _venv(n: int, **kw) -> asv_gym.ASVTrackingVectorEnv:
+    return asv_gym.ASVTrackingVectorEnv(num_envs=n, autoreset_mode=AutoresetMode.DISABLED, **kw)
+
+
+def _steady_rms(res: dict, after_s: float = 30.0) -> np.ndarray:
+    e = res["cross_track_error"][res["time"] > after_s]
+    return np.sqrt(np.nanmean(e**2, axis=0))
+
+
+def test_calm_water_paper_start_converges_and_holds():
+    res = run_paper_scenario(0, n_seeds=1, controller="mpc")
+    m = res["metrics"]
+    # |e| < 1 m for good within 30 s (the paper's Fig. 5 reaches it in ~15 s; measured 13.4 s)
+    assert m["settle_1m_s"][0] < 30.0
+    # steady state: < 0.1 m RMS from 60 s on (measured ~0.001 m in calm water)
+    e = res["cross_track_error"][res["time"] > 60.0, 0]
+    assert np.sqrt(np.mean(e**2)) < 0.1
+
+
+@pytest.mark.parametrize("mode", ["rudder", "rudder_thrust"])
+def test_constraints_hold_in_rough_sea(mode):
+    """Sea state 5, mixed paths: every command is reachable by the servo in one control step,
+    and the QP's whole plan keeps |alpha| <= alpha_max and the slew rate (up to OSQP's tolerance)."""
+    n = 8
+    env = _venv(n, sea_state=5, trajectory=["random", "circle", "figure8", "line"], action_mode=mode, episode_s=30.0)
+    pol = make("mpc", env)
+    p = env.config.params
+    amax, reach = p.max_steering_angle_rad, p.max_steering_rate_rad_s * env.config.control_dt
+    obs, _ = env.reset(seed=held_out_seed(0, n))
+    state, start = None, np.ones(n, dtype=bool)
+    worst_plan_rate = worst_cmd = 0.0
+    for _ in range(int(env.config.episode_steps)):
+        alpha0 = asv_gym.decode_observation(obs.astype(np.float64))["steering_angle"]
+        act, state = pol.predict(obs, state, start)
+        start[:] = False
+        cmd = act[:, 0].astype(np.float64) * amax
+        assert np.all(np.abs(act) <= 1.0)
+        worst_cmd = max(worst_cmd, float(np.max(np.abs(cmd - alpha0) - reach)))
+        plan = np.concatenate([alpha0[:, None], state[:, 14:14 + pol.H]], axis=1)
+        assert np.all(np.abs(plan) <= amax + 1e-9)
+        worst_plan_rate = max(worst_plan_rate, float(np.max(np.abs(np.diff(plan, axis=1)) - pol.rate_step)))
+        if mode == "rudder_thrust":
+            f_plan = state[:, 14 + pol.H:]
+            assert np.all((f_plan >= pol.cfg.min_thrust_fraction - 1e-9) & (f_plan <= 1.0 + 1e-9))
+        obs, _, term, trunc, info = env.step(act)
+        assert not term.any()
+    # float32 action rounding: 6e-8 relative of 0.61 rad
+    assert worst_cmd < 1e-6
+    # the QP's rate rows, to OSQP's tolerance (eps 1e-6 abs + rel on ~0.2 rad rows)
+    assert worst_plan_rate < 1e-4
+
+
+def _drift_run(config: MPCConfig | None, name: str = "mpc") -> np.ndarray:
+    """Mean cross-track error after 45 s of the paper start in a beam sea whose drift force is a
+    constant ~26 N (reflection 0.5 instead of 0.1, no slow variation): wave drift as a steady
+    side force (the env has no current yet)."""
+    n = 4
+    params = KayakParams(drift_reflection_coefficient=0.5, drift_relative_std=0.0)
+    env = _venv(n, sea_state="paper_consistent", trajectory="line", params=params,
+                wave_direction_rad=math.pi / 2, episode_s=90.0)
+    pol = make(name, env, **({"config": config} if config else {}))
+    res = rollout(env, pol, seed=held_out_seed(0, n), options={"scenario": "paper"})
+    return np.nanmean(res["cross_track_error"][res["time"] > 45.0], axis=0)
+
+
+def test_offset_free_under_constant_side_force():
+    mean_e = _drift_run(MPCConfig())
+    # measured 0.04-0.08 m (the residual is wave noise through the nonlinear hull, not bias)
+    assert np.all(np.abs(mean_e) < 0.1), mean_e
+    # the disturbance observer is what removes the offset: without it ~1 m
+    plain = _drift_run(MPCConfig(disturbance_estimation=False))
+    assert np.all(np.abs(plain) > 0.5), plain
+
+
+def _mid_episode(mode: str, n: int = 6, steps: int = 80) -> tuple[np.ndarray, np.ndarray, MPCController]:
+    env = _venv(n, sea_state=4, trajectory=["random", "circle", "hover"], action_mode=mode)
+    pol = make("mpc", env)
+    obs, _ = env.reset(seed=held_out_seed(0, n))
+    state, start = None, np.ones(n, dtype=bool)
+    for _ in range(steps):
+        act, state = pol.predict(obs, state, start)
+        start[:] = False
+        obs, *_ = env.step(act)
+    return obs, state, pol
+
+
+@pytest.mark.parametrize("mode", ["rudder", "rudder_thrust"])
+def test_batch_equals_rows_and_deterministic(mode):
+    obs, state, pol = _mid_episode(mode)
+    act, new = pol.predict(obs, state)
+    for i in range(len(obs)):
+        a_i, s_i = pol.predict(obs[i], state[i])
+        # one OSQP problem for the batch stops on the batch's residual: rows agree to its tolerance
+        np.testing.assert_allclose(a_i, act[i], rtol=0, atol=1e-5)
+        np.testing.assert_allclose(s_i, new[i], rtol=0, atol=1e-4)
+    # same call again, after other solves: the same action; the plan to rounding (OSQP keeps its
+    # scaled data between calls, whose last bits depend on the call history)
+    act2, new2 = pol.predict(obs, state)
+    np.testing.assert_array_equal(act, act2)
+    np.testing.assert_allclose(new, new2, rtol=0, atol=1e-12)
+    # episode_start resets rows to the fresh-start answer
+    start = np.zeros(len(obs), dtype=bool)
+    start[::2] = True
+    a_s, _ = pol.predict(obs, state, start)
+    fresh, _ = pol.predict(obs, None)
+    np.testing.assert_allclose(a_s[start], fresh[start], atol=1e-5)
+    assert not np.allclose(a_s[~start], fresh[~start], atol=1e-5)
+
+
+def test_non_finite_input_raises():
+    env = _venv(1)
+    pol = make("mpc", env)
+    obs, _ = env.reset(seed=0)
+    for bad in (np.nan, np.inf, -np.inf):
+        o = obs.copy()
+        o[0, 3] = bad
+        with pytest.raises(ValueError, match="non-finite"):
+            pol.predict(o)
+    state = np.full((1, pol.state_size), np.nan)
+    with pytest.raises(ValueError, match="state"):
+        pol.predict(obs, state)
+    with pytest.raises(ValueError, match="horizon"):
+        MPCController(env, MPCConfig(horizon_steps=1))
+
+
+def test_rudder_thrust_tracks_the_clock_reference():
+    """With the thrust as a QP input the along-track lag of the 'clock' reference is regulated too."""
+    n = 4
+    rms = {}
+    for name in ("lyapunov", "mpc"):
+        env = _venv(n, sea_state=3, trajectory="circle", action_mode="rudder_thrust", episode_s=60.0)
+        res = rollout(env, make(name, env), seed=held_out_seed(0, n), keys=("cross_track_error", "along_track_error"))
+        a = res["along_track_error"][res["time"] > 30.0]
+        rms[name] = (float(np.sqrt(np.nanmean(a**2))), float(np.mean(_steady_rms(res))))
+    # measured (training seeds, circle): along 0.63 m against 1.38 m, cross 0.08 m against 0.54 m
+    assert rms["mpc"][0] < rms["lyapunov"][0]
+    assert rms["mpc"][1] < rms["lyapunov"][1]
+
+
+@pytest.mark.parametrize("trajectory", ["line", "circle", "random"])
+def test_at_least_as_good_as_the_better_classical_baseline(trajectory):
+    """Steady-state (after 30 s) cross-track RMS in sea state 3, 10 held-out test seeds, 60 s."""
+    n = 10
+    out = {}
+    for name in ("lyapunov", "los_pid", "mpc"):
+        env = _venv(n, sea_state=3, trajectory=trajectory, episode_s=60.0)
+        res = rollout(env, make(name, env), seed=held_out_seed(0, n))
+        assert not res["terminated"].any()
+        out[name] = float(np.mean(_steady_rms(res)))
+    assert out["mpc"] <= min(out["lyapunov"], out["los_pid"]), out
