@@ -75,6 +75,7 @@ class MPCConfig:
     along_rate_scale_m_s: float = 0.3  # W_ld
     rate_weight: float = 1.0  # R_a = rate_weight / (rate_max h)^2
     thrust_rate_scale: float = 0.1  # R_f = 1 / scale^2 (per step of h)
+    thrust_block_steps: int = 3  # the thrust plan moves every this many steps (move blocking)
     terminal_weight: float = 5.0
     min_thrust_fraction: float = 0.1  # f >= this in rudder_thrust mode: keeps steering authority (see docstring)
     tau_force_s: float = 2.0  # observer time constants
@@ -121,7 +122,9 @@ class MPCController(BasePolicy):
         self.H = int(cfg.horizon_steps)
         self.thrust_mode = self.act_dim == 2
         self.clock = self.config.reference_timing == "clock"
-        self.nw = self.H * (2 if self.thrust_mode else 1)
+        self.blk = max(1, int(cfg.thrust_block_steps))
+        self.nf = -(-self.H // self.blk) if self.thrust_mode else 0  # thrust decision variables
+        self.nw = self.H + self.nf
         self.state_size = 14 + 2 * self.H
         p = self.config.params
         self.model = pack_model(p)
@@ -134,8 +137,11 @@ class MPCController(BasePolicy):
         self.r_da = cfg.rate_weight / self.rate_step**2
         self.r_df = 1.0 / cfg.thrust_rate_scale**2
         self._problems: dict[int, Any] = {}
+        # diagnostics, never read by the controller: per predict call (wall s, vehicles), OSQP
+        # iterations and status (1 solved, 2 solved inaccurate, ...)
         self.timings: list[tuple[float, int]] = []
-        self.iters: list[int] = []  # (wall s of one predict call, vehicles)
+        self.iters: list[int] = []
+        self.status: list[int] = []
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -199,15 +205,16 @@ class MPCController(BasePolicy):
         pidx = (cols // nw) * nw * nw + (rows % nw) * nw + (cols % nw)
         D = sp.eye(H, format="csc") - sp.eye(H, k=-1, format="csc")  # alpha_k+1 - alpha_k, alpha_0 fixed
         Ablk = sp.vstack([sp.eye(H), D]) if not self.thrust_mode else sp.bmat(
-            [[sp.eye(H), None], [D, None], [None, sp.eye(H)]])
+            [[sp.eye(H), None], [D, None], [None, sp.eye(self.nf)]])
         A = sp.block_diag([Ablk] * n, format="csc")
         prob = self._osqp.OSQP()
         m = A.shape[0]
         prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, rho=self.RHO,
                    eps_abs=self.cfg.eps, eps_rel=self.cfg.eps, max_iter=self.cfg.max_iter, warm_starting=True,
                    # no polishing: OSQP 1.x prints a line per solve when there is no active set
-                   # (osqp/osqp#785); a fixed rho interval: the default one depends on timing
-                   polishing=False, adaptive_rho_interval=25)
+                   # (osqp/osqp#785); a fixed rho: an adapted one would carry over between calls
+                   # (and its default update interval depends on timing); measured: same iterations
+                   polishing=False, adaptive_rho=False)
         self._problems[n] = (prob, pidx)
         return prob, pidx
 
@@ -252,11 +259,13 @@ class MPCController(BasePolicy):
         frac = 1.0 / n_h
         prev_a = np.concatenate([plan_a, plan_a[:, -1:]], axis=1)
         a_shift = prev_a[:, :H] + frac * (prev_a[:, 1:] - prev_a[:, :H])
-        a_nom[:, 1:] = np.where(started[:, None], a_shift, alpha0[:, None])
+        amax = self.hull.alpha_max
+        a_nom[:, 1:] = np.where(started[:, None], np.clip(a_shift, -amax, amax), alpha0[:, None])
         if self.thrust_mode:
             prev_f = np.concatenate([plan_f, plan_f[:, -1:]], axis=1)
             f_shift = prev_f[:, :H] + frac * (prev_f[:, 1:] - prev_f[:, :H])
-            f_nom[:] = np.where(started[:, None], f_shift, fprev[:, None])
+            # within [f_min, 1], so that each block's bounds f_min <= f_nom + d_f <= 1 are consistent
+            f_nom[:] = np.clip(np.where(started[:, None], f_shift, fprev[:, None]), cfg.min_thrust_fraction, 1.0)
         else:
             f_nom[:] = cruise
         hess = np.empty((n, self.nw, self.nw))
@@ -265,25 +274,26 @@ class MPCController(BasePolicy):
         linearise_condense(np.ascontiguousarray(X), a_nom, f_nom, np.ascontiguousarray(fprev),
                            np.ascontiguousarray(nodes_s), np.ascontiguousarray(nodes_k), uref, dist, self.model,
                            self.h, self.wg, float(cfg.terminal_weight), self.r_da, self.r_df, self.thrust_mode,
-                           hess, grad, xnom)
+                           self.blk, hess, grad, xnom)
 
         # 4. bounds and solve
-        amax, rs = self.hull.alpha_max, self.rate_step
+        rs = self.rate_step
         lo_a, hi_a = -amax - a_nom[:, 1:], amax - a_nom[:, 1:]
         da = np.diff(a_nom, axis=1)
         lo_r, hi_r = -rs - da, rs - da
         blocks_l, blocks_u = [lo_a, lo_r], [hi_a, hi_r]
-        if self.thrust_mode:
-            blocks_l.append(cfg.min_thrust_fraction - f_nom)
-            blocks_u.append(1.0 - f_nom)
+        if self.thrust_mode:  # every step of a block within [f_min, 1]
+            pad = np.pad(f_nom, ((0, 0), (0, self.nf * self.blk - H)), mode="edge").reshape(n, self.nf, self.blk)
+            blocks_l.append(cfg.min_thrust_fraction - pad.min(axis=2))
+            blocks_u.append(1.0 - pad.max(axis=2))
         lo = np.concatenate(blocks_l, axis=1).ravel()
         hi = np.concatenate(blocks_u, axis=1).ravel()
         prob, pidx = self._problem(n)
-        prob.update_settings(rho=self.RHO)  # OSQP adapts rho in place: reset it, so no call depends on the last
         prob.update(Px=hess.ravel()[pidx], q=grad.ravel(), l=lo, u=hi)
         # start from the nominal plan (x = 0) with zero duals: the solution depends on (obs, state) only
         prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))
         res = prob.solve(raise_error=False)
+        self.status.append(res.info.status_val)
         self.iters.append(res.info.iter)
         z = res.x
         if z is None or not np.all(np.isfinite(z)):
@@ -296,7 +306,7 @@ class MPCController(BasePolicy):
         cmd = np.clip(np.clip(cmd, alpha0 - reach, alpha0 + reach), -amax, amax)
         f_cmd = None
         if self.thrust_mode:
-            f_plan = np.clip(f_nom + z[:, H:], cfg.min_thrust_fraction, 1.0)
+            f_plan = np.clip(f_nom + np.repeat(z[:, H:], self.blk, axis=1)[:, :H], cfg.min_thrust_fraction, 1.0)
             f_cmd = f_plan[:, 0]
             state[:, 11] = f_cmd
             state[:, 14 + H:] = f_plan

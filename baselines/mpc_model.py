@@ -154,14 +154,16 @@ def observer_predict(xprev, a0, a1, fcmd, kappa, uref, d, c, dt, out) -> None:
 
 @njit(cache=True, error_model="numpy")
 def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
-                       thrust_mode, hess, grad, xnom):
+                       thrust_mode, blk, hess, grad, xnom):
     """Linear time-varying condensed QP of every vehicle about its nominal plan.
 
     ``X0`` (N, NX) measured states, ``abar`` (N, H+1) nominal steering angles (abar[:, 0] the
     measured one), ``fbar`` (N, H) nominal thrust commands, ``fprev`` (N,) the last command.
-    Decision per vehicle: w = [d_alpha_1..d_alpha_H, (d_f_0..d_f_H-1)], deviations from the
-    nominal plan. Cost: sum_k ||W (g(X_k))||^2 (k = 1..H, terminal weight ``wterm``) + r_da
-    sum (alpha_k+1 - alpha_k)^2 + r_df sum (f_k - f_k-1)^2, with g linearised by finite
+    Decision per vehicle: w = [d_alpha_1..d_alpha_H, (d_f_0..d_f_B-1)], deviations from the
+    nominal plan; a thrust deviation d_f_b holds over the ``blk`` steps b blk .. (b + 1) blk - 1
+    (move blocking: the thrust acts through the slow surge dynamics). Cost: sum_k ||W (g(X_k))||^2
+    (k = 1..H, terminal weight ``wterm``) + r_da sum (alpha_k+1 - alpha_k)^2 + r_df sum (f_k -
+    f_k-1)^2, with g linearised by finite
     differences along the nominal rollout. Writes ``hess`` (N, nw, nw), ``grad`` (N, nw) and
     the nominal states ``xnom`` (N, H+1, NX).
     """
@@ -179,6 +181,7 @@ def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h
     xn = np.zeros(NX)
     xq = np.zeros(NX)
     J = np.zeros((NG, nw))
+    act = np.zeros(nw, dtype=np.int64)
     eps = 1e-6
     for i in range(N):
         d = dist[i]
@@ -210,9 +213,19 @@ def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h
             step(x, a0, a1, fc + eps, kap, uref[i], d, c, h, xp, work)
             for m in range(NX):
                 B[m, 2] = (xp[m] - xn[m]) / eps
-            # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]
+            # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
+            # step k (columns act[:na]) are non-zero
+            na = 0
+            for q in range(k + 1):
+                act[na] = q
+                na += 1
+            if thrust_mode:
+                for q in range(k // blk + 1):
+                    act[na] = H + q
+                    na += 1
             for m in range(NX):
-                for q in range(nw):
+                for t in range(na):
+                    q = act[t]
                     acc = 0.0
                     for j in range(NX):
                         acc += A[m, j] * G[j, q]
@@ -221,8 +234,10 @@ def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h
                     Gn[m, k - 1] += B[m, 0]
                 Gn[m, k] += B[m, 1]
                 if thrust_mode:
-                    Gn[m, H + k] += B[m, 2]
-            G[:, :] = Gn
+                    Gn[m, H + k // blk] += B[m, 2]
+            for m in range(NX):
+                for t in range(na):
+                    G[m, act[t]] = Gn[m, act[t]]
             # advance the nominal arc (for the curvature lookup) by the mean s_dot
             sd = (x[2] * math.cos(x[1]) - x[3] * math.sin(x[1])) / max(1.0 - kap * x[0], 0.2)
             sdn = (xn[2] * math.cos(xn[1]) - xn[3] * math.sin(xn[1])) / max(1.0 - kap * xn[0], 0.2)
@@ -243,15 +258,18 @@ def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h
                 wm = wg[m] * scale
                 if wm == 0.0:
                     continue
-                for q in range(nw):
+                for t in range(na):
+                    q = act[t]
                     acc = 0.0
                     for j in range(NX):
                         acc += Cg[m, j] * G[j, q]
                     J[m, q] = acc
-                for q in range(nw):
-                    gr[q] += wm * J[m, q] * g0[m]
-                    for p in range(q, nw):
-                        hs[q, p] += wm * J[m, q] * J[m, p]
+                for t in range(na):
+                    q = act[t]
+                    jq = wm * J[m, q]
+                    gr[q] += jq * g0[m]
+                    for t2 in range(t, na):
+                        hs[q, act[t2]] += jq * J[m, act[t2]]
         # steering-increment cost: r_da sum_k (alpha_k+1 - alpha_k)^2, alpha_0 fixed
         for k in range(H):
             da = abar[i, k + 1] - abar[i, k]
@@ -265,10 +283,13 @@ def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h
             for k in range(H):
                 prev = fprev[i] if k == 0 else fbar[i, k - 1]
                 df = fbar[i, k] - prev
-                hs[H + k, H + k] += r_df
-                gr[H + k] += r_df * df
+                ck, cp = H + k // blk, H + (k - 1) // blk
+                if k >= 1 and ck == cp:
+                    continue  # inside a block the deviation cancels: f_k - f_k-1 is the nominal's
+                hs[ck, ck] += r_df
+                gr[ck] += r_df * df
                 if k >= 1:
-                    hs[H + k - 1, H + k - 1] += r_df
-                    hs[H + k - 1, H + k] -= r_df
-                    gr[H + k - 1] -= r_df * df
+                    hs[cp, cp] += r_df
+                    hs[cp, ck] -= r_df
+                    gr[cp] -= r_df * df
         # symmetric fill of the lower triangle is not needed: OSQP reads the upper one
