@@ -37,16 +37,28 @@ measured model state (7), the previous thrust command, steering angle and curvat
 alpha_1..alpha_H, the plan f_0..f_H-1]; zero where ``episode_start`` is True (a zero row means "first step"). The
 policy object itself keeps only the OSQP problem objects (one per batch size; a warm start
 changes the solve time, not the polished solution) and solve-time statistics
-(``solve_stats``).
+(``timings``).
 
 Defaults (``MPCConfig``) and how they were chosen: h = 0.2 s (two control steps; the
 model's stiffest mode, the quadratic yaw damping at |r| = 0.5 rad/s, is ~11 rad/s and RK4
-needs h lambda < 2.8), H = 30 (a 6 s horizon, ~10 m of path at cruise: longer than the
-3-4 s the heading/cross-track chain needs to settle, and it reaches the second preview
-point). Weights, normalised by the size of an error one would accept: 1/(0.5 m)^2 on e,
-1/(0.25 m/s)^2 on e_dot, 1/(0.1 rad/s)^2 on psi_p_dot, 1/(rate_max h)^2 times
-``rate_weight`` on the steering increment; terminal weight 5. Tuning (training seeds 0 + i,
-validation seeds; never the test seeds) is in the README's ``mpc`` section.
+needs h lambda < 2.8), H = 30 (a 6 s horizon, ~10 m of path at cruise, reaching the second
+preview point). Weights, each the inverse square of an error one would accept: 1/(0.3 m)^2
+on e, 1/(0.25 m/s)^2 on e_dot, 1/(0.1 rad/s)^2 on psi_p_dot, 1/(rate_max h)^2 on the
+steering increment, terminal weight 5; with thrust 1/(2 m)^2 on l, 1/(0.3 m/s)^2 on l_dot,
+1/0.1^2 on the thrust increment, thrust moved every 3 steps (0.6 s).
+
+Tuning (training seeds 2000..2009 only, 10 envs, 90 s, random starts; steady-state RMS
+cross-track error after 30 s on line / circle / random, sea state 3 unless said): the first
+guess (e scale 0.5 m) gave 0.026 / 0.079 / 0.040 m against lyapunov 0.040 / 0.576 / 0.245 and
+los_pid 0.076 / 0.153 / 0.180, with 0.06-0.17 deg of steering change per control step against
+0.25-1.07. H = 20 cost 0.001-0.009 m, H = 40 gained < 0.002 m; h = 0.3 s with H = 20 matched
+H = 30; terminal weight 1 and rate weight 0.3 / 3 changed < 0.006 m. The e scale mattered
+most: 0.3 m gave 0.023 / 0.062 / 0.034 (sea 5: 0.071 / 0.139 / 0.079, where 0.5 m tied
+lyapunov on the line at 0.083) for 1.6x the steering activity, and was kept; 1.0 m gave
+0.032 / 0.134 / 0.056. Looser e_dot and psi_p_dot scales (0.5 m/s, 0.2 rad/s) gained another
+0.001-0.008 m for 2x the steering activity and were not taken: the plant's wave loads are
+about to grow (first-order sway and yaw), and a calmer rudder is the more robust choice.
+Timing: ``MPCController.timings`` (the eval report gives mean and p99); numbers in the README.
 """
 
 from __future__ import annotations
@@ -68,7 +80,7 @@ class MPCConfig:
 
     step_s: float = 0.2  # h, prediction step (rounded to a multiple of control_dt)
     horizon_steps: int = 30  # H
-    error_scale_m: float = 0.5  # W_e = 1 / scale^2
+    error_scale_m: float = 0.3  # W_e = 1 / scale^2
     error_rate_scale_m_s: float = 0.25  # W_ed
     yaw_rate_scale_rad_s: float = 0.1  # W_r on psi_p_dot = r - kappa s_dot
     along_scale_m: float = 2.0  # W_l (rudder_thrust / clock timing)
@@ -101,7 +113,7 @@ def _circle_curvature(p0: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndar
 class MPCController(BasePolicy):
     """LTV-MPC on the 3-DOF model of ``KayakParams`` with disturbance estimation (module docstring).
 
-    ``MPCController(env, config=None)``; ``solve_stats()`` gives the measured time per call.
+    ``MPCController(env, config=None)``; ``timings`` holds the measured wall time per call.
     """
 
     RHO = 0.1  # OSQP's initial ADMM step size (its default)
