@@ -18,7 +18,7 @@ Every control step, for every vehicle at once:
    step) over H steps of h s with RK4 and finite-difference Jacobians, and **condense** it
    into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
    ``rudder_thrust`` mode, the thrust commands f_0..f_H-1) from that plan.
-4. **Solve** one block-diagonal QP for the whole batch with OSQP (warm-started, polished):
+4. **Solve** one block-diagonal QP for the whole batch with OSQP (warm-started from the plan):
    minimise sum_k W_e e_k^2 + W_ed e_dot_k^2 + W_r (psi_p_dot)_k^2 (+ W_l l_k^2 + W_ld l_dot_k^2
    with thrust) + R_a sum (alpha_k+1 - alpha_k)^2 (+ R_f sum (f_k - f_k-1)^2), the last stage
    weighted ``terminal_weight`` times, subject to |alpha_k| <= alpha_max, |alpha_k+1 -
@@ -34,10 +34,12 @@ Every control step, for every vehicle at once:
 
 State: one row per env (``state_size`` = 14 + 2 H): [started, d_Y, d_N, d_e, the previous
 measured model state (7), the previous thrust command, steering angle and curvature, the plan
-alpha_1..alpha_H, the plan f_0..f_H-1]; zero where ``episode_start`` is True (a zero row means "first step"). The
-policy object itself keeps only the OSQP problem objects (one per batch size; a warm start
-changes the solve time, not the polished solution) and solve-time statistics
-(``timings``).
+alpha_1..alpha_H, the plan f_0..f_H-1]; zero where ``episode_start`` is True (a zero row
+means "first step"). The warm start is that stored plan: the QP starts from it (x = 0, zero
+duals, fixed ADMM step), so an action depends on (obs, state) alone. The policy object keeps
+only the OSQP problem objects (one per batch size) and diagnostics (``timings``, ``iters``,
+``status``). A batch is one QP whose ADMM stops on the whole batch's residual, so a row of a
+batch and the same row alone agree to the solver tolerance (eps 1e-6), not bit for bit.
 
 Defaults (``MPCConfig``) and how they were chosen: h = 0.2 s (two control steps; the
 model's stiffest mode, the quadratic yaw damping at |r| = 0.5 rad/s, is ~11 rad/s and RK4
