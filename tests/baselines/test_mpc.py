@@ -30,9 +30,9 @@ def _steady_rms(res: dict, after_s: float = 30.0) -> np.ndarray:
 def test_calm_water_paper_start_converges_and_holds():
     res = run_paper_scenario(0, n_seeds=1, controller="mpc")
     m = res["metrics"]
-    # |e| < 1 m for good within 30 s (the paper's Fig. 5 reaches it in ~15 s; measured 13.4 s)
+    # |e| < 1 m for good within 30 s (the paper's Fig. 5 reaches it in ~15 s; measured 12.7 s)
     assert m["settle_1m_s"][0] < 30.0
-    # steady state: < 0.1 m RMS from 60 s on (measured ~0.001 m in calm water)
+    # steady state: < 0.1 m RMS from 60 s on (measured 2e-9 m in calm water)
     e = res["cross_track_error"][res["time"] > 60.0, 0]
     assert np.sqrt(np.mean(e**2)) < 0.1
 
