@@ -9,7 +9,7 @@ Prediction model (per vehicle), state ``X`` = [e, psi_p, u, v, r, f, l]:
 * u, v (m/s), r (rad/s): body surge, sway and yaw rate; f: delivered thrust fraction.
 
 Kinetics: the 6-DOF plant's surge, sway and yaw rows with roll, pitch and heave removed
-(Fossen 2021, eqs. 6.111-6.113 with the Kirchhoff Coriolis terms), from ``KayakParams``::
+(Fossen 2021, ch. 6, with the Kirchhoff Coriolis terms; ``asv_gym.physics.dynamics``), from ``KayakParams``::
 
     M11 u_dot = T cos(alpha) - X_u u - X_|u|u |u| u + M22 v r
     M22 v_dot = T sin(alpha) - M11 u r - Y_v v + Y_cf(v, r) + d_Y
@@ -17,7 +17,7 @@ Kinetics: the 6-DOF plant's surge, sway and yaw rows with roll, pitch and heave 
 
 T = f T_max (1 - u / u_0) (eqs. 8-9), Y_cf / N_cf the strip-theory cross-flow drag, the thrust
 lag f_dot = (f_cmd - f) / T_thr, and d_Y (N), d_N (N m) the estimated constant disturbances.
-Kinematics on a path of curvature kappa(s) (Serret-Frenet, Fossen 2021 sec. 12.4)::
+Kinematics on a path of curvature kappa(s) (the Serret-Frenet path frame of path following, e.g. Fossen 2021, ch. 12)::
 
     s_dot = (u cos psi_p - v sin psi_p) / (1 - kappa e)
     e_dot = u sin psi_p + v cos psi_p + d_e

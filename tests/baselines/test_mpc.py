@@ -14,7 +14,8 @@ import asv_gym
 from asv_gym.physics.params import KayakParams
 from asv_gym.seeds import test_seed as held_out_seed
 from baselines import MPCConfig, MPCController, make
-from baselines.common import rollout
+from baselines.common import decode, rollout
+from baselines.mpc_model import NX, observer_predict
 from baselines.paper import run_paper_scenario
 
 
@@ -25,6 +26,32 @@ def _venv(n: int, **kw) -> asv_gym.ASVTrackingVectorEnv:
 def _steady_rms(res: dict, after_s: float = 30.0) -> np.ndarray:
     e = res["cross_track_error"][res["time"] > after_s]
     return np.sqrt(np.nanmean(e**2, axis=0))
+
+
+def test_prediction_model_matches_the_plant_in_calm_water():
+    """The 3-DOF model against the 6-DOF simulator: 3 s open loop through a steering step and
+    its reversal, the model fed the servo angle the plant reports. Calm water keeps roll and
+    pitch at zero, so only the left-out couplings (heave, roll/pitch Coriolis) differ.
+    Measured after 3 s: e 0.011 m, psi_p 0.003 rad, u 0.0002 m/s, v 0.007 m/s, r 0.003 rad/s
+    (of 10.6 m, -0.06 rad, 1.63 m/s, -0.046 m/s, 0.10 rad/s)."""
+    env = _venv(1, sea_state=0, trajectory="line")
+    pol = make("mpc", env)
+    obs, _ = env.reset(seed=0, options={"scenario": "paper"})
+    d = decode(obs)[0]
+    x = pol.measure(d)[0][0].copy()
+    out = np.empty(NX)
+    for k in range(30):
+        a_prev = float(decode(obs)[0]["steering_angle"][0])
+        obs, *_ = env.step(np.array([[0.8 if k < 15 else -0.5]], np.float32))
+        a_now = float(decode(obs)[0]["steering_angle"][0])
+        observer_predict(x, a_prev, a_now, env.config.cruise_thrust, 0.0, float(d["reference_speed"][0]),
+                         np.zeros(3), pol.model, env.config.control_dt, out)
+        x = out.copy()
+    meas = pol.measure(decode(obs)[0])[0][0]
+    err = np.abs(x - meas)
+    assert abs(meas[4]) > 0.05  # the step did turn the hull
+    assert err[0] < 0.05 and err[1] < 0.01  # e (m), psi_p (rad)
+    assert err[2] < 0.02 and err[3] < 0.02 and err[4] < 0.01  # u, v (m/s), r (rad/s)
 
 
 def test_calm_water_paper_start_converges_and_holds():
