@@ -36,7 +36,7 @@ State: one row per env (``state_size`` = 14 + 2 H): [started, d_Y, d_N, d_e, the
 measured model state (7), the previous thrust command, steering angle and curvature, the plan
 alpha_1..alpha_H, the plan f_0..f_H-1]; zero where ``episode_start`` is True (a zero row
 means "first step"). The warm start is that stored plan: the QP starts from it (x = 0, zero
-duals, fixed ADMM step), so an action depends on (obs, state) alone. The policy object keeps
+duals, the initial ADMM step), so an action depends on (obs, state) alone. The policy object keeps
 only the OSQP problem objects (one per batch size) and diagnostics (``timings``, ``iters``,
 ``status``). A batch is one QP whose ADMM stops on the whole batch's residual, so a row of a
 batch and the same row alone agree to the solver tolerance (eps 1e-6), not bit for bit.
@@ -156,6 +156,17 @@ class MPCController(BasePolicy):
         self.timings: list[tuple[float, int]] = []
         self.iters: list[int] = []
         self.status: list[int] = []
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Compile (or load from numba's cache) the kernels now, so ``timings`` are solve times."""
+        H, x = self.H, np.zeros((1, NX))
+        x[0, 2] = 1.0
+        a, f = np.zeros((1, H + 1)), np.full((1, H), 0.5)
+        linearise_condense(x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 2)), np.ones(1),
+                           np.zeros((1, 3)), self.model, self.h, self.wg, 1.0, self.r_da, self.r_df, self.thrust_mode,
+                           self.blk, np.empty((1, self.nw, self.nw)), np.empty((1, self.nw)), np.empty((1, H + 1, NX)))
+        observer_predict(x[0].copy(), 0.0, 0.0, 0.5, 0.0, 1.0, np.zeros(3), self.model, self.dt, np.empty(NX))
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -226,9 +237,9 @@ class MPCController(BasePolicy):
         prob.setup(P, np.zeros(P.shape[0]), A, -np.ones(m), np.ones(m), verbose=False, rho=self.RHO,
                    eps_abs=self.cfg.eps, eps_rel=self.cfg.eps, max_iter=self.cfg.max_iter, warm_starting=True,
                    # no polishing: OSQP 1.x prints a line per solve when there is no active set
-                   # (osqp/osqp#785); a fixed rho: an adapted one would carry over between calls
-                   # (and its default update interval depends on timing); measured: same iterations
-                   polishing=False, adaptive_rho=False)
+                   # (osqp/osqp#785); rho adapted every 25 iterations (the default interval
+                   # depends on timing) and reset before each solve (it carries over otherwise)
+                   polishing=False, adaptive_rho_interval=25)
         self._problems[n] = (prob, pidx)
         return prob, pidx
 
@@ -303,6 +314,7 @@ class MPCController(BasePolicy):
         lo = np.concatenate(blocks_l, axis=1).ravel()
         hi = np.concatenate(blocks_u, axis=1).ravel()
         prob, pidx = self._problem(n)
+        prob.update_settings(rho=self.RHO)
         prob.update(Px=hess.ravel()[pidx], q=grad.ravel(), l=lo, u=hi)
         # start from the nominal plan (x = 0) with zero duals: the solution depends on (obs, state) only
         prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))

@@ -15,7 +15,7 @@ from baselines import BASELINE_NAMES, LOSPIDController, LyapunovController, MPCC
 # batch vs single: the closed-form laws agree to rounding; mpc's batch is one OSQP problem whose
 # ADMM stops on the whole batch's residual, so rows agree to its tolerance (eps 1e-6), the far end of the plan least
 ATOL_ACTION = {"mpc": 1e-4}
-ATOL_STATE = {"mpc": 1e-3}  # its plan far ahead (rad) is the least determined part
+ATOL_STATE = {"mpc": 5e-3}  # its plan far ahead (rad): flat cost directions, ~1e-3 apart measured
 
 
 def _observations(action_mode: str = "rudder", n: int = 16, steps: int = 60) -> np.ndarray:

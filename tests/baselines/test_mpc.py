@@ -91,6 +91,8 @@ def test_constraints_hold_in_rough_sea(mode):
             assert np.all((f_plan >= pol.cfg.min_thrust_fraction - 1e-9) & (f_plan <= 1.0 + 1e-9))
         obs, _, term, trunc, info = env.step(act)
         assert not term.any()
+    # every QP solved to tolerance (OSQP status 1), none stopped at max_iter
+    assert set(pol.status) == {1}
     # float32 action rounding: 6e-8 relative of 0.61 rad
     assert worst_cmd < 1e-6
     # the QP's rate rows, to OSQP's tolerance (eps 1e-6 abs + rel on ~0.2 rad rows)
