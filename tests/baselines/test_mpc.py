@@ -114,9 +114,9 @@ def _drift_run(config: MPCConfig | None, name: str = "mpc") -> np.ndarray:
 
 def test_offset_free_under_constant_side_force():
     mean_e = _drift_run(MPCConfig())
-    # measured 0.03-0.06 m (4 test seeds)
+    # measured 0.025-0.040 m (lyapunov, no integral action: 0.30-0.33 m)
     assert np.all(np.abs(mean_e) < 0.1), mean_e
-    # the disturbance observer is what removes the offset: without it 0.7-0.8 m
+    # the disturbance observer is what removes the offset: without it 0.77-0.83 m
     plain = _drift_run(MPCConfig(disturbance_estimation=False))
     assert np.all(np.abs(plain) > 0.5), plain
 
