@@ -181,7 +181,7 @@ def test_rudder_thrust_tracks_the_clock_reference():
         res = rollout(env, make(name, env), seed=held_out_seed(0, n), keys=("cross_track_error", "along_track_error"))
         a = res["along_track_error"][res["time"] > 30.0]
         rms[name] = (float(np.sqrt(np.nanmean(a**2))), float(np.mean(_steady_rms(res))))
-    # measured (training seeds, circle): along 0.63 m against 1.38 m, cross 0.08 m against 0.54 m
+    # measured: along 0.70 m against 1.70 m, cross 0.071 m against 0.54 m
     assert rms["mpc"][0] < rms["lyapunov"][0]
     assert rms["mpc"][1] < rms["lyapunov"][1]
 
