@@ -64,7 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 epilog="Report: report.md / report.html / results.json in --out.")
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"report folder (default {DEFAULT_OUT})")
     p.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), metavar="NAME_OR_PATH",
-                   help="lyapunov, los_pid, ppo, sac (train/pretrained/<name>), exported policy folders or "
+                   help="lyapunov, los_pid, mpc, ppo, sac (train/pretrained/<name>), exported policy folders or "
                         "training run folders (their export_best/ or export/); names win over same-named "
                         f"folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")
     p.add_argument("--sea-states", nargs="+", default=list(DEFAULT_SEA_STATES), metavar="SEA",
