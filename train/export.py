@@ -73,7 +73,7 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
-    from .trainer import versions
+    from .common import versions
 
     policy = model.policy
     if isinstance(model, PPO):
@@ -332,8 +332,8 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
 def export_run(run_dir: str | Path, out_dir: str | Path | None = None, which: str = "best") -> Path:
     """Export a training run's ``best`` (EvalCallback), ``final`` or ``latest`` (checkpoint) model."""
     from .callbacks import latest_checkpoint
+    from .common import custom_objects, make_eval_env
     from .config import ALGOS, load_yaml
-    from .trainer import _custom_objects, make_eval_env
 
     run = Path(run_dir)
     cfg = load_yaml(run / "config.yaml")
@@ -351,7 +351,7 @@ def export_run(run_dir: str | Path, out_dir: str | Path | None = None, which: st
             print(f"no {which} model in {run}; trying the others", file=sys.stderr)
     else:
         raise FileNotFoundError(f"{run} holds no model to export")
-    model = ALGOS[cfg["algo"]].load(zip_path, device="cpu", custom_objects=_custom_objects(cfg))
+    model = ALGOS[cfg["algo"]].load(zip_path, device="cpu", custom_objects=custom_objects(cfg))
     vn = None
     if vn_path is not None and vn_path.exists():
         from .callbacks import load_vecnormalize_stats

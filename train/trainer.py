@@ -16,8 +16,8 @@ Run folder layout::
 from __future__ import annotations
 
 import json
-import platform
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +27,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
-from asv_gym.seeds import VALIDATION_SEED_START, training_seed, validation_seed
+from asv_gym.seeds import VALIDATION_SEED_START, training_seed
 
 from . import config as C
 from .callbacks import (
@@ -39,26 +39,14 @@ from .callbacks import (
     save_model,
     save_vecnormalize,
 )
+from .common import custom_objects as _custom_objects
+from .common import make_eval_env, versions
 from .io import atomic_write_json, atomic_write_text
 from .vec_env import ASVSB3VecEnv
 
 
 class RunError(RuntimeError):
     """A run folder that cannot be started or resumed."""
-
-
-def versions() -> dict[str, str]:
-    import gymnasium
-    import numba
-    import safetensors
-    import stable_baselines3
-
-    import asv_gym
-
-    return {"python": platform.python_version(), "platform": platform.platform(), "numpy": np.__version__,
-            "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
-            "gymnasium": gymnasium.__version__, "numba": numba.__version__, "safetensors": safetensors.__version__,
-            "asv_gym": asv_gym.__version__}
 
 
 def env_seed_base(seed: int, n_envs: int, generation: int) -> int:
@@ -79,30 +67,6 @@ def make_train_env(cfg: dict[str, Any], monitor_file: str | Path | None, generat
     if norm is not None:
         venv = VecNormalize(venv, **norm)
     return venv
-
-
-def make_eval_env(cfg: dict[str, Any]) -> VecEnv:
-    """Validation env: same env kwargs, fixed validation seeds on every evaluation, frozen statistics."""
-    n = min(cfg["eval_envs"], cfg["eval_episodes"])
-    env = ASVSB3VecEnv(n, fixed_seed=validation_seed(0, n), **C.build_env_kwargs(cfg["env_kwargs"]))
-    venv: VecEnv = VecMonitor(env, info_keywords=("rms_tracking_error",))
-    norm = C.normalize_kwargs(cfg)
-    if norm is not None:
-        # statistics are copied from the training env before each evaluation (sync_envs_normalization)
-        venv = VecNormalize(venv, training=False, norm_obs=norm["norm_obs"], norm_reward=False,
-                            clip_obs=norm.get("clip_obs", 10.0), epsilon=norm.get("epsilon", 1e-8))
-    return venv
-
-
-def _custom_objects(cfg: dict[str, Any]) -> dict[str, Any]:
-    # schedules come from the config, not from the pickled zip
-    kw = C.algo_kwargs(cfg)
-    lr = kw.get("learning_rate", 3e-4)
-    out: dict[str, Any] = {"learning_rate": lr, "lr_schedule": lr if callable(lr) else (lambda _: lr)}
-    if "clip_range" in kw:
-        cr = kw["clip_range"]
-        out["clip_range"] = cr if callable(cr) else (lambda _: cr)
-    return out
 
 
 def build_model(cfg: dict[str, Any], env: VecEnv, tb_dir: Path | None) -> BaseAlgorithm:
@@ -147,8 +111,13 @@ def _quote(a: str) -> str:
 
 
 def train(cfg: dict[str, Any], out_dir: str | Path, progress: bool = True, resume: bool = False,
-          argv: list[str] | None = None, args: dict[str, Any] | None = None) -> BaseAlgorithm:
-    """Train ``cfg`` (validated) into ``out_dir``; ``resume=True`` continues from the latest checkpoint."""
+          argv: list[str] | None = None, args: dict[str, Any] | None = None,
+          eval_hook: Callable[[int, float], bool] | None = None) -> BaseAlgorithm:
+    """Train ``cfg`` (validated) into ``out_dir``; ``resume=True`` continues from the latest checkpoint.
+
+    ``eval_hook(num_timesteps, mean_validation_rms_m)`` (optional, see ``train.hooks``) runs after every
+    validation evaluation; returning False stops training there.
+    """
     torch.set_num_threads(1)  # 2 cores; the env runs in this process
     out = Path(out_dir)
     ckpt_dir, eval_dir = out / "checkpoints", out / "eval"
@@ -193,8 +162,13 @@ def train(cfg: dict[str, Any], out_dir: str | Path, progress: bool = True, resum
     callbacks: list[Any] = [ckpt_cb, EpisodeMetricsCallback()]
     if cfg["eval_freq"] > 0:
         # EvalCallback counts env.step calls, each of which is n_envs timesteps
-        callbacks.append(ValidationEvalCallback(eval_env, eval_dir, cfg["eval_episodes"],
-                                                max(cfg["eval_freq"] // n_envs, 1), verbose=1))
+        eval_cb = ValidationEvalCallback(eval_env, eval_dir, cfg["eval_episodes"],
+                                         max(cfg["eval_freq"] // n_envs, 1), verbose=1)
+        callbacks.append(eval_cb)
+        if eval_hook is not None:
+            from .hooks import EvalHookCallback
+
+            callbacks.append(EvalHookCallback(eval_cb, eval_hook))
     remaining = cfg["n_timesteps"] - int(model.num_timesteps)
     if remaining > 0:
         model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), progress_bar=progress,
