@@ -1,0 +1,492 @@
+"""``python -m train.sweep SWEEP.yaml`` / ``asv-sweep``: algos x seeds x tasks on Ray, then one aggregate report.
+
+Examples::
+
+    python -m train.sweep sweep.yaml --out sweeps/demo                 # local Ray runtime, all cores
+    python -m train.sweep sweep.yaml --out sweeps/demo --resume        # after a crash / kill
+    ray start --head --port=6379                                       # on the head node
+    ray start --address=HEAD_IP:6379                                   # on every other node
+    python -m train.sweep sweep.yaml --out /shared/sweeps/demo --address HEAD_IP:6379
+
+Sweep YAML::
+
+    name: ppo_vs_sac                 # optional
+    algos: [ppo, sac]                # or a mapping: name -> {algo: ppo, config: FILE, params: {key: value}}
+    seeds: [0, 1, 2]                 # or an int N: seeds 0 .. N-1
+    tasks:                           # env kwargs per task; name optional (default: from the kwargs)
+      - {name: line3, env_kwargs: {sea_state: 3, trajectory: line}}
+      - {env_kwargs: {sea_state: [2, 3, 4], trajectory: circle}}
+    timesteps: 200000                # n_timesteps of every trial, or a mapping algo name -> int
+    params: {n_envs: 8}              # config overrides for every trial (dotted keys for nested ones)
+    cpus_per_trial: 1
+    eval: {episodes: 20, seed_offset: 0}   # held-out test episodes per (sea state, trajectory) of a task
+
+A trial is one (algo, task, seed): the trainer (``train.trainer.train``) into
+``OUT/trials/<id>/`` (the usual run folder), then the held-out evaluation (``eval.evaluate``
+on ``asv_gym.seeds.test_seeds``) of its best validation model, then ``result.json``, which is
+written last and marks the trial finished. When every trial has ended, ``OUT/report/`` gets
+``summary.json``, ``report.md`` and ``report.html`` (``train.sweep_report``).
+
+Why plain Ray tasks and not Ray Tune trials: a trial here is a long, self-checkpointing
+process (the trainer already writes atomic checkpoints and resumes from them, and writes its
+results as files), so what is needed from Ray is placement of one function call per trial on
+a node with free CPUs, and retry when a node dies. ``@ray.remote(num_cpus=k)`` tasks give
+exactly that. Tune would add a second checkpoint/experiment-state format beside the
+trainer's (``Tuner.restore`` resumes Tune's state, not our run folders) and a reporting
+channel we do not need. The design is object-store-free: a task gets a small dict (the
+trial's config) and returns a small dict; everything else is a file in the sweep folder, so
+the sweep folder is the single source of truth and ``--resume`` is a scan of it (finished:
+``result.json`` present, skipped; started: ``config.yaml`` present, trainer resumed from its
+latest checkpoint; otherwise started fresh). On a cluster ``--out`` must be a folder every
+node sees at the same path (NFS or similar), and every node needs this project installed
+(``pip install "asv-gym[sweep]"``, same version).
+
+Bad input (unknown algo, bad config key, more CPUs than exist, unreachable ``--address``):
+exit status 2, a message naming the bad value, nothing written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import hashlib
+import json
+import os
+import re
+import signal
+import socket
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+SWEEP_KEYS = ("name", "algos", "seeds", "tasks", "timesteps", "params", "cpus_per_trial", "eval")
+EVAL_KEYS = {"episodes": 20, "seed_offset": 0}
+TRIAL_ID_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
+CONNECT_TIMEOUT_S = 3.0
+
+
+class SweepError(ValueError):
+    """A bad sweep file, argument or sweep folder (reported before anything is written)."""
+
+
+# ---------------------------------------------------------------------- the sweep file
+def _listify(v: Any) -> list[Any]:
+    return list(v) if isinstance(v, (list, tuple)) else [v]
+
+
+def _task_name(env_kwargs: dict[str, Any]) -> str:
+    parts = []
+    for key in ("trajectory", "sea_state"):
+        if key in env_kwargs:
+            parts.append("-".join(str(x) for x in _listify(env_kwargs[key])))
+    digest = hashlib.sha1(json.dumps(env_kwargs, sort_keys=True, default=str).encode()).hexdigest()[:6]
+    return "_".join(parts + [digest])
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def parse_sweep(data: Any, base_dir: Path | None = None) -> dict[str, Any]:
+    """Check a sweep mapping and return it normalised (agents, seeds, tasks, eval filled in)."""
+    from . import config as C
+
+    if not isinstance(data, dict):
+        raise SweepError(f"a sweep file must hold a mapping, got {type(data).__name__}")
+    bad = set(data) - set(SWEEP_KEYS)
+    if bad:
+        raise SweepError(f"unknown sweep key(s) {sorted(bad)}; valid: {', '.join(SWEEP_KEYS)}")
+    algos = data.get("algos")
+    if isinstance(algos, list):
+        algos = {a: {} for a in algos} if all(isinstance(a, str) for a in algos) else None
+    if not isinstance(algos, dict) or not algos:
+        raise SweepError(f"algos = {data.get('algos')!r} must be a non-empty list of algorithm names "
+                         f"({', '.join(C.ALGOS)}) or a mapping name -> {{algo, config, params}}")
+    agents: dict[str, dict[str, Any]] = {}
+    for name, a in algos.items():
+        a = {} if a is None else a
+        if not isinstance(name, str) or not TRIAL_ID_RE.match(name) or "__" in name:
+            raise SweepError(f"algos: name {name!r} must use letters, digits, '_', '-', '.' (no '__')")
+        if not isinstance(a, dict) or set(a) - {"algo", "config", "params"}:
+            raise SweepError(f"algos.{name} = {a!r} must be a mapping with keys algo, config, params")
+        algo = a.get("algo", name)
+        if algo not in C.ALGOS:
+            raise SweepError(f"algos.{name}: algo = {algo!r}; valid: {', '.join(C.ALGOS)}")
+        cfg_file = a.get("config")
+        if cfg_file is not None:
+            p = Path(cfg_file)
+            cfg_file = str(p if p.is_absolute() or base_dir is None else (base_dir / p).resolve())
+        params = a.get("params") or {}
+        if not isinstance(params, dict):
+            raise SweepError(f"algos.{name}.params = {params!r} must be a mapping")
+        agents[name] = {"algo": algo, "config": cfg_file, "params": params}
+    seeds = data.get("seeds", [0])
+    if _is_int(seeds):
+        if seeds < 1:
+            raise SweepError(f"seeds = {seeds} must be >= 1 (a count) or a list of seeds")
+        seeds = list(range(seeds))
+    if not (isinstance(seeds, list) and seeds and all(_is_int(s) and s >= 0 for s in seeds)
+            and len(set(seeds)) == len(seeds)):
+        raise SweepError(f"seeds = {data.get('seeds')!r} must be a count or a list of distinct integers >= 0")
+    tasks_in = data.get("tasks", [{}])
+    if not isinstance(tasks_in, list) or not tasks_in:
+        raise SweepError(f"tasks = {tasks_in!r} must be a non-empty list of {{name, env_kwargs}} mappings")
+    tasks: dict[str, dict[str, Any]] = {}
+    for k, t in enumerate(tasks_in):
+        if not isinstance(t, dict) or set(t) - {"name", "env_kwargs"}:
+            raise SweepError(f"tasks[{k}] = {t!r} must be a mapping with keys name (optional) and env_kwargs")
+        env_kwargs = t.get("env_kwargs") or {}
+        if not isinstance(env_kwargs, dict):
+            raise SweepError(f"tasks[{k}].env_kwargs = {env_kwargs!r} must be a mapping")
+        name = t.get("name") or _task_name(env_kwargs)
+        if not isinstance(name, str) or not TRIAL_ID_RE.match(name) or "__" in name:
+            raise SweepError(f"tasks[{k}].name = {name!r} must use letters, digits, '_', '-', '.' (no '__')")
+        if name in tasks:
+            raise SweepError(f"tasks[{k}]: task name {name!r} given twice")
+        tasks[name] = env_kwargs
+    ts = data.get("timesteps")
+    if ts is not None and not _is_int(ts) and not isinstance(ts, dict):
+        raise SweepError(f"timesteps = {ts!r} must be an integer or a mapping algo name -> integer")
+    if isinstance(ts, dict):
+        bad = set(ts) - set(agents)
+        if bad:
+            raise SweepError(f"timesteps: unknown algo name(s) {sorted(bad)}; valid: {', '.join(agents)}")
+    for v in (ts.values() if isinstance(ts, dict) else [ts]):
+        if v is not None and not (_is_int(v) and v >= 1):
+            raise SweepError(f"timesteps = {v!r} must be an integer >= 1")
+    params = data.get("params") or {}
+    if not isinstance(params, dict):
+        raise SweepError(f"params = {params!r} must be a mapping of config overrides")
+    for where, p in [("params", params)] + [(f"algos.{n}.params", a["params"]) for n, a in agents.items()]:
+        owned = {"seed", "n_timesteps", "algo"} & set(p)
+        if owned:
+            raise SweepError(f"{where}: {sorted(owned)} are set by the sweep (seeds, timesteps, algos)")
+    cpus = data.get("cpus_per_trial", 1)
+    if not (_is_int(cpus) and cpus >= 1):
+        raise SweepError(f"cpus_per_trial = {cpus!r} must be an integer >= 1")
+    ev = {**EVAL_KEYS, **(data.get("eval") or {})}
+    if set(ev) - set(EVAL_KEYS):
+        raise SweepError(f"unknown eval key(s) {sorted(set(ev) - set(EVAL_KEYS))}; valid: {', '.join(EVAL_KEYS)}")
+    if not (_is_int(ev["episodes"]) and ev["episodes"] >= 1 and _is_int(ev["seed_offset"]) and ev["seed_offset"] >= 0):
+        raise SweepError(f"eval = {ev!r}: episodes must be an integer >= 1, seed_offset an integer >= 0")
+    return {"name": str(data.get("name") or "sweep"), "agents": agents, "seeds": seeds, "tasks": tasks,
+            "timesteps": ts, "params": params, "cpus_per_trial": cpus, "eval": ev}
+
+
+def load_sweep(path: str | Path) -> dict[str, Any]:
+    p = Path(path)
+    try:
+        data = yaml.safe_load(p.read_text())
+    except FileNotFoundError:
+        raise SweepError(f"sweep file {p} not found") from None
+    except yaml.YAMLError as e:
+        raise SweepError(f"sweep file {p} is not valid YAML: {e}") from None
+    return parse_sweep(data, p.resolve().parent)
+
+
+def trial_id(agent: str, task: str, seed: int) -> str:
+    return f"{agent}__{task}__s{seed}"
+
+
+def _dotted(params: dict[str, Any]) -> list[str]:
+    return [f"{k}={json.dumps(v)}" for k, v in params.items()]  # JSON is valid YAML: resolve() parses it
+
+
+def build_trials(spec: dict[str, Any]) -> list[dict[str, Any]]:
+    """Every (algo, task, seed) with its resolved, validated trainer config (``train.config.resolve``)."""
+    from . import config as C
+    from .trainer import check_config_buildable
+
+    trials = []
+    checked: set[tuple[str, str]] = set()
+    for agent, a in spec["agents"].items():
+        ts = spec["timesteps"].get(agent) if isinstance(spec["timesteps"], dict) else spec["timesteps"]
+        for task, env_kwargs in spec["tasks"].items():
+            for seed in spec["seeds"]:
+                over: dict[str, Any] = {"seed": seed, "env_kwargs": copy.deepcopy(env_kwargs)}
+                if ts is not None:
+                    over["n_timesteps"] = ts
+                try:
+                    cfg = C.resolve(a["algo"], a["config"], over, _dotted(spec["params"]) + _dotted(a["params"]))
+                    if (agent, task) not in checked:  # bad SB3 kwargs fail here, before anything is written
+                        check_config_buildable(cfg)
+                        checked.add((agent, task))
+                except C.ConfigError as e:
+                    raise SweepError(f"algo {agent!r}, task {task!r}, seed {seed}: {e}") from None
+                trials.append({"id": trial_id(agent, task, seed), "agent": agent, "algo": a["algo"], "task": task,
+                               "seed": seed, "config": cfg, "eval": dict(spec["eval"])})
+    return trials
+
+
+# ---------------------------------------------------------------------- one trial (runs in a Ray worker)
+def _roundtrip(cfg: dict[str, Any]) -> Any:
+    return yaml.safe_load(yaml.safe_dump(cfg, sort_keys=True))
+
+
+def trial_state(folder: Path) -> str:
+    """``finished`` (result.json), ``started`` (a run folder) or ``new``."""
+    if (folder / "result.json").exists():
+        return "finished"
+    if (folder / "config.yaml").exists():
+        return "started"
+    return "new"
+
+
+def _trained(folder: Path, n_timesteps: int) -> bool:
+    p = folder / "run_state.json"
+    if not p.exists():
+        return False
+    st = json.loads(p.read_text())
+    return st.get("status") == "finished" and int(st.get("num_timesteps", -1)) >= n_timesteps
+
+
+def heldout_evaluation(folder: Path, cfg: dict[str, Any], episodes: int, seed_offset: int) -> dict[str, Any]:
+    """Export the run's best validation model and evaluate it on the held-out test seeds of its task."""
+    from eval.evaluate import evaluate
+    from eval.policies import exported_spec
+
+    from .export import export_run
+
+    export_dir = export_run(folder, folder / "export_best", "best")
+    env = cfg["env_kwargs"]
+    seas = _listify(env.get("sea_state", 3))
+    trajs = _listify(env.get("trajectory", "line"))
+    ev = evaluate([exported_spec(export_dir, "agent")], seas, trajs, episodes, seed_offset,
+                  float(env.get("episode_s", 120.0)), progress=False)
+    rms: list[float] = []
+    combos = []
+    for r in ev.records:  # fixed order: trajectories, then sea states (evaluate's loop order)
+        rms += r["per_episode"]["rms_error_m"]
+        combos.append({"sea_state": r["sea_state"], "trajectory": r["trajectory"], "rms_error_m": r["rms_error_m"],
+                       "iqm_rms_error_m": r["iqm_rms_error_m"], "terminated": r["terminated"]})
+    return {"sea_states": seas, "trajectories": trajs, "episodes": episodes, "seed_offset": seed_offset,
+            "seeds": ev.config["seeds"], "rms_error_m": rms, "per_combination": combos, "notes": ev.notes}
+
+
+def validation_curve(folder: Path) -> dict[str, list[float]]:
+    import numpy as np
+
+    npz = folder / "eval" / "evaluations.npz"
+    if not npz.exists():
+        return {"timesteps": [], "rms_error_m": [], "mean_reward": []}
+    with np.load(npz, allow_pickle=False) as z:
+        t = z["timesteps"].tolist()
+        rms = np.nanmean(z["rms_tracking_error"], axis=1) if "rms_tracking_error" in z else np.full(len(t), np.nan)
+        rew = np.nanmean(z["results"], axis=1)
+    return {"timesteps": [int(x) for x in t], "rms_error_m": [float(x) for x in rms],
+            "mean_reward": [float(x) for x in rew]}
+
+
+def run_trial(trial: dict[str, Any], sweep_dir: str, submitted_at: float | None = None) -> dict[str, Any]:
+    """Train (or resume) one trial, evaluate it on held-out seeds, write ``result.json`` (last)."""
+    started = time.time()
+    from .io import atomic_write_json
+    from .trainer import train
+
+    folder = Path(sweep_dir) / "trials" / trial["id"]
+    if (folder / "result.json").exists():
+        return json.loads((folder / "result.json").read_text())
+    cfg = trial["config"]
+    t0 = time.perf_counter()
+    resumed = (folder / "config.yaml").exists()
+    if not _trained(folder, cfg["n_timesteps"]):
+        train(cfg, folder, progress=False, resume=resumed,
+              argv=["--config", "<sweep trial>", "--out", str(folder)] + (["--resume"] if resumed else []),
+              args={"sweep": str(sweep_dir), "trial": trial["id"]})
+    train_s = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    heldout = heldout_evaluation(folder, cfg, trial["eval"]["episodes"], trial["eval"]["seed_offset"])
+    eval_s = time.perf_counter() - t1
+    state = json.loads((folder / "run_state.json").read_text())
+    result = {"id": trial["id"], "agent": trial["agent"], "algo": trial["algo"], "task": trial["task"],
+              "seed": trial["seed"], "n_timesteps": cfg["n_timesteps"], "num_timesteps": state.get("num_timesteps"),
+              "generation": state.get("generation"), "resumed": resumed, "host": socket.gethostname(),
+              "pid": os.getpid(), "submitted_at": submitted_at, "started_at": started,
+              "train_s": train_s, "eval_s": eval_s, "finished_at": time.time(),
+              "env_kwargs": cfg["env_kwargs"], "validation": validation_curve(folder), "heldout": heldout}
+    atomic_write_json(folder / "result.json", result)
+    return result
+
+
+# ---------------------------------------------------------------------- Ray
+def check_address(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """TCP reachability of ``HOST:PORT`` or ``ray://HOST:PORT`` within ``timeout_s`` (ray.init would retry ~minutes)."""
+    if address == "auto":
+        return
+    m = re.match(r"^(?:ray://)?(\[[^\]]+\]|[^:/\s]+):(\d{1,5})$", address)
+    if not m:
+        raise SweepError(f"--address {address!r} must be 'auto', HOST:PORT (e.g. 10.0.0.1:6379) or ray://HOST:PORT")
+    host, port = m.group(1).strip("[]"), int(m.group(2))
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as e:
+        raise SweepError(f"--address {address}: cannot reach {host}:{port} within {timeout_s:g} s ({e}); start the "
+                         "cluster with 'ray start --head --port=6379' on the head node") from None
+
+
+def _worker_env(cpus: int) -> dict[str, str]:
+    # the workers must import this checkout's packages (the driver's), and keep BLAS/numba pools to their CPUs
+    import train
+
+    root = str(Path(train.__file__).resolve().parents[1])
+    env = {"PYTHONPATH": os.pathsep.join([root] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else []))}
+    for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        env[var] = os.environ.get(var, str(cpus))
+    return env
+
+
+def start_ray(address: str | None, num_cpus: int | None, cpus_per_trial: int) -> dict[str, Any]:
+    """``ray.init``: a local runtime (``num_cpus`` of this machine) or join ``address``; check the CPU request."""
+    import ray
+
+    if address is None:
+        have = os.cpu_count() or 1
+        n = have if num_cpus is None else num_cpus
+        if n > have:
+            raise SweepError(f"--num-cpus {n}: this machine has {have} CPUs")
+        if cpus_per_trial > n:
+            raise SweepError(f"cpus_per_trial = {cpus_per_trial} but the local Ray runtime has {n} CPUs "
+                             f"(--num-cpus, at most {have} here)")
+        ray.init(num_cpus=n, include_dashboard=False, object_store_memory=100 * 2**20, log_to_driver=True,
+                 logging_level="WARNING", runtime_env={"env_vars": _worker_env(cpus_per_trial)})
+    else:
+        check_address(address)
+        try:
+            ray.init(address=address, logging_level="WARNING")
+        except (ConnectionError, RuntimeError, ValueError) as e:
+            raise SweepError(f"--address {address}: cannot join the Ray cluster: {e}") from None
+        node_cpus = [float(nd.get("Resources", {}).get("CPU", 0)) for nd in ray.nodes() if nd.get("Alive")]
+        if cpus_per_trial > max(node_cpus, default=0):
+            ray.shutdown()
+            raise SweepError(f"cpus_per_trial = {cpus_per_trial} but the largest node of {address} has "
+                             f"{max(node_cpus, default=0):g} CPUs")
+    return {k: float(v) for k, v in ray.cluster_resources().items() if k in ("CPU", "memory")}
+
+
+# ---------------------------------------------------------------------- the sweep folder
+def prepare_folder(out: Path, trials: list[dict[str, Any]], resume: bool) -> dict[str, str]:
+    """Check ``out`` against ``--resume`` and the saved trial configs; returns id -> state. Writes nothing."""
+    saved = out / "sweep.json"
+    if not resume and out.exists() and (saved.exists() or (out / "trials").exists()):
+        raise SweepError(f"{out} already holds a sweep; continue it with --resume or choose another --out")
+    if not resume and out.exists() and not out.is_dir():
+        raise SweepError(f"--out {out} exists and is not a folder")
+    if resume and not saved.exists():
+        raise SweepError(f"--resume: {out} holds no sweep (no sweep.json); start one without --resume")
+    states: dict[str, str] = {}
+    for t in trials:
+        folder = out / "trials" / t["id"]
+        states[t["id"]] = trial_state(folder)
+        if states[t["id"]] != "new" and (folder / "config.yaml").exists():
+            old = yaml.safe_load((folder / "config.yaml").read_text())
+            if _roundtrip(old) != _roundtrip(t["config"]):
+                diff = sorted(k for k in set(old) | set(t["config"]) if old.get(k) != t["config"].get(k))
+                raise SweepError(f"trial {t['id']} in {out} was started with another config (keys {diff} differ); "
+                                 "resume with the sweep file it was started with, or use another --out")
+    return states
+
+
+def _ray_error_text(e: BaseException) -> str:
+    return f"{type(e).__name__}: {e}"
+
+
+def run_sweep(spec: dict[str, Any], trials: list[dict[str, Any]], out: Path, states: dict[str, str],
+              address: str | None, num_cpus: int | None, command: str) -> int:
+    import ray
+
+    from .io import atomic_write_json, atomic_write_text
+
+    t0 = time.perf_counter()
+    resources = start_ray(address, num_cpus, spec["cpus_per_trial"])  # SweepError here: nothing written yet
+    ray_start_s = time.perf_counter() - t0
+    failed: dict[str, str] = {}
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(out / "sweep.json", {"spec": spec, "trials": [t["id"] for t in trials]})
+        prev = (out / "cmd.txt").read_text() if (out / "cmd.txt").exists() else ""
+        atomic_write_text(out / "cmd.txt", prev + command + "\n")
+        todo = [t for t in trials if states[t["id"]] != "finished"]
+        for t in trials:
+            if states[t["id"]] == "finished":
+                print(f"[sweep] {t['id']}: finished earlier, skipped")
+        remote = ray.remote(run_trial).options(num_cpus=spec["cpus_per_trial"], max_retries=2)
+        print(f"[sweep] Ray: {resources} ({'local runtime' if address is None else address}), started in "
+              f"{ray_start_s:.1f} s; {len(todo)} of {len(trials)} trials to run")
+        pending = {remote.remote(t, str(out.resolve()), time.time()): t for t in todo}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            t = pending.pop(done[0])
+            try:
+                r = ray.get(done[0])
+                (out / "trials" / t["id"] / "error.txt").unlink(missing_ok=True)
+                print(f"[sweep] {t['id']}: {r['num_timesteps']} steps ({'resumed' if r['resumed'] else 'fresh'}), "
+                      f"train {r['train_s']:.1f} s, held-out eval {r['eval_s']:.1f} s, held-out RMS "
+                      f"{sum(r['heldout']['rms_error_m']) / len(r['heldout']['rms_error_m']):.3f} m")
+            except Exception as e:  # a failed trial must not lose the others
+                failed[t["id"]] = _ray_error_text(e)
+                atomic_write_text(out / "trials" / t["id"] / "error.txt", failed[t["id"]] + "\n")
+                print(f"[sweep] {t['id']}: FAILED ({failed[t['id']].splitlines()[0][:200]})", file=sys.stderr)
+    finally:
+        ray.shutdown()
+    from .sweep_report import write_sweep_report
+
+    paths = write_sweep_report(out, trial_ids=[t["id"] for t in trials], command=command,
+                               timing={"ray_start_s": ray_start_s, "wall_s": time.perf_counter() - t0,
+                                       "resources": resources})
+    print(f"[sweep] report: {paths['markdown']}, {paths['html']}, {paths['summary']}")
+    if failed:
+        print(f"[sweep] {len(failed)} trial(s) failed: {', '.join(failed)} (see trials/<id>/error.txt; "
+              "rerun with --resume)", file=sys.stderr)
+        return 1
+    return 0
+
+
+# ---------------------------------------------------------------------- CLI
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="The sweep YAML format is in the module docstring: python -c "
+                                       "'import train.sweep; help(train.sweep)'.")
+    p.add_argument("sweep", help="sweep YAML (algos, seeds, tasks, timesteps, params, cpus_per_trial, eval)")
+    p.add_argument("--out", metavar="DIR", help="sweep folder (default sweeps/<name>)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the sweep in --out: finished trials are skipped, started ones resume")
+    p.add_argument("--address", metavar="ADDR",
+                   help="join a running Ray cluster (HOST:6379, ray://HOST:10001 or 'auto'); default: start a "
+                        "local Ray runtime on this machine")
+    p.add_argument("--num-cpus", type=int, metavar="N",
+                   help="CPUs of the local Ray runtime (default: all of this machine's)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    import shlex
+
+    command = "python -m train.sweep " + shlex.join(list(sys.argv[1:] if argv is None else argv))
+    if args.num_cpus is not None and args.num_cpus < 1:
+        parser.error(f"--num-cpus must be >= 1, got {args.num_cpus}")
+    if args.num_cpus is not None and args.address:
+        parser.error("--num-cpus is for the local runtime; a cluster's CPUs are set by 'ray start --num-cpus'")
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        parser.error("Ray is not installed: pip install 'asv-gym[sweep]' (or pip install 'ray[tune]')")
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))  # -> ray.shutdown()
+    try:
+        spec = load_sweep(args.sweep)
+        trials = build_trials(spec)
+        out = Path(args.out) if args.out else Path("sweeps") / spec["name"]
+        states = prepare_folder(out, trials, args.resume)
+        return run_sweep(spec, trials, out, states, args.address, args.num_cpus, command)
+    except SweepError as e:
+        parser.error(str(e))
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
