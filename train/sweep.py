@@ -320,11 +320,27 @@ def check_address(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
     if not m:
         raise SweepError(f"--address {address!r} must be 'auto', HOST:PORT (e.g. 10.0.0.1:6379) or ray://HOST:PORT")
     host, port = m.group(1).strip("[]"), int(m.group(2))
+    hint = "start the cluster with 'ray start --head --port=6379' on the head node"
     try:
         socket.create_connection((host, port), timeout=timeout_s).close()
     except OSError as e:
-        raise SweepError(f"--address {address}: cannot reach {host}:{port} within {timeout_s:g} s ({e}); start the "
-                         "cluster with 'ray start --head --port=6379' on the head node") from None
+        raise SweepError(f"--address {address}: cannot reach {host}:{port} within {timeout_s:g} s ({e}); "
+                         f"{hint}") from None
+    if address.startswith("ray://"):
+        return
+    # a port that accepts TCP is not yet a Ray GCS (ray.init would then retry for minutes): probe in a
+    # child process that can be killed after timeout_s
+    import subprocess
+
+    probe = f"import ray; ray.init(address={address!r}, logging_level='ERROR'); ray.shutdown()"
+    try:
+        r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=timeout_s + 10)
+    except subprocess.TimeoutExpired:
+        raise SweepError(f"--address {address}: {host}:{port} accepts connections but no Ray cluster answered "
+                         f"within {timeout_s + 10:g} s; {hint}") from None
+    if r.returncode != 0:
+        last = (r.stderr.strip().splitlines() or ["?"])[-1]
+        raise SweepError(f"--address {address}: not a Ray cluster ({last[:200]}); {hint}")
 
 
 def _worker_env(cpus: int) -> dict[str, str]:
