@@ -461,11 +461,14 @@ def run_sweep(spec: dict[str, Any], trials: list[dict[str, Any]], out: Path, sta
 
 
 # ---------------------------------------------------------------------- CLI
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                epilog="The sweep YAML format is in the module docstring: python -c "
-                                       "'import train.sweep; help(train.sweep)'.")
+                                epilog=__doc__[__doc__.index("Examples::"):__doc__.index("A trial is one")].strip())
     p.add_argument("sweep", help="sweep YAML (algos, seeds, tasks, timesteps, params, cpus_per_trial, eval)")
     p.add_argument("--out", metavar="DIR", help="sweep folder (default sweeps/<name>)")
     p.add_argument("--resume", action="store_true",
@@ -492,7 +495,7 @@ def main(argv: list[str] | None = None) -> int:
         import ray  # noqa: F401
     except ImportError:
         parser.error("Ray is not installed: pip install 'asv-gym[sweep]' (or pip install 'ray[tune]')")
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))  # -> ray.shutdown()
+    signal.signal(signal.SIGTERM, _interrupt)  # kill PID: shut Ray down on the way out, as Ctrl-C does
     try:
         spec = load_sweep(args.sweep)
         trials = build_trials(spec)

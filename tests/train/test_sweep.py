@@ -198,3 +198,10 @@ def test_trials_are_the_grid_with_resolved_configs() -> None:
     # a default task name comes from its kwargs, so reordering tasks keeps trial ids
     assert S.parse_sweep({"algos": ["ppo"], "tasks": [{"env_kwargs": {"sea_state": 2, "trajectory": "circle"}}]}
                          )["tasks"].keys() == {S._task_name({"sea_state": 2, "trajectory": "circle"})}
+
+
+def test_shipped_example_sweep_resolves() -> None:
+    spec = S.load_sweep(REPO / "train" / "sweeps" / "ppo_vs_sac.yaml")
+    trials = S.build_trials(spec)
+    assert len(trials) == 2 * 5 * 3 and len({t["id"] for t in trials}) == 30
+    assert {t["config"]["n_timesteps"] for t in trials if t["algo"] == "ppo"} == {3_000_000}  # from train/configs
