@@ -371,7 +371,9 @@ def start_ray(address: str | None, num_cpus: int | None, cpus_per_trial: int) ->
     else:
         check_address(address)
         try:
-            ray.init(address=address, logging_level="WARNING")
+            # thread pools only: a cluster's nodes import their own installed copy of the project
+            env = {k: v for k, v in _worker_env(cpus_per_trial).items() if k != "PYTHONPATH"}
+            ray.init(address=address, logging_level="WARNING", runtime_env={"env_vars": env})
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise SweepError(f"--address {address}: cannot join the Ray cluster: {e}") from None
         node_cpus = [float(nd.get("Resources", {}).get("CPU", 0)) for nd in ray.nodes() if nd.get("Alive")]
