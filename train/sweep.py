@@ -366,9 +366,12 @@ def start_ray(address: str | None, num_cpus: int | None, cpus_per_trial: int) ->
         if cpus_per_trial > n:
             raise SweepError(f"cpus_per_trial = {cpus_per_trial} but the local Ray runtime has {n} CPUs "
                              f"(--num-cpus, at most {have} here)")
-        # address="local": a new runtime even when a cluster started with 'ray start' runs on this machine
+        # address="local": a new runtime even when a cluster started with 'ray start' runs on this machine.
+        # worker_niceness 0: Ray runs workers at nice 15 by default, so on a shared machine a trial got a
+        # quarter of the CPU a plain `python -m train` got (measured: 197 s against ~50 s)
         ray.init(address="local", num_cpus=n, include_dashboard=False, object_store_memory=100 * 2**20,
-                 log_to_driver=True, logging_level="WARNING", runtime_env={"env_vars": _worker_env(cpus_per_trial)})
+                 log_to_driver=True, logging_level="WARNING", runtime_env={"env_vars": _worker_env(cpus_per_trial)},
+                 _system_config={"worker_niceness": 0})
     else:
         check_address(address)
         try:
