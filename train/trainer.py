@@ -140,7 +140,7 @@ def train(cfg: dict[str, Any], out_dir: str | Path, progress: bool = True, resum
     try:
         if not resume and (out / "config.yaml").exists():  # a run that started and ended before the lock
             raise RunError(f"{out} already holds a run; use --resume {out} or another --out")
-        return _train_locked(cfg, out, progress, resume, argv, args)
+        return _train_locked(cfg, out, progress, resume, argv, args, eval_hook)
     finally:
         lock.release()
 
@@ -203,7 +203,8 @@ def _load_resume_point(cfg: dict[str, Any], out: Path, env: VecEnv) -> BaseAlgor
 
 
 def _train_locked(cfg: dict[str, Any], out: Path, progress: bool, resume: bool, argv: list[str] | None,
-                  args: dict[str, Any] | None) -> BaseAlgorithm:
+                  args: dict[str, Any] | None,
+                  eval_hook: Callable[[int, float], bool] | None = None) -> BaseAlgorithm:
     ckpt_dir, eval_dir = out / "checkpoints", out / "eval"
     state_file = out / "run_state.json"
     # we hold the lock: temporaries in the run folder belong to killed writers
