@@ -1,13 +1,20 @@
-"""The paper's sec. V.A claims, reproduced with the Lyapunov controller.
+"""The paper's sec. V.A claims, checked with the Lyapunov controller on v1 physics.
 
 Scenario: 10 m to starboard of the straight x-axis line, heading +10 deg, default 120 s,
 10 wave seeds (``asv_gym.seeds.test_seed(0, 10)``) per sea. The paper's error is the
 lateral deviation from the line (``cross_track_error``). Measured with these seeds
-(``python -m baselines.paper``): |e| < 1 m for good from 13.5 s (calm) / <= 14.7 s
-(paper_consistent); the literal paper sea gets below 1 m by 20.1 s but wave groups whose
-yaw moment ((M55 - M44) p q) exceeds the thruster's authority push it out again now and
-then (98.96 % of samples after 30 s below 1 m, max 1.66 m); within 0.5 m: 88 % / 88 % /
-83 % of all samples, transient included (per seed at least 88 % / 87 % / 57 %).
+(``python -m baselines.paper``, v1: spectral sea with first-order loads in all six DOF):
+
+* calm: |e| < 1 m for good from 11.7 s; 89.8 % of all samples within 0.5 m;
+* ``paper_consistent``: first |e| < 1 m by 12.4 s at the latest; after 30 s 97.9 % of the
+  samples below 1 m (worst seed 92.7 %, largest excursion 2.7 m); 77.5 % of all samples within
+  0.5 m (worst seed 60 %): "most errors below half a meter" holds;
+* literal ``paper`` sea (Hs 0.8 m at 0.5 Hz, nearly breaking, 6 m waves on a 3.7 m waterline):
+  first |e| < 1 m by 21.9 s, but the sway and yaw wave loads exceed what the rudder can hold:
+  after 30 s only 56 % of the samples are below 1 m (RMS 3.7 m, excursions to 23 m) and 31.5 %
+  of all samples within 0.5 m: the paper's claim does **not** hold in the literal reading.
+
+Bounds are the measured values with a margin of about 10 % (seeded, so they are stable).
 """
 
 from __future__ import annotations
@@ -15,45 +22,48 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-SETTLE_BOUND_S = 20.0  # |e| < 1 m from this time on (calm and paper_consistent)
-FIRST_BOUND_S = 25.0  # first |e| < 1 m (literal paper sea)
 
-
-@pytest.mark.parametrize("sea", [0, "paper_consistent"])
-def test_converges_below_1m_and_stays(paper_runs, sea):
-    res = paper_runs[sea]
+def test_calm_water_converges_below_1m_and_stays(paper_runs):
+    res = paper_runs[0]
     m = res["metrics"]
     assert not res["terminated"].any()
-    # every seed is below 1 m from SETTLE_BOUND_S to the end of the 120 s episode
-    assert np.all(m["settle_1m_s"] <= SETTLE_BOUND_S), m["settle_1m_s"]
-    late = np.abs(res["cross_track_error"][res["time"] >= SETTLE_BOUND_S])
+    assert np.all(m["settle_1m_s"] <= 13.0), m["settle_1m_s"]  # measured 11.7 s
+    late = np.abs(res["cross_track_error"][res["time"] >= 13.0])
     assert np.all(late < 1.0)
+    assert m["pooled_frac_within_0p5"] == pytest.approx(0.898, abs=0.02)
     assert res["time"][-1] == pytest.approx(120.0)
 
 
-def test_literal_paper_sea_converges_and_mostly_stays(paper_runs):
-    # The literal sea (Hs 0.8 m, 0.5 Hz, nearly breaking) has wave groups whose yaw moment
-    # exceeds the thruster's authority, so "stays below 1 m" holds for most, not all, samples.
+def test_paper_consistent_sea_mostly_stays_below_1m(paper_runs):
+    res = paper_runs["paper_consistent"]
+    m = res["metrics"]
+    assert not res["terminated"].any()
+    assert np.all(m["first_below_1m_s"] <= 14.0), m["first_below_1m_s"]  # measured max 12.4 s
+    late = np.abs(res["cross_track_error"][res["time"] >= 30.0])
+    assert (late < 1.0).mean() > 0.95  # measured 0.979
+    assert np.all((late < 1.0).mean(axis=0) > 0.85)  # worst seed 0.927
+    assert late.max() < 4.0  # 2.7 m
+
+
+def test_most_errors_below_half_a_meter_where_the_sea_is_physical(paper_runs):
+    """Fig. 6: most samples (transient included) within 0.5 m of the line, in calm water and
+    the paper_consistent sea."""
+    assert paper_runs[0]["metrics"]["pooled_frac_within_0p5"] > 0.85
+    m = paper_runs["paper_consistent"]["metrics"]
+    assert m["pooled_frac_within_0p5"] > 0.7  # measured 0.775
+    assert np.all(m["frac_within_0p5"] > 0.5), m["frac_within_0p5"]  # worst seed 0.601
+
+
+def test_literal_paper_sea_defeats_the_claim(paper_runs):
+    """The literal 0.8 m / 0.5 Hz sea: the hull converges first, then the waves' sway and yaw
+    loads push it off the line; fewer than half of the samples are within 0.5 m."""
     res = paper_runs["paper"]
     m = res["metrics"]
     assert not res["terminated"].any()
-    assert np.all(m["first_below_1m_s"] <= FIRST_BOUND_S), m["first_below_1m_s"]
+    assert np.all(m["first_below_1m_s"] <= 25.0), m["first_below_1m_s"]  # measured max 21.9 s
+    assert 0.25 < m["pooled_frac_within_0p5"] < 0.40  # measured 0.315
     late = np.abs(res["cross_track_error"][res["time"] >= 30.0])
-    # measured (these 10 seeds): 98.96 % pooled, worst seed 94 %, max 1.66 m; over 30 seeds
-    # 97.5 %, worst seed 80 %, max 3.4 m
-    assert (late < 1.0).mean() > 0.95
-    assert np.all((late < 1.0).mean(axis=0) > 0.75)
-    assert late.max() < 5.0
-
-
-@pytest.mark.parametrize("sea", [0, "paper", "paper_consistent"])
-def test_most_errors_below_half_a_meter(paper_runs, sea):
-    """Fig. 6: most samples (transient included) within 0.5 m of the line."""
-    m = paper_runs[sea]["metrics"]
-    assert m["pooled_frac_within_0p5"] > 0.5
-    # per seed as well; the literal sea's worst seed is 0.57 with these seeds
-    per_seed_min = 0.4 if sea == "paper" else 0.5
-    assert np.all(m["frac_within_0p5"] > per_seed_min), m["frac_within_0p5"]
+    assert 0.45 < (late < 1.0).mean() < 0.70  # measured 0.563
 
 
 def test_paper_cli_writes_figures(tmp_path):
