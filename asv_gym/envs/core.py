@@ -104,6 +104,10 @@ class TrackingConfig:
     wave_model: str = "spectral"
     n_wave_components: int = 32
     wave_spreading_s: float = DEFAULT_SPREADING_S
+    current_m_s: tuple[float, float] = (0.0, 0.0)
+    current_direction_rad: float | None = None
+    wind_m_s: tuple[float, float] = (0.0, 0.0)
+    wind_direction_rad: float | None = None
     params: KayakParams = field(default_factory=KayakParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
 
@@ -170,12 +174,15 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                 preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
                 params: KayakParams | None = None, reward: RewardWeights | None = None,
                 reference_timing: str | None = None, wave_model: str = "spectral", n_wave_components: int = 32,
-                wave_spreading_s: float | None = DEFAULT_SPREADING_S) -> TrackingConfig:
+                wave_spreading_s: float | None = DEFAULT_SPREADING_S, current_m_s: Any = 0.0,
+                current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
+                wind_direction_rad: float | None = None) -> TrackingConfig:
     """Validate the env's keyword arguments: a bad value raises ValueError naming it, a wrong
     type (a bool or string for a number, a dict for ``params``) TypeError.
 
     ``reference_timing`` None picks "hull" for ``action_mode="rudder"`` and "clock" otherwise.
-    ``wave_spreading_s`` None is a long-crested sea (s = inf).
+    ``wave_spreading_s`` None is a long-crested sea (s = inf). ``current_m_s`` and ``wind_m_s``:
+    a speed or a (low, high) range drawn per episode; their directions None are drawn per episode.
     """
     seas = _as_tuple(sea_state)
     if not seas:
@@ -219,15 +226,37 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
     if isinstance(spreading, (bool, np.bool_)) or not isinstance(spreading, (int, float)) or not spreading >= 1.0:
         raise ValueError(f"wave_spreading_s = {wave_spreading_s!r} must be a number >= 1 (cos-2s exponent) "
                          "or None (long-crested)")
+    current = check_speed_range("current_m_s", current_m_s, MAX_CURRENT_M_S)
+    wind = check_speed_range("wind_m_s", wind_m_s, MAX_WIND_M_S)
+    current_direction_rad = check_wave_direction(current_direction_rad, "current_direction_rad")
+    wind_direction_rad = check_wave_direction(wind_direction_rad, "wind_direction_rad")
     physics_dt = min(h, float(control_dt))  # a physics step never longer than the control step
     return TrackingConfig(
         sea_state=seas, trajectory=trajs, action_mode=action_mode, control_dt=float(control_dt),
         physics_dt=float(physics_dt), episode_s=float(episode_s), cruise_thrust=float(cruise_thrust),
         max_distance_m=float(max_distance_m), n_preview=int(n_preview), preview_dt_s=float(preview_dt_s),
         wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, wave_model=wave_model,
-        n_wave_components=int(n_wave_components), wave_spreading_s=float(spreading),
+        n_wave_components=int(n_wave_components), wave_spreading_s=float(spreading), current_m_s=current,
+        current_direction_rad=current_direction_rad, wind_m_s=wind, wind_direction_rad=wind_direction_rad,
         params=params if params is not None else KayakParams(),
         reward=reward if reward is not None else RewardWeights())
+
+
+MAX_CURRENT_M_S = 3.0  # beyond the kayak's 2.2 m/s top speed: it could not hold any path
+MAX_WIND_M_S = 30.0  # storm force; the windage model is for a hull that is still afloat
+
+
+def check_speed_range(name: str, v: Any, hi: float) -> tuple[float, float]:
+    """A speed (m/s) or a (low, high) range, each finite in [0, hi], low <= high."""
+    if isinstance(v, (list, tuple)):
+        if len(v) != 2:
+            raise ValueError(f"{name} = {v!r} must be a speed or a (low, high) pair in [0, {hi}] m/s")
+        lo_, hi_ = (check_range(f"{name}[{k}]", x, 0.0, hi, " m/s") for k, x in enumerate(v))
+        if lo_ > hi_:
+            raise ValueError(f"{name} = {v!r}: low {lo_} > high {hi_}; give (low, high) with low <= high")
+        return lo_, hi_
+    x = check_range(name, v, 0.0, hi, " m/s")
+    return x, x
 
 
 def check_wave_direction(v: Any, name: str = "wave_direction_rad") -> float | None:
@@ -465,7 +494,9 @@ class TrackingCore:
             "spectrum": np.full(self.n, "", dtype=object), "hs_m": np.zeros(self.n), "tp_s": np.zeros(self.n),
             "w0_rad_s": np.zeros(self.n), "direction_rad": np.zeros(self.n),
             "wave_model": np.full(self.n, "", dtype=object), "spreading_s": np.zeros(self.n),
-            "n_components": np.zeros(self.n, dtype=np.int64)}
+            "n_components": np.zeros(self.n, dtype=np.int64), "current_m_s": np.zeros(self.n),
+            "current_direction_rad": np.zeros(self.n), "wind_m_s": np.zeros(self.n),
+            "wind_direction_rad": np.zeros(self.n)}
         self.trajectory_names: list[str] = [""] * self.n
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -547,6 +578,20 @@ class TrackingCore:
         self.seas[i] = sea
         for k, v in sea.info().items():
             self.sea_arrays[k][i] = v
+        # current and wind: drawn last, so they leave every earlier draw (and so every episode
+        # without them) unchanged; always four uniforms, whatever is configured
+        u = rng.uniform(0.0, 1.0, 4)
+        (c_lo, c_hi), (w_lo, w_hi) = cfg.current_m_s, cfg.wind_m_s
+        env_values = {"current_m_s": c_lo + (c_hi - c_lo) * u[0],
+                      "current_direction_rad": (cfg.current_direction_rad if cfg.current_direction_rad is not None
+                                                else math.pi * (2.0 * u[1] - 1.0)),
+                      "wind_m_s": w_lo + (w_hi - w_lo) * u[2],
+                      "wind_direction_rad": (cfg.wind_direction_rad if cfg.wind_direction_rad is not None
+                                             else math.pi * (2.0 * u[3] - 1.0))}
+        self.sim.set_current_and_wind(i, env_values["current_m_s"], env_values["current_direction_rad"],
+                                      env_values["wind_m_s"], env_values["wind_direction_rad"])
+        for k, v in env_values.items():
+            self.sea_arrays[k][i] = v
         self.trajectory_names[i] = traj_name
 
     # ------------------------------------------------------------------ step
@@ -578,7 +623,12 @@ class TrackingCore:
 
     def sea_info(self, i: int) -> dict[str, Any]:
         sea = self.seas[i]
-        return {} if sea is None else sea.info()
+        if sea is None:
+            return {}
+        info = sea.info()
+        for k in ("current_m_s", "current_direction_rad", "wind_m_s", "wind_direction_rad"):
+            info[k] = float(self.sea_arrays[k][i])
+        return info
 
     def step_info(self, i: int) -> dict[str, Any]:
         f = self.info[i].copy()

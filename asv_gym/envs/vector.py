@@ -76,6 +76,8 @@ class ASVTrackingVectorEnv(VectorEnv):
                  params: KayakParams | None = None, reward: RewardWeights | None = None,
                  reference_timing: str | None = None, wave_model: str = "spectral",
                  n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
+                 current_m_s: Any = 0.0, current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
+                 wind_direction_rad: float | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  max_episode_steps: int | None = None, render_mode: str | None = None) -> None:
         _check_count("num_envs", num_envs)
@@ -98,7 +100,8 @@ class ASVTrackingVectorEnv(VectorEnv):
         self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
                                   cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
                                   params, reward, reference_timing, wave_model, n_wave_components,
-                                  wave_spreading_s)
+                                  wave_spreading_s, current_m_s, current_direction_rad, wind_m_s,
+                                  wind_direction_rad)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,

@@ -96,10 +96,11 @@ def thrust_force_and_moment(thrust_n: float, alpha_rad: float, x_p_m: float):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def delivered_thrust(thrust_fraction: float, u_m_s: float, P) -> float:
-    """Thrust of the propeller at surge speed u: T = f T_max (1 - u / u_0), never negative.
+    """Thrust of the propeller at advance speed u: T = f T_max (1 - u / u_0), never negative.
 
     The linear fall-off with advance speed fits physics.md's two points (150 N static,
-    ~80 N at the 2.19 m/s top speed).
+    ~80 N at the 2.19 m/s top speed). The kernel passes the surge speed through the water
+    (current and the waves' orbital velocity removed), the propeller's real advance speed.
     """
     return thrust_fraction * P[P_TMAX] * max(0.0, 1.0 - u_m_s / P[P_U0])
 

@@ -33,6 +33,7 @@ if TYPE_CHECKING:
     from .hull.database import HydroDatabase
 
 RHO_WATER_KG_M3 = 1025.0  # sea water [F21]
+RHO_AIR_KG_M3 = 1.226  # air at 15 deg C [F21 sec. 10.1]
 GRAVITY_M_S2 = 9.81
 
 
@@ -84,6 +85,18 @@ class KayakParams:
     drift_time_constant_s: float = 20.0  # correlation time of the slowly varying drift, estimate
     drift_relative_std: float = 0.5  # std of the drift about its mean, relative, estimate
 
+    # --- current (sea/current.py) and wind (wind.py) ---
+    current_time_constant_s: float = 300.0  # slow variation of the current, estimate [F21 sec. 10.3]
+    current_speed_relative_std: float = 0.1  # std of the current speed about its mean, relative, estimate
+    current_direction_std_rad: float = math.radians(10.0)  # std of its direction, estimate
+    frontal_windage_area_m2: float = 0.25  # A_F: 0.71 m x 0.25 m freeboard + thruster head, estimate
+    lateral_windage_area_m2: float = 1.0  # A_L: 4.1 m x ~0.2 m freeboard + box, estimate
+    wind_coefficient_x: float = 0.6  # C_X, drag form, estimate (Fossen 2021 range 0.5-0.9)
+    wind_coefficient_y: float = 0.8  # C_Y, estimate (0.7-0.95)
+    windage_centre_x_m: float = -0.3  # x_w: windage centre aft of the CG (thruster head, box), estimate
+    gust_relative_std: float = 0.1  # turbulence intensity near the surface, NORSOK N-003 ~0.1
+    gust_time_constant_s: float = 10.0  # gust correlation time, estimate
+
     # --- validity domain ---
     max_roll_rad: float | None = None  # |phi| above this is a capsize; None: the GZ curve's vanishing angle [HDB]
     max_pitch_rad: float = 1.2  # keeps away from the theta = pi/2 Euler singularity (eq. 4)
@@ -101,14 +114,15 @@ class KayakParams:
                 raise TypeError(f"KayakParams.{f.name} = {v!r} must be a number")
             if not math.isfinite(v):
                 raise ValueError(f"KayakParams.{f.name} = {v!r} must be finite")
-        positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database")
+        positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database",
+                                                                   "windage_centre_x_m")
                     and getattr(self, f.name) is not None]
         for name in positive:
             if getattr(self, name) < 0:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be >= 0")
         for name in ("mass_kg", "waterline_length_m", "waterline_beam_m", "max_thrust_n",
                      "zero_thrust_speed_m_s", "thrust_time_constant_s", "max_steering_angle_rad",
-                     "max_steering_rate_rad_s"):
+                     "max_steering_rate_rad_s", "current_time_constant_s", "gust_time_constant_s"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be > 0")
         if not self.max_steering_angle_rad < math.pi / 2:
@@ -273,7 +287,9 @@ class KayakParams:
  P_CDT, P_LWL, P_BWL,                                 # cross-flow: 0.5 rho T Cd, length, beam
  P_TMAX, P_U0, P_TTHR, P_XP, P_AMAX, P_ARATE,         # thruster
  P_DRIFT_TC, P_DRIFT_STD, P_MAXROLL, P_MAXPITCH, P_WC,
- P_GZ) = range(47)
+ P_CUR_TC, P_CUR_USTD, P_CUR_ASTD,                    # current's slow variation
+ P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, P_GUST_STD, P_GUST_TC,  # wind
+ P_GZ) = range(57)
 N_PARAMS = P_GZ + N_GZ
 
 
@@ -307,5 +323,10 @@ def pack_params(p: KayakParams) -> np.ndarray:
     v[P_DRIFT_TC], v[P_DRIFT_STD] = p.drift_time_constant_s, p.drift_relative_std
     v[P_MAXROLL], v[P_MAXPITCH] = p.capsize_roll_rad, p.max_pitch_rad
     v[P_WC] = p.excitation_rolloff_rad_s
+    v[P_CUR_TC], v[P_CUR_USTD], v[P_CUR_ASTD] = (p.current_time_constant_s, p.current_speed_relative_std,
+                                                 p.current_direction_std_rad)
+    v[P_WIND_AF], v[P_WIND_AL] = p.frontal_windage_area_m2, p.lateral_windage_area_m2
+    v[P_WIND_CX], v[P_WIND_CY], v[P_WIND_XW] = p.wind_coefficient_x, p.wind_coefficient_y, p.windage_centre_x_m
+    v[P_GUST_STD], v[P_GUST_TC] = p.gust_relative_std, p.gust_time_constant_s
     v[P_GZ:P_GZ + N_GZ] = p.gz_table_m
     return v

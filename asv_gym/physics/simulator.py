@@ -51,6 +51,7 @@ from .params import (
     KayakParams,
     pack_params,
 )
+from .sea.current import current_advance, current_ned
 from .sea.drift import drift_advance, drift_coefficient_n_m
 from .sea.filter import LOAD_LOWPASS_PEAK_FACTOR, encounter_frequency, wave_filter_advance, wave_filter_coefficients
 from .sea.layout import (
@@ -68,6 +69,8 @@ from .sea.layout import (
     N_CP,
     N_SEA,
     N_WAVE,
+    S_CUR_DIR,
+    S_CUR_U,
     S_DIR,
     S_K,
     S_LAMBDA,
@@ -75,14 +78,20 @@ from .sea.layout import (
     S_MODEL,
     S_NCOMP,
     S_W0,
+    S_WIND_DIR,
+    S_WIND_U,
+    W_CUR_DA,
+    W_CUR_DU,
     W_DELTA,
     W_DFX,
     W_DFY,
+    W_GUST,
     W_KFK,
     W_LP1,
     W_LP2,
     W_PSI_X,
     W_TIME,
+    W_UE,
     W_UN,
     W_WD,
     W_Z1,
@@ -94,6 +103,7 @@ from .sea.layout import (
 from .sea.loads import filter_sample, refresh_components, spectral_sample
 from .sea.noise import normal_pair
 from .sea.states import SeaRealisation
+from .wind import gust_advance, wind_loads, wind_to_direction
 
 N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3
@@ -153,6 +163,10 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
     model = int(sea[S_MODEL])
     n_comp = int(sea[S_NCOMP])
+    # current and wind: their slow variation once per control step
+    current_advance(wave, sea, rng, i, h * n_sub, P)
+    gust_advance(wave, sea, rng, i, h * n_sub, P)
+    cur_n, cur_e = current_ned(wave, sea)
     coef = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     a_lp = 0.0
     dfx = 0.0
@@ -174,14 +188,25 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         # actuators: slew-rate limited steering, first-order thrust lag (exact)
         act[A_ALPHA] += min(dmax, max(-dmax, a_cmd - act[A_ALPHA]))
         act[A_THRUST] += a_thr * (f_cmd - act[A_THRUST])
-        thrust = delivered_thrust(act[A_THRUST], xi[6], P)
-        fx, fy, mz = thrust_force_and_moment(thrust, act[A_ALPHA], P[P_XP])
-        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = fx + dfx, fy + dfy, 0.0, 0.0, 0.0, mz
+        tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = dfx, dfy, 0.0, 0.0, 0.0, 0.0
         if model == WAVE_SPECTRAL:
             spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
         elif model == WAVE_FILTER:
             wave_filter_advance(wave, rng, i, coef)
             filter_sample(cv, wave, sea, a_lp, r_lp, tau)
+        else:
+            wave[W_UN] = 0.0
+            wave[W_UE] = 0.0
+        wave[W_UN] += cur_n  # the water moves with the waves' orbital velocity plus the current
+        wave[W_UE] += cur_e
+        # the propeller's advance speed is the surge speed through the water (heading rotation)
+        cp, sp = math.cos(xi[5]), math.sin(xi[5])
+        u_water = xi[6] - (cp * wave[W_UN] + sp * wave[W_UE])
+        fx, fy, mz = thrust_force_and_moment(delivered_thrust(act[A_THRUST], u_water, P), act[A_ALPHA], P[P_XP])
+        tau[0] += fx
+        tau[1] += fy
+        tau[5] += mz
+        wind_loads(xi, sea, wave, P, tau)
         rk4_step(xi, tau, water, P, h, w[1:6])
         wave[W_TIME] += h
     s1 = _domain_status(xi, P)
@@ -392,6 +417,20 @@ class BatchSimulator:
         # ride with the water: its orbital velocity in body axes, R^T v_water (eq. 2 transposed)
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         x[6:9] += R.T @ self.wave[i, W_UN:W_WD + 1]
+
+    def set_current_and_wind(self, i: int, current_m_s: float = 0.0, current_direction_rad: float = 0.0,
+                             wind_m_s: float = 0.0, wind_from_rad: float = 0.0) -> None:
+        """Vehicle i's mean current (speed, direction it flows toward) and wind (speed at the
+        windage, meteorological direction it comes from), after ``reset_vehicle``; the hull
+        starts moving with the current, and the slow variations start at zero."""
+        sv = self.sea[i]
+        sv[S_CUR_U], sv[S_CUR_DIR] = float(current_m_s), float(current_direction_rad)
+        sv[S_WIND_U], sv[S_WIND_DIR] = float(wind_m_s), wind_to_direction(float(wind_from_rad))
+        self.wave[i, W_CUR_DU] = self.wave[i, W_CUR_DA] = self.wave[i, W_GUST] = 0.0
+        x = self.state[i]
+        R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
+        c = current_m_s * np.array([math.cos(current_direction_rad), math.sin(current_direction_rad), 0.0])
+        x[6:9] += R.T @ c
 
     def step(self, command: np.ndarray | None = None) -> None:
         """Advance all vehicles one control step.

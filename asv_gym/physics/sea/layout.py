@@ -7,8 +7,10 @@
     S_M0      elevation variance m0 = Hs^2 / 16 (m^2)
     S_DIR     mean direction the waves travel toward, NED (rad)
     S_K       peak wavenumber w0^2 / g (rad/m)
-    S_DRIFT   filter model: mean drift force per metre of facing waterline (N/m)
     S_NCOMP   number of harmonic components in use (spectral model)
+    S_CUR_U, S_CUR_DIR     mean ocean current: speed (m/s) and the direction it flows toward (rad)
+    S_WIND_U, S_WIND_DIR   mean wind at the windage height: speed (m/s) and the direction it
+                           blows toward (rad; the meteorological "from" direction + pi)
 
 ``wave`` state (N_WAVE,) per vehicle, advanced by the kernel:
     W_Z1, W_Z2   quadrature and in-phase elevation at the hull (m): zeta = W_Z2
@@ -22,6 +24,9 @@
                  drive its loads (``filter.py``)
     W_PSI_X      heading at which the components' excitation was last interpolated (rad; NaN:
                  never), W_DFX, W_DFY the mean drift force in body axes there (N)
+    W_CUR_DU, W_CUR_DA   slow variation of the current: relative speed deviation (-) and
+                 direction deviation (rad), bounded Gauss-Markov (``current.py``)
+    W_GUST       relative wind-speed deviation of the gusts (-), Gauss-Markov (``physics/wind.py``)
 
 ``comp`` table (N, N_CP, n_components) per vehicle, one column per harmonic component and one
 row per field, so each field is contiguous over the components (the filter model uses
@@ -41,8 +46,9 @@ column 0 for the peak frequency):
 
 WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
 WAVE_MODELS = ("filter", "spectral")
-S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_DRIFT, S_NCOMP, N_SEA = range(9)
-W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, N_WAVE = range(14)
+S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_NCOMP, S_CUR_U, S_CUR_DIR, S_WIND_U, S_WIND_DIR, N_SEA = range(12)
+(W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, W_CUR_DU, W_CUR_DA,
+ W_GUST, N_WAVE) = range(17)
 CP_W, CP_K, CP_CMU, CP_SMU, CP_MU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(12)
 CP_AC, CP_AS = CP_X + 14, CP_X + 15
 N_CP = CP_X + 16

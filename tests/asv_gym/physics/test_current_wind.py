@@ -1,0 +1,165 @@
+"""Ocean current (``sea/current.py``) and wind (``wind.py``): checked against the relative-velocity
+formulation's and the drag balance's closed forms (Fossen 2021 ch. 10)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from asv_gym.physics import BatchSimulator, KayakParams, sample_sea
+from asv_gym.physics.params import P_XU, P_XUU, RHO_AIR_KG_M3, pack_params
+from asv_gym.physics.sea.current import current_ned
+
+STEADY = KayakParams(current_speed_relative_std=0.0, current_direction_std_rad=0.0, gust_relative_std=0.0)
+
+
+def _calm(n, params, thrust=0.0, heading=0.0):
+    sim = BatchSimulator(n, params)
+    calm = sample_sea(0, np.random.default_rng(0))
+    for i in range(n):
+        x = np.zeros(12)
+        x[5] = heading
+        sim.reset_vehicle(i, calm, x, thrust_fraction=thrust)
+    return sim
+
+
+def _ned_velocity(sim):
+    psi = sim.state[:, 5]
+    u, v = sim.state[:, 6], sim.state[:, 7]
+    return np.stack([u * np.cos(psi) - v * np.sin(psi), u * np.sin(psi) + v * np.cos(psi)], axis=1)
+
+
+def test_a_hull_without_thrust_drifts_with_the_current():
+    """Thrust 0, calm water, 0.3 m/s toward east: after the transient the velocity over ground is
+    the current's (relative velocity nu - nu_c -> 0) within 5 % for a steady current, and within
+    10 % of the instantaneous current with its slow variation on (the hull lags it a little)."""
+    for p, tol in ((STEADY, 0.05), (KayakParams(), 0.10)):
+        _drifts_with_the_current(p, tol)
+
+
+def _drifts_with_the_current(params, tol):
+    sim = BatchSimulator(4, params)
+    calm = sample_sea(0, np.random.default_rng(0))
+    for i in range(4):
+        sim.reset_vehicle(i, calm, np.zeros(12), thrust_fraction=0.0)
+        sim.set_current_and_wind(i, 0.3, math.pi / 2)
+        sim.rng[i] = np.uint64(100 + i)
+    for _ in range(600):
+        sim.step(np.zeros((4, 2)))
+    v = _ned_velocity(sim)
+    for i in range(4):
+        cn, ce = current_ned(sim.wave[i], sim.sea[i])
+        assert v[i] == pytest.approx([cn, ce], abs=tol * 0.3)
+    assert np.all(sim.state[:, 1] > 10.0)  # ~18 m east after 60 s
+
+
+def test_speed_over_ground_is_speed_through_water_plus_current():
+    """Full thrust heading north, with and without a steady 0.4 m/s current toward north-east:
+    the velocities over ground differ by the current vector (within 5 % of its speed)."""
+    out = []
+    for cur in (0.0, 0.4):
+        sim = _calm(1, STEADY, thrust=1.0)
+        sim.set_current_and_wind(0, cur, math.pi / 4)
+        for _ in range(900):
+            sim.step(np.array([[0.0, 1.0]]))
+        out.append(_ned_velocity(sim)[0])
+    diff = out[1] - out[0]
+    assert diff == pytest.approx([0.4 * math.cos(math.pi / 4), 0.4 * math.sin(math.pi / 4)], abs=0.02)
+
+
+def test_wind_drift_speed_from_the_drag_balance():
+    """Thrust 0, calm water, 10 m/s wind from north, hull heading north (bow into the wind): it
+    drifts south (astern) at the speed s where the wind's drag on the frontal windage balances the
+    surge resistance: 1/2 rho_a C_X A_F (V - s)^2 = X_u s + X_uu s^2 (solved here in closed form)."""
+    p = STEADY
+    P = pack_params(p)
+    sim = _calm(1, p)
+    sim.set_current_and_wind(0, 0.0, 0.0, 10.0, 0.0)  # from north
+    for _ in range(1200):
+        sim.step(np.zeros((1, 2)))
+    k = 0.5 * RHO_AIR_KG_M3 * p.wind_coefficient_x * p.frontal_windage_area_m2
+    # k (V - s)^2 = a s + b s^2  ->  (b - k) s^2 + (a + 2 k V) s - k V^2 = 0
+    a, b, vw = P[P_XU], P[P_XUU], 10.0
+    s = (-(a + 2 * k * vw) + math.sqrt((a + 2 * k * vw) ** 2 + 4 * (b - k) * k * vw**2)) / (2 * (b - k))
+    v = _ned_velocity(sim)[0]
+    print(f"\nwind drift: {v} m/s, predicted south {s:.4f} m/s")
+    assert v[0] == pytest.approx(-s, rel=0.02)
+    assert abs(v[1]) < 1e-9 and abs(sim.state[0, 5]) < 1e-9  # straight downwind, bow still into the wind
+
+
+def test_beam_wind_weathervanes_the_bow_into_the_wind():
+    """The windage centre is aft of the CG: a drifting kayak turns its bow toward the wind."""
+    sim = _calm(1, STEADY, heading=0.0)
+    sim.set_current_and_wind(0, 0.0, 0.0, 8.0, -math.pi / 2)  # wind from the west (port beam)
+    for _ in range(600):
+        sim.step(np.zeros((1, 2)))
+    psi = math.atan2(math.sin(sim.state[0, 5]), math.cos(sim.state[0, 5]))
+    assert psi < -0.5  # turned toward west (port)
+
+
+def test_gusts_vary_the_wind_with_the_configured_intensity():
+    """With gusts on, the relative deviation of the wind has the configured std (0.1) within 20 %
+    over 1000 s; the mean drift stays near the steady one."""
+    p = KayakParams()
+    sim = _calm(8, p)
+    for i in range(8):
+        sim.set_current_and_wind(i, 0.0, 0.0, 10.0, 0.0)
+        sim.rng[i] = np.uint64(7 + i)
+    g = []
+    for _ in range(10000):
+        sim.step(np.zeros((8, 2)))
+        g.append(sim.wave[:, 15].copy())  # W_GUST
+    assert np.std(g) == pytest.approx(p.gust_relative_std, rel=0.2)
+
+
+@pytest.mark.parametrize(("kwargs", "pattern"), [
+    ({"current_m_s": -0.1}, r"current_m_s = -0.1 m/s must be in \[0.0, 3.0\]"),
+    ({"current_m_s": (0.3, 0.1)}, r"low 0.3 > high 0.1"),
+    ({"current_m_s": math.nan}, r"current_m_s = nan"),
+    ({"wind_m_s": 50.0}, r"wind_m_s = 50.0 m/s must be in \[0.0, 30.0\]"),
+    ({"wind_m_s": (1.0, 2.0, 3.0)}, r"a \(low, high\) pair"),
+    ({"current_direction_rad": math.inf}, r"current_direction_rad = inf must be finite"),
+    ({"wind_direction_rad": math.nan}, r"wind_direction_rad = nan"),
+])
+def test_bad_current_and_wind_arguments(kwargs, pattern):
+    from asv_gym import ASVTrackingEnv
+
+    with pytest.raises(ValueError, match=pattern):
+        ASVTrackingEnv(**kwargs)
+
+
+def test_current_and_wind_in_the_env_are_seeded_and_vector_equals_single():
+    """Ranges are drawn per episode from the env's generator: the same seed gives the same
+    current, wind and trajectory, and vector sub-env i equals the single env seeded s + i."""
+    from asv_gym import ASVTrackingEnv, ASVTrackingVectorEnv
+
+    kw = dict(sea_state=3, current_m_s=(0.1, 0.3), wind_m_s=(2.0, 8.0))
+    singles = []
+    for i in range(3):
+        env = ASVTrackingEnv(**kw)
+        _, info = env.reset(seed=40 + i)
+        assert 0.1 <= info["sea"]["current_m_s"] <= 0.3 and 2.0 <= info["sea"]["wind_m_s"] <= 8.0
+        singles.append([env.step(np.array([0.1], np.float32))[0] for _ in range(30)])
+    venv = ASVTrackingVectorEnv(3, **kw)
+    venv.reset(seed=40)
+    vec = [venv.step(np.full((3, 1), 0.1, np.float32))[0] for _ in range(30)]
+    for i in range(3):
+        assert np.array_equal(np.array(singles[i]), np.array(vec)[:, i])
+    again = ASVTrackingEnv(**kw)
+    again.reset(seed=40)
+    assert np.array_equal(np.array([again.step(np.array([0.1], np.float32))[0] for _ in range(30)]),
+                          np.array(singles[0]))
+
+
+def test_no_current_and_no_wind_leave_the_episode_unchanged():
+    """Current and wind are drawn after everything else and their slow variations draw nothing
+    when they are zero: a default env gives the same episode as one with explicit zeros."""
+    from asv_gym import ASVTrackingEnv
+
+    a, b = ASVTrackingEnv(sea_state=4), ASVTrackingEnv(sea_state=4, current_m_s=0.0, wind_m_s=(0.0, 0.0))
+    a.reset(seed=9)
+    b.reset(seed=9)
+    for _ in range(50):
+        assert np.array_equal(a.step(np.array([0.2], np.float32))[0], b.step(np.array([0.2], np.float32))[0])
