@@ -110,6 +110,12 @@ class ASVTrackingEnv(gym.Env):
     * ``wave_model``: ``"spectral"`` (default; a sum of ``n_wave_components`` harmonic
       components, 32 by default, with cos-2s spreading of exponent ``wave_spreading_s``,
       10 by default, None = long-crested) or ``"filter"`` (the paper's eq. 10).
+    * ``current_m_s`` (default 0) and ``wind_m_s`` (default 0): a speed or a ``(low, high)``
+      range drawn per episode; ``current_direction_rad`` (the direction the current flows
+      toward) and ``wind_direction_rad`` (the direction the wind comes from, meteorological),
+      None = drawn per episode. Both vary slowly (bounded Gauss-Markov current, gusts) and are
+      reported in the reset ``info["sea"]``. The current acts through the velocity relative to
+      the water; the wind on the hull's windage (``physics/sea/current.py``, ``physics/wind.py``).
     * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
 
     ## Version History
@@ -120,7 +126,8 @@ class ASVTrackingEnv(gym.Env):
       eq. 10 stays as ``wave_model="filter"`` with database gains and its heave
       over-excitation fixed; added-mass Coriolis and viscous damping act on the velocity
       relative to the water; roll restoring follows the hull's GZ curve; the mean drift uses
-      the irregular-sea amplitude convention. v0 is removed: its dynamics cannot be kept bit for
+      the irregular-sea amplitude convention; optional ocean current and gusty wind; the
+      propeller's advance speed is the surge speed through the water. v0 is removed: its dynamics cannot be kept bit for
       bit beside these changes.
     * v0: Initial version (eq. 10 waves with heave, roll and pitch loads only).
     """
