@@ -121,6 +121,19 @@ def test_offset_free_under_constant_side_force():
     assert np.all(np.abs(plain) > 0.5), plain
 
 
+def test_offset_free_in_a_constant_cross_current():
+    """Issue 12's test: a steady 0.3 m/s current across the line (calm water, no slow variation):
+    the steady-state mean cross-track error stays below 0.1 m."""
+    n = 4
+    params = KayakParams(current_speed_relative_std=0.0, current_direction_std_rad=0.0)
+    env = _venv(n, sea_state=0, trajectory="line", params=params, current_m_s=0.3,
+                current_direction_rad=math.pi / 2, episode_s=90.0)
+    res = rollout(env, make("mpc", env), seed=held_out_seed(0, n), options={"scenario": "paper"})
+    mean_e = np.nanmean(res["cross_track_error"][res["time"] > 45.0], axis=0)
+    print(f"\nmpc, 0.3 m/s cross current: steady mean cross-track error {mean_e}")
+    assert np.all(np.abs(mean_e) < 0.1), mean_e
+
+
 def _mid_episode(mode: str, n: int = 6, steps: int = 80) -> tuple[np.ndarray, np.ndarray, MPCController]:
     env = _venv(n, sea_state=4, trajectory=["random", "circle", "hover"], action_mode=mode)
     pol = make("mpc", env)
