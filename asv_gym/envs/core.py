@@ -108,6 +108,7 @@ class TrackingConfig:
     current_direction_rad: float | None = None
     wind_m_s: tuple[float, float] = (0.0, 0.0)
     wind_direction_rad: float | None = None
+    actuator_faults: tuple[tuple[str, tuple[float, float]], ...] = ()
     params: KayakParams = field(default_factory=KayakParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
 
@@ -176,13 +177,15 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                 reference_timing: str | None = None, wave_model: str = "spectral", n_wave_components: int = 32,
                 wave_spreading_s: float | None = DEFAULT_SPREADING_S, current_m_s: Any = 0.0,
                 current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
-                wind_direction_rad: float | None = None) -> TrackingConfig:
+                wind_direction_rad: float | None = None, actuator_faults: dict | None = None) -> TrackingConfig:
     """Validate the env's keyword arguments: a bad value raises ValueError naming it, a wrong
     type (a bool or string for a number, a dict for ``params``) TypeError.
 
     ``reference_timing`` None picks "hull" for ``action_mode="rudder"`` and "clock" otherwise.
     ``wave_spreading_s`` None is a long-crested sea (s = inf). ``current_m_s`` and ``wind_m_s``:
     a speed or a (low, high) range drawn per episode; their directions None are drawn per episode.
+    ``actuator_faults``: None or a dict with keys of ``ACTUATOR_FAULTS``, each a value or a
+    (low, high) range drawn per episode.
     """
     seas = _as_tuple(sea_state)
     if not seas:
@@ -230,6 +233,7 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
     wind = check_speed_range("wind_m_s", wind_m_s, MAX_WIND_M_S)
     current_direction_rad = check_wave_direction(current_direction_rad, "current_direction_rad")
     wind_direction_rad = check_wave_direction(wind_direction_rad, "wind_direction_rad")
+    faults = check_actuator_faults(actuator_faults)
     physics_dt = min(h, float(control_dt))  # a physics step never longer than the control step
     return TrackingConfig(
         sea_state=seas, trajectory=trajs, action_mode=action_mode, control_dt=float(control_dt),
@@ -238,7 +242,7 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, wave_model=wave_model,
         n_wave_components=int(n_wave_components), wave_spreading_s=float(spreading), current_m_s=current,
         current_direction_rad=current_direction_rad, wind_m_s=wind, wind_direction_rad=wind_direction_rad,
-        params=params if params is not None else KayakParams(),
+        actuator_faults=faults, params=params if params is not None else KayakParams(),
         reward=reward if reward is not None else RewardWeights())
 
 
@@ -257,6 +261,37 @@ def check_speed_range(name: str, v: Any, hi: float) -> tuple[float, float]:
         return lo_, hi_
     x = check_range(name, v, 0.0, hi, " m/s")
     return x, x
+
+
+# actuator faults: (valid range, unit); a steering offset of either sign, a deadband, a thrust loss
+ACTUATOR_FAULTS: dict[str, tuple[float, float, str]] = {
+    "steering_offset_rad": (-0.2, 0.2, " rad"), "deadband_rad": (0.0, 0.1, " rad"), "thrust_loss": (0.0, 0.9, "")}
+
+
+def check_actuator_faults(v: Any) -> tuple[tuple[str, tuple[float, float]], ...]:
+    """None or {name: value or (low, high)} with names of ACTUATOR_FAULTS, each within its range."""
+    if v is None:
+        return ()
+    if not isinstance(v, dict):
+        raise TypeError(f"actuator_faults must be a dict with keys {', '.join(ACTUATOR_FAULTS)} or None, "
+                        f"not {type(v).__name__}")
+    bad = set(v) - set(ACTUATOR_FAULTS)
+    if bad:
+        raise ValueError(f"unknown actuator_faults key(s) {sorted(bad, key=str)}; valid: {', '.join(ACTUATOR_FAULTS)}")
+    out = []
+    for k in ACTUATOR_FAULTS:
+        if k not in v:
+            continue
+        lo, hi, unit = ACTUATOR_FAULTS[k]
+        x = v[k]
+        pair = tuple(x) if isinstance(x, (list, tuple)) else (x, x)
+        if len(pair) != 2:
+            raise ValueError(f"actuator_faults[{k!r}] = {x!r} must be a value or a (low, high) pair in [{lo}, {hi}]")
+        a, b = (check_range(f"actuator_faults[{k!r}]", y, lo, hi, unit) for y in pair)
+        if a > b:
+            raise ValueError(f"actuator_faults[{k!r}] = {x!r}: low {a} > high {b}")
+        out.append((k, (a, b)))
+    return tuple(out)
 
 
 def check_wave_direction(v: Any, name: str = "wave_direction_rad") -> float | None:
@@ -496,7 +531,8 @@ class TrackingCore:
             "wave_model": np.full(self.n, "", dtype=object), "spreading_s": np.zeros(self.n),
             "n_components": np.zeros(self.n, dtype=np.int64), "current_m_s": np.zeros(self.n),
             "current_direction_rad": np.zeros(self.n), "wind_m_s": np.zeros(self.n),
-            "wind_direction_rad": np.zeros(self.n)}
+            "wind_direction_rad": np.zeros(self.n), "steering_offset_rad": np.zeros(self.n),
+            "deadband_rad": np.zeros(self.n), "thrust_loss": np.zeros(self.n)}
         self.trajectory_names: list[str] = [""] * self.n
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -592,6 +628,14 @@ class TrackingCore:
                                       env_values["wind_m_s"], env_values["wind_direction_rad"])
         for k, v in env_values.items():
             self.sea_arrays[k][i] = v
+        # actuator faults: three more uniforms, last of all
+        uf = rng.uniform(0.0, 1.0, 3)
+        faults = dict(cfg.actuator_faults)
+        drawn = {k: (faults[k][0] + (faults[k][1] - faults[k][0]) * uf[j]) if k in faults else 0.0
+                 for j, k in enumerate(ACTUATOR_FAULTS)}
+        self.sim.set_actuator_faults(i, drawn["steering_offset_rad"], drawn["deadband_rad"], drawn["thrust_loss"])
+        for k, v in drawn.items():
+            self.sea_arrays[k][i] = v
         self.trajectory_names[i] = traj_name
 
     # ------------------------------------------------------------------ step
@@ -626,7 +670,7 @@ class TrackingCore:
         if sea is None:
             return {}
         info = sea.info()
-        for k in ("current_m_s", "current_direction_rad", "wind_m_s", "wind_direction_rad"):
+        for k in ("current_m_s", "current_direction_rad", "wind_m_s", "wind_direction_rad", *ACTUATOR_FAULTS):
             info[k] = float(self.sea_arrays[k][i])
         return info
 

@@ -71,12 +71,15 @@ from .sea.layout import (
     N_WAVE,
     S_CUR_DIR,
     S_CUR_U,
+    S_DEADBAND,
     S_DIR,
     S_K,
     S_LAMBDA,
     S_M0,
     S_MODEL,
     S_NCOMP,
+    S_STEER_OFFSET,
+    S_THRUST_LOSS,
     S_W0,
     S_WIND_DIR,
     S_WIND_U,
@@ -159,8 +162,13 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     amax = P[P_AMAX]
     dmax = P[P_ARATE] * h
     a_thr = 1.0 - math.exp(-h / P[P_TTHR])
-    a_cmd = min(amax, max(-amax, row[C_CMD]))
+    # actuator faults (zero by default): the servo holds the commanded angle plus an offset and
+    # does not move for command changes inside its deadband; the propeller loses a fraction
+    a_cmd = min(amax, max(-amax, row[C_CMD] + sea[S_STEER_OFFSET]))
+    if abs(a_cmd - act[A_ALPHA]) <= sea[S_DEADBAND]:
+        a_cmd = act[A_ALPHA]
     f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
+    thrust_gain = 1.0 - sea[S_THRUST_LOSS]
     model = int(sea[S_MODEL])
     n_comp = int(sea[S_NCOMP])
     # current and wind: their slow variation once per control step
@@ -202,7 +210,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         # the propeller's advance speed is the surge speed through the water (heading rotation)
         cp, sp = math.cos(xi[5]), math.sin(xi[5])
         u_water = xi[6] - (cp * wave[W_UN] + sp * wave[W_UE])
-        fx, fy, mz = thrust_force_and_moment(delivered_thrust(act[A_THRUST], u_water, P), act[A_ALPHA], P[P_XP])
+        thrust = thrust_gain * delivered_thrust(act[A_THRUST], u_water, P)
+        fx, fy, mz = thrust_force_and_moment(thrust, act[A_ALPHA], P[P_XP])
         tau[0] += fx
         tau[1] += fy
         tau[5] += mz
@@ -431,6 +440,14 @@ class BatchSimulator:
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         c = current_m_s * np.array([math.cos(current_direction_rad), math.sin(current_direction_rad), 0.0])
         x[6:9] += R.T @ c
+
+    def set_actuator_faults(self, i: int, steering_offset_rad: float = 0.0, deadband_rad: float = 0.0,
+                            thrust_loss: float = 0.0) -> None:
+        """Vehicle i's actuator faults for the episode (after ``reset_vehicle``): a constant
+        steering offset (rad; the servo's zero is off), a deadband (rad; command changes smaller
+        than it do not move the servo) and a thrust-loss fraction in [0, 1)."""
+        sv = self.sea[i]
+        sv[S_STEER_OFFSET], sv[S_DEADBAND], sv[S_THRUST_LOSS] = steering_offset_rad, deadband_rad, thrust_loss
 
     def step(self, command: np.ndarray | None = None) -> None:
         """Advance all vehicles one control step.

@@ -11,6 +11,8 @@
     S_CUR_U, S_CUR_DIR     mean ocean current: speed (m/s) and the direction it flows toward (rad)
     S_WIND_U, S_WIND_DIR   mean wind at the windage height: speed (m/s) and the direction it
                            blows toward (rad; the meteorological "from" direction + pi)
+    S_STEER_OFFSET, S_DEADBAND, S_THRUST_LOSS   actuator faults of the episode: a steering
+                           offset (rad), a servo deadband (rad), a thrust-loss fraction (-)
 
 ``wave`` state (N_WAVE,) per vehicle, advanced by the kernel:
     W_Z1, W_Z2   quadrature and in-phase elevation at the hull (m): zeta = W_Z2
@@ -46,7 +48,8 @@ column 0 for the peak frequency):
 
 WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
 WAVE_MODELS = ("filter", "spectral")
-S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_NCOMP, S_CUR_U, S_CUR_DIR, S_WIND_U, S_WIND_DIR, N_SEA = range(12)
+(S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_NCOMP, S_CUR_U, S_CUR_DIR, S_WIND_U, S_WIND_DIR, S_STEER_OFFSET,
+ S_DEADBAND, S_THRUST_LOSS, N_SEA) = range(15)
 (W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, W_CUR_DU, W_CUR_DA,
  W_GUST, N_WAVE) = range(17)
 CP_W, CP_K, CP_CMU, CP_SMU, CP_MU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(12)

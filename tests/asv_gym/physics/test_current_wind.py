@@ -163,3 +163,57 @@ def test_no_current_and_no_wind_leave_the_episode_unchanged():
     b.reset(seed=9)
     for _ in range(50):
         assert np.array_equal(a.step(np.array([0.2], np.float32))[0], b.step(np.array([0.2], np.float32))[0])
+
+
+# ---------------------------------------------------------------- actuator faults
+def test_steering_offset_acts_like_a_shifted_command_and_deadband_holds_the_servo():
+    """An offset of 0.1 rad with command 0 is exactly a command of 0.1 rad; inside a 0.05 rad
+    deadband a command change does not move the servo, outside it the servo slews as usual."""
+    a, b = _calm(1, KayakParams(), thrust=0.5), _calm(1, KayakParams(), thrust=0.5)
+    a.set_actuator_faults(0, steering_offset_rad=0.1)
+    for _ in range(50):
+        a.step(np.array([[0.0, 0.5]]))
+        b.step(np.array([[0.1, 0.5]]))
+    assert np.array_equal(a.state, b.state) and np.array_equal(a.actuator, b.actuator)
+    c = _calm(1, KayakParams(), thrust=0.5)
+    c.set_actuator_faults(0, deadband_rad=0.05)
+    c.step(np.array([[0.03, 0.5]]))
+    assert c.actuator[0, 0] == 0.0
+    c.step(np.array([[0.2, 0.5]]))
+    assert c.actuator[0, 0] == pytest.approx(KayakParams().max_steering_rate_rad_s * 0.1)
+
+
+def test_thrust_loss_halves_the_delivered_thrust():
+    """A 50 % thrust loss at full command gives the steady speed of half thrust (T = f T_max (1 -
+    u/u0) scales linearly): KayakParams.steady_speed_m_s(0.5), the closed-form drag balance."""
+    p = KayakParams()
+    sim = _calm(1, p, thrust=1.0)
+    sim.set_actuator_faults(0, thrust_loss=0.5)
+    for _ in range(1500):
+        sim.step(np.array([[0.0, 1.0]]))
+    assert sim.state[0, 6] == pytest.approx(p.steady_speed_m_s(0.5), rel=1e-4)
+
+
+@pytest.mark.parametrize(("faults", "exc", "pattern"), [
+    ({"rudder_jam": 1.0}, ValueError, r"unknown actuator_faults key\(s\) \['rudder_jam'\]"),
+    ({"thrust_loss": 0.95}, ValueError, r"actuator_faults\['thrust_loss'\] = 0.95 must be in \[0.0, 0.9\]"),
+    ({"steering_offset_rad": (0.1, -0.1)}, ValueError, r"low 0.1 > high -0.1"),
+    ({"deadband_rad": math.nan}, ValueError, r"deadband_rad'\] = nan"),
+    ([0.1], TypeError, r"actuator_faults must be a dict"),
+])
+def test_bad_actuator_faults(faults, exc, pattern):
+    from asv_gym import ASVTrackingEnv
+
+    with pytest.raises(exc, match=pattern):
+        ASVTrackingEnv(actuator_faults=faults)
+
+
+def test_faults_in_the_env_are_drawn_per_episode_and_reported():
+    from asv_gym import ASVTrackingEnv
+
+    env = ASVTrackingEnv(actuator_faults={"steering_offset_rad": (-0.05, 0.05), "thrust_loss": 0.2})
+    _, info = env.reset(seed=3)
+    assert -0.05 <= info["sea"]["steering_offset_rad"] <= 0.05 and info["sea"]["thrust_loss"] == 0.2
+    assert info["sea"]["deadband_rad"] == 0.0
+    _, again = ASVTrackingEnv(actuator_faults={"steering_offset_rad": (-0.05, 0.05), "thrust_loss": 0.2}).reset(seed=3)
+    assert again["sea"] == info["sea"]
