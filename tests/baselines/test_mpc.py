@@ -99,39 +99,22 @@ def test_constraints_hold_in_rough_sea(mode):
     assert worst_plan_rate < 1e-4
 
 
-def _drift_run(config: MPCConfig | None, name: str = "mpc") -> np.ndarray:
-    """Mean cross-track error after 45 s of the paper start in a beam sea whose drift force is a
-    constant ~26 N (reflection 0.5 instead of 0.1, no slow variation): wave drift as a steady
-    side force (the env has no current yet)."""
-    n = 4
-    params = KayakParams(drift_reflection_coefficient=0.5, drift_relative_std=0.0)
-    env = _venv(n, sea_state="paper_consistent", trajectory="line", params=params,
-                wave_direction_rad=math.pi / 2, episode_s=90.0)
-    pol = make(name, env, **({"config": config} if config else {}))
-    res = rollout(env, pol, seed=held_out_seed(0, n), options={"scenario": "paper"})
-    return np.nanmean(res["cross_track_error"][res["time"] > 45.0], axis=0)
-
-
-def test_offset_free_under_constant_side_force():
-    mean_e = _drift_run(MPCConfig())
-    # measured 0.025-0.040 m (lyapunov, no integral action: 0.30-0.33 m)
-    assert np.all(np.abs(mean_e) < 0.1), mean_e
-    # the disturbance observer is what removes the offset: without it 0.77-0.83 m
-    plain = _drift_run(MPCConfig(disturbance_estimation=False))
-    assert np.all(np.abs(plain) > 0.5), plain
-
-
 def test_offset_free_in_a_constant_cross_current():
     """Issue 12's test: a steady 0.3 m/s current across the line (calm water, no slow variation):
-    the steady-state mean cross-track error stays below 0.1 m."""
-    n = 4
-    params = KayakParams(current_speed_relative_std=0.0, current_direction_std_rad=0.0)
-    env = _venv(n, sea_state=0, trajectory="line", params=params, current_m_s=0.3,
-                current_direction_rad=math.pi / 2, episode_s=90.0)
-    res = rollout(env, make("mpc", env), seed=held_out_seed(0, n), options={"scenario": "paper"})
-    mean_e = np.nanmean(res["cross_track_error"][res["time"] > 45.0], axis=0)
-    print(f"\nmpc, 0.3 m/s cross current: steady mean cross-track error {mean_e}")
-    assert np.all(np.abs(mean_e) < 0.1), mean_e
+    the steady-state mean cross-track error stays below 0.1 m (measured 0.027 m); the disturbance
+    observer is what removes it: without it 0.94 m (lyapunov, no integral action: 0.60 m)."""
+    for config, bound in ((MPCConfig(), 0.1), (MPCConfig(disturbance_estimation=False), None)):
+        n = 4
+        params = KayakParams(current_speed_relative_std=0.0, current_direction_std_rad=0.0)
+        env = _venv(n, sea_state=0, trajectory="line", params=params, current_m_s=0.3,
+                    current_direction_rad=math.pi / 2, episode_s=90.0)
+        res = rollout(env, make("mpc", env, config=config), seed=held_out_seed(0, n), options={"scenario": "paper"})
+        mean_e = np.nanmean(res["cross_track_error"][res["time"] > 45.0], axis=0)
+        print(f"\nmpc {config.disturbance_estimation=}, 0.3 m/s cross current: mean cross-track error {mean_e}")
+        if bound is not None:
+            assert np.all(np.abs(mean_e) < bound), mean_e
+        else:
+            assert np.all(np.abs(mean_e) > 0.5), mean_e
 
 
 def _mid_episode(mode: str, n: int = 6, steps: int = 80) -> tuple[np.ndarray, np.ndarray, MPCController]:
