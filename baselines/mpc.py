@@ -13,7 +13,13 @@ Every control step, for every vehicle at once:
    e, turned into a force, a moment and a velocity (M22 dv / dt, M66 dr / dt, de / dt), drive
    first-order estimates d_Y (N), d_N (N m), d_e (m/s) with time constants ``tau_force_s``,
    ``tau_moment_s``, ``tau_cross_s``. A constant lateral force (wave drift, wind) or a cross
-   current then leaves no steady offset: the model the QP predicts with includes it.
+   current then leaves no steady offset: the model the QP predicts with includes it. The time
+   constants (10 / 10 / 20 s) are slower than the waves: on v1 physics the hull's
+   wave-frequency sway and yaw, which the 3-DOF model does not contain, otherwise enter the
+   estimates (with 2 / 2 / 5 s, tuned before the sea had first-order sway and yaw loads,
+   training seeds 2000-2009 in sea 3 gave 0.341 / 0.387 / 0.361 m steady-state RMS on line /
+   circle / random; with 10 / 10 / 20 s 0.318 / 0.350 / 0.320 m; 20 / 20 / 40 s 0.316 / 0.354 /
+   0.323 m).
 3. **Linearise** the model about the nominal plan (the last solution, shifted by one control
    step) over H steps of h s with RK4 and finite-difference Jacobians, and **condense** it
    into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
@@ -92,9 +98,9 @@ class MPCConfig:
     thrust_block_steps: int = 3  # the thrust plan moves every this many steps (move blocking)
     terminal_weight: float = 5.0
     min_thrust_fraction: float = 0.1  # f >= this in rudder_thrust mode: keeps steering authority (see docstring)
-    tau_force_s: float = 2.0  # observer time constants
-    tau_moment_s: float = 2.0
-    tau_cross_s: float = 5.0
+    tau_force_s: float = 10.0  # observer time constants: slower than the waves (module docstring)
+    tau_moment_s: float = 10.0
+    tau_cross_s: float = 20.0
     max_force_n: float = 60.0  # bounds of the estimates
     max_moment_nm: float = 30.0
     max_cross_m_s: float = 0.5
