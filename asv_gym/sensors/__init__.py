@@ -1,0 +1,31 @@
+"""Navigation sensors and the navigation filter (issue 11, items 3-4): not hull physics.
+
+* ``config.py``  ``SensorConfig`` (GPS u-blox NEO-7, compass HMC5883L, gyro MPU-6050 class, each
+                 value with its source), ``SENSOR_PRESETS`` ("ideal", "paper", "rtk"), ``get_sensor_config``
+* ``models.py``  ``SensorSuite``: batched, seeded measurements with update rates, latencies, a
+                 Gauss-Markov GPS error and the compass tilt error (compiled kernel)
+* ``filter.py``  ``NavigationFilter`` (EKF over [x, y, psi, u, v, r, b_r], vectorised over vehicles)
+                 and ``estimated_state``
+
+How an env builds its observation from the estimate (the observation layout and
+``decode_observation`` stay unchanged): per control step, after the simulator step::
+
+    meas = suite.measure(sim.state, time_s)          # true state (N, 12), time (N,)
+    est = nav.update(meas)                           # estimate dict
+    state_hat = estimated_state(est)                 # (N, 12) in the simulator's layout
+    # observe from state_hat instead of sim.state: errors to the reference, u v w, p q r, roll,
+    # pitch and the preview all come from the estimate; the actuator states stay the commanded
+    # ones (known to the autopilot); info keeps the true errors and adds meas / est entries.
+
+and at each vehicle's reset: ``suite.reset(i, np_random)`` then ``nav.reset(i, initial_estimate)``
+(the start pose, e.g. the true initial state, or one built from a first measurement). With the
+``"ideal"`` preset ``estimated_state(nav.update(suite.measure(s, t)))`` equals ``s`` exactly, so the
+env without sensors and with ``"ideal"`` give the same observation bit for bit.
+"""
+
+from .config import SENSOR_PRESETS, SensorConfig, get_sensor_config
+from .filter import FilterTuning, NavigationFilter, estimated_state
+from .models import SensorSuite, compass_heading_uncompensated
+
+__all__ = ["SensorConfig", "SENSOR_PRESETS", "get_sensor_config", "SensorSuite", "NavigationFilter", "FilterTuning",
+           "estimated_state", "compass_heading_uncompensated"]
