@@ -22,6 +22,10 @@ Compass tilt error and roll/pitch: the suite has no accelerometer, so the filter
 estimate: ``roll_pitch`` is zero and the compass noise is inflated by the tilt error of a
 ``FilterTuning.roll_std_rad`` roll (``tan I * sigma_phi``). p and q are the raw gyro rates.
 
+One compiled call (``_ekf_impl``, serial below 256 vehicles, parallel above, as the simulator) loops
+over the vehicles (7x7 algebra written out; a numpy
+version batched over vehicles cost ~0.4 ms per call at N = 1, 60 times an env step).
+
 Every vehicle's estimate is kept finite: a vehicle whose state or covariance goes non-finite is
 re-initialised from its latest measurements.
 """
@@ -32,11 +36,143 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit, prange
 
+from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import SensorConfig, get_sensor_config
 
 NX = 7
 X_X, X_Y, X_PSI, X_U, X_V, X_R, X_B = range(NX)
+C_DT, C_RGPS, C_RVEL, C_RCMP, C_RGYR, C_LGPS, C_LCMP, C_Q = range(8)
+N_C = C_Q + NX
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@njit(cache=True, error_model="numpy")
+def _scalar_update(x, P, h, innov, r, ph) -> None:
+    """Kalman update with one scalar measurement z (innovation z - h(x), Jacobian row h, variance r):
+    K = P h / (h P h + r), x += K innov, P -= K (P h)^T (P symmetric)."""
+    for a in range(NX):
+        acc = 0.0
+        for b in range(NX):
+            acc += P[a, b] * h[b]
+        ph[a] = acc
+    S = r
+    for a in range(NX):
+        S += h[a] * ph[a]
+    for a in range(NX):
+        k = ph[a] / S
+        x[a] += k * innov
+        for b in range(NX):
+            P[a, b] -= k * ph[b]
+
+
+@njit(cache=True, error_model="numpy")
+def _predict(x, P, q, dt, tmp) -> None:
+    """X <- f(X) by one Euler step of the kinematic model; P <- F P F^T + Q dt, F = I + dt df/dX.
+
+    F differs from I only in rows x, y (columns psi, u, v) and psi (column r), so F P and (F P) F^T
+    change only those rows and columns (written out: 1/4 of the dense 7x7 products)."""
+    c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+    u, v = x[X_U], x[X_V]
+    f02, f03, f04 = (-u * s - v * c) * dt, c * dt, -s * dt
+    f12, f13, f14 = (u * c - v * s) * dt, s * dt, c * dt
+    x[X_X] += (u * c - v * s) * dt
+    x[X_Y] += (u * s + v * c) * dt
+    x[X_PSI] += x[X_R] * dt
+    for b in range(NX):  # tmp = F P
+        tmp[0, b] = P[0, b] + f02 * P[2, b] + f03 * P[3, b] + f04 * P[4, b]
+        tmp[1, b] = P[1, b] + f12 * P[2, b] + f13 * P[3, b] + f14 * P[4, b]
+        tmp[2, b] = P[2, b] + dt * P[5, b]
+        for a in range(3, NX):
+            tmp[a, b] = P[a, b]
+    for a in range(NX):  # P = tmp F^T
+        P[a, 0] = tmp[a, 0] + f02 * tmp[a, 2] + f03 * tmp[a, 3] + f04 * tmp[a, 4]
+        P[a, 1] = tmp[a, 1] + f12 * tmp[a, 2] + f13 * tmp[a, 3] + f14 * tmp[a, 4]
+        P[a, 2] = tmp[a, 2] + dt * tmp[a, 5]
+        for b in range(3, NX):
+            P[a, b] = tmp[a, b]
+    for a in range(NX):
+        P[a, a] += q[a]
+
+
+@njit(cache=True, error_model="numpy")
+def ekf_vehicle(i, X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr) -> None:
+    """One EKF step of vehicle i: predict, then the gyro, compass, GPS position and velocity updates."""
+    tmp = work[i, 0:NX]
+    h = work[i, NX]
+    ph = work[i, NX + 1]
+    q = C[C_Q:C_Q + NX]
+    L, Lc = C[C_LGPS], C[C_LCMP]
+    x, P = X[i], PP[i]
+    _predict(x, P, q, C[C_DT], tmp)
+    if new_gyr[i] and math.isfinite(gyro[i, 0]) and math.isfinite(gyro[i, 1]) and math.isfinite(gyro[i, 2]):
+        pq[i, 0], pq[i, 1] = gyro[i, 0], gyro[i, 1]
+        h[:] = 0.0
+        h[X_R] = 1.0
+        h[X_B] = 1.0
+        _scalar_update(x, P, h, gyro[i, 2] - x[X_R] - x[X_B], C[C_RGYR], ph)
+    if new_cmp[i] and math.isfinite(compass[i]):
+        h[:] = 0.0
+        h[X_PSI] = 1.0
+        h[X_R] = -Lc
+        _scalar_update(x, P, h, _wrap(compass[i] - (x[X_PSI] - Lc * x[X_R])), C[C_RCMP], ph)
+    if (new_fix[i] and math.isfinite(gps[i, 0]) and math.isfinite(gps[i, 1]) and math.isfinite(sog_cog[i, 0])
+            and math.isfinite(sog_cog[i, 1])):
+        for axis in range(2):  # position, latency compensated: z = p - L v_ned
+            c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+            u, v = x[X_U], x[X_V]
+            h[:] = 0.0
+            if axis == 0:
+                vel = u * c - v * s
+                h[X_X], h[X_PSI], h[X_U], h[X_V] = 1.0, L * (u * s + v * c), -L * c, L * s
+            else:
+                vel = u * s + v * c
+                h[X_Y], h[X_PSI], h[X_U], h[X_V] = 1.0, -L * (u * c - v * s), -L * s, -L * c
+            _scalar_update(x, P, h, gps[i, axis] - (x[axis] - L * vel), C[C_RGPS], ph)
+        vn = sog_cog[i, 0] * math.cos(sog_cog[i, 1])
+        ve = sog_cog[i, 0] * math.sin(sog_cog[i, 1])
+        for axis in range(2):  # velocity over ground: z = v_ned = R(psi) [u, v]
+            c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+            u, v = x[X_U], x[X_V]
+            h[:] = 0.0
+            if axis == 0:
+                innov = vn - (u * c - v * s)
+                h[X_PSI], h[X_U], h[X_V] = -u * s - v * c, c, -s
+            else:
+                innov = ve - (u * s + v * c)
+                h[X_PSI], h[X_U], h[X_V] = u * c - v * s, s, c
+            _scalar_update(x, P, h, innov, C[C_RVEL], ph)
+    x[X_PSI] = _wrap(x[X_PSI])
+    ok = True
+    for a in range(NX):
+        if not math.isfinite(x[a]):
+            ok = False
+        for b in range(a + 1, NX):
+            m = 0.5 * (P[a, b] + P[b, a])
+            P[a, b] = m
+            P[b, a] = m
+        for b in range(NX):
+            if not math.isfinite(P[a, b]):
+                ok = False
+        if not P[a, a] > 0.0:
+            ok = False
+    if abs(x[X_U]) > 50.0 or abs(x[X_V]) > 50.0 or abs(x[X_R]) > 50.0:
+        ok = False
+    if not ok:  # re-initialise from the latest measurements (rare: erratic truth)
+        fin = valid[i] and math.isfinite(gps[i, 0]) and math.isfinite(gps[i, 1])
+        x[X_X] = gps[i, 0] if fin else 0.0
+        x[X_Y] = gps[i, 1] if fin else 0.0
+        x[X_PSI] = compass[i] if math.isfinite(compass[i]) else 0.0
+        for a in range(X_U, NX):
+            x[a] = 0.0
+        for a in range(NX):
+            for b in range(NX):
+                P[a, b] = p0[a] if a == b else 0.0
 
 
 @dataclass(frozen=True)
@@ -57,6 +193,14 @@ class FilterTuning:
     initial_rate_std_rad_s: float = 0.1
 
 
+def _ekf_impl(X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr):
+    for i in prange(X.shape[0]):
+        ekf_vehicle(i, X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr)
+
+
+_ekf_serial, _ekf_parallel = compile_twice(_ekf_impl)
+
+
 class NavigationFilter:
     """EKF of N vehicles over ``SensorSuite.measure`` output; ``update`` once per control step."""
 
@@ -75,6 +219,8 @@ class NavigationFilter:
         self.P = np.zeros((self.n, NX, NX))
         self.pq = np.zeros((self.n, 2))  # latest raw gyro p, q
         self.fresh = np.ones(self.n, dtype=np.bool_)
+        self.work = np.zeros((self.n, NX + 2, NX))
+        self._kernel = _ekf_parallel if self.n >= PARALLEL_THRESHOLD else _ekf_serial
         self._perfect_state = np.zeros((self.n, 12))
         gps_var = c.gps_sigma_m ** 2
         self.r_gps = gps_var
@@ -87,6 +233,11 @@ class NavigationFilter:
         self.lat_cmp = round(c.compass_latency_s / self.dt) * self.dt
         self.q = np.array([t.position_psd, t.position_psd, 1e-6, t.surge_accel_psd, t.sway_accel_psd,
                            t.yaw_accel_psd, c.gyro_bias_random_walk_rad_s_sqrt_s ** 2 + 1e-12]) * self.dt
+        self.consts = np.zeros(N_C)
+        self.consts[C_DT], self.consts[C_RGPS], self.consts[C_RVEL] = self.dt, self.r_gps, self.r_vel
+        self.consts[C_RCMP], self.consts[C_RGYR] = self.r_cmp, self.r_gyr
+        self.consts[C_LGPS], self.consts[C_LCMP] = self.lat_gps, self.lat_cmp
+        self.consts[C_Q:C_Q + NX] = self.q
         self.p0 = np.array([gps_var, gps_var, self.r_cmp, t.initial_velocity_std_m_s ** 2,
                             t.initial_velocity_std_m_s ** 2, t.initial_rate_std_rad_s ** 2,
                             max(c.gyro_bias_rad_s, 1e-4) ** 2])
@@ -106,37 +257,6 @@ class NavigationFilter:
         self.pq[i] = s[9:11]
         self.fresh[i] = False
 
-    # --- EKF blocks ---
-    def _predict(self) -> None:
-        """X <- f(X) (one Euler step), P <- F P F^T + Q."""
-        x, dt = self.x, self.dt
-        c, s = np.cos(x[:, X_PSI]), np.sin(x[:, X_PSI])
-        u, v = x[:, X_U], x[:, X_V]
-        F = np.broadcast_to(np.eye(NX), (self.n, NX, NX)).copy()
-        F[:, X_X, X_PSI] = (-u * s - v * c) * dt
-        F[:, X_X, X_U] = c * dt
-        F[:, X_X, X_V] = -s * dt
-        F[:, X_Y, X_PSI] = (u * c - v * s) * dt
-        F[:, X_Y, X_U] = s * dt
-        F[:, X_Y, X_V] = c * dt
-        F[:, X_PSI, X_R] = dt
-        x[:, X_X] += (u * c - v * s) * dt
-        x[:, X_Y] += (u * s + v * c) * dt
-        x[:, X_PSI] += x[:, X_R] * dt
-        self.P = F @ self.P @ F.transpose(0, 2, 1)
-        self.P[:, range(NX), range(NX)] += self.q
-
-    def _scalar_update(self, mask: np.ndarray, innov: np.ndarray, h: np.ndarray, r: float) -> None:
-        """Kalman update with one scalar measurement per vehicle where ``mask``: innovation (N,), H row (N, 7)."""
-        if not mask.any():
-            return
-        Ph = np.einsum("nij,nj->ni", self.P, h)
-        S = np.einsum("ni,ni->n", h, Ph) + r
-        K = Ph / S[:, None]
-        m = mask.astype(np.float64)
-        self.x += (m * innov)[:, None] * K
-        self.P -= m[:, None, None] * (K[:, :, None] * Ph[:, None, :])
-
     def update(self, measurements: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """One control step: predict, fuse this step's new samples, return the estimate.
 
@@ -153,70 +273,17 @@ class NavigationFilter:
                     "gyro_bias": np.zeros(self.n), "position_std": np.zeros(self.n)}
         if self.fresh.any():
             raise RuntimeError(f"NavigationFilter.reset was not called for vehicles {np.flatnonzero(self.fresh)}")
-        self._predict()
-        x = self.x
-        n = self.n
-        gyro = np.asarray(measurements["gyro_rate"], dtype=np.float64)
-        new_gyr = np.asarray(measurements["new_gyro"], dtype=np.bool_) & np.all(np.isfinite(gyro), axis=1)
-        self.pq[new_gyr] = gyro[new_gyr, 0:2]
-        h = np.zeros((n, NX))
-        h[:, X_R] = 1.0
-        h[:, X_B] = 1.0
-        self._scalar_update(new_gyr, np.nan_to_num(gyro[:, 2]) - x[:, X_R] - x[:, X_B], h, self.r_gyr)
-        cmp_ = np.asarray(measurements["compass_heading"], dtype=np.float64)
-        new_cmp = np.asarray(measurements["new_compass"], dtype=np.bool_) & np.isfinite(cmp_)
-        h = np.zeros((n, NX))
-        h[:, X_PSI] = 1.0
-        h[:, X_R] = -self.lat_cmp
-        inn = np.nan_to_num(cmp_) - (x[:, X_PSI] - self.lat_cmp * x[:, X_R])
-        self._scalar_update(new_cmp, np.arctan2(np.sin(inn), np.cos(inn)), h, self.r_cmp)
-        gps = np.asarray(measurements["gps_position"], dtype=np.float64)
-        sc = np.asarray(measurements["sog_cog"], dtype=np.float64)
-        fix = (np.asarray(measurements["new_fix"], dtype=np.bool_) & np.all(np.isfinite(gps), axis=1)
-               & np.all(np.isfinite(sc), axis=1))
-        if fix.any():
-            L = self.lat_gps
-            for axis in (0, 1):
-                c, s = np.cos(x[:, X_PSI]), np.sin(x[:, X_PSI])
-                u, v = x[:, X_U], x[:, X_V]
-                h = np.zeros((n, NX))
-                if axis == 0:
-                    vel = u * c - v * s
-                    h[:, X_X], h[:, X_PSI], h[:, X_U], h[:, X_V] = 1.0, L * (u * s + v * c), -L * c, L * s
-                else:
-                    vel = u * s + v * c
-                    h[:, X_Y], h[:, X_PSI], h[:, X_U], h[:, X_V] = 1.0, -L * (u * c - v * s), -L * s, -L * c
-                self._scalar_update(fix, np.nan_to_num(gps[:, axis]) - (x[:, axis] - L * vel), h, self.r_gps)
-            vm = np.nan_to_num(np.stack([sc[:, 0] * np.cos(sc[:, 1]), sc[:, 0] * np.sin(sc[:, 1])], axis=1))
-            for axis in (0, 1):
-                c, s = np.cos(x[:, X_PSI]), np.sin(x[:, X_PSI])
-                u, v = x[:, X_U], x[:, X_V]
-                h = np.zeros((n, NX))
-                if axis == 0:
-                    pred = u * c - v * s
-                    h[:, X_PSI], h[:, X_U], h[:, X_V] = -u * s - v * c, c, -s
-                else:
-                    pred = u * s + v * c
-                    h[:, X_PSI], h[:, X_U], h[:, X_V] = u * c - v * s, s, c
-                self._scalar_update(fix, vm[:, axis] - pred, h, self.r_vel)
-        x[:, X_PSI] = np.arctan2(np.sin(x[:, X_PSI]), np.cos(x[:, X_PSI]))
-        self.P = 0.5 * (self.P + self.P.transpose(0, 2, 1))
-        self._guard(gps, cmp_, measurements)
+        m = measurements
+        self._kernel(self.x, self.P, self.pq, self.work, self.consts, self.p0,
+                    np.ascontiguousarray(m["gps_position"], dtype=np.float64),
+                    np.ascontiguousarray(m["sog_cog"], dtype=np.float64),
+                    np.ascontiguousarray(m["compass_heading"], dtype=np.float64),
+                    np.ascontiguousarray(m["gyro_rate"], dtype=np.float64),
+                    np.ascontiguousarray(m["gps_valid"], dtype=np.bool_),
+                    np.ascontiguousarray(m["new_fix"], dtype=np.bool_),
+                    np.ascontiguousarray(m["new_compass"], dtype=np.bool_),
+                    np.ascontiguousarray(m["new_gyro"], dtype=np.bool_))
         return self.estimate()
-
-    def _guard(self, gps: np.ndarray, cmp_: np.ndarray, measurements: dict[str, np.ndarray]) -> None:
-        """Re-initialise any vehicle whose state or covariance is non-finite or lost positive variance."""
-        diag = self.P[:, range(NX), range(NX)]
-        bad = ~(np.all(np.isfinite(self.x), axis=1) & np.all(np.isfinite(self.P), axis=(1, 2))
-                & np.all(diag > 0, axis=1) & np.all(np.abs(self.x[:, X_U:X_V + 1]) < 50.0, axis=1))
-        if not bad.any():
-            return
-        valid = np.asarray(measurements.get("gps_valid", np.zeros(self.n, bool)), dtype=np.bool_)
-        for i in np.flatnonzero(bad):  # rare: only vehicles that failed
-            px = gps[i] if valid[i] and np.all(np.isfinite(gps[i])) else np.zeros(2)
-            hd = cmp_[i] if math.isfinite(cmp_[i]) else 0.0
-            self.x[i] = (px[0], px[1], hd, 0.0, 0.0, 0.0, 0.0)
-            self.P[i] = np.diag(self.p0)
 
     def estimate(self) -> dict[str, np.ndarray]:
         x = self.x

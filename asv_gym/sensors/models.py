@@ -3,7 +3,9 @@
 ``SensorSuite`` keeps, per vehicle, a ring buffer of past true states (latency), the fix and
 sample clocks (update rates), the GPS Gauss-Markov error, the gyro bias and a SplitMix64 stream
 (``asv_gym.physics.sea.noise``) seeded at ``reset`` from the caller's numpy Generator. One compiled
-call (``_measure_kernel``) measures the whole batch.
+call (``_measure_impl``, serial below 256 vehicles, parallel above, as the simulator) measures
+the whole batch; each vehicle's draws come from its own stream, so the result does not depend on
+the batch or the kernel.
 
 GPS error per axis (north, east), stepped exactly between fixes t_{k-1} -> t_k (dt = t_k - t_{k-1};
 first-order Gauss-Markov = Ornstein-Uhlenbeck, exact discretisation, e.g. Brown & Hwang,
@@ -51,10 +53,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..physics.kinematics import rotation_body_to_ned
 from ..physics.sea.noise import normal_pair
+from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import MAX_LATENCY_S, SensorConfig, get_sensor_config
 
 _EPS_T = 1e-9  # s: a sample due at t counts at a step at t despite float sums of control_dt
@@ -97,78 +100,88 @@ def _due(clk, i, k_count, period, t) -> bool:
 
 
 @njit(cache=True, error_model="numpy")
-def _measure_kernel(truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
-                    gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr):
-    n, H = hist.shape[0], hist.shape[1]
-    for i in range(n):
-        ok = True
-        for j in range(12):
-            if not math.isfinite(truth[i, j]):
-                ok = False
-        ti = t[i]
-        if fresh[i]:
-            for k in range(H):
-                for j in range(12):
-                    hist[i, k, j] = truth[i, j] if ok else 0.0
-            head[i] = 0
-            fresh[i] = False
-            clk[i, K_T0] = ti
-            clk[i, K_NGPS] = 0.0
-            clk[i, K_NCMP] = 0.0
-            clk[i, K_NGYR] = 0.0
-            clk[i, K_TGPS] = ti
-            clk[i, K_TBIAS] = ti
-        else:
-            prev = head[i]
-            h = (prev + 1) % H
-            for j in range(12):  # a non-finite truth row is replaced by the previous one (held)
-                hist[i, h, j] = truth[i, j] if ok else hist[i, prev, j]
-            head[i] = h
-        # --- GPS ---
-        new_fix[i] = _due(clk, i, K_NGPS, Q[Q_GPS_PER], ti)
-        if new_fix[i]:
-            d = hist[i, (head[i] - lat_steps[0]) % H]
-            dt = ti - clk[i, K_TGPS]
-            a = math.exp(-dt / Q[Q_TAU])
-            s = Q[Q_SGM] * math.sqrt(max(0.0, 1.0 - a * a))
-            n1, n2 = normal_pair(rng, i)
-            gm[i, 0] = a * gm[i, 0] + s * n1
-            gm[i, 1] = a * gm[i, 1] + s * n2
-            clk[i, K_TGPS] = ti
-            w1, w2 = normal_pair(rng, i)
-            gps[i, 0] = d[0] + gm[i, 0] + Q[Q_SW] * w1
-            gps[i, 1] = d[1] + gm[i, 1] + Q[Q_SW] * w2
-            R = rotation_body_to_ned(d[3], d[4], d[5])
-            vn = R[0][0] * d[6] + R[0][1] * d[7] + R[0][2] * d[8]
-            ve = R[1][0] * d[6] + R[1][1] * d[7] + R[1][2] * d[8]
-            v1, v2 = normal_pair(rng, i)
-            vn += Q[Q_SV] * v1
-            ve += Q[Q_SV] * v2
-            sog_cog[i, 0] = math.sqrt(vn * vn + ve * ve)
-            sog_cog[i, 1] = math.atan2(ve, vn)
-            valid[i] = True
-        # --- compass ---
-        new_cmp[i] = _due(clk, i, K_NCMP, Q[Q_CMP_PER], ti)
-        if new_cmp[i]:
-            d = hist[i, (head[i] - lat_steps[1]) % H]
-            c1, _ = normal_pair(rng, i)
-            compass[i] = _wrap(compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI]) + Q[Q_SC] * c1)
-        # --- gyro ---
-        new_gyr[i] = _due(clk, i, K_NGYR, Q[Q_GYR_PER], ti)
-        if new_gyr[i]:
-            d = hist[i, (head[i] - lat_steps[2]) % H]
-            dtb = max(0.0, ti - clk[i, K_TBIAS])
-            clk[i, K_TBIAS] = ti
-            qb = Q[Q_QB] * math.sqrt(dtb)
-            b1, b2 = normal_pair(rng, i)
-            b3, g1 = normal_pair(rng, i)
-            g2, g3 = normal_pair(rng, i)
-            bias[i, 0] += qb * b1
-            bias[i, 1] += qb * b2
-            bias[i, 2] += qb * b3
-            gyro[i, 0] = d[9] + bias[i, 0] + Q[Q_SG] * g1
-            gyro[i, 1] = d[10] + bias[i, 1] + Q[Q_SG] * g2
-            gyro[i, 2] = d[11] + bias[i, 2] + Q[Q_SG] * g3
+def measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
+                    gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr) -> None:
+    """Vehicle i's measurements of this control step (module docstring), written into the output rows."""
+    H = hist.shape[1]
+    ok = True
+    for j in range(12):
+        if not math.isfinite(truth[i, j]):
+            ok = False
+    ti = t[i]
+    if fresh[i]:
+        for k in range(H):
+            for j in range(12):
+                hist[i, k, j] = truth[i, j] if ok else 0.0
+        head[i] = 0
+        fresh[i] = False
+        clk[i, K_T0] = ti
+        clk[i, K_NGPS] = 0.0
+        clk[i, K_NCMP] = 0.0
+        clk[i, K_NGYR] = 0.0
+        clk[i, K_TGPS] = ti
+        clk[i, K_TBIAS] = ti
+    else:
+        prev = head[i]
+        h = (prev + 1) % H
+        for j in range(12):  # a non-finite truth row is replaced by the previous one (held)
+            hist[i, h, j] = truth[i, j] if ok else hist[i, prev, j]
+        head[i] = h
+    # --- GPS ---
+    new_fix[i] = _due(clk, i, K_NGPS, Q[Q_GPS_PER], ti)
+    if new_fix[i]:
+        d = hist[i, (head[i] - lat_steps[0]) % H]
+        dt = ti - clk[i, K_TGPS]
+        a = math.exp(-dt / Q[Q_TAU])
+        s = Q[Q_SGM] * math.sqrt(max(0.0, 1.0 - a * a))
+        n1, n2 = normal_pair(rng, i)
+        gm[i, 0] = a * gm[i, 0] + s * n1
+        gm[i, 1] = a * gm[i, 1] + s * n2
+        clk[i, K_TGPS] = ti
+        w1, w2 = normal_pair(rng, i)
+        gps[i, 0] = d[0] + gm[i, 0] + Q[Q_SW] * w1
+        gps[i, 1] = d[1] + gm[i, 1] + Q[Q_SW] * w2
+        R = rotation_body_to_ned(d[3], d[4], d[5])
+        vn = R[0][0] * d[6] + R[0][1] * d[7] + R[0][2] * d[8]
+        ve = R[1][0] * d[6] + R[1][1] * d[7] + R[1][2] * d[8]
+        v1, v2 = normal_pair(rng, i)
+        vn += Q[Q_SV] * v1
+        ve += Q[Q_SV] * v2
+        sog_cog[i, 0] = math.sqrt(vn * vn + ve * ve)
+        sog_cog[i, 1] = math.atan2(ve, vn)
+        valid[i] = True
+    # --- compass ---
+    new_cmp[i] = _due(clk, i, K_NCMP, Q[Q_CMP_PER], ti)
+    if new_cmp[i]:
+        d = hist[i, (head[i] - lat_steps[1]) % H]
+        c1, _ = normal_pair(rng, i)
+        compass[i] = _wrap(compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI]) + Q[Q_SC] * c1)
+    # --- gyro ---
+    new_gyr[i] = _due(clk, i, K_NGYR, Q[Q_GYR_PER], ti)
+    if new_gyr[i]:
+        d = hist[i, (head[i] - lat_steps[2]) % H]
+        dtb = max(0.0, ti - clk[i, K_TBIAS])
+        clk[i, K_TBIAS] = ti
+        qb = Q[Q_QB] * math.sqrt(dtb)
+        b1, b2 = normal_pair(rng, i)
+        b3, g1 = normal_pair(rng, i)
+        g2, g3 = normal_pair(rng, i)
+        bias[i, 0] += qb * b1
+        bias[i, 1] += qb * b2
+        bias[i, 2] += qb * b3
+        gyro[i, 0] = d[9] + bias[i, 0] + Q[Q_SG] * g1
+        gyro[i, 1] = d[10] + bias[i, 1] + Q[Q_SG] * g2
+        gyro[i, 2] = d[11] + bias[i, 2] + Q[Q_SG] * g3
+
+
+def _measure_impl(truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
+                  gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr):
+    for i in prange(truth.shape[0]):
+        measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
+                        gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr)
+
+
+_measure_serial, _measure_parallel = compile_twice(_measure_impl)
 
 
 class SensorSuite:
@@ -194,6 +207,7 @@ class SensorSuite:
         self.hist = np.zeros((self.n, max(2, min(depth, int(self.latency_steps.max()) + 1)), 12))
         self.head = np.zeros(self.n, dtype=np.int64)
         self.fresh = np.ones(self.n, dtype=np.bool_)
+        self._kernel = _measure_parallel if self.n >= PARALLEL_THRESHOLD else _measure_serial
         self.clk = np.zeros((self.n, N_K))
         self.gm = np.zeros((self.n, 2))
         self.bias = np.zeros((self.n, 3))
@@ -273,7 +287,7 @@ class SensorSuite:
             return {"gps_position": x[:, 0:2].copy(), "sog_cog": _sog_cog(x), "gps_valid": ones,
                     "new_fix": ones.copy(), "compass_heading": x[:, 5].copy(), "new_compass": ones.copy(),
                     "gyro_rate": x[:, 9:12].copy(), "new_gyro": ones.copy(), "time": t.copy(), "state": x}
-        _measure_kernel(np.ascontiguousarray(x), np.ascontiguousarray(t), self.hist, self.head, self.fresh,
+        self._kernel(np.ascontiguousarray(x), np.ascontiguousarray(t), self.hist, self.head, self.fresh,
                         self.clk, self.gm, self.bias, self.rng, self.packed, self.latency_steps,
                         self.gps_position, self.sog_cog, self.compass_heading, self.gyro_rate, self.gps_valid,
                         self.new_fix, self.new_compass, self.new_gyro)
