@@ -40,11 +40,14 @@ from numba import njit, prange
 
 from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import SensorConfig, get_sensor_config
+from .models import F_CMP, F_FIX, F_GYRO, F_VALID, M_COG, M_COMPASS, M_GPS, M_GYRO, M_SOG, N_F, N_M
 
 NX = 7
 X_X, X_Y, X_PSI, X_U, X_V, X_R, X_B = range(NX)
 C_DT, C_RGPS, C_RVEL, C_RCMP, C_RGYR, C_LGPS, C_LCMP, C_Q = range(8)
-N_C = C_Q + NX
+C_P0 = C_Q + NX
+N_C = C_P0 + NX
+E_BIAS, E_PSTD, N_E = 12, 13, 14  # estimate buffer: 12 state columns, gyro bias, position std
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -101,8 +104,15 @@ def _predict(x, P, q, dt, tmp) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def ekf_vehicle(i, X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr) -> None:
-    """One EKF step of vehicle i: predict, then the gyro, compass, GPS position and velocity updates."""
+def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
+    """One EKF step of vehicle i: predict, then the gyro, compass, GPS position and velocity updates;
+    writes its estimate row (E_* layout: the simulator's 12 state columns, gyro bias, position std)."""
+    gps = meas[:, M_GPS:M_GPS + 2]
+    sog_cog = meas[:, M_SOG:M_COG + 1]
+    compass = meas[:, M_COMPASS]
+    gyro = meas[:, M_GYRO:M_GYRO + 3]
+    valid, new_fix, new_cmp, new_gyr = flags[:, F_VALID], flags[:, F_FIX], flags[:, F_CMP], flags[:, F_GYRO]
+    p0 = C[C_P0:C_P0 + NX]
     tmp = work[i, 0:NX]
     h = work[i, NX]
     ph = work[i, NX + 1]
@@ -111,7 +121,7 @@ def ekf_vehicle(i, X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, n
     x, P = X[i], PP[i]
     _predict(x, P, q, C[C_DT], tmp)
     if new_gyr[i] and math.isfinite(gyro[i, 0]) and math.isfinite(gyro[i, 1]) and math.isfinite(gyro[i, 2]):
-        pq[i, 0], pq[i, 1] = gyro[i, 0], gyro[i, 1]
+        est[i, 9], est[i, 10] = gyro[i, 0], gyro[i, 1]  # p, q: raw gyro
         h[:] = 0.0
         h[X_R] = 1.0
         h[X_B] = 1.0
@@ -173,6 +183,11 @@ def ekf_vehicle(i, X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, n
         for a in range(NX):
             for b in range(NX):
                 P[a, b] = p0[a] if a == b else 0.0
+    e = est[i]
+    e[0], e[1], e[2], e[3], e[4], e[5] = x[X_X], x[X_Y], 0.0, 0.0, 0.0, x[X_PSI]
+    e[6], e[7], e[8], e[11] = x[X_U], x[X_V], 0.0, x[X_R]
+    e[E_BIAS] = x[X_B]
+    e[E_PSTD] = math.sqrt(max(0.0, 0.5 * (P[X_X, X_X] + P[X_Y, X_Y])))
 
 
 @dataclass(frozen=True)
@@ -193,9 +208,9 @@ class FilterTuning:
     initial_rate_std_rad_s: float = 0.1
 
 
-def _ekf_impl(X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr):
+def _ekf_impl(X, PP, work, C, meas, flags, est):
     for i in prange(X.shape[0]):
-        ekf_vehicle(i, X, PP, pq, work, C, p0, gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr)
+        ekf_vehicle(i, X, PP, work, C, meas, flags, est)
 
 
 _ekf_serial, _ekf_parallel = compile_twice(_ekf_impl)
@@ -217,7 +232,7 @@ class NavigationFilter:
         self.dt = float(control_dt)
         self.x = np.zeros((self.n, NX))
         self.P = np.zeros((self.n, NX, NX))
-        self.pq = np.zeros((self.n, 2))  # latest raw gyro p, q
+        self.est = np.zeros((self.n, N_E))
         self.fresh = np.ones(self.n, dtype=np.bool_)
         self.work = np.zeros((self.n, NX + 2, NX))
         self._kernel = _ekf_parallel if self.n >= PARALLEL_THRESHOLD else _ekf_serial
@@ -241,6 +256,7 @@ class NavigationFilter:
         self.p0 = np.array([gps_var, gps_var, self.r_cmp, t.initial_velocity_std_m_s ** 2,
                             t.initial_velocity_std_m_s ** 2, t.initial_rate_std_rad_s ** 2,
                             max(c.gyro_bias_rad_s, 1e-4) ** 2])
+        self.consts[C_P0:C_P0 + NX] = self.p0
 
     def reset(self, i: int, initial_estimate: np.ndarray) -> None:
         """Initialise vehicle i from a state (12,) in the simulator's layout (e.g. the known start pose,
@@ -254,7 +270,8 @@ class NavigationFilter:
         self._perfect_state[i] = s
         self.x[i] = (s[0], s[1], math.atan2(math.sin(s[5]), math.cos(s[5])), s[6], s[7], s[11], 0.0)
         self.P[i] = np.diag(self.p0)
-        self.pq[i] = s[9:11]
+        self.est[i] = 0.0
+        self.est[i, :12] = s
         self.fresh[i] = False
 
     def update(self, measurements: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -273,26 +290,34 @@ class NavigationFilter:
                     "gyro_bias": np.zeros(self.n), "position_std": np.zeros(self.n)}
         if self.fresh.any():
             raise RuntimeError(f"NavigationFilter.reset was not called for vehicles {np.flatnonzero(self.fresh)}")
-        m = measurements
-        self._kernel(self.x, self.P, self.pq, self.work, self.consts, self.p0,
-                    np.ascontiguousarray(m["gps_position"], dtype=np.float64),
-                    np.ascontiguousarray(m["sog_cog"], dtype=np.float64),
-                    np.ascontiguousarray(m["compass_heading"], dtype=np.float64),
-                    np.ascontiguousarray(m["gyro_rate"], dtype=np.float64),
-                    np.ascontiguousarray(m["gps_valid"], dtype=np.bool_),
-                    np.ascontiguousarray(m["new_fix"], dtype=np.bool_),
-                    np.ascontiguousarray(m["new_compass"], dtype=np.bool_),
-                    np.ascontiguousarray(m["new_gyro"], dtype=np.bool_))
+        meas, flags = measurements.get("packed"), measurements.get("flags")
+        if not (isinstance(meas, np.ndarray) and meas.shape == (self.n, N_M) and meas.dtype == np.float64
+                and isinstance(flags, np.ndarray) and flags.shape == (self.n, N_F) and flags.dtype == np.bool_):
+            meas, flags = pack_measurements(measurements, self.n)
+        self._kernel(self.x, self.P, self.work, self.consts, np.ascontiguousarray(meas), np.ascontiguousarray(flags),
+                     self.est)
         return self.estimate()
 
     def estimate(self) -> dict[str, np.ndarray]:
-        x = self.x
-        zeros = np.zeros(self.n)
-        return {"position": x[:, 0:2].copy(), "heading": x[:, X_PSI].copy(),
-                "velocity_body": np.stack([x[:, X_U], x[:, X_V], zeros], axis=1),
-                "rates": np.stack([self.pq[:, 0], self.pq[:, 1], x[:, X_R]], axis=1),
-                "roll_pitch": np.zeros((self.n, 2)), "z": zeros.copy(), "gyro_bias": x[:, X_B].copy(),
-                "position_std": np.sqrt(0.5 * (self.P[:, X_X, X_X] + self.P[:, X_Y, X_Y]))}
+        """The current estimate (keys as ``update``'s; arrays are views of one fresh copy)."""
+        e = self.est.copy()
+        return {"position": e[:, 0:2], "heading": e[:, 5], "velocity_body": e[:, 6:9], "rates": e[:, 9:12],
+                "roll_pitch": e[:, 3:5], "z": e[:, 2], "gyro_bias": e[:, E_BIAS], "position_std": e[:, E_PSTD]}
+
+
+def pack_measurements(m: dict[str, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 8) float and (N, 4) bool buffers (``models.M_*`` / ``F_*`` layout) from named measurement arrays."""
+    meas = np.empty((n, N_M))
+    meas[:, M_GPS:M_GPS + 2] = m["gps_position"]
+    meas[:, M_SOG:M_COG + 1] = m["sog_cog"]
+    meas[:, M_COMPASS] = m["compass_heading"]
+    meas[:, M_GYRO:M_GYRO + 3] = m["gyro_rate"]
+    flags = np.empty((n, N_F), dtype=np.bool_)
+    flags[:, F_VALID] = m["gps_valid"]
+    flags[:, F_FIX] = m["new_fix"]
+    flags[:, F_CMP] = m["new_compass"]
+    flags[:, F_GYRO] = m["new_gyro"]
+    return meas, flags
 
 
 def estimated_state(estimate: dict[str, np.ndarray]) -> np.ndarray:

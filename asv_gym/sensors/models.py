@@ -63,7 +63,10 @@ from .config import MAX_LATENCY_S, SensorConfig, get_sensor_config
 _EPS_T = 1e-9  # s: a sample due at t counts at a step at t despite float sums of control_dt
 
 # per-vehicle float clock/state columns of SensorSuite._clk
-(K_T0, K_NGPS, K_NCMP, K_NGYR, K_TGPS, K_TBIAS, N_K) = range(7)
+(K_T0, K_NGPS, K_NCMP, K_NGYR, K_TGPS, K_TBIAS, V_GM, V_BIAS, N_V) = (0, 1, 2, 3, 4, 5, 6, 8, 11)
+# measurement buffer columns (SensorSuite.out) and flags (SensorSuite.flags)
+M_GPS, M_SOG, M_COG, M_COMPASS, M_GYRO, N_M = 0, 2, 3, 4, 5, 8
+F_VALID, F_FIX, F_CMP, F_GYRO, N_F = range(5)
 # packed constants of the kernel
 (Q_GPS_PER, Q_CMP_PER, Q_GYR_PER, Q_TAU, Q_SGM, Q_SW, Q_SV, Q_SC, Q_CI, Q_SI, Q_SG, Q_QB, Q_LG, Q_LC, Q_LY,
  N_Q) = range(16)
@@ -100,10 +103,17 @@ def _due(clk, i, k_count, period, t) -> bool:
 
 
 @njit(cache=True, error_model="numpy")
-def measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
-                    gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr) -> None:
-    """Vehicle i's measurements of this control step (module docstring), written into the output rows."""
+def measure_vehicle(i, truth, t, hist, head, fresh, vs, rng, Q, out, flags) -> None:
+    """Vehicle i's measurements of this control step (module docstring), written into its rows of
+    ``out`` (layout M_*) and ``flags`` (F_*); ``vs`` holds its clocks (K_*), GPS error and gyro bias."""
     H = hist.shape[1]
+    clk = vs
+    gm = vs[:, V_GM:V_GM + 2]
+    bias = vs[:, V_BIAS:V_BIAS + 3]
+    gps = out[:, M_GPS:M_GPS + 2]
+    sog_cog = out[:, M_SOG:M_SOG + 2]
+    gyro = out[:, M_GYRO:M_GYRO + 3]
+    lg, lc, ly = int(Q[Q_LG]), int(Q[Q_LC]), int(Q[Q_LY])
     ok = True
     for j in range(12):
         if not math.isfinite(truth[i, j]):
@@ -128,9 +138,10 @@ def measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_s
             hist[i, h, j] = truth[i, j] if ok else hist[i, prev, j]
         head[i] = h
     # --- GPS ---
-    new_fix[i] = _due(clk, i, K_NGPS, Q[Q_GPS_PER], ti)
-    if new_fix[i]:
-        d = hist[i, (head[i] - lat_steps[0]) % H]
+    fix = _due(clk, i, K_NGPS, Q[Q_GPS_PER], ti)
+    flags[i, F_FIX] = fix
+    if fix:
+        d = hist[i, (head[i] - lg) % H]
         dt = ti - clk[i, K_TGPS]
         a = math.exp(-dt / Q[Q_TAU])
         s = Q[Q_SGM] * math.sqrt(max(0.0, 1.0 - a * a))
@@ -149,17 +160,19 @@ def measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_s
         ve += Q[Q_SV] * v2
         sog_cog[i, 0] = math.sqrt(vn * vn + ve * ve)
         sog_cog[i, 1] = math.atan2(ve, vn)
-        valid[i] = True
+        flags[i, F_VALID] = True
     # --- compass ---
-    new_cmp[i] = _due(clk, i, K_NCMP, Q[Q_CMP_PER], ti)
-    if new_cmp[i]:
-        d = hist[i, (head[i] - lat_steps[1]) % H]
+    cmp_due = _due(clk, i, K_NCMP, Q[Q_CMP_PER], ti)
+    flags[i, F_CMP] = cmp_due
+    if cmp_due:
+        d = hist[i, (head[i] - lc) % H]
         c1, _ = normal_pair(rng, i)
-        compass[i] = _wrap(compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI]) + Q[Q_SC] * c1)
+        out[i, M_COMPASS] = _wrap(compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI]) + Q[Q_SC] * c1)
     # --- gyro ---
-    new_gyr[i] = _due(clk, i, K_NGYR, Q[Q_GYR_PER], ti)
-    if new_gyr[i]:
-        d = hist[i, (head[i] - lat_steps[2]) % H]
+    gyr_due = _due(clk, i, K_NGYR, Q[Q_GYR_PER], ti)
+    flags[i, F_GYRO] = gyr_due
+    if gyr_due:
+        d = hist[i, (head[i] - ly) % H]
         dtb = max(0.0, ti - clk[i, K_TBIAS])
         clk[i, K_TBIAS] = ti
         qb = Q[Q_QB] * math.sqrt(dtb)
@@ -174,11 +187,9 @@ def measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_s
         gyro[i, 2] = d[11] + bias[i, 2] + Q[Q_SG] * g3
 
 
-def _measure_impl(truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
-                  gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr):
+def _measure_impl(truth, t, hist, head, fresh, vs, rng, Q, out, flags):
     for i in prange(truth.shape[0]):
-        measure_vehicle(i, truth, t, hist, head, fresh, clk, gm, bias, rng, Q, lat_steps,
-                        gps, sog_cog, compass, gyro, valid, new_fix, new_cmp, new_gyr)
+        measure_vehicle(i, truth, t, hist, head, fresh, vs, rng, Q, out, flags)
 
 
 _measure_serial, _measure_parallel = compile_twice(_measure_impl)
@@ -208,18 +219,10 @@ class SensorSuite:
         self.head = np.zeros(self.n, dtype=np.int64)
         self.fresh = np.ones(self.n, dtype=np.bool_)
         self._kernel = _measure_parallel if self.n >= PARALLEL_THRESHOLD else _measure_serial
-        self.clk = np.zeros((self.n, N_K))
-        self.gm = np.zeros((self.n, 2))
-        self.bias = np.zeros((self.n, 3))
+        self.vs = np.zeros((self.n, N_V))
+        self.out = np.zeros((self.n, N_M))
+        self.flags = np.zeros((self.n, N_F), dtype=np.bool_)
         self.rng = np.zeros(self.n, dtype=np.uint64)
-        self.gps_position = np.zeros((self.n, 2))
-        self.sog_cog = np.zeros((self.n, 2))
-        self.compass_heading = np.zeros(self.n)
-        self.gyro_rate = np.zeros((self.n, 3))
-        self.gps_valid = np.zeros(self.n, dtype=np.bool_)
-        self.new_fix = np.zeros(self.n, dtype=np.bool_)
-        self.new_compass = np.zeros(self.n, dtype=np.bool_)
-        self.new_gyro = np.zeros(self.n, dtype=np.bool_)
         sigma = c.gps_sigma_m
         t_avg = max(1.0 / c.gyro_rate_hz, self.control_dt)
         self.packed = np.array([
@@ -227,8 +230,7 @@ class SensorSuite:
             sigma * math.sqrt(1.0 - c.gps_white_fraction), sigma * math.sqrt(c.gps_white_fraction),
             c.gps_velocity_noise_m_s, c.compass_noise_rad, math.cos(c.magnetic_inclination_rad),
             math.sin(c.magnetic_inclination_rad), c.gyro_noise_density_rad_s_sqrt_hz / math.sqrt(t_avg),
-            c.gyro_bias_random_walk_rad_s_sqrt_s, 0, 0, 0])
-        assert self.packed.size == N_Q
+            c.gyro_bias_random_walk_rad_s_sqrt_s, *self.latency_steps.astype(float)])
 
     @property
     def gps_gm_sigma_m(self) -> float:
@@ -254,15 +256,13 @@ class SensorSuite:
         if not 0 <= i < self.n:
             raise ValueError(f"vehicle index {i!r} must be in [0, {self.n - 1}]")
         c = self.config
-        self.gm[i] = rng.normal(0.0, 1.0, 2) * self.packed[Q_SGM]
-        self.bias[i] = rng.normal(0.0, 1.0, 3) * c.gyro_bias_rad_s
+        self.vs[i] = 0.0
+        self.vs[i, V_GM:V_GM + 2] = rng.normal(0.0, 1.0, 2) * self.packed[Q_SGM]
+        self.vs[i, V_BIAS:V_BIAS + 3] = rng.normal(0.0, 1.0, 3) * c.gyro_bias_rad_s
         self.rng[i] = np.uint64(rng.integers(0, 2**63 - 1, dtype=np.int64))
         self.fresh[i] = True
-        self.gps_valid[i] = False
-        self.gps_position[i] = 0.0
-        self.sog_cog[i] = 0.0
-        self.compass_heading[i] = 0.0
-        self.gyro_rate[i] = 0.0
+        self.out[i] = 0.0
+        self.flags[i] = False
 
     def measure(self, true_state: np.ndarray, time_s: np.ndarray) -> dict[str, np.ndarray]:
         """Measurements of this control step (copies; angles in rad, (-pi, pi]).
@@ -287,14 +287,28 @@ class SensorSuite:
             return {"gps_position": x[:, 0:2].copy(), "sog_cog": _sog_cog(x), "gps_valid": ones,
                     "new_fix": ones.copy(), "compass_heading": x[:, 5].copy(), "new_compass": ones.copy(),
                     "gyro_rate": x[:, 9:12].copy(), "new_gyro": ones.copy(), "time": t.copy(), "state": x}
-        self._kernel(np.ascontiguousarray(x), np.ascontiguousarray(t), self.hist, self.head, self.fresh,
-                        self.clk, self.gm, self.bias, self.rng, self.packed, self.latency_steps,
-                        self.gps_position, self.sog_cog, self.compass_heading, self.gyro_rate, self.gps_valid,
-                        self.new_fix, self.new_compass, self.new_gyro)
-        return {"gps_position": self.gps_position.copy(), "sog_cog": self.sog_cog.copy(),
-                "gps_valid": self.gps_valid.copy(), "new_fix": self.new_fix.copy(),
-                "compass_heading": self.compass_heading.copy(), "new_compass": self.new_compass.copy(),
-                "gyro_rate": self.gyro_rate.copy(), "new_gyro": self.new_gyro.copy(), "time": t.copy()}
+        self._kernel(np.ascontiguousarray(x), np.ascontiguousarray(t), self.hist, self.head, self.fresh, self.vs,
+                     self.rng, self.packed, self.out, self.flags)
+        return measurement_dict(self.out.copy(), self.flags.copy(), t.copy())
+
+    @property
+    def bias(self) -> np.ndarray:
+        """Current gyro biases (N, 3) rad/s (a view; the truth the filter tries to estimate)."""
+        return self.vs[:, V_BIAS:V_BIAS + 3]
+
+    @property
+    def gps_error_gauss_markov(self) -> np.ndarray:
+        """Current Gauss-Markov part of the GPS error (N, 2) m (a view)."""
+        return self.vs[:, V_GM:V_GM + 2]
+
+
+def measurement_dict(out: np.ndarray, flags: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Named views of one measurement buffer (N, 8) and its flags (N, 4); ``packed`` / ``flags`` are the
+    buffers themselves (what ``NavigationFilter.update`` reads when present)."""
+    return {"gps_position": out[:, M_GPS:M_GPS + 2], "sog_cog": out[:, M_SOG:M_COG + 1],
+            "gps_valid": flags[:, F_VALID], "new_fix": flags[:, F_FIX], "compass_heading": out[:, M_COMPASS],
+            "new_compass": flags[:, F_CMP], "gyro_rate": out[:, M_GYRO:M_GYRO + 3], "new_gyro": flags[:, F_GYRO],
+            "time": t, "packed": out, "flags": flags}
 
 
 def _sog_cog(x: np.ndarray) -> np.ndarray:
