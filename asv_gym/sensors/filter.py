@@ -2,13 +2,14 @@
 
 State per vehicle (7): X = [x, y, psi, u, v, r, b_r] (NED position m, heading rad, body surge and
 sway m/s, yaw rate rad/s, gyro yaw-rate bias rad/s). Process model (constant body velocity and
-yaw rate, random-walk accelerations; Fossen 2021, "Handbook of Marine Craft Hydrodynamics and
-Motion Control", 2nd ed., sec. 13.2-13.3, the kinematic/"constant-velocity" observer models)::
+yaw rate, random-walk accelerations: the kinematic "constant-velocity" model of marine navigation
+filters, Fossen 2021, "Handbook of Marine Craft Hydrodynamics and Motion Control", 2nd ed.)::
 
     x' = u cos psi - v sin psi,  y' = u sin psi + v cos psi,  psi' = r,  u' = v' = r' = b_r' = 0 (+ noise)
 
 propagated by one explicit Euler step per control step (F = I + dt J, Q = diag(q) dt). Measurements,
-fused as sequential scalar updates (uncorrelated noises; Brown & Hwang, sec. 7.x "sequential processing"):
+fused as sequential scalar updates (exact for uncorrelated measurement noises; D. Simon,
+"Optimal State Estimation", 2006, sequential Kalman filtering):
 
 * gyro (each new sample): z = r + b_r,
 * compass (each new sample): z = psi(t - L_c) ~ psi - L_c r, innovation wrapped to (-pi, pi],

@@ -8,8 +8,8 @@ the whole batch; each vehicle's draws come from its own stream, so the result do
 the batch or the kernel.
 
 GPS error per axis (north, east), stepped exactly between fixes t_{k-1} -> t_k (dt = t_k - t_{k-1};
-first-order Gauss-Markov = Ornstein-Uhlenbeck, exact discretisation, e.g. Brown & Hwang,
-"Introduction to Random Signals and Applied Kalman Filtering", 4th ed., sec. 2.9 / 4.2)::
+first-order Gauss-Markov = Ornstein-Uhlenbeck, exact discretisation, as in Brown & Hwang,
+"Introduction to Random Signals and Applied Kalman Filtering")::
 
     b_k = exp(-dt / T) b_{k-1} + sigma_gm sqrt(1 - exp(-2 dt / T)) n_k,   n_k ~ N(0, 1)
     p_k = p_true(t_k - L) + b_k + sigma_w w_k
@@ -270,7 +270,8 @@ class SensorSuite:
         Keys: ``gps_position`` (N, 2) [north, east] m, ``sog_cog`` (N, 2) [speed over ground m/s,
         course over ground rad], ``gps_valid`` (N,) (a fix has arrived since reset), ``new_fix``
         (N,) (a fix arrived this step), ``compass_heading`` (N,), ``new_compass`` (N,),
-        ``gyro_rate`` (N, 3) [p, q, r] rad/s, ``new_gyro`` (N,), ``time`` (N,). With the perfect
+        ``gyro_rate`` (N, 3) [p, q, r] rad/s, ``new_gyro`` (N,), ``time`` (N,); the named arrays are views of
+        ``packed`` (N, 8) and ``flags`` (N, 4) (``M_*`` / ``F_*`` columns), which the filter reads. With the perfect
         (``"ideal"``) config the values are the truth, every mask True, plus ``state`` (N, 12), a copy
         of the true state.
         """

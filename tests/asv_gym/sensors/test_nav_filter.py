@@ -180,3 +180,19 @@ def test_rough_sea_truth_code_6():
     print(f"\ncode 6: position RMS raw GPS held {raw_rms:.3f} m, filter {fil_rms:.3f} m, "
           f"{int(np.sum(sim.status != 0))} vehicles flagged by the simulator")
     assert fil_rms < raw_rms
+
+
+def test_filter_compensates_gps_latency(straight_run):
+    # nearly noise-free GPS 0.5 s late: the raw fix lags 0.84 m behind a hull at 1.68 m/s; the filter's
+    # first-order compensation (z = p - L v_ned) removes the lag (a sign slip in it would double it)
+    from asv_gym.sensors import SensorConfig
+    truth, dt = straight_run
+    cfg = SensorConfig(gps_cep_m=0.05, gps_white_fraction=1.0, gps_latency_s=0.5, gps_rate_hz=5.0)
+    truth = truth[:400]
+    meas, est = _filter_run(truth, dt, cfg)
+    raw = np.stack([m["gps_position"] for m in meas])[100:] - truth[100:, :, 0:2]
+    fil = np.stack([e["position"] for e in est])[100:] - truth[100:, :, 0:2]
+    raw_rms, fil_rms = np.sqrt(np.mean(np.sum(raw ** 2, -1))), np.sqrt(np.mean(np.sum(fil ** 2, -1)))
+    print(f"\nlatency 0.5 s: raw RMS {raw_rms:.3f} m, filter RMS {fil_rms:.3f} m")
+    assert raw_rms > 0.7
+    assert fil_rms < 0.1
