@@ -279,9 +279,10 @@ class SensorSuite:
         if x.shape != (self.n, 12):
             raise ValueError(f"true_state has shape {x.shape}; expected ({self.n}, 12)")
         t = np.asarray(time_s, dtype=np.float64)
-        if t.shape not in ((), (self.n,)) or not np.all(np.isfinite(t)):
-            raise ValueError(f"time_s must be finite, a scalar or of shape ({self.n},); got shape {t.shape}")
-        t = np.broadcast_to(t, (self.n,))
+        if t.shape == ():
+            t = np.full(self.n, float(t))
+        if t.shape != (self.n,) or not math.isfinite(float(t.sum())):
+            raise ValueError(f"time_s must be finite, a scalar or of shape ({self.n},); got {time_s!r}")
         if self.config.perfect:
             ones = np.ones(self.n, dtype=np.bool_)
             x = x.copy()
