@@ -237,7 +237,6 @@ class NavigationFilter:
         self.fresh = np.ones(self.n, dtype=np.bool_)
         self.work = np.zeros((self.n, NX + 2, NX))
         self._kernel = _ekf_parallel if self.n >= PARALLEL_THRESHOLD else _ekf_serial
-        self._perfect_state = np.zeros((self.n, 12))
         gps_var = c.gps_sigma_m ** 2
         self.r_gps = gps_var
         self.r_vel = max(c.gps_velocity_noise_m_s, 1e-3) ** 2
@@ -268,7 +267,6 @@ class NavigationFilter:
                              f"r]; got shape {s.shape}")
         if not 0 <= i < self.n:
             raise ValueError(f"vehicle index {i!r} must be in [0, {self.n - 1}]")
-        self._perfect_state[i] = s
         self.x[i] = (s[0], s[1], math.atan2(math.sin(s[5]), math.cos(s[5])), s[6], s[7], s[11], 0.0)
         self.P[i] = np.diag(self.p0)
         self.est[i] = 0.0
