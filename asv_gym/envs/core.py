@@ -109,6 +109,8 @@ class TrackingConfig:
     wind_m_s: tuple[float, float] = (0.0, 0.0)
     wind_direction_rad: float | None = None
     actuator_faults: tuple[tuple[str, tuple[float, float]], ...] = ()
+    sensors: Any = None  # a SensorConfig, or None for the ideal (exact-state) observation
+    wind_from_sea: bool = False  # wind speed and direction follow each episode's sea (conditions)
     params: KayakParams = field(default_factory=KayakParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
 
@@ -177,7 +179,8 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                 reference_timing: str | None = None, wave_model: str = "spectral", n_wave_components: int = 32,
                 wave_spreading_s: float | None = DEFAULT_SPREADING_S, current_m_s: Any = 0.0,
                 current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
-                wind_direction_rad: float | None = None, actuator_faults: dict | None = None) -> TrackingConfig:
+                wind_direction_rad: float | None = None, actuator_faults: dict | None = None,
+                sensors: Any = "ideal", conditions: str | None = None) -> TrackingConfig:
     """Validate the env's keyword arguments: a bad value raises ValueError naming it, a wrong
     type (a bool or string for a number, a dict for ``params``) TypeError.
 
@@ -185,8 +188,20 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
     ``wave_spreading_s`` None is a long-crested sea (s = inf). ``current_m_s`` and ``wind_m_s``:
     a speed or a (low, high) range drawn per episode; their directions None are drawn per episode.
     ``actuator_faults``: None or a dict with keys of ``ACTUATOR_FAULTS``, each a value or a
-    (low, high) range drawn per episode.
+    (low, high) range drawn per episode. ``sensors``: a preset of ``asv_gym.sensors`` ("ideal",
+    "paper", "rtk") or a ``SensorConfig``. ``conditions``: a preset of ``CONDITIONS``; it sets
+    those of ``sensors``, ``current_m_s`` and ``wind_m_s`` that are left at their defaults.
     """
+    if conditions is not None:
+        if not isinstance(conditions, str) or conditions not in CONDITIONS:
+            raise ValueError(f"unknown conditions {conditions!r}; valid: {', '.join(map(repr, CONDITIONS))}")
+        preset = CONDITIONS[conditions]
+        if isinstance(sensors, str) and sensors == "ideal":
+            sensors = preset.get("sensors", sensors)
+        if not isinstance(current_m_s, (list, tuple)) and current_m_s == 0.0:
+            current_m_s = preset.get("current_m_s", current_m_s)
+        if not isinstance(wind_m_s, (list, tuple)) and wind_m_s == 0.0:
+            wind_m_s = preset.get("wind_m_s", wind_m_s)
     seas = _as_tuple(sea_state)
     if not seas:
         raise ValueError("sea_state: empty list; give a WMO code 0-6, 'paper' or 'paper_consistent'")
@@ -230,10 +245,17 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         raise ValueError(f"wave_spreading_s = {wave_spreading_s!r} must be a number >= 1 (cos-2s exponent) "
                          "or None (long-crested)")
     current = check_speed_range("current_m_s", current_m_s, MAX_CURRENT_M_S)
-    wind = check_speed_range("wind_m_s", wind_m_s, MAX_WIND_M_S)
+    wind = (0.0, 0.0) if isinstance(wind_m_s, str) else check_speed_range("wind_m_s", wind_m_s, MAX_WIND_M_S)
     current_direction_rad = check_wave_direction(current_direction_rad, "current_direction_rad")
     wind_direction_rad = check_wave_direction(wind_direction_rad, "wind_direction_rad")
     faults = check_actuator_faults(actuator_faults)
+    wind_from_sea = isinstance(wind_m_s, str)
+    if wind_from_sea and wind_m_s != "sea":
+        raise ValueError(f"wind_m_s = {wind_m_s!r}: a speed, a (low, high) range or 'sea' (from the sea state)")
+    from ..sensors import SENSOR_PRESETS, get_sensor_config
+
+    sensor_cfg = get_sensor_config(sensors)
+    sensor_cfg = None if sensor_cfg == SENSOR_PRESETS["ideal"] else sensor_cfg
     physics_dt = min(h, float(control_dt))  # a physics step never longer than the control step
     return TrackingConfig(
         sea_state=seas, trajectory=trajs, action_mode=action_mode, control_dt=float(control_dt),
@@ -242,7 +264,8 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         wave_direction_rad=wave_direction_rad, reference_timing=reference_timing, wave_model=wave_model,
         n_wave_components=int(n_wave_components), wave_spreading_s=float(spreading), current_m_s=current,
         current_direction_rad=current_direction_rad, wind_m_s=wind, wind_direction_rad=wind_direction_rad,
-        actuator_faults=faults, params=params if params is not None else KayakParams(),
+        actuator_faults=faults, sensors=sensor_cfg, wind_from_sea=wind_from_sea,
+        params=params if params is not None else KayakParams(),
         reward=reward if reward is not None else RewardWeights())
 
 
@@ -261,6 +284,25 @@ def check_speed_range(name: str, v: Any, hi: float) -> tuple[float, float]:
         return lo_, hi_
     x = check_range(name, v, 0.0, hi, " m/s")
     return x, x
+
+
+# named conditions: env kwargs a user gets with ``conditions=NAME`` (those left at their defaults)
+CONDITIONS: dict[str, dict[str, Any]] = {
+    "ideal": {},
+    # the paper's platform at sea (sec. II): NEO-7 GPS, HMC5883L compass, MPU-6050-class gyro, a coastal
+    # current of 0.1-0.3 m/s, the wind of a fully developed sea (``wind_m_s="sea"``)
+    "paper_platform": {"sensors": "paper", "current_m_s": (0.1, 0.3), "wind_m_s": "sea"},
+}
+WINDAGE_HEIGHT_M = 0.5  # height of the kayak's windage centre above the water, estimate
+
+
+def wind_of_the_sea(hs_m: float) -> float:
+    """Mean wind at the windage height of a fully developed Pierson-Moskowitz sea of significant
+    height Hs: U19.5 = sqrt(g Hs / 0.21) (Hs = 0.21 U19.5^2 / g, physics.md sec. 3c), brought down to
+    WINDAGE_HEIGHT_M with the 1/7 power law of the marine surface layer (m/s)."""
+    if hs_m <= 0.0:
+        return 0.0
+    return math.sqrt(9.81 * hs_m / 0.21) * (WINDAGE_HEIGHT_M / 19.5) ** (1.0 / 7.0)
 
 
 # actuator faults: (valid range, unit); a steering offset of either sign, a deadband, a thrust loss
@@ -534,6 +576,16 @@ class TrackingCore:
             "wind_direction_rad": np.zeros(self.n), "steering_offset_rad": np.zeros(self.n),
             "deadband_rad": np.zeros(self.n), "thrust_loss": np.zeros(self.n)}
         self.trajectory_names: list[str] = [""] * self.n
+        self.suite = self.nav = None
+        self.measurements: dict[str, np.ndarray] | None = None
+        self.estimate: dict[str, np.ndarray] | None = None
+        if config.sensors is not None:
+            from ..sensors import NavigationFilter, SensorSuite
+
+            self.suite = SensorSuite(self.n, config.sensors, config.control_dt)
+            self.nav = NavigationFilter(self.n, self.suite.config, config.control_dt)
+            self._shadow = np.zeros_like(self.sim.buf)
+            self._shadow_terminated = np.zeros(self.n, dtype=np.bool_)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # pickle (and deepcopy) turn every view into the simulator's buffer into an
@@ -624,6 +676,9 @@ class TrackingCore:
                       "wind_m_s": w_lo + (w_hi - w_lo) * u[2],
                       "wind_direction_rad": (cfg.wind_direction_rad if cfg.wind_direction_rad is not None
                                              else math.pi * (2.0 * u[3] - 1.0))}
+        if cfg.wind_from_sea:  # the wind that raised this sea, blowing the way the waves travel
+            env_values["wind_m_s"] = wind_of_the_sea(sea.hs_m)
+            env_values["wind_direction_rad"] = math.atan2(-math.sin(sea.direction_rad), -math.cos(sea.direction_rad))
         self.sim.set_current_and_wind(i, env_values["current_m_s"], env_values["current_direction_rad"],
                                       env_values["wind_m_s"], env_values["wind_direction_rad"])
         for k, v in env_values.items():
@@ -636,6 +691,9 @@ class TrackingCore:
         self.sim.set_actuator_faults(i, drawn["steering_offset_rad"], drawn["deadband_rad"], drawn["thrust_loss"])
         for k, v in drawn.items():
             self.sea_arrays[k][i] = v
+        if self.suite is not None:  # sensors draw last of all; the filter starts at the known pose
+            self.suite.reset(i, rng)
+            self.nav.reset(i, self.sim.state[i].copy())
         self.trajectory_names[i] = traj_name
 
     # ------------------------------------------------------------------ step
@@ -655,8 +713,24 @@ class TrackingCore:
             row[C_CMD + 1] = 0.5 * (min(1.0, max(-1.0, a[1])) + 1.0)
 
     def advance(self) -> None:
-        """One control step of every vehicle in one compiled call."""
+        """One control step of every vehicle in one compiled call (plus, in sensor mode, the
+        measurements, the navigation filter and the observation from its estimate)."""
         self._step_kernel(*self._step_args)
+        if self.suite is not None:
+            self._observe_estimate()
+
+    def _observe_estimate(self) -> None:
+        """Sensor mode: the observation is rebuilt from the navigation filter's estimate, in the
+        same layout (``decode_observation`` unchanged); info, reward and termination keep the
+        truth from the fused kernel. The reference point is the true state's (hull timing)."""
+        from ..sensors import estimated_state
+
+        self.measurements = self.suite.measure(self.sim.state, self.t)
+        self.estimate = self.nav.update(self.measurements)
+        sh = self._shadow
+        sh[:] = self.sim.buf
+        sh[:, C_STATE:C_STATE + 12] = estimated_state(self.estimate)
+        self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
     def observe(self) -> None:
         self._observe_kernel(self.sim.buf, self.sim.status, self.terminated, self.obs, self.ref, self.consts)
@@ -677,11 +751,20 @@ class TrackingCore:
     def step_info(self, i: int) -> dict[str, Any]:
         f = self.info[i].copy()
         v = f.tolist()
-        return {"tracking_error": v[I_TRACK], "cross_track_error": v[I_CROSS], "along_track_error": v[I_ALONG],
-                "heading_error": v[I_HEAD], "rudder_angle": v[I_ALPHA], "wave_elevation": v[I_ELEV],
-                "speed": v[I_SPEED], "thrust_fraction": v[I_THRUST], "position": f[I_X:I_Z + 1],
-                "euler": f[I_PHI:I_PSI + 1], "reference_position": f[I_REFX:I_REFY + 1],
-                "time": v[I_TIME], "status": int(v[I_STATUS])}
+        out = {"tracking_error": v[I_TRACK], "cross_track_error": v[I_CROSS], "along_track_error": v[I_ALONG],
+               "heading_error": v[I_HEAD], "rudder_angle": v[I_ALPHA], "wave_elevation": v[I_ELEV],
+               "speed": v[I_SPEED], "thrust_fraction": v[I_THRUST], "position": f[I_X:I_Z + 1],
+               "euler": f[I_PHI:I_PSI + 1], "reference_position": f[I_REFX:I_REFY + 1],
+               "time": v[I_TIME], "status": int(v[I_STATUS])}
+        if self.measurements is not None:
+            out.update(self._sensor_info(i))
+        return out
+
+    def _sensor_info(self, i: int | slice) -> dict[str, Any]:
+        m, e = self.measurements, self.estimate
+        return {"gps_position": m["gps_position"][i].copy(), "compass_heading": np.copy(m["compass_heading"][i]),
+                "gyro_rate": m["gyro_rate"][i].copy(), "estimated_position": e["position"][i].copy(),
+                "estimated_heading": np.copy(e["heading"][i])}
 
     def batch_info(self) -> dict[str, Any]:
         f = self.info.copy()
@@ -690,7 +773,8 @@ class TrackingCore:
                 "rudder_angle": f[:, I_ALPHA], "wave_elevation": f[:, I_ELEV], "speed": f[:, I_SPEED],
                 "thrust_fraction": f[:, I_THRUST], "position": f[:, I_X:I_Z + 1], "euler": f[:, I_PHI:I_PSI + 1],
                 "reference_position": f[:, I_REFX:I_REFY + 1], "time": f[:, I_TIME],
-                "status": self.sim.status.astype(np.int64)}
+                "status": self.sim.status.astype(np.int64),
+                **(self._sensor_info(slice(None)) if self.measurements is not None else {})}
 
 
 def validate_actions(actions: Any, shape: Sequence[int]) -> np.ndarray:
