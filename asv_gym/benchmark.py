@@ -6,7 +6,9 @@ the native vector env at N = 1, 64 and 1024 (``gym.make_vec``, vector entry poin
 vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 (keys
 ``kernel_1``, ``kernel_1024``), each the median of R timed runs. These use the default spectral
 sea (32 components, sea state 3); the ``*_filter`` rows repeat the single env, the vector env at
-N = 1024 and the kernel at N = 1024 with the paper's eq. 10 (``wave_model="filter"``). Actions are zero (steering
+N = 1024 and the kernel at N = 1024 with the paper's eq. 10 (``wave_model="filter"``), and
+``vector_1024_paper_platform`` the vector env with ``conditions="paper_platform"`` (sensors,
+navigation filter, current and wind on). Actions are zero (steering
 centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
 env by its NEXT_STEP autoreset), so reset costs are included.
 
@@ -131,6 +133,9 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
     benches["single_filter"] = lambda: _single_rate(single_f, seconds)
     benches["vector_1024_filter"] = lambda: _vector_rate(venv_f, seconds)
     benches["kernel_1024_filter"] = lambda: _kernel_rate(1024, seconds, "filter")
+    venv_pp = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point",
+                           conditions="paper_platform")
+    benches["vector_1024_paper_platform"] = lambda: _vector_rate(venv_pp, seconds)
     samples: dict[str, list[float]] = {k: [] for k in benches}
     loaded: dict[str, list[float]] = {k: [] for k in benches}
     for _ in range(repeats):
@@ -149,7 +154,8 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
 LABELS = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v1 (gym.make)",
           "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024",
           "single_filter": "eq. 10 filter: gym.make", "vector_1024_filter": "eq. 10 filter: vector 1024",
-          "kernel_1024_filter": "eq. 10 filter: kernel 1024"}
+          "kernel_1024_filter": "eq. 10 filter: kernel 1024",
+          "vector_1024_paper_platform": "paper_platform: vector 1024"}
 
 
 def _label(k: str) -> str:

@@ -43,14 +43,16 @@ def steady_state_rms(cross: np.ndarray, time: np.ndarray, settle_s: float) -> np
 
 
 def sea_response(policy: str, sea_states: Sequence[Any], directions: Sequence[str], episodes: int,
-                 settle_s: float = 30.0, episode_s: float = 120.0, wave_model: str = "spectral") -> dict[str, Any]:
+                 settle_s: float = 30.0, episode_s: float = 120.0, wave_model: str = "spectral",
+                 conditions: str = "ideal") -> dict[str, Any]:
     """{'rows': [{sea, direction, mean, ci, terminated}], ...} for one policy."""
     spec = resolve_policy(policy)
     seeds = test_seeds(episodes)
     rows = []
     for sea in sea_states:
         for d in directions:
-            kwargs = dict(spec.env_kwargs, wave_model=wave_model, wave_direction_rad=math.radians(DIRECTIONS_DEG[d]))
+            kwargs = dict(spec.env_kwargs, wave_model=wave_model, wave_direction_rad=math.radians(DIRECTIONS_DEG[d]),
+                          conditions=conditions)
             env = make_env(episodes, sea, "line", episode_s, **kwargs)
             ro = run_episodes(env, spec.build(env), seeds)
             env.close()
@@ -59,7 +61,7 @@ def sea_response(policy: str, sea_states: Sequence[Any], directions: Sequence[st
             rows.append({"sea": sea, "direction": d, "mean": float(np.nanmean(r)), "ci": [lo, hi],
                          "terminated": int(ro.terminated.sum())})
     return {"policy": policy, "episodes": episodes, "settle_s": settle_s, "episode_s": episode_s,
-            "wave_model": wave_model, "seeds": seeds, "rows": rows}
+            "wave_model": wave_model, "conditions": conditions, "seeds": seeds, "rows": rows}
 
 
 def markdown_table(res: dict[str, Any]) -> str:
@@ -90,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=10, help="held-out test episodes per cell")
     p.add_argument("--settle-s", type=float, default=30.0, help="steady state starts after this time (s)")
     p.add_argument("--wave-model", choices=("spectral", "filter"), default="spectral")
+    p.add_argument("--conditions", choices=("ideal", "paper_platform"), default="ideal",
+                   help="named conditions (paper_platform: the paper's sensors, current and wind; the metric stays "
+                        "the true cross-track error)")
     p.add_argument("--json", metavar="FILE", help="also write the numbers to FILE (atomically)")
     a = p.parse_args(argv)
     if a.episodes < 2:
@@ -100,12 +105,13 @@ def main(argv: list[str] | None = None) -> int:
         from asv_gym.physics.sea.states import get_sea_state
         for s in a.sea_states:
             get_sea_state(s)
-        res = sea_response(a.policy, a.sea_states, a.directions, a.episodes, a.settle_s, wave_model=a.wave_model)
+        res = sea_response(a.policy, a.sea_states, a.directions, a.episodes, a.settle_s, wave_model=a.wave_model,
+                           conditions=a.conditions)
     except (ValueError, PolicyError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     print(f"{a.policy}: steady-state cross-track RMS (m) after {a.settle_s:g} s on the line, "
-          f"{a.episodes} test episodes per cell, mean [95 % CI], {a.wave_model} sea")
+          f"{a.episodes} test episodes per cell, mean [95 % CI], {a.wave_model} sea, conditions {a.conditions}")
     print(markdown_table(res))
     if a.json:
         out = Path(a.json)

@@ -79,3 +79,19 @@ def test_wind_of_a_fully_developed_sea():
 def test_bad_conditions_and_sensors(kwargs, pattern):
     with pytest.raises(ValueError, match=pattern):
         ASVTrackingEnv(**kwargs)
+
+
+def test_a_million_steps_in_code_6_with_every_disturbance_on_stay_finite():
+    """10^6 vehicle-steps (1000 x 1000) of random steering in sea state 6 with the paper's sensors,
+    current, wind and actuator faults: the observation, the estimate and the state stay finite."""
+    n = 1000
+    venv = ASVTrackingVectorEnv(n, sea_state=6, conditions="paper_platform", wind_m_s=(5.0, 15.0),
+                                actuator_faults={"steering_offset_rad": (-0.05, 0.05), "deadband_rad": 0.01,
+                                                 "thrust_loss": (0.0, 0.3)})
+    venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for k in range(1000):
+        a = rng.uniform(-1, 1, (n, 1)).astype(np.float32) if k % 10 == 0 else a  # noqa: F821
+        obs, _, _, _, info = venv.step(a)
+        assert np.isfinite(obs).all()
+    assert np.isfinite(info["estimated_position"]).all() and np.isfinite(venv.core.sim.state).all()
