@@ -6,13 +6,13 @@ lateral deviation from the line (``cross_track_error``). Measured with these see
 (``python -m baselines.paper``, v1: spectral sea with first-order loads in all six DOF):
 
 * calm: |e| < 1 m for good from 11.7 s; 89.8 % of all samples within 0.5 m;
-* ``paper_consistent``: first |e| < 1 m by 12.4 s at the latest; after 30 s 97.9 % of the
-  samples below 1 m (worst seed 92.7 %, largest excursion 2.7 m); 77.5 % of all samples within
-  0.5 m (worst seed 60 %): "most errors below half a meter" holds;
+* ``paper_consistent``: first |e| < 1 m by 12.3 s at the latest; after 30 s 98.1 % of the
+  samples below 1 m (worst seed 92.2 %, largest excursion 2.6 m); 78.8 % of all samples within
+  0.5 m (worst seed 59.5 %): "most errors below half a meter" holds;
 * literal ``paper`` sea (Hs 0.8 m at 0.5 Hz, nearly breaking, 6 m waves on a 3.7 m waterline):
-  first |e| < 1 m by 21.9 s, but the sway and yaw wave loads exceed what the rudder can hold:
-  after 30 s only 56 % of the samples are below 1 m (RMS 3.7 m, excursions to 23 m) and 31.5 %
-  of all samples within 0.5 m: the paper's claim does **not** hold in the literal reading.
+  first |e| < 1 m by 16.2 s, but the sway and yaw wave loads exceed what the rudder can hold:
+  after 30 s only 56.7 % of the samples are below 1 m (RMS 2.5 m, excursions to 11.6 m) and
+  30.5 % of all samples within 0.5 m: the paper's claim does **not** hold in the literal reading.
 
 Bounds are the measured values with a margin of about 10 % (seeded, so they are stable).
 """
@@ -38,11 +38,11 @@ def test_paper_consistent_sea_mostly_stays_below_1m(paper_runs):
     res = paper_runs["paper_consistent"]
     m = res["metrics"]
     assert not res["terminated"].any()
-    assert np.all(m["first_below_1m_s"] <= 14.0), m["first_below_1m_s"]  # measured max 12.4 s
+    assert np.all(m["first_below_1m_s"] <= 14.0), m["first_below_1m_s"]  # measured max 12.3 s
     late = np.abs(res["cross_track_error"][res["time"] >= 30.0])
-    assert (late < 1.0).mean() > 0.95  # measured 0.979
-    assert np.all((late < 1.0).mean(axis=0) > 0.85)  # worst seed 0.927
-    assert late.max() < 4.0  # 2.7 m
+    assert (late < 1.0).mean() > 0.95  # measured 0.981
+    assert np.all((late < 1.0).mean(axis=0) > 0.85)  # worst seed 0.922
+    assert late.max() < 4.0  # 2.6 m
 
 
 def test_most_errors_below_half_a_meter_where_the_sea_is_physical(paper_runs):
@@ -50,8 +50,8 @@ def test_most_errors_below_half_a_meter_where_the_sea_is_physical(paper_runs):
     the paper_consistent sea."""
     assert paper_runs[0]["metrics"]["pooled_frac_within_0p5"] > 0.85
     m = paper_runs["paper_consistent"]["metrics"]
-    assert m["pooled_frac_within_0p5"] > 0.7  # measured 0.775
-    assert np.all(m["frac_within_0p5"] > 0.5), m["frac_within_0p5"]  # worst seed 0.601
+    assert m["pooled_frac_within_0p5"] > 0.7  # measured 0.788
+    assert np.all(m["frac_within_0p5"] > 0.5), m["frac_within_0p5"]  # worst seed 0.595
 
 
 def test_literal_paper_sea_defeats_the_claim(paper_runs):
@@ -60,10 +60,10 @@ def test_literal_paper_sea_defeats_the_claim(paper_runs):
     res = paper_runs["paper"]
     m = res["metrics"]
     assert not res["terminated"].any()
-    assert np.all(m["first_below_1m_s"] <= 25.0), m["first_below_1m_s"]  # measured max 21.9 s
-    assert 0.25 < m["pooled_frac_within_0p5"] < 0.40  # measured 0.315
+    assert np.all(m["first_below_1m_s"] <= 20.0), m["first_below_1m_s"]  # measured max 16.2 s
+    assert 0.25 < m["pooled_frac_within_0p5"] < 0.40  # measured 0.305
     late = np.abs(res["cross_track_error"][res["time"] >= 30.0])
-    assert 0.45 < (late < 1.0).mean() < 0.70  # measured 0.563
+    assert 0.45 < (late < 1.0).mean() < 0.70  # measured 0.567
 
 
 def test_paper_cli_writes_figures(tmp_path):
