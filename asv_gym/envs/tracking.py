@@ -118,6 +118,17 @@ class ASVTrackingEnv(gym.Env):
       the water; the wind on the hull's windage (``physics/sea/current.py``, ``physics/wind.py``).
     * ``actuator_faults``: None or a dict with ``steering_offset_rad`` (+/-0.2), ``deadband_rad``
       (0-0.1) and ``thrust_loss`` (0-0.9), each a value or a (low, high) range per episode.
+    * ``sensors``: ``"ideal"`` (default: the observation is built from the exact state),
+      ``"paper"`` (the paper's platform: u-blox NEO-7 GPS 2.5 m CEP, HMC5883L compass with its
+      tilt error, MPU-6050-class gyro), ``"rtk"`` or an ``asv_gym.sensors.SensorConfig``. With
+      sensors the observation (same layout) is built from a navigation filter's estimate (an
+      EKF fusing GPS, compass and gyro); ``info`` keeps the *true* errors and state and adds
+      ``gps_position``, ``compass_heading``, ``gyro_rate``, ``estimated_position`` and
+      ``estimated_heading``.
+    * ``conditions``: ``"ideal"`` or ``"paper_platform"`` (the paper's sensors, a 0.1-0.3 m/s
+      coastal current, and ``wind_m_s="sea"``: the wind of a fully developed sea of the drawn
+      Hs, blowing the way the waves travel); it sets those of ``sensors``, ``current_m_s`` and
+      ``wind_m_s`` left at their defaults.
     * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
 
     ## Version History
@@ -129,7 +140,8 @@ class ASVTrackingEnv(gym.Env):
       over-excitation fixed; added-mass Coriolis and viscous damping act on the velocity
       relative to the water; roll restoring follows the hull's GZ curve; the mean drift uses
       the irregular-sea amplitude convention; optional ocean current and gusty wind; the
-      propeller's advance speed is the surge speed through the water. v0 is removed: its dynamics cannot be kept bit for
+      propeller's advance speed is the surge speed through the water; actuator faults; sensors
+      with a navigation filter and named conditions. v0 is removed: its dynamics cannot be kept bit for
       bit beside these changes.
     * v0: Initial version (eq. 10 waves with heave, roll and pitch loads only).
     """
