@@ -1,0 +1,84 @@
+"""The reward against the formula documented in ``RewardWeights`` and README, computed by hand.
+
+r = exp(-(e / scale)^2) - distance * min(e, max_distance) / 10 - effort * (alpha / alpha_max)^2
+    - rate * (d_alpha / (rate_max dt))^2
+The reward does not feed back into the physics, so two envs that differ only in their weights
+follow the same trajectory and the reward difference isolates one term (its sign included).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from asv_gym import ASVTrackingEnv
+from asv_gym.envs.core import RewardWeights
+
+AMAX = math.radians(35.0)  # KayakParams.max_steering_angle_rad
+STEP_MAX = math.radians(60.0) * 0.1  # max_steering_rate_rad_s * control_dt: largest rudder change per step
+# full left to full right and back; the rate limit makes several steps saturate at 1 rate unit
+ACTIONS = [1.0] * 7 + [-1.0, 0.3, 0.0]
+
+
+def _rollout(weights: RewardWeights, max_distance_m: float = 50.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    env = ASVTrackingEnv(sea_state=0, episode_s=10.0, reward=weights, max_distance_m=max_distance_m)
+    _, info = env.reset(seed=0)
+    rewards, errors, alphas = [], [], [info["rudder_angle"]]
+    for a in ACTIONS:
+        _, r, _, _, info = env.step(np.array([a], np.float32))
+        rewards.append(r)
+        errors.append(info["tracking_error"])
+        alphas.append(info["rudder_angle"])
+    return np.array(rewards), np.array(errors), np.array(alphas)
+
+
+def test_reward_is_the_documented_formula_of_the_info_values():
+    r, e, alpha = _rollout(RewardWeights())
+    da = np.diff(alpha) / STEP_MAX
+    expected = np.exp(-(e / 2.0) ** 2) - 0.1 * np.minimum(e, 50.0) / 10.0 - 0.02 * (alpha[1:] / AMAX) ** 2 - 0.05 * da**2
+    np.testing.assert_allclose(r, expected, rtol=0, atol=1e-12)  # same float64 arithmetic: rounding only
+    # the rollout exercises every term: saturated rate, saturated angle at zero rate, and a reversal
+    assert np.isclose(np.abs(da), 1.0).sum() >= 5 and np.isclose(np.abs(alpha[1:]), AMAX).any()
+    assert (np.abs(da) < 1e-9).any() and e.min() > 1.0
+
+
+def test_one_hand_computed_step():
+    # step 7: rudder held at +35 deg (d_alpha = 0), e = 4.42619 m (seed 0):
+    # exp(-(4.42619/2)^2) = exp(-4.89778) = 0.0074631; - 0.1 * 4.42619 / 10 = -0.0442619; - 0.02 * 1 = -0.02
+    r, e, alpha = _rollout(RewardWeights())
+    assert alpha[7] == pytest.approx(AMAX) and alpha[6] == pytest.approx(AMAX)
+    assert e[6] == pytest.approx(4.42619, abs=1e-5)
+    assert r[6] == pytest.approx(0.0074631 - 0.0442619 - 0.02, abs=2e-7)
+
+
+@pytest.mark.parametrize("term", ["effort", "rate", "distance"])
+def test_each_penalty_term_has_the_documented_sign_and_size(term):
+    zero = {"effort": 0.0, "rate": 0.0, "distance": 0.0}
+    r0, e, alpha = _rollout(RewardWeights(**zero))
+    r1, e1, _ = _rollout(RewardWeights(**{**zero, term: 1.0}))
+    np.testing.assert_array_equal(e, e1)  # the weights do not change the motion
+    penalty = {"effort": (alpha[1:] / AMAX) ** 2, "rate": (np.diff(alpha) / STEP_MAX) ** 2,
+               "distance": np.minimum(e, 50.0) / 10.0}[term]
+    assert penalty.max() > 0.4  # the term is active in this rollout
+    np.testing.assert_allclose(r1 - r0, -penalty, rtol=0, atol=1e-12)
+
+
+def test_distance_term_saturates_at_max_distance():
+    # with max_distance 3 m below the ~4.4 m error the distance penalty is capped at 3 / 10
+    # (the env terminates the episode on the first step beyond max_distance, so only one step is seen)
+    env = ASVTrackingEnv(sea_state=0, episode_s=10.0, reward=RewardWeights(scale_m=2.0, effort=0.0, rate=0.0,
+                                                                           distance=1.0), max_distance_m=3.0)
+    env.reset(seed=0)
+    _, r, terminated, _, info = env.step(np.zeros(1, np.float32))
+    e = info["tracking_error"]
+    assert e > 3.0 and terminated
+    assert r == pytest.approx(math.exp(-(e / 2.0) ** 2) - 3.0 / 10.0, abs=1e-12)
+
+
+def test_tracking_term_is_a_gaussian_of_the_documented_scale():
+    r2, e, _ = _rollout(RewardWeights(scale_m=2.0, effort=0.0, rate=0.0, distance=0.0))
+    r5, _, _ = _rollout(RewardWeights(scale_m=5.0, effort=0.0, rate=0.0, distance=0.0))
+    np.testing.assert_allclose(r2, np.exp(-(e / 2.0) ** 2), rtol=1e-12)
+    np.testing.assert_allclose(r5, np.exp(-(e / 5.0) ** 2), rtol=1e-12)
