@@ -69,6 +69,60 @@ def test_iqm() -> None:
     assert M.iqm([1.0, 2.0, 3.0, 4.0, 100.0, 5.0, 6.0, 7.0]) == pytest.approx(4.5)  # robust to the outlier
 
 
+def test_iqm_of_asymmetric_samples_trims_a_quarter_at_each_end() -> None:
+    from scipy import stats
+
+    x = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0]  # skewed: trimming 1/8 (20 %) would give 126 / 6 = 21
+    assert M.iqm(x) == pytest.approx((4 + 8 + 16 + 32) / 4)  # the middle four of eight: 15
+    y = np.random.default_rng(2).lognormal(0.0, 1.5, 101)  # skewed, odd size: 25 cut at each end
+    srt = np.sort(y)
+    assert M.iqm(y) == pytest.approx(srt[25:76].mean(), rel=1e-12)
+    assert M.iqm(y) == pytest.approx(stats.trim_mean(y, 0.25), rel=1e-12)
+    assert abs(M.iqm(y) - stats.trim_mean(y, 0.2)) > 0.1  # 1.082 vs 1.200: the test can tell 25 % from 20 %
+    # along an axis: one IQM per row
+    np.testing.assert_allclose(M.iqm(np.array([x, x[::-1]])), [15.0, 15.0])
+
+
+def test_p_beats_on_a_hand_built_paired_case() -> None:
+    # controller a has the lower error on 6 of 10 episodes, ties on 2, loses 2: (6 + 2 / 2) / 10 = 0.7
+    a = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 5.0, 5.0]
+    b = [2.0, 3.0, 4.0, 1.5, 9.0, 1.1, 2.0, 2.0, 4.0, 0.0]
+    assert M.p_beats(a, b) == pytest.approx(0.7)
+    assert M.p_beats(a, b) + M.p_beats(b, a) == pytest.approx(1.0)  # ties split evenly
+    # paired, not pooled: every a beats its own b though the pooled samples overlap
+    assert M.p_beats([1.0, 5.0, 9.0], [2.0, 6.0, 10.0]) == 1.0
+
+
+@pytest.mark.parametrize("confidence,lo,hi", [(0.95, 0.93, 0.97), (0.80, 0.75, 0.85)])
+def test_bootstrap_ci_covers_the_true_mean_at_the_requested_rate(confidence, lo, hi) -> None:
+    # 400 seeded samples of N(1, 2^2), n = 30. Binomial sd of a coverage of 400 trials is
+    # sqrt(0.95 * 0.05 / 400) = 0.011 (0.020 at 0.80): the bounds are ~2 sd around the nominal
+    # level; the percentile bootstrap undercovers slightly at n = 30 (measured 0.945 at 0.95,
+    # 0.9125 if the level were stuck at 0.9, 0.7900 at 0.80).
+    hits = 0
+    for s in range(400):
+        x = np.random.default_rng(1000 + s).normal(1.0, 2.0, 30)
+        a, b = M.bootstrap_ci(x, confidence=confidence, n_resamples=2000, seed=s)
+        hits += a <= 1.0 <= b
+    assert lo <= hits / 400 <= hi
+
+
+def test_bootstrap_ci_width_follows_the_normal_quantiles() -> None:
+    # mean of n = 200 normal samples: the bootstrap distribution is ~ N(mean, s^2 / n), so the
+    # width at level c is ~ 2 z_{(1+c)/2} s / sqrt(n) and widths scale as the z ratio
+    # (z_0.995 / z_0.95 = 2.5758 / 1.6449 = 1.566; measured 1.587). Tolerances 4 % absolute and
+    # 3 % on the ratio: the Monte-Carlo error of a 9999-resample tail quantile is ~1-2 %.
+    x = np.random.default_rng(5).normal(0.0, 1.0, 200)
+    width = {c: np.diff(M.bootstrap_ci(x, confidence=c))[0] for c in (0.5, 0.9, 0.95, 0.99)}
+    se = x.std() / math.sqrt(200)
+    for c, z in ((0.5, 0.67449), (0.9, 1.64485), (0.95, 1.95996), (0.99, 2.57583)):
+        assert width[c] == pytest.approx(2 * z * se, rel=0.04), c
+    assert width[0.99] / width[0.9] == pytest.approx(2.57583 / 1.64485, rel=0.03)
+    slo, shi = M.stratified_bootstrap_ci([x[:100], x[100:]], lambda v, axis=-1: np.mean(v, axis=axis),
+                                         confidence=0.99)
+    assert shi - slo == pytest.approx(2 * 2.57583 * se, rel=0.05)  # the stratified CI honours the level too
+
+
 def test_bootstrap_ci() -> None:
     rng = np.random.default_rng(1)
     x = rng.normal(2.0, 1.0, 40)
