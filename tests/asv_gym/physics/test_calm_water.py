@@ -8,9 +8,9 @@ Measured with the default KayakParams (printed by the tests, ``pytest -s``):
 * free decays (damped periods, zero crossings, vs the analytic
   2 pi sqrt(M_ii / G_ii) / sqrt(1 - zeta^2)): heave 0.504 s (0.504), roll 0.675 s (0.675),
   pitch 0.556 s (0.556);
-* steady turning circle at thrust 0.5 and the full 35 deg steering: diameter 15.1 m
-  (3.7 hull lengths), yaw rate -0.198 rad/s, speed 1.50 m/s; at full thrust 14.6 m; at
-  thrust 0.5 and 0.2 rad steering 30.1 m.
+* steady turning circle at thrust 0.5 and the full 35 deg steering: diameter 12.86 m
+  (3.2 hull lengths), yaw rate -0.2356 rad/s, speed 1.515 m/s; at full thrust 12.71 m; at
+  thrust 0.5 and 0.2 rad steering 25.67 m.
 """
 
 from __future__ import annotations
@@ -185,6 +185,12 @@ def test_constant_steering_gives_a_steady_turn(turning_runs, params):
         assert 5.0 < d < 60.0
         assert abs(traj[-1, i, 3]) < 1e-12  # thrust and hull loads act at the CG height: no heel
     amax_half, _, small_half, amax_full = diam
+    # Measured diameters, pinned to 1 %: the calm-water run is deterministic, so only a model
+    # change moves them. yaw_quadratic_factor x1.1 (x0.9) moves them by +3.7 % (-3.8 %):
+    # 13.34 / 26.47 / 13.20 m (12.37 / 24.83 / 12.21 m), well outside the margin.
+    assert amax_half == pytest.approx(12.86, rel=0.01)
+    assert small_half == pytest.approx(25.67, rel=0.01)
+    assert amax_full == pytest.approx(12.71, rel=0.01)
     assert diam[0] == pytest.approx(diam[1], rel=1e-9)  # port and starboard turns mirror
     assert small_half > 1.5 * amax_half  # less steering, wider circle
     assert 2 * params.length_m < amax_half < 8 * params.length_m
