@@ -154,8 +154,10 @@ def test_same_seed_same_sea():
 
 def test_damping_ratio_fits():
     """Eq. 10's lambda fitted to the spectra: ~0.26 (modified PM), ~0.10 (JONSWAP 3.3)."""
-    assert fit_damping_ratio("mpm") == pytest.approx(0.257, abs=0.003)
-    assert fit_damping_ratio("jonswap") == pytest.approx(0.102, abs=0.003)
+    # measured 0.25710 / 0.10172; the fit is deterministic (xatol 1e-6): 5e-4 leaves room for
+    # optimiser round-off only, a 10 % change of lambda or of the spectrum's shape exceeds it
+    assert fit_damping_ratio("mpm") == pytest.approx(0.2571, abs=5e-4)
+    assert fit_damping_ratio("jonswap") == pytest.approx(0.1017, abs=5e-4)
     with pytest.raises(ValueError, match="mpm"):
         fit_damping_ratio("bretschneider")
 
@@ -236,3 +238,24 @@ def test_significant_height_holds_for_moving_hulls(wave_model):
     ratio = 4 * math.sqrt(float(np.mean(elev.var(axis=0) / hs**2)))
     assert ratio == pytest.approx(1.0, abs=0.05)
     assert np.all(sim.status == 0)
+
+
+@pytest.mark.parametrize("lam,wh", [(0.257, 0.05), (0.102, 0.3), (0.6, 1.7)])
+def test_filter_transition_is_the_matrix_exponential_of_eq_10(lam, wh):
+    """The closed-form step equals scipy's expm of the normalised eq.-10 system
+    z_dot = w [[0, 1], [-1, -2 lambda]] z over one step (w h folded into ``wh``), and its noise
+    keeps the variance m0 stationary: Phi m0 I Phi^T + L L^T = m0 I. Independent of any
+    sampling noise, so a 10 % change of lambda in the step (Phi changes by ~1e-3 or more) fails it."""
+    from scipy.linalg import expm
+
+    from asv_gym.physics.sea.filter import wave_filter_coefficients
+    from asv_gym.physics.sea.layout import N_SEA, S_LAMBDA, S_M0
+
+    m0 = 0.09
+    sea = np.zeros(N_SEA)
+    sea[S_LAMBDA], sea[S_M0] = lam, m0
+    f11, f12, f21, f22, l11, l21, l22 = wave_filter_coefficients(sea, wh)
+    phi = np.array([[f11, f12], [f21, f22]])
+    np.testing.assert_allclose(phi, expm(wh * np.array([[0.0, 1.0], [-1.0, -2.0 * lam]])), rtol=0, atol=1e-13)
+    chol = np.array([[l11, 0.0], [l21, l22]])
+    np.testing.assert_allclose(phi @ phi.T * m0 + chol @ chol.T, m0 * np.eye(2), rtol=0, atol=1e-15)
