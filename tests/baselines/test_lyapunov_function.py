@@ -84,3 +84,23 @@ def test_design_gives_the_documented_gains_and_a_triple_pole():
     assert (g.k[2], g.b[2], g.a_p, g.a_d) == pytest.approx((35.8, 149.0, 0.191, 0.502), abs=5e-3, rel=2e-3)
     d = LyapunovGains()
     assert (d.k[2], d.b[2], d.a_p, d.a_d) == pytest.approx((g.k[2], g.b[2], g.a_p, g.a_d), rel=3e-3)
+
+
+def test_coriolis_compensation_cancels_the_yaw_row_of_omega_x_M_omega():
+    """The hull's yaw equation M66 r_dot + (omega x M omega)_z = N has (omega x M omega)_z =
+    p M55 q - q M44 p = (M55 - M44) p q (Euler's rotation equations for a diagonal M; rigid body and
+    added mass together). The controller adds it to its moment. By hand, with the default
+    M44 = 5.27967, M55 = 193.36760 kg m^2 (KayakParams.mass_matrix_diag) and p = 0.2,
+    q = -0.1 rad/s: (193.36760 - 5.27967) * 0.2 * (-0.1) = -3.761759 N m."""
+    from asv_gym.physics import KayakParams
+
+    env = asv_gym.ASVTrackingVectorEnv(num_envs=1, sea_state=0)
+    m44, m55 = KayakParams().mass_matrix_diag[[3, 4]]
+    assert (m44, m55) == pytest.approx((5.27967, 193.36760), abs=1e-5)  # the inputs of the hand value
+    zero = np.zeros(2)
+    d = {k: zero.copy() for k in ("roll", "pitch", "heading_error", "u", "v", "r")}
+    d["p"], d["q"] = np.array([0.2, -0.3]), np.array([-0.1, -0.4])
+    on = LyapunovController(env, position=False)
+    off = LyapunovController(env, gains=replace(on.gains, coriolis_compensation=False), position=False)
+    np.testing.assert_allclose(off.attitude_moment(d), 0.0, atol=1e-12)  # nothing else acts at rest
+    np.testing.assert_allclose(on.attitude_moment(d), [-3.761759, 188.08793 * 0.12], rtol=1e-6)
