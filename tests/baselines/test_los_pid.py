@@ -6,9 +6,11 @@ whose reference point (1 m/s) is slower than the hull at cruise thrust: it runs 
 ``rudder_thrust`` mode with the along-track speed controller. In ``rudder`` mode the hull
 falls behind the time-parameterised reference in turns and waves, and the env's
 cross-track error (measured from the reference point's tangent) grows with that lag on
-curved paths, hence the larger bounds there. Measured RMS after 30 s (mean / worst env):
-line 0.09 / 0.18, circle 0.85 / 2.13, lawnmower 0.62 / 1.23, figure8 1.01 / 2.47,
-random 0.38 / 1.16, hover 0.28 / 0.68 m.
+curved paths. Measured RMS after 30 s on the v1 physics (mean / worst env; `python -m pytest
+-s` prints them): line 0.283 / 0.430, circle 0.473 / 0.644, lawnmower 0.640 / 0.878,
+figure8 0.667 / 0.890, random 0.398 / 0.537, hover 0.304 / 0.441 m. The rollouts are seeded
+and deterministic, so the bounds are the measured values + 10 % (rounded up to 0.01 m): room
+for floating-point differences between machines, not for a weaker controller or model.
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ from asv_gym import seeds
 from baselines import LOSPIDController, rollout
 
 # (mean over envs, worst env) bounds on the RMS cross-track error after 30 s, metres
-BOUNDS = {"line": (0.3, 0.6), "circle": (1.5, 3.0), "lawnmower": (1.2, 2.5), "figure8": (1.8, 3.5),
-          "random": (0.8, 2.0), "hover": (0.6, 1.2)}
+BOUNDS = {"line": (0.32, 0.48), "circle": (0.53, 0.71), "lawnmower": (0.71, 0.97), "figure8": (0.74, 0.98),
+          "random": (0.44, 0.60), "hover": (0.34, 0.49)}
 
 
 def test_bounds_cover_every_trajectory():
@@ -41,6 +43,7 @@ def test_los_pid_tracks_in_sea_state_3(trajectory):
     assert res["time"][-1] == pytest.approx(120.0)
     late = res["cross_track_error"][res["time"] > 30.0]
     rms = np.sqrt((late**2).mean(axis=0))
+    print(f"\n{trajectory}: RMS cross-track after 30 s, mean {rms.mean():.3f} m, worst {rms.max():.3f} m")
     mean_bound, worst_bound = BOUNDS[trajectory]
     assert rms.mean() < mean_bound, rms
     assert rms.max() < worst_bound, rms
