@@ -57,11 +57,12 @@ def test_prediction_model_matches_the_plant_in_calm_water():
 def test_calm_water_paper_start_converges_and_holds():
     res = run_paper_scenario(0, n_seeds=1, controller="mpc")
     m = res["metrics"]
-    # |e| < 1 m for good within 30 s (the paper's Fig. 5 reaches it in ~15 s; measured 12.7 s)
-    assert m["settle_1m_s"][0] < 30.0
-    # steady state: < 0.1 m RMS from 60 s on (measured 2e-9 m in calm water)
+    # |e| < 1 m for good within 13 s: measured 11.8 s on v1 (the paper's Fig. 5: ~15 s), + 10 %
+    assert m["settle_1m_s"][0] < 13.0
+    # steady state from 60 s on: measured 6e-10 m RMS in calm water (OSQP's tolerance level);
+    # 1e-6 m still means "exactly on the line", a 1 cm offset fails it
     e = res["cross_track_error"][res["time"] > 60.0, 0]
-    assert np.sqrt(np.mean(e**2)) < 0.1
+    assert np.sqrt(np.mean(e**2)) < 1e-6
 
 
 @pytest.mark.parametrize("mode", ["rudder", "rudder_thrust"])
