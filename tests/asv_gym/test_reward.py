@@ -37,7 +37,8 @@ def _rollout(weights: RewardWeights, max_distance_m: float = 50.0) -> tuple[np.n
 def test_reward_is_the_documented_formula_of_the_info_values():
     r, e, alpha = _rollout(RewardWeights())
     da = np.diff(alpha) / STEP_MAX
-    expected = np.exp(-(e / 2.0) ** 2) - 0.1 * np.minimum(e, 50.0) / 10.0 - 0.02 * (alpha[1:] / AMAX) ** 2 - 0.05 * da**2
+    expected = (np.exp(-(e / 2.0) ** 2) - 0.1 * np.minimum(e, 50.0) / 10.0 - 0.02 * (alpha[1:] / AMAX) ** 2
+                - 0.05 * da**2)
     np.testing.assert_allclose(r, expected, rtol=0, atol=1e-12)  # same float64 arithmetic: rounding only
     # the rollout exercises every term: saturated rate, saturated angle at zero rate, and a reversal
     assert np.isclose(np.abs(da), 1.0).sum() >= 5 and np.isclose(np.abs(alpha[1:]), AMAX).any()
