@@ -32,7 +32,7 @@ TESTS: dict[str, list[str]] = {
                              "tests/asv_gym/test_observation.py", "tests/asv_gym/test_trajectories.py"],
     "asv_gym/physics/sea/drift.py": ["tests/asv_gym/physics/sea/test_wave_response.py"],
     "asv_gym/physics/sea/filter.py": ["tests/asv_gym/physics/sea/test_elevation.py"],
-    "asv_gym/physics/sea/spectra.py": ["tests/asv_gym/physics/sea/test_elevation.py",
+    "asv_gym/physics/sea/spectra.py": ["tests/asv_gym/physics/sea/test_spectra.py",
                                        "tests/asv_gym/physics/sea/test_states.py"],
     "asv_gym/physics/sea": ["tests/asv_gym/physics/sea"],
     "asv_gym/physics": ["tests/asv_gym/physics"],
