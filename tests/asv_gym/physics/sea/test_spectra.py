@@ -95,3 +95,28 @@ def test_long_crested_directions_are_the_mean():
     sample_directions(0.0, math.inf, 5, r1)
     sample_directions(0.0, 4.0, 5, r2)
     assert r1.uniform() == r2.uniform()
+
+
+def test_jonswap_peak_value_by_hand():
+    """At w = w0: S_PM(w0) = 5/16 Hs^2 / w0 e^{-5/4} = 0.0895327 m^2 s/rad (Hs = 1 m, w0 = 1 rad/s),
+    and JONSWAP's S(w0) = (1 - 0.287 ln 3.3) 3.3 S_PM(w0) = 0.657345 * 3.3 * 0.0895327 = 0.194218
+    (DNV-RP-C205 eq. 3.5.5, gamma = 3.3 the documented default)."""
+    assert pm_spectrum(np.array([1.0]), 1.0, 1.0)[0] == pytest.approx(0.0895327, rel=1e-6)
+    assert jonswap_spectrum(np.array([1.0]), 1.0, 1.0)[0] == pytest.approx(0.194218, rel=1e-5)
+    assert spectrum("jonswap", np.array([1.0]), 1.0, 1.0)[0] == pytest.approx(0.194218, rel=1e-5)
+
+
+def test_sampled_frequencies_stay_in_the_documented_band():
+    """Components lie in [0.55, 5] w0 (W_LOW_FACTOR, W_HIGH_FACTOR); with 2000 equal-energy bins the
+    outermost bins reach close to the band's ends (measured 0.628 / 4.81 w0 for mpm, seed 0):
+    the PM spectrum holds 0.2 % of its energy above 5 w0, 4 bins' worth, so a wider band would
+    put the top components above 5 w0."""
+    for kind in ("mpm", "jonswap"):
+        x = sample_frequencies(kind, 1.3, 2000, np.random.default_rng(0)) / 1.3
+        assert 0.55 <= x.min() < 0.65 and 4.5 < x.max() <= 5.0, (x.min(), x.max())
+
+
+def test_default_spreading_is_wind_waves():
+    from asv_gym.physics.sea.spectra import DEFAULT_SPREADING_S
+
+    assert DEFAULT_SPREADING_S == 10.0  # s_max = 10 of wind waves (Mitsuyasu et al. 1975), as README says
