@@ -30,6 +30,13 @@ def test_percentiles() -> None:
     np.testing.assert_allclose(M.percentile_abs(padded, 50), [5.0, 2.0])
 
 
+def test_default_thresholds_are_the_documented_half_metre_and_one_metre() -> None:
+    # README: fraction of time within 0.5 m; convergence = |e| below 1 m for good
+    assert M.fraction_within([0.2, 0.5, 0.7, 1.0]) == pytest.approx(0.5)
+    t = np.arange(4) * 0.1
+    assert M.convergence_time([1.5, 1.0, 0.99, 0.2], t) == pytest.approx(0.2)  # 1.0 itself is not below
+
+
 def test_fraction_within() -> None:
     assert M.fraction_within([0.2, 0.5, 0.7, 1.0], 0.5) == pytest.approx(0.5)  # 0.5 itself counts as within
     padded = np.array([[0.1, 0.9], [0.6, 0.2], [NAN, 0.3]])
@@ -45,7 +52,7 @@ def test_convergence_time() -> None:
     assert M.convergence_time([0.5, 0.2, 0.1, 0.1, 0.1, 1.5], t, 1.0, never=120.0) == 120.0
     padded = np.array([[3.0, 0.2], [0.5, 0.3], [NAN, 2.0]])  # ep 0: ok from t[1]; ep 1: ends off
     np.testing.assert_allclose(M.convergence_time(padded, t[:3], 1.0, never=9.0), [0.1, 9.0])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"times of shape \(6,\) do not match traces of shape \(2,\)"):
         M.convergence_time([1.0, 2.0], t, 1.0)
 
 
@@ -60,7 +67,7 @@ def test_paired_win_probability() -> None:
     np.testing.assert_allclose(M.win_indicator(a, b), [1.0, 0.5, 0.0, 1.0])
     assert M.p_beats(a, b) == pytest.approx(0.625)
     assert M.p_beats(b, a) == pytest.approx(0.375)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"paired samples of shapes \(1,\) and \(2,\)"):
         M.p_beats([1.0], [1.0, 2.0])
 
 
