@@ -2,6 +2,7 @@
 
     python -m tests.mutation eval/metrics.py asv_gym/physics/sea/drift.py ...   # run
     python -m tests.mutation --results                                         # survivors
+    python -m tests.mutation --named      # issue 15's eight one-line bugs, each must be killed
 
 Each path is mutated by ``mutmut run`` (one mutant at a time, written into the file in place
 and restored after), and each mutant runs only the tests that cover that module
@@ -42,6 +43,54 @@ TESTS: dict[str, list[str]] = {
     "baselines/mpc_model.py": ["tests/baselines/test_mpc.py"],
     "baselines": ["tests/baselines"],
 }
+
+
+# issue 15's eight one-line bugs (file, original text, mutated text, the tests that must kill it):
+# ``python -m tests.mutation --named`` applies each, runs its tests and restores the file
+NAMED: list[tuple[str, str, str, list[str]]] = [
+    ("asv_gym/envs/core.py", "- consts[K_WEFFORT] * an * an", "+ consts[K_WEFFORT] * an * an",
+     ["tests/asv_gym/test_reward.py"]),
+    ("eval/metrics.py", "stats.trim_mean(_arr(x), 0.25, axis=axis)", "stats.trim_mean(_arr(x), 0.2, axis=axis)",
+     ["tests/eval/test_metrics.py"]),
+    ("eval/metrics.py", "n_resamples=n_resamples, confidence_level=confidence,\n                              "
+     "method=\"percentile\", vectorized=True, axis=-1, rng=np.random.default_rng(seed))\n    return "
+     "float(res.confidence_interval.low), float(res.confidence_interval.high)\n\n\ndef stratified",
+     "n_resamples=n_resamples, confidence_level=0.9,\n                              "
+     "method=\"percentile\", vectorized=True, axis=-1, rng=np.random.default_rng(seed))\n    return "
+     "float(res.confidence_interval.low), float(res.confidence_interval.high)\n\n\ndef stratified",
+     ["tests/eval/test_metrics.py"]),
+    ("asv_gym/physics/params.py", "yaw_quadratic_factor: float = 10.0", "yaw_quadratic_factor: float = 11.0",
+     ["tests/asv_gym/physics/test_calm_water.py::test_constant_steering_gives_a_steady_turn"]),
+    ("asv_gym/physics/sea/drift.py", "return (0.5 * RHO", "return (0.605 * RHO",
+     ["tests/asv_gym/physics/sea/test_wave_response.py"]),
+    ("asv_gym/physics/sea/filter.py", "    lam = sea[S_LAMBDA]", "    lam = 1.1 * sea[S_LAMBDA]",
+     ["tests/asv_gym/physics/sea/test_elevation.py::test_filter_transition_is_the_matrix_exponential_of_eq_10"]),
+    ("baselines/lyapunov.py", "a_p=float(hull.m66 * w**3 / (lm * u))", "a_p=float(1.1 * hull.m66 * w**3 / (lm * u))",
+     ["tests/baselines/test_lyapunov_function.py::test_design_gives_the_documented_gains_and_a_triple_pole"]),
+    ("baselines/lyapunov.py", 'm = m - hull.yaw_coriolis(d["p"], d["q"])', 'm = m + hull.yaw_coriolis(d["p"], d["q"])',
+     ["tests/baselines/test_lyapunov_function.py::test_coriolis_compensation_cancels_the_yaw_row_of_omega_x_M_omega"]),
+]
+
+
+def run_named() -> int:
+    """Apply each NAMED mutation, run its tests, restore; 0 when every one was killed."""
+    survived = 0
+    for path, old, new, tests in NAMED:
+        f = ROOT / path
+        src = f.read_text()
+        if src.count(old) != 1:
+            raise SystemExit(f"{path}: the original text of a named mutation is not found once: {old!r}")
+        try:
+            f.write_text(src.replace(old, new))
+            rc = run_tests(tests)
+        finally:
+            f.write_text(src)
+            clear_numba_cache()
+        killed = rc != 0
+        survived += not killed
+        print(f"{'KILLED  ' if killed else 'SURVIVED'} {path}: {old.splitlines()[0].strip()!r} -> "
+              f"{new.splitlines()[0].strip()!r}  by {' '.join(tests)}", flush=True)
+    return 1 if survived else 0
 
 
 def tests_for(path: str) -> list[str]:
@@ -86,6 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tests.mutation", description=__doc__.split("\n\n")[0])
     ap.add_argument("paths", nargs="*", help=f"modules to mutate (prefixes of {sorted(TESTS)})")
     ap.add_argument("--results", action="store_true", help="print mutmut's results (survivors) and exit")
+    ap.add_argument("--named", action="store_true", help="check that the tests kill issue 15's eight mutations")
     ap.add_argument("--run-tests", nargs="+", metavar="TEST", help=argparse.SUPPRESS)  # the per-mutant runner
     a = ap.parse_args(argv)
     os.chdir(ROOT)
@@ -93,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
         return run_tests(a.run_tests)
     if a.results:
         return subprocess.call(["mutmut", "results"], cwd=ROOT)
+    if a.named:
+        return run_named()
     if not a.paths:
         ap.error("give at least one module path, e.g. eval/metrics.py")
     rc = 0
