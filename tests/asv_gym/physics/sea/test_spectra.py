@@ -120,3 +120,8 @@ def test_default_spreading_is_wind_waves():
     from asv_gym.physics.sea.spectra import DEFAULT_SPREADING_S
 
     assert DEFAULT_SPREADING_S == 10.0  # s_max = 10 of wind waves (Mitsuyasu et al. 1975), as README says
+
+
+def test_unknown_spectrum_names_the_valid_ones():
+    with pytest.raises(ValueError, match=r"unknown spectrum 'bretschneider'; valid: \('mpm', 'jonswap'\)"):
+        spectrum("bretschneider", np.array([1.0]), 1.0, 1.0)
