@@ -52,7 +52,7 @@ def test_convergence_time() -> None:
     assert M.convergence_time([0.5, 0.2, 0.1, 0.1, 0.1, 1.5], t, 1.0, never=120.0) == 120.0
     padded = np.array([[3.0, 0.2], [0.5, 0.3], [NAN, 2.0]])  # ep 0: ok from t[1]; ep 1: ends off
     np.testing.assert_allclose(M.convergence_time(padded, t[:3], 1.0, never=9.0), [0.1, 9.0])
-    with pytest.raises(ValueError, match=r"times of shape \(6,\) do not match traces of shape \(2,\)"):
+    with pytest.raises(ValueError, match=r"^times of shape \(6,\) do not match traces of shape \(2,\)$"):
         M.convergence_time([1.0, 2.0], t, 1.0)
 
 
@@ -67,7 +67,7 @@ def test_paired_win_probability() -> None:
     np.testing.assert_allclose(M.win_indicator(a, b), [1.0, 0.5, 0.0, 1.0])
     assert M.p_beats(a, b) == pytest.approx(0.625)
     assert M.p_beats(b, a) == pytest.approx(0.375)
-    with pytest.raises(ValueError, match=r"paired samples of shapes \(1,\) and \(2,\)"):
+    with pytest.raises(ValueError, match=r"^paired samples of shapes \(1,\) and \(2,\)$"):
         M.p_beats([1.0], [1.0, 2.0])
 
 

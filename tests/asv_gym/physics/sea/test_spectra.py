@@ -123,5 +123,12 @@ def test_default_spreading_is_wind_waves():
 
 
 def test_unknown_spectrum_names_the_valid_ones():
-    with pytest.raises(ValueError, match=r"unknown spectrum 'bretschneider'; valid: \('mpm', 'jonswap'\)"):
+    with pytest.raises(ValueError, match=r"^unknown spectrum 'bretschneider'; valid: \('mpm', 'jonswap'\)$"):
         spectrum("bretschneider", np.array([1.0]), 1.0, 1.0)
+
+
+def test_spectra_vanish_at_and_below_zero_frequency():
+    # w^-5 exp(-5/4 (w0/w)^4) -> 0 as w -> 0+; at w = 0 the formula is inf * 0 = nan: set to 0
+    w = np.array([-1.0, 0.0, 1e-3])
+    for kind in ("mpm", "jonswap"):
+        np.testing.assert_array_equal(spectrum(kind, w, 1.0, 1.0), [0.0, 0.0, 0.0])
