@@ -52,6 +52,10 @@ def test_convergence_time() -> None:
     assert M.convergence_time([0.5, 0.2, 0.1, 0.1, 0.1, 1.5], t, 1.0, never=120.0) == 120.0
     padded = np.array([[3.0, 0.2], [0.5, 0.3], [NAN, 2.0]])  # ep 0: ok from t[1]; ep 1: ends off
     np.testing.assert_allclose(M.convergence_time(padded, t[:3], 1.0, never=9.0), [0.1, 9.0])
+    # an episode whose only valid sample is off (index 0 is both the last bad and the last valid)
+    single = np.array([[2.0, 0.5], [NAN, 0.5], [NAN, 0.5]])
+    np.testing.assert_allclose(M.convergence_time(single, t[:3], 1.0, never=9.0), [9.0, 0.0])
+    assert M.convergence_time([2.0], [0.0], 1.0) == math.inf
     with pytest.raises(ValueError, match=r"^times of shape \(6,\) do not match traces of shape \(2,\)$"):
         M.convergence_time([1.0, 2.0], t, 1.0)
 
