@@ -145,6 +145,9 @@ def test_bootstrap_ci() -> None:
     assert ilo < M.iqm(x) < ihi
     assert M.bootstrap_ci([0.7, 0.7, 0.7]) == pytest.approx((0.7, 0.7))
     assert all(math.isnan(v) for v in M.bootstrap_ci([1.0]))
+    # two samples suffice: resample means are 1, 2 or 3 (probabilities 1/4, 1/2, 1/4), so the
+    # 95 % percentile interval is (1, 3)
+    assert M.bootstrap_ci([1.0, 3.0]) == pytest.approx((1.0, 3.0))
 
 
 def test_stratified_bootstrap_resamples_within_groups() -> None:

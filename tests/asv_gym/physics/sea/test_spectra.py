@@ -132,3 +132,9 @@ def test_spectra_vanish_at_and_below_zero_frequency():
     w = np.array([-1.0, 0.0, 1e-3])
     for kind in ("mpm", "jonswap"):
         np.testing.assert_array_equal(spectrum(kind, w, 1.0, 1.0), [0.0, 0.0, 0.0])
+
+
+def test_cos2s_mean_resultant_closed_form():
+    # E[cos(mu - mu0)] = s / (s + 1): 10 / 11 for wind waves, 1 for a long-crested sea (s = inf)
+    assert cos2s_mean_resultant(10.0) == pytest.approx(10.0 / 11.0, rel=1e-15)
+    assert cos2s_mean_resultant(math.inf) == 1.0
