@@ -23,6 +23,7 @@ import pathlib
 import shlex
 import subprocess
 import sys
+import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -110,7 +111,11 @@ def run_tests(tests: list[str]) -> int:
     """The runner mutmut calls for every mutant: fresh numba cache, then the module's tests."""
     clear_numba_cache()
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", *tests]
-    return subprocess.call(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # a fresh bytecode cache: a same-size mutant written within the second of the last import
+    # would otherwise be read from the stale .pyc (mtime + size check) and falsely "survive"
+    with tempfile.TemporaryDirectory() as pyc:
+        env = {**os.environ, "PYTHONPYCACHEPREFIX": pyc}
+        return subprocess.call(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def mutate(path: str) -> int:
