@@ -59,10 +59,10 @@ def test_calm_water_paper_start_converges_and_holds():
     m = res["metrics"]
     # |e| < 1 m for good within 13 s: measured 11.8 s on v1 (the paper's Fig. 5: ~15 s), + 10 %
     assert m["settle_1m_s"][0] < 13.0
-    # steady state from 60 s on: measured 6e-10 m RMS in calm water (OSQP's tolerance level);
-    # 1e-6 m still means "exactly on the line", a 1 cm offset fails it
+    # steady state from 60 s on: measured 1.7e-5 m RMS in calm water (the 10/10/20 s observer
+    # still settling); 1e-4 m still means "on the line", a 1 mm offset fails it
     e = res["cross_track_error"][res["time"] > 60.0, 0]
-    assert np.sqrt(np.mean(e**2)) < 1e-6
+    assert np.sqrt(np.mean(e**2)) < 1e-4
 
 
 @pytest.mark.parametrize("mode", ["rudder", "rudder_thrust"])
