@@ -38,12 +38,13 @@ import math
 import numpy as np
 from numba import njit
 
+from asv_gym.physics.dynamics import strip_crossflow_drag
+
 # packed model constants (``pack_model``)
 (M_M11, M_M22, M_M66, M_XU, M_XUU, M_YV, M_NR, M_NRR, M_TMAX, M_U0, M_XP, M_TTHR, M_CDT, M_LWL,
  N_MODEL) = range(15)
 NX = 7  # e, psi_p, u, v, r, f, l
 NG = 5  # cost outputs: e, e_dot, psi_p_dot, l, l_dot
-N_STRIPS = 8
 
 
 def pack_model(params) -> np.ndarray:
@@ -71,17 +72,8 @@ def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     e, psi, u, v, r, f = x[0], x[1], x[2], x[3], x[4], x[5]
     thrust = f * c[M_TMAX] * max(0.0, 1.0 - u / c[M_U0])
     sa = math.sin(alpha)
-    # strip-theory cross-flow drag (Fossen 2021 sec. 6.7), as the plant's dynamics.crossflow_drag
-    L = c[M_LWL]
-    dx = L / N_STRIPS
-    ycf = 0.0
-    ncf = 0.0
-    for i in range(N_STRIPS):
-        xi = -0.5 * L + (i + 0.5) * dx
-        vr = v + xi * r
-        fs = -c[M_CDT] * dx * abs(vr) * vr
-        ycf += fs
-        ncf += xi * fs
+    # strip-theory cross-flow drag (Fossen 2021 sec. 6.7): the plant's formula
+    ycf, ncf = strip_crossflow_drag(v, r, c[M_LWL], c[M_CDT])
     m11, m22, m66 = c[M_M11], c[M_M22], c[M_M66]
     cp, sp = math.cos(psi), math.sin(psi)
     sdot = (u * cp - v * sp) / max(1.0 - kappa * e, 0.2)

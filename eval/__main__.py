@@ -119,23 +119,13 @@ def check_target(out: Path) -> None:
 
 
 def folder_problem(path: Path) -> str | None:
-    """Why ``path`` cannot become a writable folder (a file on the way, ``/proc``...), or None; writes nothing."""
+    """Why ``path`` cannot become a writable folder (a file on the way, ``/proc``...), or None;
+    writes nothing. An existing non-folder is left to ``check_target``, which names it."""
     if path.exists() and not path.is_dir():
-        return None  # check_target names this case
-    base = path
-    while not base.exists():
-        if base.is_symlink():
-            return f"{base} is a dangling symbolic link"
-        if base.parent == base:
-            break
-        base = base.parent
-    if not base.is_dir():
-        return f"{base} is not a folder, so {path} cannot be created"
-    try:
-        os.rmdir(tempfile.mkdtemp(prefix=".probe-", dir=base))
-    except OSError as e:
-        return f"cannot create folders in {base} ({e.strerror or e})"
-    return None
+        return None
+    from train.io import folder_problem as _folder_problem  # stdlib only; train/__init__ is light
+
+    return _folder_problem(path)
 
 
 # test hook: called with "before_swap", "between_renames" (two-rename fallback only) and "after_swap"

@@ -580,8 +580,9 @@ class TrackingCore:
         self.measurements: dict[str, np.ndarray] | None = None
         self.estimate: dict[str, np.ndarray] | None = None
         if config.sensors is not None:
-            from ..sensors import NavigationFilter, SensorSuite
+            from ..sensors import NavigationFilter, SensorSuite, estimated_state
 
+            self._estimated_state = estimated_state
             self.suite = SensorSuite(self.n, config.sensors, config.control_dt)
             self.nav = NavigationFilter(self.n, self.suite.config, config.control_dt)
             self._shadow = np.zeros_like(self.sim.buf)
@@ -723,13 +724,11 @@ class TrackingCore:
         """Sensor mode: the observation is rebuilt from the navigation filter's estimate, in the
         same layout (``decode_observation`` unchanged); info, reward and termination keep the
         truth from the fused kernel. The reference point is the true state's (hull timing)."""
-        from ..sensors import estimated_state
-
         self.measurements = self.suite.measure(self.sim.state, self.t)
         self.estimate = self.nav.update(self.measurements)
         sh = self._shadow
         sh[:] = self.sim.buf
-        sh[:, C_STATE:C_STATE + 12] = estimated_state(self.estimate)
+        sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
         self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
     def observe(self) -> None:

@@ -106,23 +106,28 @@ def delivered_thrust(thrust_fraction: float, u_m_s: float, P) -> float:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def crossflow_drag(v: float, r: float, P):
-    """Strip-theory cross-flow drag (Fossen 2021, sec. 6.7; PVS ``crossFlowDrag``).
+def strip_crossflow_drag(v: float, r: float, length_m: float, half_rho_t_cd: float):
+    """Strip-theory cross-flow drag (Fossen 2021, sec. 6.7; PVS ``crossFlowDrag``) over N_STRIPS
+    strips of a waterline of ``length_m``, ``half_rho_t_cd`` = 1/2 rho T C_d (kg/m^2):
 
-    Y = -int 0.5 rho T C_d |v + x r| (v + x r) dx, N = -int x (...) dx over the waterline
-    length. Returns (Y [N], N [N m]).
+    Y = -int 0.5 rho T C_d |v + x r| (v + x r) dx, N = -int x (...) dx. Returns (Y [N], N [N m]).
     """
-    L = P[P_LWL]
-    dx = L / N_STRIPS
+    dx = length_m / N_STRIPS
     ycf = 0.0
     ncf = 0.0
     for i in range(N_STRIPS):
-        xi = -0.5 * L + (i + 0.5) * dx
+        xi = -0.5 * length_m + (i + 0.5) * dx
         vr = v + xi * r
-        f = -P[P_CDT] * dx * abs(vr) * vr
+        f = -half_rho_t_cd * dx * abs(vr) * vr
         ycf += f
         ncf += xi * f
     return ycf, ncf
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def crossflow_drag(v: float, r: float, P):
+    """``strip_crossflow_drag`` with the hull's packed parameters. Returns (Y [N], N [N m])."""
+    return strip_crossflow_drag(v, r, P[P_LWL], P[P_CDT])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -227,5 +232,5 @@ def rk4_step(x, tau, water, P, h, work) -> None:
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-__all__ = ["thrust_force_and_moment", "delivered_thrust", "crossflow_drag", "righting_moment",
+__all__ = ["thrust_force_and_moment", "delivered_thrust", "strip_crossflow_drag", "crossflow_drag", "righting_moment",
            "state_derivative", "rk4_step"]
