@@ -36,6 +36,36 @@ def _cmd(yaml_path: Path, out: Path, *extra: str) -> list[str]:
     return [sys.executable, "-m", "train.sweep", str(yaml_path), "--out", str(out), "--num-cpus", "1", *extra]
 
 
+def _session_pids(sid: int) -> list[int]:
+    """Live (not zombie) processes of session ``sid``, from /proc."""
+    pids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # exited while we looked
+            continue
+        if int(fields[3]) == sid and fields[0] != "Z":  # after "pid (comm)": state, ppid, pgrp, session
+            pids.append(int(stat.parent.name))
+    return pids
+
+
+def kill_session(sid: int, timeout_s: float = 30.0) -> None:
+    """SIGKILL every process of session ``sid`` and wait until none is left: a crash of the whole sweep.
+
+    Ray workers run in process groups of their own, so a kill of the driver's group leaves them
+    training for a second or two (observed: up to ~2 s) and they may still finish the trial.
+    """
+    deadline = time.monotonic() + timeout_s
+    while pids := _session_pids(sid):
+        assert time.monotonic() < deadline, f"session {sid} survives SIGKILL: {pids}"
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.05)
+
+
 def _state(folder: Path) -> dict[str, Any]:
     p = folder / "run_state.json"
     try:
@@ -46,8 +76,8 @@ def _state(folder: Path) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def killed_and_resumed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """Run the sweep on one CPU (trials one at a time), SIGKILL the whole process group once one trial has
-    finished and another is mid-training with a checkpoint, then ``--resume`` it to the end."""
+    """Run the sweep on one CPU (trials one at a time), SIGKILL its whole session (driver, raylet, workers)
+    once one trial has finished and another is mid-training with a checkpoint, then ``--resume`` it to the end."""
     tmp = tmp_path_factory.mktemp("sweep")
     spec_file = tmp / "sweep.yaml"
     spec_file.write_text(yaml.safe_dump(sweep_spec()))
@@ -66,17 +96,15 @@ def killed_and_resumed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, An
                    for t in trials if not (t / "result.json").exists() and (t / "checkpoints" / "latest.json").exists()
                    and _state(t).get("status") == "running"}
             if done and mid:
-                os.killpg(proc.pid, signal.SIGKILL)
+                kill_session(proc.pid)
                 finished, partial = done, mid
                 break
             time.sleep(0.05)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
+        kill_session(proc.pid)
         proc.wait()
         log.close()
     assert finished and partial, f"no mid-sweep state was seen:\n{(tmp / 'first.log').read_text()[-3000:]}"
-    time.sleep(1.0)  # let the killed trial's worker go
     # a trial still mid-training when the group was killed (its run_state says running)
     partial = {k: v for k, v in partial.items() if _state(out / "trials" / k).get("status") == "running"}
     r = subprocess.run(_cmd(spec_file, out, "--resume"), cwd=REPO, env=subprocess_env(), capture_output=True,
