@@ -21,7 +21,7 @@ AGENT_POLICIES = ("ppo", "sac")
 POLICY_NAMES = BASELINE_POLICIES + AGENT_POLICIES
 # env kwargs that define the policy's interface (action and observation spaces); the task
 # itself (sea, trajectory, dynamics, episode length) is the benchmark's, equal for all
-INTERFACE_KEYS = ("action_mode", "n_preview", "preview_dt_s", "reference_timing")
+INTERFACE_KEYS = ("action_mode", "n_preview", "preview_dt_s", "reference_timing", "observation_memory")
 # env kwargs of a training run that the evaluation sets itself
 EVAL_OWNED_KEYS = ("sea_state", "trajectory", "episode_s", "max_episode_steps", "wave_direction_rad", "reward")
 

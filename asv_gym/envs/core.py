@@ -17,6 +17,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..observation import (
+    INTEGRAL_BOUND_M_S,
+    INTEGRAL_TIME_CONSTANT_S,
     N_BASE_OBS,
     O_ALONG,
     O_ALPHA,
@@ -33,6 +35,7 @@ from ..observation import (
     O_U,
     O_V,
     O_W,
+    OBSERVATION_MEMORIES,
     PREVIEW_BOUND_M,
     observation_bounds,
     observation_size,
@@ -76,13 +79,31 @@ INITIAL_STATE_KEYS = ("along_track_m", "cross_track_m", "heading_error_rad", "sp
 
 @dataclass(frozen=True)
 class RewardWeights:
-    """r = exp(-(e / scale)^2) - distance * min(e, max_distance) / 10
-    - effort * (alpha / alpha_max)^2 - rate * (d_alpha / (rate_max dt))^2, e = tracking error (m)."""
+    """r = precision * exp(-e / scale_m) + distance * (1 - min(e, max_distance) / max_distance)
+    - effort * (alpha / alpha_max)^2 - rate * (d_alpha / (rate_max dt))^2, e = tracking error (m).
 
-    scale_m: float = 2.0
-    distance: float = 0.1
+    Two tracking terms, so the reward keeps a slope at every error: the exponential one is
+    steep at centimetre to decimetre errors (precision once converged: slope precision / scale_m
+    per m at e = 0), the linear one keeps a constant slope over the whole convergence phase, up
+    to ``max_distance`` (a Gaussian alone is flat beyond ~3x its scale). The tracking part is in
+    [0, precision + distance], so a termination (which ends the positive rewards) never pays.
+    Chosen (0.3.0) so that returns rank the classical controllers as their RMS errors do
+    (``tests/asv_gym/test_reward_ranking.py``; the numbers are in the README).
+    """
+
+    precision: float = 0.5
+    scale_m: float = 0.5
+    distance: float = 0.5
     effort: float = 0.02
     rate: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name in ("precision", "scale_m", "distance", "effort", "rate"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0.0 \
+                    or (name == "scale_m" and v == 0.0):
+                raise ValueError(f"RewardWeights.{name} = {v!r} must be a finite number "
+                                 f"{'> 0' if name == 'scale_m' else '>= 0'}")
 
 
 @dataclass(frozen=True)
@@ -110,6 +131,7 @@ class TrackingConfig:
     wind_direction_rad: float | None = None
     actuator_faults: tuple[tuple[str, tuple[float, float]], ...] = ()
     sensors: Any = None  # a SensorConfig, or None for the ideal (exact-state) observation
+    observation_memory: str | None = None  # None or "integral" (observation.py)
     wind_from_sea: bool = False  # wind speed and direction follow each episode's sea (conditions)
     params: KayakParams = field(default_factory=KayakParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
@@ -180,7 +202,8 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
                 wave_spreading_s: float | None = DEFAULT_SPREADING_S, current_m_s: Any = 0.0,
                 current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
                 wind_direction_rad: float | None = None, actuator_faults: dict | None = None,
-                sensors: Any = "ideal", conditions: str | None = None) -> TrackingConfig:
+                sensors: Any = "ideal", conditions: str | None = None,
+                observation_memory: str | None = None) -> TrackingConfig:
     """Validate the env's keyword arguments: a bad value raises ValueError naming it, a wrong
     type (a bool or string for a number, a dict for ``params``) TypeError.
 
@@ -191,7 +214,12 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
     (low, high) range drawn per episode. ``sensors``: a preset of ``asv_gym.sensors`` ("ideal",
     "paper", "rtk") or a ``SensorConfig``. ``conditions``: a preset of ``CONDITIONS``; it sets
     those of ``sensors``, ``current_m_s`` and ``wind_m_s`` that are left at their defaults.
+    ``observation_memory``: None or "integral" (a leaky cross-track error integral appended to
+    the observation, ``asv_gym.observation``).
     """
+    if observation_memory not in OBSERVATION_MEMORIES:
+        raise ValueError(f"unknown observation_memory {observation_memory!r}; valid: "
+                         f"{', '.join(map(repr, OBSERVATION_MEMORIES))}")
     if conditions is not None:
         if not isinstance(conditions, str) or conditions not in CONDITIONS:
             raise ValueError(f"unknown conditions {conditions!r}; valid: {', '.join(map(repr, CONDITIONS))}")
@@ -265,6 +293,7 @@ def make_config(sea_state: Any = 3, trajectory: Any = "line", action_mode: str =
         n_wave_components=int(n_wave_components), wave_spreading_s=float(spreading), current_m_s=current,
         current_direction_rad=current_direction_rad, wind_m_s=wind, wind_direction_rad=wind_direction_rad,
         actuator_faults=faults, sensors=sensor_cfg, wind_from_sea=wind_from_sea,
+        observation_memory=observation_memory,
         params=params if params is not None else KayakParams(),
         reward=reward if reward is not None else RewardWeights())
 
@@ -411,7 +440,7 @@ E_INFO = SIM_COLUMNS + 5
 ENV_COLUMNS = 5 + N_INFO
 # env constants appended to the packed physics parameters
 (K_DS, K_NPREV, K_PREV_DT, K_MAXDIST, K_AMAX, K_RATE_DT, K_WSCALE, K_WDIST, K_WEFFORT, K_WRATE, K_DT, K_H,
- K_NSUB, K_TIMING, N_K) = range(N_PARAMS, N_PARAMS + 15)
+ K_NSUB, K_TIMING, K_WPREC, N_K) = range(N_PARAMS, N_PARAMS + 16)
 
 
 @njit(cache=True, error_model="numpy")
@@ -470,7 +499,8 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
     f[I_TIME], f[I_STATUS] = row[E_TIME], status[i]
     da = (act[0] - row[E_PREV_ALPHA]) / consts[K_RATE_DT]
     an = act[0] / consts[K_AMAX]
-    row[E_REWARD] = (math.exp(-(track / consts[K_WSCALE]) ** 2) - consts[K_WDIST] * min(track, max_dist) / 10.0
+    row[E_REWARD] = (consts[K_WPREC] * math.exp(-track / consts[K_WSCALE])
+                     + consts[K_WDIST] * (1.0 - min(track, max_dist) / max_dist)
                      - consts[K_WEFFORT] * an * an - consts[K_WRATE] * da * da)
     terminated[i] = (track > max_dist) or (status[i] != 0)
 
@@ -536,9 +566,11 @@ class TrackingCore:
         p = config.params
         self.sim = BatchSimulator(self.n, p, config.physics_dt, config.control_dt, extra_columns=ENV_COLUMNS,
                                   n_components=config.n_wave_components)
-        self.obs_dim = observation_size(config.n_preview)
+        self.obs_dim = observation_size(config.n_preview, config.observation_memory)
         self.obs_low, self.obs_high = observation_bounds(config.max_distance_m, p.max_steering_angle_rad,
-                                                         config.n_preview)
+                                                         config.n_preview, config.observation_memory)
+        self._integral = config.observation_memory == "integral"
+        self._integral_decay = math.exp(-config.control_dt / INTEGRAL_TIME_CONSTANT_S)
         self.act_dim = 1 if config.action_mode == "rudder" else 2
         u_ref = config.reference_speed_m_s
         self.horizon_s = config.episode_s + config.n_preview * config.preview_dt_s + 10.0
@@ -552,10 +584,11 @@ class TrackingCore:
         env_consts[[K_DS - N_PARAMS, K_NPREV - N_PARAMS, K_PREV_DT - N_PARAMS, K_MAXDIST - N_PARAMS,
                     K_AMAX - N_PARAMS, K_RATE_DT - N_PARAMS, K_WSCALE - N_PARAMS, K_WDIST - N_PARAMS,
                     K_WEFFORT - N_PARAMS, K_WRATE - N_PARAMS, K_DT - N_PARAMS, K_H - N_PARAMS,
-                    K_NSUB - N_PARAMS, K_TIMING - N_PARAMS]] = (
+                    K_NSUB - N_PARAMS, K_TIMING - N_PARAMS, K_WPREC - N_PARAMS]] = (
             DS_M, config.n_preview, config.preview_dt_s, config.max_distance_m, p.max_steering_angle_rad,
             p.max_steering_rate_rad_s * config.control_dt, w.scale_m, w.distance, w.effort, w.rate,
-            config.control_dt, self.sim.physics_dt, self.sim.n_sub, float(config.reference_timing == "hull"))
+            config.control_dt, self.sim.physics_dt, self.sim.n_sub, float(config.reference_timing == "hull"),
+            w.precision)
         self.consts = np.concatenate([self.sim.packed, env_consts, self.obs_low.astype(np.float64),
                                       self.obs_high.astype(np.float64)])
         parallel = self.sim.parallel and parallel_kernel_useful()  # serial when numba has one thread
@@ -696,6 +729,8 @@ class TrackingCore:
             self.suite.reset(i, rng)
             self.nav.reset(i, self.sim.state[i].copy())
         self.trajectory_names[i] = traj_name
+        if self._integral:  # the memory starts empty (observe() keeps the last entry as it is)
+            self.obs[i, -1] = 0.0
 
     # ------------------------------------------------------------------ step
     def set_actions(self, actions: np.ndarray) -> None:
@@ -719,6 +754,16 @@ class TrackingCore:
         self._step_kernel(*self._step_args)
         if self.suite is not None:
             self._observe_estimate()
+        if self._integral:
+            self._integrate_cross_track()
+
+    def _integrate_cross_track(self) -> None:
+        """The leaky integral of the observed cross-track error (``observation.py``), kept in the
+        observation's last entry (the kernel leaves it as it is) and clipped there (anti-windup)."""
+        o = self.obs
+        dt = self.cfg.control_dt
+        np.clip(o[:, -1] * self._integral_decay + dt * o[:, O_CROSS], -INTEGRAL_BOUND_M_S, INTEGRAL_BOUND_M_S,
+                out=o[:, -1])
 
     def _observe_estimate(self) -> None:
         """Sensor mode: the observation is rebuilt from the navigation filter's estimate, in the

@@ -157,13 +157,14 @@ class ASVTrackingEnv(gym.Env):
                  n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
                  current_m_s: Any = 0.0, current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
                  wind_direction_rad: float | None = None, actuator_faults: dict | None = None,
-                 sensors: Any = "ideal", conditions: str | None = None,
+                 sensors: Any = "ideal", conditions: str | None = None, observation_memory: str | None = None,
                  render_mode: str | None = None) -> None:
         self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
                                   cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
                                   params, reward, reference_timing, wave_model, n_wave_components,
                                   wave_spreading_s, current_m_s, current_direction_rad, wind_m_s,
-                                  wind_direction_rad, actuator_faults, sensors, conditions)
+                                  wind_direction_rad, actuator_faults, sensors, conditions,
+                                  observation_memory)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         self.render_mode = render_mode

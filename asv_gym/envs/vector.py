@@ -78,7 +78,7 @@ class ASVTrackingVectorEnv(VectorEnv):
                  n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
                  current_m_s: Any = 0.0, current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
                  wind_direction_rad: float | None = None, actuator_faults: dict | None = None,
-                 sensors: Any = "ideal", conditions: str | None = None,
+                 sensors: Any = "ideal", conditions: str | None = None, observation_memory: str | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  max_episode_steps: int | None = None, render_mode: str | None = None) -> None:
         _check_count("num_envs", num_envs)
@@ -102,7 +102,8 @@ class ASVTrackingVectorEnv(VectorEnv):
                                   cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
                                   params, reward, reference_timing, wave_model, n_wave_components,
                                   wave_spreading_s, current_m_s, current_direction_rad, wind_m_s,
-                                  wind_direction_rad, actuator_faults, sensors, conditions)
+                                  wind_direction_rad, actuator_faults, sensors, conditions,
+                                  observation_memory)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,

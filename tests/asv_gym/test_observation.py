@@ -53,7 +53,7 @@ def test_decode_single_and_batched():
     assert empty["preview"].shape == (0, 2)
 
 
-@pytest.mark.parametrize("shape", [(14,), (16,), (24,), (2, 3, 25), (), (3, 16)])
+@pytest.mark.parametrize("shape", [(14,), (2, 3, 25), (), (3, 14)])
 def test_decode_rejects_bad_shapes(shape):
     with pytest.raises(ValueError, match=f"observation of shape {shape!r}".replace("(", r"\(").replace(")", r"\)")):
         decode_observation(np.zeros(shape, np.float32))
@@ -107,3 +107,66 @@ def test_positive_steering_turns_the_hull_to_port():
     d = decode_observation(obs)
     assert d["steering_angle"] == pytest.approx(math.radians(35), rel=1e-6)
     assert d["heading_error"] < -0.1 and d["r"] < 0 and d["cross_track_error"] < 0  # turned to port
+
+
+# ---------------------------------------------------------------------- observation_memory="integral"
+def _memory_rollout(env, steps: int = 400):
+    obs, _ = env.reset(seed=3)
+    trace = [obs]
+    for k in range(steps):
+        obs, *_ = env.step(np.array([0.3 * math.sin(0.05 * k)], np.float32))
+        trace.append(obs)
+    return np.array(trace)
+
+
+def test_integral_memory_is_the_documented_leaky_integral_of_the_cross_track_error():
+    from asv_gym.observation import INTEGRAL_BOUND_M_S, INTEGRAL_TIME_CONSTANT_S
+
+    env = ASVTrackingEnv(sea_state=3, observation_memory="integral", current_m_s=0.3)
+    assert env.observation_space.shape == (26,)
+    o = _memory_rollout(env)
+    d = decode_observation(o)
+    assert d["preview"].shape == (len(o), 5, 2) and "cross_track_integral" in d
+    integ, cross = d["cross_track_integral"].astype(np.float64), d["cross_track_error"].astype(np.float64)
+    assert integ[0] == 0.0
+    decay = math.exp(-0.1 / INTEGRAL_TIME_CONSTANT_S)
+    expected = np.zeros_like(integ)
+    for k in range(1, len(o)):
+        expected[k] = np.clip(decay * expected[k - 1] + 0.1 * cross[k], -INTEGRAL_BOUND_M_S, INTEGRAL_BOUND_M_S)
+    np.testing.assert_allclose(integ, expected, rtol=2e-5, atol=1e-4)  # float32 storage
+    assert np.abs(integ).max() > 5.0  # the episode really integrates something
+    # the rest of the observation is the memory-free env's, value for value
+    plain = _memory_rollout(ASVTrackingEnv(sea_state=3, current_m_s=0.3))
+    np.testing.assert_array_equal(o[:, :-1], plain)
+
+
+def test_integral_memory_is_clipped_and_restarts_with_the_episode():
+    from asv_gym.observation import INTEGRAL_BOUND_M_S
+
+    env = ASVTrackingEnv(sea_state=0, observation_memory="integral", max_distance_m=200.0, episode_s=400.0,
+                         current_m_s=0.8, current_direction_rad=math.pi / 2)
+    obs, _ = env.reset(seed=0, options={"initial_state": {"cross_track_m": 40.0, "heading_error_rad": 0.0}})
+    for _ in range(3000):  # no steering: the offset stays > 10 m, the integral winds up to its bound
+        obs, *_ = env.step(np.zeros(1, np.float32))
+    assert obs[-1] == pytest.approx(INTEGRAL_BOUND_M_S)
+    assert env.observation_space.contains(obs)
+    obs, _ = env.reset(seed=1)
+    assert obs[-1] == 0.0
+
+
+def test_integral_memory_in_the_vector_env_equals_the_single_env():
+    venv = ASVTrackingVectorEnv(3, sea_state=4, observation_memory="integral")
+    obs, _ = venv.reset(seed=10)
+    singles = [ASVTrackingEnv(sea_state=4, observation_memory="integral") for _ in range(3)]
+    so = [e.reset(seed=10 + i)[0] for i, e in enumerate(singles)]
+    for k in range(150):
+        a = np.full((3, 1), 0.2 * math.cos(0.03 * k), np.float32)
+        obs, *_ = venv.step(a)
+        so = [e.step(a[i])[0] for i, e in enumerate(singles)]
+    np.testing.assert_array_equal(obs, np.array(so))
+    assert np.all(obs[:, -1] != 0.0)
+
+
+def test_unknown_memory_is_refused():
+    with pytest.raises(ValueError, match="observation_memory 'lstm'.*None, 'integral'"):
+        ASVTrackingEnv(observation_memory="lstm")

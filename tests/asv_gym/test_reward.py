@@ -1,7 +1,7 @@
 """The reward against the formula documented in ``RewardWeights`` and README, computed by hand.
 
-r = exp(-(e / scale)^2) - distance * min(e, max_distance) / 10 - effort * (alpha / alpha_max)^2
-    - rate * (d_alpha / (rate_max dt))^2
+r = precision exp(-e / scale) + distance (1 - min(e, max_distance) / max_distance)
+    - effort (alpha / alpha_max)^2 - rate (d_alpha / (rate_max dt))^2
 The reward does not feed back into the physics, so two envs that differ only in their weights
 follow the same trajectory and the reward difference isolates one term (its sign included).
 """
@@ -34,12 +34,17 @@ def _rollout(weights: RewardWeights, max_distance_m: float = 50.0) -> tuple[np.n
     return np.array(rewards), np.array(errors), np.array(alphas)
 
 
+def _expected(e: np.ndarray, alpha: np.ndarray, w: RewardWeights, dmax: float = 50.0) -> np.ndarray:
+    return (w.precision * np.exp(-e / w.scale_m) + w.distance * (1.0 - np.minimum(e, dmax) / dmax)
+            - w.effort * (alpha[1:] / AMAX) ** 2 - w.rate * (np.diff(alpha) / STEP_MAX) ** 2)
+
+
 def test_reward_is_the_documented_formula_of_the_info_values():
-    r, e, alpha = _rollout(RewardWeights())
+    w = RewardWeights()
+    assert (w.precision, w.scale_m, w.distance, w.effort, w.rate) == (0.5, 0.5, 0.5, 0.02, 0.05)
+    r, e, alpha = _rollout(w)
+    np.testing.assert_allclose(r, _expected(e, alpha, w), rtol=0, atol=1e-12)  # same float64 arithmetic
     da = np.diff(alpha) / STEP_MAX
-    expected = (np.exp(-(e / 2.0) ** 2) - 0.1 * np.minimum(e, 50.0) / 10.0 - 0.02 * (alpha[1:] / AMAX) ** 2
-                - 0.05 * da**2)
-    np.testing.assert_allclose(r, expected, rtol=0, atol=1e-12)  # same float64 arithmetic: rounding only
     # the rollout exercises every term: saturated rate, saturated angle at zero rate, and a reversal
     assert np.isclose(np.abs(da), 1.0).sum() >= 5 and np.isclose(np.abs(alpha[1:]), AMAX).any()
     assert (np.abs(da) < 1e-9).any() and e.min() > 1.0
@@ -47,39 +52,60 @@ def test_reward_is_the_documented_formula_of_the_info_values():
 
 def test_one_hand_computed_step():
     # step 7: rudder held at +35 deg (d_alpha = 0), e = 4.42619 m (seed 0):
-    # exp(-(4.42619/2)^2) = exp(-4.89778) = 0.0074631; - 0.1 * 4.42619 / 10 = -0.0442619; - 0.02 * 1 = -0.02
+    # 0.5 exp(-4.42619 / 0.5) = 0.5 * 1.4297e-4 = 7.1486e-5; 0.5 (1 - 4.42619 / 50) = 0.4557381; - 0.02 * 1
     r, e, alpha = _rollout(RewardWeights())
     assert alpha[7] == pytest.approx(AMAX) and alpha[6] == pytest.approx(AMAX)
     assert e[6] == pytest.approx(4.42619, abs=1e-5)
-    assert r[6] == pytest.approx(0.0074631 - 0.0442619 - 0.02, abs=2e-7)
+    assert r[6] == pytest.approx(7.1486e-5 + 0.4557381 - 0.02, abs=2e-6)
 
 
-@pytest.mark.parametrize("term", ["effort", "rate", "distance"])
-def test_each_penalty_term_has_the_documented_sign_and_size(term):
-    zero = {"effort": 0.0, "rate": 0.0, "distance": 0.0}
+@pytest.mark.parametrize("term", ["effort", "rate", "distance", "precision"])
+def test_each_term_has_the_documented_sign_and_size(term):
+    zero = {"effort": 0.0, "rate": 0.0, "distance": 0.0, "precision": 0.0, "scale_m": 2.0}  # e ~ 4 m here
     r0, e, alpha = _rollout(RewardWeights(**zero))
     r1, e1, _ = _rollout(RewardWeights(**{**zero, term: 1.0}))
     np.testing.assert_array_equal(e, e1)  # the weights do not change the motion
-    penalty = {"effort": (alpha[1:] / AMAX) ** 2, "rate": (np.diff(alpha) / STEP_MAX) ** 2,
-               "distance": np.minimum(e, 50.0) / 10.0}[term]
-    assert penalty.max() > 0.4  # the term is active in this rollout
-    np.testing.assert_allclose(r1 - r0, -penalty, rtol=0, atol=1e-12)
+    assert np.all(r0 == 0.0)
+    value = {"effort": -(alpha[1:] / AMAX) ** 2, "rate": -(np.diff(alpha) / STEP_MAX) ** 2,
+             "distance": 1.0 - np.minimum(e, 50.0) / 50.0, "precision": np.exp(-e / 2.0)}[term]
+    assert np.abs(value).max() > 1e-3  # the term is active in this rollout
+    np.testing.assert_allclose(r1 - r0, value, rtol=1e-12, atol=1e-15)
 
 
-def test_distance_term_saturates_at_max_distance():
-    # with max_distance 3 m below the ~4.4 m error the distance penalty is capped at 3 / 10
+def test_distance_term_reaches_zero_at_max_distance():
+    # with max_distance 3 m below the ~4.4 m error the distance term is 0 (capped, never negative)
     # (the env terminates the episode on the first step beyond max_distance, so only one step is seen)
-    env = ASVTrackingEnv(sea_state=0, episode_s=10.0, reward=RewardWeights(scale_m=2.0, effort=0.0, rate=0.0,
-                                                                           distance=1.0), max_distance_m=3.0)
+    env = ASVTrackingEnv(sea_state=0, episode_s=10.0, reward=RewardWeights(effort=0.0, rate=0.0, distance=1.0),
+                         max_distance_m=3.0)
     env.reset(seed=0)
     _, r, terminated, _, info = env.step(np.zeros(1, np.float32))
     e = info["tracking_error"]
     assert e > 3.0 and terminated
-    assert r == pytest.approx(math.exp(-(e / 2.0) ** 2) - 3.0 / 10.0, abs=1e-12)
+    assert r == pytest.approx(0.5 * math.exp(-e / 0.5), abs=1e-12)
 
 
-def test_tracking_term_is_a_gaussian_of_the_documented_scale():
-    r2, e, _ = _rollout(RewardWeights(scale_m=2.0, effort=0.0, rate=0.0, distance=0.0))
-    r5, _, _ = _rollout(RewardWeights(scale_m=5.0, effort=0.0, rate=0.0, distance=0.0))
-    np.testing.assert_allclose(r2, np.exp(-(e / 2.0) ** 2), rtol=1e-12)
-    np.testing.assert_allclose(r5, np.exp(-(e / 5.0) ** 2), rtol=1e-12)
+def test_precision_term_is_an_exponential_of_the_documented_scale():
+    r2, e, _ = _rollout(RewardWeights(scale_m=2.0, effort=0.0, rate=0.0, distance=0.0, precision=1.0))
+    r5, _, _ = _rollout(RewardWeights(scale_m=5.0, effort=0.0, rate=0.0, distance=0.0, precision=1.0))
+    np.testing.assert_allclose(r2, np.exp(-e / 2.0), rtol=1e-12)
+    np.testing.assert_allclose(r5, np.exp(-e / 5.0), rtol=1e-12)
+
+
+def test_tracking_part_keeps_a_slope_at_small_and_large_errors():
+    """The redesign's point: d r / d e < 0 at 1 cm (precision) and at 20 m (convergence)."""
+    w = RewardWeights()
+
+    def track(e: float) -> float:
+        return w.precision * math.exp(-e / w.scale_m) + w.distance * (1.0 - min(e, 50.0) / 50.0)
+
+    for e in (0.01, 0.3, 3.0, 20.0, 45.0):
+        slope = (track(e + 1e-4) - track(e)) / 1e-4
+        assert slope <= -w.distance / 50.0 * 0.999, (e, slope)
+    assert (track(0.0) - track(0.1)) > 0.08  # 10 cm cost 0.09: ~ 10x the old Gaussian's 0.0025
+
+
+@pytest.mark.parametrize("field, value", [("scale_m", 0.0), ("precision", -1.0), ("distance", float("nan")),
+                                          ("effort", float("inf")), ("rate", -0.1)])
+def test_bad_weights_are_refused(field, value):
+    with pytest.raises(ValueError, match=field):
+        RewardWeights(**{field: value})
