@@ -6,6 +6,12 @@ Examples::
     python -m eval --policies lyapunov los_pid       # the baselines only
     python -m eval --policies lyapunov runs/ppo_s0/export_best --sea-states 3 paper --episodes 50
     python -m eval --trajectories line circle --out reports/circle
+    python -m eval --tasks line realistic --policies lyapunov los_pid mpc ppo --video   # named tasks
+
+``--tasks`` runs named benchmark tasks (``asv_gym.tasks``): each fixes its sea states,
+trajectories, env kwargs, episodes and episode length (``--episodes`` / ``--episode-s`` may
+shorten a run; the report then says it is not the task's protocol). One task: its report at
+``--out``; several: ``--out/<task>/`` each, and an index report with every leaderboard at ``--out``.
 
 Every policy runs the same episodes (``asv_gym.seeds.test_seeds(episodes, seed)``). The
 report (report.md, report.html, results.json, PNG figures) is written to a temporary folder
@@ -67,14 +73,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="lyapunov, los_pid, mpc, ppo, sac (train/pretrained/<name>), exported policy folders or "
                         "training run folders (their export_best/ or export/); names win over same-named "
                         f"folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")
-    p.add_argument("--sea-states", nargs="+", default=list(DEFAULT_SEA_STATES), metavar="SEA",
+    p.add_argument("--tasks", nargs="+", default=None, metavar="TASK",
+                   help="named benchmark tasks (asv_gym.tasks: paper, line, curves, realistic, paper_platform, "
+                        "hover); they fix sea states, trajectories and env kwargs (default: none, use --sea-states "
+                        "and --trajectories)")
+    p.add_argument("--sea-states", nargs="+", default=None, metavar="SEA",
                    help=f"WMO codes 0-6, paper, paper_consistent (default: {' '.join(DEFAULT_SEA_STATES)})")
-    p.add_argument("--trajectories", nargs="+", default=list(DEFAULT_TRAJECTORIES), metavar="TRAJ",
+    p.add_argument("--trajectories", nargs="+", default=None, metavar="TRAJ",
                    help="line, circle, lawnmower, figure8, random, hover (default: line)")
-    p.add_argument("--episodes", type=int, default=20, metavar="N",
-                   help="episodes per (policy, sea, trajectory) (default: 20)")
-    p.add_argument("--seed", type=int, default=0, metavar="OFFSET", help="offset into the test seeds (default 0)")
-    p.add_argument("--episode-s", type=float, default=120.0, metavar="S", help="episode length in s (default 120)")
+    p.add_argument("--episodes", type=int, default=None, metavar="N",
+                   help="episodes per (policy, sea, trajectory) (default: 20, or the task's)")
+    p.add_argument("--seed", type=int, default=None, metavar="OFFSET",
+                   help="offset into the test seeds (default 0, or the task's)")
+    p.add_argument("--episode-s", type=float, default=None, metavar="S",
+                   help="episode length in s (default 120, or the task's)")
+    p.add_argument("--video", action="store_true",
+                   help="also render one episode per policy, side by side on the same seed, as episode.gif "
+                        "(embedded in report.html; default: no video)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
     p.add_argument("--log-hist", action="store_true",
                    help="logarithmic count axis on the error histograms, so the tail is visible (default: linear)")
@@ -272,25 +287,72 @@ def print_summary(ev: Any, width: int | None = None) -> None:
                 console.print(table)
 
 
+def plan_runs(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The evaluations to run: one per task, or one from --sea-states / --trajectories."""
+    from asv_gym.seeds import test_seeds
+
+    for flag, v in (("--episodes", args.episodes), ("--episode-s", args.episode_s)):
+        if v is not None and flag == "--episodes" and v < 1:
+            raise UsageError(f"--episodes {v} must be >= 1")
+        if v is not None and flag == "--episode-s" and not (1.0 <= v <= 3600.0):
+            raise UsageError(f"--episode-s {v} must be in [1, 3600]")
+    runs = []
+    if args.tasks is not None:
+        from asv_gym.tasks import get_task
+
+        if args.sea_states is not None or args.trajectories is not None:
+            raise UsageError("--tasks fix their sea states and trajectories; drop --sea-states / --trajectories "
+                             "(or drop --tasks)")
+        if len(set(args.tasks)) != len(args.tasks):
+            raise UsageError(f"a task is given twice in --tasks {' '.join(args.tasks)}")
+        for name in args.tasks:
+            try:
+                task = get_task(name)
+            except ValueError as e:
+                raise UsageError(str(e)) from None
+            runs.append({"task": task, "seas": list(task.sea_states), "trajs": list(task.trajectories),
+                         "episodes": args.episodes or task.episodes,
+                         "seed": task.seed_offset if args.seed is None else args.seed,
+                         "episode_s": args.episode_s or task.episode_s})
+    else:
+        runs.append({"task": None, "seas": parse_sea_states(args.sea_states or list(DEFAULT_SEA_STATES)),
+                     "trajs": parse_trajectories(args.trajectories or list(DEFAULT_TRAJECTORIES)),
+                     "episodes": args.episodes or 20, "seed": args.seed or 0, "episode_s": args.episode_s or 120.0})
+    for r in runs:
+        try:
+            test_seeds(r["episodes"], r["seed"])
+        except ValueError as e:
+            raise UsageError(f"--seed {r['seed']} / --episodes {r['episodes']}: {e}") from None
+    return runs
+
+
+def write_index(results: list[tuple[str, Any]], folder: Path, command: str) -> None:
+    """The index of a multi-task run: every task's leaderboard, results.json with all of them."""
+    import json
+
+    from .report import leaderboard_blocks, render_html, render_markdown
+
+    blocks: list[Any] = [("h1", "ASVTracking-v1 benchmark: " + ", ".join(n for n, _ in results)),
+                         ("p", f"Command: `{command}`"),
+                         ("p", "One report per task in its folder ("
+                          + ", ".join(f"`{n}/report.html`" for n, _ in results)
+                          + "); the leaderboards are repeated here.")]
+    for _, ev in results:
+        blocks += leaderboard_blocks(ev)
+    (folder / "report.md").write_text(render_markdown(blocks), encoding="utf-8")
+    (folder / "report.html").write_text(render_html(blocks, folder), encoding="utf-8")
+    data = {"tasks": {n: {"config": ev.config, "leaderboard": ev.leaderboard} for n, ev in results}}
+    (folder / "results.json").write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     out = Path(args.out)
     try:
-        from asv_gym.seeds import test_seeds
-
         from .policies import PolicyError, resolve_policy
 
-        if args.episodes < 1:
-            raise UsageError(f"--episodes {args.episodes} must be >= 1")
-        if not (1.0 <= args.episode_s <= 3600.0):
-            raise UsageError(f"--episode-s {args.episode_s} must be in [1, 3600]")
-        try:
-            test_seeds(args.episodes, args.seed)
-        except ValueError as e:
-            raise UsageError(f"--seed {args.seed} / --episodes {args.episodes}: {e}") from None
-        seas = parse_sea_states(args.sea_states)
-        trajs = parse_trajectories(args.trajectories)
+        runs = plan_runs(args)
         if len(set(args.policies)) != len(args.policies):
             raise UsageError(f"a policy is given twice in --policies {' '.join(args.policies)}")
         problem = folder_problem(out)
@@ -303,6 +365,12 @@ def main(argv: list[str] | None = None) -> int:
             specs = [resolve_policy(p) for p in args.policies]
         except PolicyError as e:
             raise UsageError(str(e)) from None
+        if args.video:
+            from .video import check_video_support
+
+            problem = check_video_support()
+            if problem:
+                raise UsageError(f"--video: {problem}")
     except UsageError as e:
         print(f"python -m eval: error: {e}", file=sys.stderr)
         return 2
@@ -310,7 +378,16 @@ def main(argv: list[str] | None = None) -> int:
     from .evaluate import evaluate
     from .report import write_report
 
-    ev = evaluate(specs, seas, trajs, args.episodes, args.seed, args.episode_s, progress=not args.no_progress)
+    command = "python -m eval" + ("" if not argv else " " + shlex.join(argv))
+    evaluations = []
+    for r in runs:
+        try:
+            ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
+                          progress=not args.no_progress, task=r["task"])
+        except ValueError as e:  # no policy fits the task's action mode
+            print(f"python -m eval: error: {e}", file=sys.stderr)
+            return 2
+        evaluations.append((r["task"].name if r["task"] is not None else "", ev))
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)
     # the pid in the name lets a later run tell a dead process's leftover from a running evaluation
@@ -319,7 +396,18 @@ def main(argv: list[str] | None = None) -> int:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700
-        write_report(ev, tmp, "python -m eval" + ("" if not argv else " " + shlex.join(argv)), log_hist=args.log_hist)
+        multi = len(evaluations) > 1
+        for (name, ev), r in zip(evaluations, runs, strict=True):
+            folder = tmp / name if multi else tmp
+            folder.mkdir(exist_ok=True)
+            video = None
+            if args.video:
+                from .video import write_episode_video
+
+                video = write_episode_video(ev, specs, folder / "episode.gif", r["task"])
+            write_report(ev, folder, command, log_hist=args.log_hist, video=video)
+        if multi:
+            write_index(evaluations, tmp, command)
         publish(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -329,8 +417,10 @@ def main(argv: list[str] | None = None) -> int:
             except OSError:
                 pass
         raise
-    print_summary(ev)
-    print(f"report: {out / 'report.md'} (and report.html, results.json); wall time {ev.wall_time_s:.1f} s")
+    for _, ev in evaluations:
+        print_summary(ev)
+    wall = sum(ev.wall_time_s for _, ev in evaluations)
+    print(f"report: {out / 'report.md'} (and report.html, results.json); wall time {wall:.1f} s")
     return 0
 
 

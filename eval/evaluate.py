@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import platform
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -23,8 +24,11 @@ from .policies import PolicySpec
 from .rollout import Rollout, make_env, run_episodes
 
 REFERENCE_POLICY = "lyapunov"  # p_beats_lyapunov is against this one
+CLASSICAL = ("lyapunov", "los_pid", "mpc")  # p_beats[...] is against each of these that ran
 WITHIN_M = 0.5
 CONVERGED_M = 1.0
+STEADY_STATE_AFTER_S = 30.0  # asv_gym.tasks.STEADY_STATE_AFTER_S (the rule is documented there)
+LOW_FREQUENCY_CUTOFF_HZ = 0.05  # metrics.split_frequencies
 # per-episode metric -> name of its CI key in results.json
 EPISODE_METRICS: dict[str, str] = {
     "rms_error_m": "rms_error_ci95", "mean_abs_error_m": "mean_abs_error_ci95",
@@ -34,19 +38,48 @@ EPISODE_METRICS: dict[str, str] = {
     "rms_cross_track_m": "rms_cross_track_ci95", "rms_along_track_m": "rms_along_track_ci95",
     "within_0_5m_cross_track": "within_0_5m_cross_track_ci95",
     "convergence_time_cross_track_s": "convergence_time_cross_track_ci95",
+    # steady state: the samples after STEADY_STATE_AFTER_S (the same window for every policy)
+    "steady_rms_error_m": "steady_rms_error_ci95", "steady_rms_cross_track_m": "steady_rms_cross_track_ci95",
+    "steady_within_0_5m": "steady_within_0_5m_ci95", "steady_p95_error_m": "steady_p95_error_ci95",
+    # the steady-state cross-track error split at LOW_FREQUENCY_CUTOFF_HZ: what a controller can
+    # cancel (low) and the wave-frequency motion (wave)
+    "steady_cross_track_low_m": "steady_cross_track_low_ci95",
+    "steady_cross_track_wave_m": "steady_cross_track_wave_ci95",
+    # control error: the navigation estimate against the reference (= the true error without sensors)
+    "rms_control_error_m": "rms_control_error_ci95", "steady_rms_control_error_m": "steady_rms_control_error_ci95",
+    "steady_rms_control_cross_track_m": "steady_rms_control_cross_track_ci95",
+    "propulsive_energy_kj": "propulsive_energy_ci95", "episode_return": "episode_return_ci95",
 }
+# the metric a task's headline uses, by its ``headline_error``
+HEADLINE_METRIC = {"true": "steady_rms_error_m", "control": "steady_rms_control_error_m"}
+# higher is better for these; lower for every other metric
+HIGHER_IS_BETTER = ("within_0_5m", "within_0_5m_cross_track", "steady_within_0_5m", "episode_return")
 
 
-def episode_metrics(ro: Rollout, episode_s: float) -> dict[str, np.ndarray]:
+def episode_metrics(ro: Rollout, episode_s: float, steady_after_s: float = STEADY_STATE_AFTER_S,
+                    params: Any = None) -> dict[str, np.ndarray]:
     """(N,) arrays of the per-episode metrics of a rollout.
 
     Convergence time: ``metrics.convergence_time`` with |e| < 1 m; an episode that never
     settles counts as ``episode_s`` (censored at the time limit). The ``*_cross_track``
-    variants use the cross-track error alone (what the rudder controls).
+    variants use the cross-track error alone (what the rudder controls). ``steady_*``: the
+    samples at t >= ``steady_after_s``. Propulsive energy: sum of thrust x speed over ground x
+    dt, with the thrust of eq. 8 (``KayakParams``: f T_max (1 - U / u_0), U over ground as the
+    advance-speed proxy); the fixed cruise thrust in ``rudder`` mode makes it nearly the same for
+    every policy there. ``episode_return``: the sum of the env's rewards.
     """
+    from asv_gym.physics.params import KayakParams
+
+    p = params if params is not None else KayakParams()
     e = ro["tracking_error"]
     c = ro["cross_track_error"]
     alpha = ro["rudder_angle"]
+    t = ro.time
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.1
+    # split the steady-state window alone: the convergence transient before it would ring into both parts
+    low, wave = M.split_frequencies(M.after(c, t, steady_after_s), dt, LOW_FREQUENCY_CUTOFF_HZ)
+    thrust = ro["thrust_fraction"] * p.max_thrust_n * np.maximum(0.0, 1.0 - ro["speed"] / p.zero_thrust_speed_m_s)
+    e_ss, ce = M.after(e, t, steady_after_s), ro["control_error"]
     return {
         "rms_error_m": M.rms(e), "mean_abs_error_m": M.mean_abs(e), "median_error_m": M.percentile_abs(e, 50),
         "p95_error_m": M.percentile_abs(e, 95), "max_error_m": M.max_abs(e),
@@ -56,6 +89,13 @@ def episode_metrics(ro: Rollout, episode_s: float) -> dict[str, np.ndarray]:
         "rms_cross_track_m": M.rms(c), "rms_along_track_m": M.rms(ro["along_track_error"]),
         "within_0_5m_cross_track": M.fraction_within(c, WITHIN_M),
         "convergence_time_cross_track_s": M.convergence_time(c, ro.time, CONVERGED_M, never=episode_s),
+        "steady_rms_error_m": M.rms(e_ss), "steady_rms_cross_track_m": M.rms(M.after(c, t, steady_after_s)),
+        "steady_within_0_5m": M.fraction_within(e_ss, WITHIN_M), "steady_p95_error_m": M.percentile_abs(e_ss, 95),
+        "steady_cross_track_low_m": M.rms(low), "steady_cross_track_wave_m": M.rms(wave),
+        "rms_control_error_m": M.rms(ce), "steady_rms_control_error_m": M.rms(M.after(ce, t, steady_after_s)),
+        "steady_rms_control_cross_track_m": M.rms(M.after(ro["control_cross_track_error"], t, steady_after_s)),
+        "propulsive_energy_kj": M.propulsive_energy_j(thrust[1:], ro["speed"][1:], dt) / 1e3,
+        "episode_return": np.nansum(ro["reward"], axis=0),
     }
 
 
@@ -83,7 +123,7 @@ def summarize(per_ep: dict[str, np.ndarray], converged: np.ndarray, ro: Rollout)
     rec: dict[str, Any] = {}
     for key, ci_key in EPISODE_METRICS.items():
         v = per_ep[key]
-        rec[key] = _f(np.mean(v))
+        rec[key] = _f(_nanmean_last(v)) if np.isfinite(v).any() else None  # NaN: ended before the window
         rec[ci_key] = _ci(M.bootstrap_ci(v))
     rms = per_ep["rms_error_m"]
     rec["iqm_rms_error_m"] = _f(M.iqm(rms))
@@ -109,9 +149,10 @@ class Evaluation:
     # policy -> solve-time summary (``solve_time_summary``) for policies that time themselves
     # (``policy.timings``: (wall s, vehicles) per predict call, e.g. mpc); report only, not results.json
     solve_times: dict[str, dict[str, float]] = field(default_factory=dict)
+    leaderboard: dict[str, Any] = field(default_factory=dict)  # ``leaderboard(ev)``, in results.json
 
     def results(self) -> dict[str, Any]:
-        return {"config": self.config, "results": self.records}
+        return {"config": self.config, "leaderboard": self.leaderboard, "results": self.records}
 
 
 def versions() -> dict[str, str]:
@@ -134,10 +175,32 @@ def showcase_choice(sea_states: Sequence[Any]) -> Any:
     return "paper" if "paper" in sea_states else sea_states[0]
 
 
+def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
+    """The env kwargs of ``spec`` on ``task`` (None: the task is not for this policy).
+
+    A classical baseline adapts to any task (it reads the env's config), so the task's kwargs
+    win. An agent's interface (action mode, preview, timing, memory) is fixed by its training:
+    it runs on tasks of its action mode only, its interface kwargs over the task's.
+    """
+    if task is None:
+        return dict(spec.env_kwargs)
+    kw = task.kwargs()
+    if spec.info.get("kind") == "baseline":
+        return {**spec.env_kwargs, **kw}
+    if spec.env_kwargs.get("action_mode", "rudder") != task.action_mode:
+        return None
+    return {**kw, **spec.env_kwargs}
+
+
 def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectories: Sequence[str], episodes: int,
              seed_offset: int = 0, episode_s: float = 120.0, progress: bool = True,
-             config_extra: dict[str, Any] | None = None) -> Evaluation:
-    """Roll out every policy on ``test_seeds(episodes, seed_offset)`` in every (sea state, trajectory)."""
+             config_extra: dict[str, Any] | None = None, task: Any = None) -> Evaluation:
+    """Roll out every policy on ``test_seeds(episodes, seed_offset)`` in every (sea state, trajectory).
+
+    ``task`` (an ``asv_gym.tasks.Task``, optional) adds its env kwargs, reset options,
+    steady-state window and headline error; ``sea_states``, ``trajectories``, ``episodes`` and
+    ``episode_s`` are still the caller's (``python -m eval --tasks`` passes the task's own).
+    """
     from tqdm.auto import tqdm
 
     t0 = time.perf_counter()
@@ -145,6 +208,22 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise ValueError(f"policies given twice: {names}")
+    notes: list[str] = []
+    runnable = []
+    for spec in specs:
+        kw = task_env_kwargs(spec, task)
+        if kw is None:
+            notes.append(f"{spec.name} ({spec.env_kwargs.get('action_mode', 'rudder')} actions) is not evaluated on "
+                         f"task {task.name!r}, which needs {task.action_mode!r} actions.")
+        else:
+            runnable.append((spec, kw))
+    if not runnable:
+        raise ValueError(f"no policy of {names} can run task {task.name!r} ({task.action_mode!r} actions)")
+    specs = [s for s, _ in runnable]
+    names = [s.name for s in specs]
+    reset_options = dict(task.reset_options) if task is not None and task.reset_options else None
+    steady_after = task.steady_state_after_s if task is not None else STEADY_STATE_AFTER_S
+    headline = HEADLINE_METRIC[task.headline_error if task is not None else "true"]
     show_sea, show_traj = showcase_choice(list(sea_states)), trajectories[0]
     records: list[dict[str, Any]] = []
     errors: dict[tuple[str, Any, str], np.ndarray] = {}
@@ -158,18 +237,18 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         for traj in trajectories:
             for sea in sea_states:
                 envs: dict[tuple, Any] = {}  # one vector env per policy interface (action_mode, ...)
-                for spec in specs:
+                for spec, kw in runnable:
                     bar.set_postfix_str(f"{spec.name} sea={sea} {traj}")
-                    key = tuple(sorted(spec.env_kwargs.items()))
+                    key = tuple(sorted((k, repr(v)) for k, v in kw.items()))
                     if key not in envs:
-                        envs[key] = make_env(episodes, sea, traj, episode_s, **spec.env_kwargs)
+                        envs[key] = make_env(episodes, sea, traj, episode_s, **kw)
                     env = envs[key]
                     policy = spec.build(env)
-                    ro = run_episodes(env, policy, seeds)
+                    ro = run_episodes(env, policy, seeds, reset_options)
                     if getattr(policy, "timings", None):
                         timings.setdefault(spec.name, []).extend(policy.timings)
                     k = (spec.name, sea, traj)
-                    per_ep = episode_metrics(ro, episode_s)
+                    per_ep = episode_metrics(ro, episode_s, steady_after, env.config.params)
                     per_ep_all[k] = per_ep
                     e = ro["tracking_error"]
                     errors[k] = e[~np.isnan(e)]
@@ -177,15 +256,11 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
                     cross_errors[k] = np.abs(c[~np.isnan(c)])
                     converged = np.isfinite(M.convergence_time(e, ro.time, CONVERGED_M))
                     rec = {"policy": spec.name, "sea_state": sea, "trajectory": traj, "episodes": episodes,
-                           "action_mode": spec.env_kwargs.get("action_mode", "rudder")}
+                           "action_mode": kw.get("action_mode", "rudder")}
                     rec.update(summarize(per_ep, converged, ro))
-                    rec["per_episode"] = {
-                        "rms_error_m": [_f(v) for v in per_ep["rms_error_m"]],
-                        "rms_cross_track_m": [_f(v) for v in per_ep["rms_cross_track_m"]],
-                        "convergence_time_s": [_f(v) for v in per_ep["convergence_time_s"]],
-                        "initial_state": [[_f(v) for v in row] for row in ro.initial_state],
-                        "hs_m": [_f(v) for v in ro.sea.get("hs_m", [])],
-                    }
+                    rec["per_episode"] = {key_: [_f(v) for v in per_ep[key_]] for key_ in EPISODE_METRICS}
+                    rec["per_episode"]["initial_state"] = [[_f(v) for v in row] for row in ro.initial_state]
+                    rec["per_episode"]["hs_m"] = [_f(v) for v in ro.sea.get("hs_m", [])]
                     rec["seeds"] = list(seeds)
                     records.append(rec)
                     if (sea, traj) == (show_sea, show_traj):
@@ -195,7 +270,8 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
                     env.close()
     finally:
         bar.close()
-    # paired comparison against the Lyapunov baseline, per (sea state, trajectory)
+    # paired comparisons per (sea state, trajectory): against Lyapunov (whole-episode RMS, the
+    # historical keys) and against every classical baseline that ran (the headline metric)
     for rec in records:
         ref = per_ep_all.get((REFERENCE_POLICY, rec["sea_state"], rec["trajectory"]))
         mine = per_ep_all[(rec["policy"], rec["sea_state"], rec["trajectory"])]
@@ -206,31 +282,103 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
             wins = M.win_indicator(mine[metric], ref[metric])
             rec[key] = _f(wins.mean())
             rec[f"{key}_ci95"] = _ci(M.bootstrap_ci(wins))
+        rec["p_beats"] = {}
+        for base in CLASSICAL:
+            other = per_ep_all.get((base, rec["sea_state"], rec["trajectory"]))
+            if other is None or base == rec["policy"]:
+                continue
+            wins = M.win_indicator(mine[headline], other[headline])
+            rec["p_beats"][base] = {"metric": headline, "p": _f(wins.mean()), "ci95": _ci(M.bootstrap_ci(wins))}
     # key order: identification, metrics, paired comparison, per-episode data, seeds
     tail = ("p_beats_lyapunov", "p_beats_lyapunov_ci95", "p_beats_lyapunov_cross_track",
-            "p_beats_lyapunov_cross_track_ci95", "per_episode", "seeds")
+            "p_beats_lyapunov_cross_track_ci95", "p_beats", "per_episode", "seeds")
     records = [{**{k: v for k, v in r.items() if k not in tail}, **{k: r[k] for k in tail}} for r in records]
     # the Fig. 5 episode: median RMS of the reference (or first) policy, the same seed for all
     ref_name = REFERENCE_POLICY if REFERENCE_POLICY in names else names[0]
     rms = per_ep_all[(ref_name, show_sea, show_traj)]["rms_error_m"]
     show_ep = int(np.argsort(rms, kind="stable")[(len(rms) - 1) // 2])
     config = {
-        "policies": [{"name": s.name, "source": s.source, "env_kwargs": dict(s.env_kwargs), **s.info} for s in specs],
+        "policies": [{"name": s.name, "source": s.source, "env_kwargs": dict(kw), **s.info} for s, kw in runnable],
         "sea_states": list(sea_states), "trajectories": list(trajectories), "episodes": episodes,
         "seed_offset": seed_offset, "episode_s": episode_s, "seeds": list(seeds),
         "seed_rule": f"asv_gym.seeds.test_seeds({episodes}, {seed_offset}); sub-env i of each vector env "
                      "is reset with seeds[i] for every policy",
         "bootstrap": {"method": "percentile", "n_resamples": 9999, "confidence": 0.95, "seed": 0},
+        "steady_state_after_s": steady_after, "headline_metric": headline,
+        "low_frequency_cutoff_hz": LOW_FREQUENCY_CUTOFF_HZ,
+        "task": task.to_dict() if task is not None else None,
         "versions": versions(), **(config_extra or {}),
     }
     ev = Evaluation(config, records, errors, cross_errors, showcase, (show_sea, show_traj), show_ep)
     ev.solve_times = {name: solve_time_summary(t) for name, t in timings.items()}
+    ev.notes.extend(notes)
     for s in specs:
         if s.info.get("ignored_env_kwargs"):
             ev.notes.append(f"{s.name} was trained with env kwargs {s.info['ignored_env_kwargs']}; it is evaluated "
                             "on the benchmark's task (default values for these).")
+    ev.leaderboard = leaderboard(ev)
     ev.wall_time_s = time.perf_counter() - t0
     return ev
+
+
+# the leaderboard's columns: (metric, label); the task's headline metric leads
+LEADERBOARD_METRICS: tuple[tuple[str, str], ...] = (
+    ("steady_rms_error_m", "steady RMS (m)"), ("steady_rms_control_error_m", "steady RMS, control (m)"),
+    ("rms_error_m", "RMS (m)"), ("convergence_time_s", "convergence (s)"),
+    ("steady_within_0_5m", "steady within 0.5 m"), ("steady_p95_error_m", "steady p95 (m)"),
+    ("steady_cross_track_low_m", "steady cross, low-freq (m)"),
+    ("steady_cross_track_wave_m", "steady cross, wave-freq (m)"),
+    ("steering_effort_rad", "steering |alpha| (rad)"), ("steering_rate_rad", "steering TV (rad)"),
+    ("propulsive_energy_kj", "energy (kJ)"), ("episode_return", "return"),
+)
+
+
+def leaderboard(ev: Evaluation) -> dict[str, Any]:
+    """Per policy and metric: the mean over every episode of the evaluation (all sea states and
+    trajectories), a stratified-bootstrap 95 % CI (strata = the (sea, trajectory) combinations),
+    and per classical baseline the paired probability of beating it on the headline metric."""
+    names = [p["name"] for p in ev.config["policies"]]
+    headline = ev.config.get("headline_metric", "steady_rms_error_m")
+    metrics = [headline] + [m for m, _ in LEADERBOARD_METRICS if m != headline]
+    rows: dict[str, Any] = {}
+    for name in names:
+        recs = [r for r in ev.records if r["policy"] == name]
+        row: dict[str, Any] = {}
+        for m in metrics:
+            groups = [np.array([np.nan if v is None else v for v in r["per_episode"][m]], dtype=float) for r in recs]
+            pooled = np.concatenate(groups)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                mean = np.nanmean(pooled) if np.isfinite(pooled).any() else np.nan
+            row[m] = {"mean": _f(mean), "ci95": _ci(M.stratified_bootstrap_ci(groups, _nanmean_last))}
+        row["terminated"] = int(sum(r["terminated"] for r in recs))
+        row["episodes"] = int(sum(r["episodes"] for r in recs))
+        row["p_beats"] = {}
+        for base in CLASSICAL:
+            if base == name or base not in names:
+                continue
+            wins = []
+            for r in recs:
+                other = next(o for o in ev.records if o["policy"] == base and o["sea_state"] == r["sea_state"]
+                             and o["trajectory"] == r["trajectory"])
+                wins.append(M.win_indicator(np.array(r["per_episode"][headline], dtype=float),
+                                            np.array(other["per_episode"][headline], dtype=float)))
+            w = np.concatenate(wins)
+            row["p_beats"][base] = {"p": _f(w.mean()), "ci95": _ci(M.stratified_bootstrap_ci(wins, _nanmean_last))}
+        rows[name] = row
+    best = {}
+    for m in metrics:
+        vals = {n: rows[n][m]["mean"] for n in names if rows[n][m]["mean"] is not None}
+        if vals and m != "propulsive_energy_kj":
+            pick = max if m in HIGHER_IS_BETTER else min
+            best[m] = pick(vals, key=vals.get)
+    return {"headline_metric": headline, "metrics": metrics, "rows": rows, "best": best}
+
+
+def _nanmean_last(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return np.nanmean(x, axis=axis)
 
 
 def aggregate_iqm(ev: Evaluation, trajectory: str) -> dict[str, tuple[float, float, float]]:
@@ -246,4 +394,5 @@ def aggregate_iqm(ev: Evaluation, trajectory: str) -> dict[str, tuple[float, flo
 
 
 __all__ = ["evaluate", "Evaluation", "episode_metrics", "summarize", "aggregate_iqm", "EPISODE_METRICS",
-           "REFERENCE_POLICY"]
+           "REFERENCE_POLICY", "CLASSICAL", "HEADLINE_METRIC", "leaderboard", "LEADERBOARD_METRICS",
+           "task_env_kwargs"]

@@ -149,5 +149,48 @@ def stratified_bootstrap_ci(groups: Sequence[ArrayLike], statistic: Callable[...
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
-__all__ = ["rms", "mean_abs", "percentile_abs", "max_abs", "fraction_within", "convergence_time",
+def after(x: ArrayLike, t: ArrayLike, t0_s: float) -> np.ndarray:
+    """The samples at times >= ``t0_s`` (the steady-state window), axis 0."""
+    a, tt = _arr(x), _arr(t)
+    if tt.shape != a.shape[:1]:
+        raise ValueError(f"times of shape {tt.shape} do not match traces of shape {a.shape}")
+    return a[tt >= t0_s - 1e-9]
+
+
+def split_frequencies(x: ArrayLike, dt_s: float, cutoff_hz: float = 0.05,
+                      order: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """(low-frequency, wave-frequency) parts of a trace, ``low + wave = x``.
+
+    A zero-phase Butterworth low-pass (``scipy.signal.butter`` + ``sosfiltfilt``, ``order`` and
+    ``cutoff_hz``) over each episode's valid samples; NaN stays NaN. The default 0.05 Hz (20 s)
+    lies below the wave band of sea states 2-6 (peak periods 3-10 s, encounter frequencies higher
+    still on a hull moving into the waves) and above the slow drift that current, wind and mean
+    wave drift cause, which a controller can cancel.
+    """
+    from scipy import signal
+
+    a = _arr(x)
+    single = a.ndim == 1
+    a2 = a[:, None] if single else a
+    low = np.full_like(a2, np.nan)
+    sos = signal.butter(order, cutoff_hz, fs=1.0 / dt_s, output="sos")
+    pad = 3 * (2 * len(sos) + 1)  # sosfiltfilt's default padlen
+    for j in range(a2.shape[1]):
+        v = a2[:, j]
+        ok = ~np.isnan(v)
+        if ok.sum() > pad:
+            low[ok, j] = signal.sosfiltfilt(sos, v[ok])
+        elif ok.any():
+            low[ok, j] = np.mean(v[ok])  # too short to filter: its mean is its slow part
+    wave = a2 - low
+    return (low[:, 0], wave[:, 0]) if single else (low, wave)
+
+
+def propulsive_energy_j(thrust_n: ArrayLike, speed_m_s: ArrayLike, dt_s: float) -> float | np.ndarray:
+    """Sum of thrust x speed x dt over the valid samples (J): the work the thruster does."""
+    return _out(np.nansum(_arr(thrust_n) * _arr(speed_m_s), axis=0) * dt_s)
+
+
+__all__ = ["after", "split_frequencies", "propulsive_energy_j", "rms", "mean_abs", "percentile_abs", "max_abs",
+           "fraction_within", "convergence_time",
            "total_variation", "win_indicator", "p_beats", "iqm", "bootstrap_ci", "stratified_bootstrap_ci"]

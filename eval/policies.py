@@ -109,9 +109,19 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
     except ValueError as e:
         raise PolicyError(f"policy {str(path)!r} does not fit ASVTracking-v1 with {iface}: {e}") from None
     ignored = {k: v for k, v in trained.items() if k not in INTERFACE_KEYS and k not in EVAL_OWNED_KEYS}
+    from train.residual import ResidualPolicy, check_residual
+
+    try:
+        residual = check_residual(meta.get("residual"))
+    except ValueError as e:
+        raise PolicyError(f"policy {str(path)!r}: {e} in policy.json") from None
     info = {"kind": "exported", "algo": meta.get("algo"), "tensors_sha256": meta.get("tensors_sha256"),
             "num_timesteps": (meta.get("training") or {}).get("num_timesteps"),
             "trained_env_kwargs": trained, "ignored_env_kwargs": ignored}
+    if residual is not None:  # the agent corrects a classical law: rebuild the same composition
+        info["residual"] = residual
+        return PolicySpec(name or Path(path).name, lambda env: ResidualPolicy(policy, env, residual), iface,
+                          source=str(path), info=info)
     return PolicySpec(name or Path(path).name, lambda env: policy, iface, source=str(path), info=info)
 
 

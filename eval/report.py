@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .evaluate import REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
+from .evaluate import LEADERBOARD_METRICS, REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
 
 Block = tuple  # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
 
@@ -247,7 +247,67 @@ METHOD_TEXT = [
     "are reported alongside (RMS, time within 0.5 m and convergence time of |cross-track| < 1 m).",
     "An episode that terminates (tracking error > 50 m, capsize) contributes its samples up to the termination; the "
     "'terminated' column counts such episodes, and they count as never converged.",
+    "Steady state: the samples after a fixed 30 s (the same window for every policy, so episodes stay paired; the "
+    "rule and why are in asv_gym.tasks). Whole-episode RMS is dominated by the convergence from the random start "
+    "(offsets up to 5 m, 30 deg); steady-state RMS measures the tracking itself.",
+    "True vs control error: with sensors on, the true error (truth against the reference: what the mission gets) "
+    "and the control error (the navigation estimate against the reference: what a controller can act on); their "
+    "difference is navigation error, which no controller can remove. Without sensors they are equal.",
+    "Low- vs wave-frequency: the cross-track error split by a zero-phase 4th-order Butterworth low-pass at 0.05 Hz "
+    "(20 s). The wave-frequency part is the hull's motion in the waves, which a steering-only actuator with a 60 "
+    "deg/s rate limit can barely counter; the low-frequency part (drift from current, wind and mean wave drift, "
+    "slow oscillations) is what feedback can cancel.",
 ]
+
+
+LABELS = dict(LEADERBOARD_METRICS)
+
+
+def leaderboard_blocks(ev: Evaluation) -> list[Block]:
+    """The leaderboard: policy x metric over the whole evaluation (every sea state and trajectory),
+    best value in bold, then the paired probability of beating each classical baseline."""
+    lb = ev.leaderboard
+    task = ev.config.get("task")
+    headline = lb["headline_metric"]
+    b: list[Block] = [("h2", "Leaderboard" + (f": task `{task['name']}`" if task else ""))]
+    if task:
+        b.append(("p", f"Task `{task['name']}`: {task['description']}. Sea states "
+                       f"{', '.join(sea_label(x) for x in task['sea_states'])}; trajectories "
+                       f"{', '.join(task['trajectories'])}; env kwargs `{task['env_kwargs']}`"
+                       + (f"; reset options `{task['reset_options']}`" if task["reset_options"] else "") + "."))
+        if (ev.config["episodes"], ev.config["episode_s"]) != (task["episodes"], task["episode_s"]):
+            b.append(("p", f"Note: this run used {ev.config['episodes']} episodes of {ev.config['episode_s']:g} s, "
+                           f"not the task's protocol ({task['episodes']} of {task['episode_s']:g} s): not a "
+                           "citable task result."))
+    b.append(("p", f"Mean over all {next(iter(lb['rows'].values()))['episodes']} episodes per policy [95 % CI, "
+                   "stratified bootstrap over the (sea state, trajectory) combinations]; best in bold. Headline: "
+                   f"{LABELS.get(headline, headline)} (steady state: t >= {ev.config['steady_state_after_s']:g} s). "
+                   "'control' errors use the navigation estimate, the others the truth."))
+    names = list(lb["rows"])
+    metrics = lb["metrics"]
+    same = all(lb["rows"][n]["steady_rms_control_error_m"]["mean"] == lb["rows"][n]["steady_rms_error_m"]["mean"]
+               for n in names)
+    if same and headline != "steady_rms_control_error_m":  # no sensors: the control error is the true one
+        metrics = [m for m in metrics if m != "steady_rms_control_error_m"]
+    rows = []
+    for n in names:
+        row = [n]
+        for m in metrics:
+            cell = lb["rows"][n][m]
+            digits = 1 if m in ("convergence_time_s", "episode_return", "steering_rate_rad") else 3 \
+                if m != "propulsive_energy_kj" else 2
+            text = fmt_ci(cell, "mean", "ci95", digits)
+            row.append(f"**{text}**" if lb["best"].get(m) == n and len(names) > 1 else text)
+        row.append(f"{lb['rows'][n]['terminated']} / {lb['rows'][n]['episodes']}")
+        rows.append(row)
+    b.append(("table", ["policy"] + [LABELS.get(m, m) for m in metrics] + ["terminated"], rows))
+    bases = [x for x in ("lyapunov", "los_pid", "mpc") if x in names]
+    if bases and len(names) > 1:
+        b.append(("h3", f"P(beats baseline) on a paired episode, {LABELS.get(headline, headline)} [95 % CI]"))
+        b.append(("table", ["policy"] + bases,
+                  [[n] + [fmt_ci(lb["rows"][n]["p_beats"][x], "p", "ci95", 2) if x in lb["rows"][n]["p_beats"]
+                          else "-" for x in bases] for n in names]))
+    return b
 
 
 def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist: bool = False) -> list[Block]:
@@ -276,6 +336,11 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
     for note in ev.notes:
         b.append(("p", f"Note: {note}"))
     b.append(("p", "Versions: " + ", ".join(f"{k} {v}" for k, v in cfg["versions"].items()) + "."))
+    if ev.leaderboard:
+        b += leaderboard_blocks(ev)
+    if figures.get("video"):
+        b.append(("img", figures["video"], f"One episode per policy, side by side, on the same seed "
+                                           f"({ev.config.get('video_seed')}): {', '.join(names)} (left to right)."))
     b.append(("h2", "Method"))
     b += [("p", t) for t in METHOD_TEXT]
     b.append(("h2", "Summary"))
@@ -356,7 +421,8 @@ def render_markdown(blocks: Sequence[Block]) -> str:
 
 
 def _inline_html(s: str) -> str:
-    return re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(s, quote=False))
+    s = re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(s, quote=False))
+    return re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", s)
 
 
 CSS = ("body{font-family:system-ui,sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222}"
@@ -383,12 +449,13 @@ def render_html(blocks: Sequence[Block], folder: Path) -> str:
             out.append(f"<pre>{html.escape(blk[1])}</pre>")
         elif kind == "table":
             rows = ["<tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in blk[1]) + "</tr>"]
-            rows += ["<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in blk[2]]
+            rows += ["<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in row) + "</tr>" for row in blk[2]]
             cls = " class=\"left\"" if len(blk) > 3 and blk[3] == "left" else ""
             out.append(f"<div class=\"scroll\"><table{cls}>" + "".join(rows) + "</table></div>")
         elif kind == "img":
             data = base64.b64encode((folder / blk[1]).read_bytes()).decode("ascii")
-            out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:image/png;base64,{data}\">"
+            mime = "image/gif" if blk[1].endswith(".gif") else "image/png"
+            out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:{mime};base64,{data}\">"
                        f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
     out.append("</body></html>")
     return "\n".join(out) + "\n"
@@ -400,14 +467,17 @@ def results_json(ev: Evaluation) -> str:
 
 
 def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m eval",
-                 log_hist: bool = False) -> dict[str, Path]:
+                 log_hist: bool = False, video: str | Path | None = None) -> dict[str, Path]:
     """Write results.json, the PNG figures, report.md and report.html into ``folder`` (must exist).
 
     ``log_hist``: the histograms get a logarithmic count axis (``python -m eval --log-hist``).
+    ``video``: an animation already written into ``folder`` (``eval.video``), embedded in the report.
     """
     folder = Path(folder)
     (folder / "results.json").write_text(results_json(ev), encoding="utf-8")
     figures: dict[Any, str] = {"rms": "rms_vs_sea_state.png", "episode": "episode.png"}
+    if video is not None:
+        figures["video"] = Path(video).name
     fig_rms_vs_sea(ev, folder / figures["rms"])
     fig_episode(ev, folder / figures["episode"])
     for traj in ev.config["trajectories"]:

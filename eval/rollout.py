@@ -22,13 +22,20 @@ from .policies import Policy
 
 # per-step traces taken from the step infos
 CHANNELS = ("tracking_error", "cross_track_error", "along_track_error", "heading", "heading_error",
-            "rudder_angle", "x", "y", "ref_x", "ref_y")
+            "rudder_angle", "x", "y", "ref_x", "ref_y", "control_error", "control_cross_track_error", "reward",
+            "thrust_fraction", "speed")
 
 
 @dataclass
 class Rollout:
     """Traces of N episodes, ``(T + 1, N)`` each: sample 0 is the reset state (t = 0), sample k
-    the state after step k (t = k dt); NaN after an episode's end."""
+    the state after step k (t = k dt); NaN after an episode's end.
+
+    ``tracking_error`` / ``cross_track_error`` are the *true* errors (truth against the
+    reference: what the mission gets). ``control_error`` / ``control_cross_track_error`` use
+    the navigation estimate instead of the truth (what a controller can act on); without
+    sensors they equal the true ones. ``reward`` is the env's reward of the step that led to the
+    sample (NaN at t = 0)."""
 
     seeds: list[int]
     time: np.ndarray  # (T + 1,) s
@@ -53,23 +60,43 @@ class Rollout:
 
 def make_env(num_envs: int, sea_state: Any, trajectory: str, episode_s: float = 120.0,
              **interface: Any) -> ASVTrackingVectorEnv:
-    """The evaluation vector env: benchmark task, the policy's interface kwargs (action_mode, ...)."""
+    """The evaluation vector env: benchmark task (its env kwargs) and the policy's interface kwargs
+    (action_mode, ...) together in ``interface``."""
     return ASVTrackingVectorEnv(num_envs, sea_state=sea_state, trajectory=trajectory, episode_s=episode_s,
                                 autoreset_mode=AutoresetMode.DISABLED, **interface)
 
 
-def _record(traces: dict[str, np.ndarray], k: int, info: dict[str, Any], alive: np.ndarray) -> None:
+def control_errors(info: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """(distance, cross-track offset) of the navigation estimate from the reference point, in the
+    reference frame (the true position where the env has no sensors, or at reset)."""
+    ref = info["reference_position"]
+    est = info.get("estimated_position")
+    if est is None:
+        return info["tracking_error"], info["cross_track_error"]
+    ref_heading = info["euler"][:, 2] - info["heading_error"]
+    dx, dy = est[:, 0] - ref[:, 0], est[:, 1] - ref[:, 1]
+    return np.hypot(dx, dy), -np.sin(ref_heading) * dx + np.cos(ref_heading) * dy
+
+
+def _record(traces: dict[str, np.ndarray], k: int, info: dict[str, Any], alive: np.ndarray,
+            reward: np.ndarray | None = None) -> None:
     pos, ref, euler = info["position"], info["reference_position"], info["euler"]
+    ce, cc = control_errors(info)
     values = {"tracking_error": info["tracking_error"], "cross_track_error": info["cross_track_error"],
               "along_track_error": info["along_track_error"], "heading": euler[:, 2],
               "heading_error": info["heading_error"], "rudder_angle": info["rudder_angle"],
-              "x": pos[:, 0], "y": pos[:, 1], "ref_x": ref[:, 0], "ref_y": ref[:, 1]}
+              "x": pos[:, 0], "y": pos[:, 1], "ref_x": ref[:, 0], "ref_y": ref[:, 1],
+              "control_error": ce, "control_cross_track_error": cc,
+              "reward": np.nan if reward is None else reward, "thrust_fraction": info["thrust_fraction"],
+              "speed": info["speed"]}
     for name, v in values.items():
         traces[name][k] = np.where(alive, v, np.nan)
 
 
-def run_episodes(env: ASVTrackingVectorEnv, policy: Policy, seeds: Sequence[int]) -> Rollout:
-    """Run one episode per sub-env from ``env.reset(seed=seeds)`` until every one has ended."""
+def run_episodes(env: ASVTrackingVectorEnv, policy: Policy, seeds: Sequence[int],
+                 options: dict[str, Any] | None = None) -> Rollout:
+    """Run one episode per sub-env from ``env.reset(seed=seeds, options=options)`` until every one
+    has ended (``options``: a task's reset options, e.g. ``{"scenario": "paper"}``)."""
     n = env.num_envs
     seeds = [int(s) for s in seeds]
     if len(seeds) != n:
@@ -78,7 +105,7 @@ def run_episodes(env: ASVTrackingVectorEnv, policy: Policy, seeds: Sequence[int]
     dt = float(env.config.control_dt)
     act_dim = int(env.single_action_space.shape[0])
     traces = {c: np.full((steps + 1, n), np.nan) for c in CHANNELS}
-    obs, info = env.reset(seed=seeds)
+    obs, info = env.reset(seed=seeds, options=dict(options) if options else None)
     sea = {k: np.asarray(v).tolist() for k, v in info["sea"].items() if not k.startswith("_")}
     alive = np.ones(n, dtype=bool)
     _record(traces, 0, info, alive)
@@ -90,9 +117,9 @@ def run_episodes(env: ASVTrackingVectorEnv, policy: Policy, seeds: Sequence[int]
     for k in range(1, steps + 1):
         action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
         action = np.asarray(action, dtype=np.float64).reshape(n, act_dim)
-        obs, _, term, trunc, info = env.step(action)
+        obs, reward, term, trunc, info = env.step(action)
         start[:] = False
-        _record(traces, k, info, alive)
+        _record(traces, k, info, alive, reward)
         length[alive] += 1
         status[alive] = info["status"][alive]
         terminated |= alive & term
@@ -106,4 +133,4 @@ def run_episodes(env: ASVTrackingVectorEnv, policy: Policy, seeds: Sequence[int]
     return Rollout(seeds, np.arange(steps + 1) * dt, traces, length, terminated, status, sea)
 
 
-__all__ = ["Rollout", "run_episodes", "make_env", "CHANNELS"]
+__all__ = ["Rollout", "run_episodes", "make_env", "CHANNELS", "control_errors"]

@@ -31,7 +31,7 @@ FRAMEWORK_KEYS: dict[str, Any] = {
     "algo": None, "n_timesteps": 100_000, "n_envs": 8, "policy": "MlpPolicy", "policy_kwargs": {},
     "normalize": True, "env_kwargs": {}, "eval_freq": 25_000, "eval_episodes": 10, "eval_envs": 5,
     "save_freq": 50_000, "save_interval_s": 600.0, "seed": 0, "save_replay_buffer": False, "keep_checkpoints": 0,
-    "device": "cpu", "verbose": 0, "progress_interval_s": 60.0,
+    "device": "cpu", "verbose": 0, "progress_interval_s": 60.0, "residual": None,
 }
 # SB3 kwargs that need Python objects (not expressible in YAML) or that this package sets itself
 _EXCLUDED_ALGO_KWARGS = {"self", "policy", "env", "policy_kwargs", "seed", "tensorboard_log", "verbose", "device",
@@ -375,6 +375,12 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         if not isinstance(cfg[key], bool):
             raise ConfigError(f"{key} = {short(cfg[key])} must be true or false")
     check_device(cfg["device"])
+    from .residual import check_residual
+
+    try:
+        check_residual(cfg["residual"])
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
     for key in ("save_interval_s", "progress_interval_s"):
         v = cfg[key]
         if not (_is_num(v) and v >= 0):

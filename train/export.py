@@ -37,6 +37,7 @@ from torch import nn
 from asv_gym.envs.core import make_config
 
 from .io import atomic_write_bytes, atomic_write_json
+from .residual import check_residual
 
 FORMAT = "asv-gym-policy"
 FORMAT_VERSION = 1
@@ -123,6 +124,8 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
                           "clip_obs": float(vecnormalize.clip_obs) if norm_obs else None,
                           "epsilon": float(vecnormalize.epsilon) if norm_obs else None},
         "env_id": "ASVTracking-v1", "env_kwargs": env_kwargs,
+        # a residual agent's actions are corrections of this classical law's (train.residual)
+        "residual": check_residual(cfg.get("residual")),
         "training": {"seed": cfg.get("seed"), "num_timesteps": int(model.num_timesteps),
                      "n_updates": int(getattr(model, "_n_updates", 0)),
                      "trained": int(getattr(model, "_n_updates", 0)) > 0,

@@ -63,7 +63,7 @@ def env_seed_base(seed: int, n_envs: int, generation: int) -> int:
 
 
 def make_train_env(cfg: dict[str, Any], monitor_file: str | Path | None, generation: int = 0) -> VecEnv:
-    env = ASVSB3VecEnv(cfg["n_envs"], **C.build_env_kwargs(cfg["env_kwargs"]))
+    env = ASVSB3VecEnv(cfg["n_envs"], residual=cfg.get("residual"), **C.build_env_kwargs(cfg["env_kwargs"]))
     env.seed(env_seed_base(cfg["seed"], cfg["n_envs"], generation))
     venv: VecEnv = VecMonitor(env, str(monitor_file) if monitor_file else None, info_keywords=("rms_tracking_error",))
     norm = C.normalize_kwargs(cfg)

@@ -33,11 +33,24 @@ class ASVSB3VecEnv(VecEnv):
     Otherwise seeds set with ``seed()`` are used once, on the next ``reset()`` (SB3 semantics).
     """
 
-    def __init__(self, num_envs: int, fixed_seed: int | None = None, **env_kwargs: Any) -> None:
+    def __init__(self, num_envs: int, fixed_seed: int | None = None, residual: dict[str, Any] | None = None,
+                 **env_kwargs: Any) -> None:
         env_kwargs = dict(env_kwargs)
         env_kwargs.pop("autoreset_mode", None)
         self.venv = ASVTrackingVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        # residual learning (train.residual): the agent's action is a correction of a classical law's
+        from .residual import check_residual
+
+        self.residual = residual = check_residual(residual)
+        self._base = None
+        if residual is not None:
+            import baselines
+
+            self._base = baselines.make(residual["base"], self.venv)
+        self._last_obs: np.ndarray | None = None
+        self._base_state: Any = None
+        self._episode_start = np.ones(num_envs, dtype=bool)
         self.env_kwargs = env_kwargs
         self.fixed_seed = fixed_seed
         self._actions: np.ndarray | None = None
@@ -60,16 +73,25 @@ class ASVSB3VecEnv(VecEnv):
         self._reset_options()
         self._sq_err[:] = 0.0
         self._n_err[:] = 0
+        self._last_obs, self._base_state = obs, None
+        self._episode_start[:] = True
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
+        if self._base is not None:
+            from .residual import compose
+
+            base, self._base_state = self._base.predict(self._last_obs, self._base_state, self._episode_start)
+            self._actions = compose(base, self._actions, self.residual["scale"])
 
     def step_wait(self) -> VecEnvStepReturn:
         assert self._actions is not None, "step_async() must be called before step_wait()"
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         self._actions = None
         dones = terminated | truncated
+        self._last_obs = obs  # SAME_STEP autoreset: a finished sub-env's obs is its new episode's first
+        self._episode_start = dones.copy()
         final_info = info.get("final_info") if dones.any() else None
         # a finished sub-env's step info lives in final_info (info already holds the new episode's reset)
         step_info = {k: (np.where(dones, final_info[k], info[k]) if final_info is not None else info[k])

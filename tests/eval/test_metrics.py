@@ -161,3 +161,58 @@ def test_stratified_bootstrap_resamples_within_groups() -> None:
     groups = [rng.normal(m, 1.0, 15) for m in (1.0, 2.0, 3.0)]
     lo, hi = M.stratified_bootstrap_ci(groups)
     assert lo < M.iqm(np.concatenate(groups)) < hi
+
+
+# ---------------------------------------------------------------------- steady state, frequency split, energy
+def test_steady_state_window_and_rms_on_a_known_series() -> None:
+    """e = 5 m for t < 30 s (convergence), then a 0.2 m-amplitude sine: steady RMS = 0.2 / sqrt(2)."""
+    from eval.evaluate import episode_metrics
+    from eval.rollout import CHANNELS, Rollout
+
+    dt, T = 0.1, 1200
+    t = np.arange(T + 1) * dt
+    e = np.where(t < 30.0, 5.0, 0.2 * np.abs(np.sin(2 * np.pi * 0.25 * t)))
+    c = np.where(t < 30.0, 5.0, 0.2 * np.sin(2 * np.pi * 0.25 * t))
+    traces = {k: np.zeros((T + 1, 1)) for k in CHANNELS}
+    traces.update(tracking_error=e[:, None], cross_track_error=c[:, None], control_error=e[:, None] + 0.5,
+                  control_cross_track_error=c[:, None], reward=np.ones((T + 1, 1)))
+    traces["reward"][0] = np.nan
+    ro = Rollout([0], t, traces, np.array([T + 1]), np.array([False]), np.array([0]))
+    m = episode_metrics(ro, 120.0)
+    assert m["steady_rms_error_m"][0] == pytest.approx(0.2 / math.sqrt(2), rel=1e-3)
+    assert m["rms_error_m"][0] > 2.0  # the whole episode is dominated by the start
+    assert m["steady_within_0_5m"][0] == 1.0 and m["within_0_5m"][0] == pytest.approx(0.75, abs=0.01)
+    assert m["convergence_time_s"][0] == pytest.approx(30.0)
+    assert m["steady_rms_control_error_m"][0] > m["steady_rms_error_m"][0] + 0.4  # its own trace
+    assert m["episode_return"][0] == pytest.approx(1200.0)  # the reset sample has no reward
+    # the 0.25 Hz sine is wave-frequency: (almost) all of it above the 0.05 Hz split
+    assert m["steady_cross_track_wave_m"][0] == pytest.approx(0.2 / math.sqrt(2), rel=0.05)
+    assert m["steady_cross_track_low_m"][0] < 0.02
+
+
+def test_after_keeps_the_samples_from_t0() -> None:
+    t = np.arange(6) * 10.0
+    x = np.arange(6.0)
+    np.testing.assert_array_equal(M.after(x, t, 30.0), [3.0, 4.0, 5.0])
+    with pytest.raises(ValueError, match="do not match"):
+        M.after(x, t[:-1], 30.0)
+
+
+def test_split_frequencies_separates_a_slow_drift_from_a_wave() -> None:
+    dt = 0.1
+    t = np.arange(3000) * dt
+    slow, wave = 0.8 * np.sin(2 * np.pi * 0.005 * t), 0.3 * np.sin(2 * np.pi * 0.2 * t)
+    x = np.stack([slow + wave, slow + wave], axis=1)
+    x[2500:, 1] = np.nan  # an episode that ended early
+    low, high = M.split_frequencies(x, dt)
+    np.testing.assert_allclose(low + high, x, atol=1e-12)  # complement (NaN where x is NaN)
+    assert np.isnan(low[2600, 1]) and np.isfinite(low[2400, 1])
+    inner = slice(300, 2700)  # away from the edges
+    np.testing.assert_allclose(low[inner, 0], slow[inner], atol=0.01)
+    np.testing.assert_allclose(high[inner, 0], wave[inner], atol=0.01)
+
+
+def test_propulsive_energy_is_thrust_times_speed_times_time() -> None:
+    thrust, speed = np.full((100, 2), 20.0), np.full((100, 2), 1.5)
+    speed[:, 1] = 0.0
+    np.testing.assert_allclose(M.propulsive_energy_j(thrust, speed, 0.1), [20.0 * 1.5 * 10.0, 0.0])

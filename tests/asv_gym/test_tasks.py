@@ -1,0 +1,89 @@
+"""The named benchmark tasks are frozen: a test pins every task's kwargs, seas, seeds and protocol."""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+import pytest
+
+from asv_gym import ASVTrackingVectorEnv
+from asv_gym.tasks import STEADY_STATE_AFTER_S, TASK_NAMES, TASKS, get_task
+
+REALISTIC = {"action_mode": "rudder", "wave_model": "spectral", "current_m_s": (0.1, 0.5), "wind_m_s": "sea",
+             "actuator_faults": {"steering_offset_rad": (-0.05, 0.05), "deadband_rad": (0.0, 0.017),
+                                 "thrust_loss": (0.0, 0.2)}, "sensors": "rtk"}
+PINNED = {
+    "paper": (("paper", "paper_consistent"), ("line",), {"action_mode": "rudder"}, {"scenario": "paper"}, "true"),
+    "line": ((2, 3, 4, 5), ("line",), {"action_mode": "rudder"}, {}, "true"),
+    "curves": ((2, 3, 4, 5), ("circle", "figure8", "random"), {"action_mode": "rudder"}, {}, "true"),
+    "realistic": ((3, 4, 5), ("line", "random"), REALISTIC, {}, "true"),
+    "paper_platform": ((3, 4, 5), ("line", "random"), {**REALISTIC, "sensors": "paper"}, {}, "control"),
+    "hover": ((2, 3, 4), ("hover",), {"action_mode": "rudder_thrust", "reference_timing": "clock"}, {}, "true"),
+}
+
+
+def test_the_task_list_is_pinned():
+    assert TASK_NAMES == tuple(PINNED)
+
+
+@pytest.mark.parametrize("name", list(PINNED))
+def test_each_task_is_pinned(name):
+    t = get_task(name)
+    seas, trajs, kwargs, options, error = PINNED[name]
+    assert t.sea_states == seas and t.trajectories == trajs
+    assert t.kwargs() == kwargs and dict(t.reset_options) == options and t.headline_error == error
+    assert (t.episodes, t.episode_s, t.seed_offset) == (20, 120.0, 0)
+    assert t.steady_state_after_s == STEADY_STATE_AFTER_S == 30.0
+
+
+@pytest.mark.parametrize("name", list(PINNED))
+def test_each_task_builds_its_envs_and_resets_them(name):
+    t = TASKS[name]
+    for sea in t.sea_states:
+        env = ASVTrackingVectorEnv(2, sea_state=sea, trajectory=t.trajectories[-1], episode_s=5.0, **t.kwargs())
+        obs, info = env.reset(seed=1_000_000_000, options=dict(t.reset_options) or None)
+        assert np.isfinite(obs).all()
+        if name == "paper":  # the sec. V.A start: 10 m off the line
+            np.testing.assert_allclose(info["tracking_error"], 10.0)
+        env.close()
+
+
+def test_tasks_are_immutable_and_hand_out_copies():
+    t = get_task("realistic")
+    with pytest.raises(TypeError):
+        t.env_kwargs["sensors"] = "ideal"  # type: ignore[index]
+    assert isinstance(t.env_kwargs, MappingProxyType)
+    kw = t.kwargs()
+    kw["actuator_faults"]["thrust_loss"] = (0.0, 0.9)
+    assert t.kwargs()["actuator_faults"]["thrust_loss"] == (0.0, 0.2)
+    with pytest.raises(AttributeError):
+        t.episodes = 3  # type: ignore[misc]
+
+
+def test_to_dict_is_json_ready():
+    import json
+
+    d = get_task("paper_platform").to_dict()
+    assert json.loads(json.dumps(d)) == d
+    assert d["env_kwargs"]["current_m_s"] == [0.1, 0.5] and d["headline_error"] == "control"
+
+
+def test_unknown_task_names_the_valid_ones():
+    with pytest.raises(ValueError, match="unknown task 'lines'; valid: paper, line, curves, realistic, "
+                                         "paper_platform, hover"):
+        get_task("lines")
+
+
+def test_realistic_task_draws_its_disturbances():
+    t = get_task("realistic")
+    env = ASVTrackingVectorEnv(8, sea_state=4, trajectory="line", episode_s=5.0, **t.kwargs())
+    _, info = env.reset(seed=1_000_000_000)
+    sea = info["sea"]
+    assert np.all((sea["current_m_s"] >= 0.1) & (sea["current_m_s"] <= 0.5))
+    assert np.all(sea["wind_m_s"] > 0) and np.all(np.abs(sea["steering_offset_rad"]) <= 0.05)
+    assert np.all(sea["thrust_loss"] <= 0.2) and np.ptp(sea["current_m_s"]) > 0.05
+    obs, *_ , info = env.step(np.zeros((8, 1)))
+    assert "estimated_position" in info  # sensors on
+    assert math.isfinite(float(info["estimated_position"][0, 0]))
