@@ -13,7 +13,7 @@ from .observation import OBS_NAMES, decode_observation
 from .physics import SEA_STATE_NAMES, KayakParams, get_sea_state
 from .trajectories import TRAJECTORY_NAMES
 
-__version__ = "0.2.0"  # 0.2: ASVTracking-v1 physics
+__version__ = "0.3.0"  # 0.2: ASVTracking-v1 physics; 0.3: reward, tasks, observation memory
 ENV_ID = "ASVTracking-v1"
 
 if ENV_ID not in registry:

@@ -58,6 +58,7 @@ HIGHER_IS_BETTER = ("within_0_5m", "within_0_5m_cross_track", "steady_within_0_5
 
 def episode_metrics(ro: Rollout, episode_s: float, steady_after_s: float = STEADY_STATE_AFTER_S,
                     params: Any = None) -> dict[str, np.ndarray]:
+    """(N,) arrays of the per-episode metrics of a rollout (definitions: ``_episode_metrics``)."""
     # an episode shorter than the steady-state window (or ended before it) has NaN steady metrics
     with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)

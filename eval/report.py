@@ -108,7 +108,7 @@ def fig_rms_vs_sea(ev: Evaluation, path: Path | None) -> Any:
                     if not idx:
                         continue
                     ax.errorbar(xs[idx] + off, y[idx], yerr=err[:, idx], ls=ls, marker=marker, ms=4, capsize=3,
-                                color=col[name], label=label if label is not None or not codes else None)
+                                color=col[name], label=name if label is not None or not codes else None)
             if codes and presets:
                 ax.axvline(max(xs[codes]) + 0.75, color="0.6", ls="--", lw=0.8)
             ax.set_xticks(xs, [sea_label(s) for s in seas], rotation=20)

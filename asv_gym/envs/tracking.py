@@ -63,10 +63,12 @@ class ASVTrackingEnv(gym.Env):
     ## Rewards
 
     With e the tracking error (m, distance to the reference point at time t) and alpha the
-    steering angle: ``r = exp(-(e / 2)^2) - 0.1 min(e, max_distance) / 10
+    steering angle: ``r = 0.5 exp(-e / 0.5) + 0.5 (1 - min(e, max_distance) / max_distance)
     - 0.02 (alpha / alpha_max)^2 - 0.05 (d_alpha / (rate_max dt))^2`` per step (weights in
-    ``RewardWeights``). Evaluation metrics use the tracking error in ``info``, never the
-    reward.
+    ``RewardWeights``). The exponential term rewards precision at centimetre-to-decimetre
+    errors, the linear one keeps a slope through the convergence phase; the tracking part is
+    in [0, 1], so a termination never pays. Evaluation metrics use the tracking error in
+    ``info``, never the reward.
 
     ## Starting State
 
@@ -129,11 +131,20 @@ class ASVTrackingEnv(gym.Env):
       coastal current, and ``wind_m_s="sea"``: the wind of a fully developed sea of the drawn
       Hs, blowing the way the waves travel); it sets those of ``sensors``, ``current_m_s`` and
       ``wind_m_s`` left at their defaults.
+    * ``observation_memory``: None (default) or ``"integral"``: a 26th observation entry, the
+      leaky integral of the cross-track error (``asv_gym.observation``).
     * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
+
+    Named benchmark tasks (frozen kwargs + evaluation protocol) are in ``asv_gym.tasks``.
 
     ## Version History
 
-    * v1: The sea disturbs the hull in the horizontal plane. A BEM hydrodynamic database of the
+    * v1 (asv-gym 0.3.0): the reward is redesigned (an exponential precision term plus a linear
+      distance term, ``RewardWeights``; it ranks controllers as the RMS metrics do) and the
+      optional ``observation_memory="integral"`` entry is added. Dynamics, observations (by
+      default) and seeding are unchanged, so episodes are the same; returns are not comparable
+      with 0.2.0's.
+    * v1 (asv-gym 0.2.0): The sea disturbs the hull in the horizontal plane. A BEM hydrodynamic database of the
       hull (capytaine; added mass, radiation damping, 6-DOF excitation) replaces the Otter-style
       estimates; a directional spectral sea (default) drives first-order loads in all six DOF;
       eq. 10 stays as ``wave_model="filter"`` with database gains and its heave
