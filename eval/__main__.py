@@ -87,6 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="offset into the test seeds (default 0, or the task's)")
     p.add_argument("--episode-s", type=float, default=None, metavar="S",
                    help="episode length in s (default 120, or the task's)")
+    p.add_argument("--validation", action="store_true",
+                   help="run the validation seeds instead of the held-out test seeds, to choose between trained "
+                        "agents without looking at the test episodes (default: test seeds)")
     p.add_argument("--video", action="store_true",
                    help="also render one episode per policy, side by side on the same seed, as episode.gif "
                         "(embedded in report.html; default: no video)")
@@ -289,7 +292,7 @@ def print_summary(ev: Any, width: int | None = None) -> None:
 
 def plan_runs(args: argparse.Namespace) -> list[dict[str, Any]]:
     """The evaluations to run: one per task, or one from --sea-states / --trajectories."""
-    from asv_gym.seeds import test_seeds
+    from .evaluate import seeds_of
 
     for flag, v in (("--episodes", args.episodes), ("--episode-s", args.episode_s)):
         if v is not None and flag == "--episodes" and v < 1:
@@ -320,7 +323,7 @@ def plan_runs(args: argparse.Namespace) -> list[dict[str, Any]]:
                      "episodes": args.episodes or 20, "seed": args.seed or 0, "episode_s": args.episode_s or 120.0})
     for r in runs:
         try:
-            test_seeds(r["episodes"], r["seed"])
+            seeds_of("validation" if args.validation else "test", r["episodes"], r["seed"])
         except ValueError as e:
             raise UsageError(f"--seed {r['seed']} / --episodes {r['episodes']}: {e}") from None
     return runs
@@ -383,7 +386,8 @@ def main(argv: list[str] | None = None) -> int:
     for r in runs:
         try:
             ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
-                          progress=not args.no_progress, task=r["task"])
+                          progress=not args.no_progress, task=r["task"],
+                          split="validation" if args.validation else "test")
         except ValueError as e:  # no policy fits the task's action mode
             print(f"python -m eval: error: {e}", file=sys.stderr)
             return 2

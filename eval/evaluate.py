@@ -184,6 +184,19 @@ def showcase_choice(sea_states: Sequence[Any]) -> Any:
     return "paper" if "paper" in sea_states else sea_states[0]
 
 
+SPLITS = ("test", "validation")
+
+
+def seeds_of(split: str, n: int, offset: int = 0) -> list[int]:
+    """The ``n`` episode seeds of ``split`` from ``offset`` (``asv_gym.seeds``; range-checked)."""
+    if split == "test":
+        return test_seeds(n, offset)
+    from asv_gym.seeds import validation_seed
+
+    start = validation_seed(offset, n)
+    return [start + k for k in range(n)]
+
+
 def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
     """The env kwargs of ``spec`` on ``task`` (None: the task is not for this policy).
 
@@ -203,21 +216,28 @@ def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
 
 def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectories: Sequence[str], episodes: int,
              seed_offset: int = 0, episode_s: float = 120.0, progress: bool = True,
-             config_extra: dict[str, Any] | None = None, task: Any = None) -> Evaluation:
+             config_extra: dict[str, Any] | None = None, task: Any = None,
+             split: str = "test") -> Evaluation:
     """Roll out every policy on ``test_seeds(episodes, seed_offset)`` in every (sea state, trajectory).
 
     ``task`` (an ``asv_gym.tasks.Task``, optional) adds its env kwargs, reset options,
     steady-state window and headline error; ``sea_states``, ``trajectories``, ``episodes`` and
     ``episode_s`` are still the caller's (``python -m eval --tasks`` passes the task's own).
+    ``split="validation"`` runs the validation seeds instead of the held-out test seeds: for
+    choosing between trained agents without touching the test episodes (``asv_gym.seeds``).
     """
     from tqdm.auto import tqdm
 
     t0 = time.perf_counter()
-    seeds = test_seeds(episodes, seed_offset)
+    if split not in SPLITS:
+        raise ValueError(f"unknown seed split {split!r}; valid: {', '.join(SPLITS)}")
+    seeds = seeds_of(split, episodes, seed_offset)
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise ValueError(f"policies given twice: {names}")
     notes: list[str] = []
+    if split == "validation":
+        notes.append("Validation seeds (model selection), not the held-out test seeds: not a benchmark result.")
     runnable = []
     for spec in specs:
         kw = task_env_kwargs(spec, task)
@@ -310,8 +330,9 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         "policies": [{"name": s.name, "source": s.source, "env_kwargs": dict(kw), **s.info} for s, kw in runnable],
         "sea_states": list(sea_states), "trajectories": list(trajectories), "episodes": episodes,
         "seed_offset": seed_offset, "episode_s": episode_s, "seeds": list(seeds),
-        "seed_rule": f"asv_gym.seeds.test_seeds({episodes}, {seed_offset}); sub-env i of each vector env "
-                     "is reset with seeds[i] for every policy",
+        "seed_rule": (f"asv_gym.seeds.test_seeds({episodes}, {seed_offset})" if split == "test" else
+                      f"asv_gym.seeds.validation_seed({seed_offset} + k), k < {episodes}")
+        + "; sub-env i of each vector env is reset with seeds[i] for every policy", "split": split,
         "bootstrap": {"method": "percentile", "n_resamples": 9999, "confidence": 0.95, "seed": 0},
         "steady_state_after_s": steady_after, "headline_metric": headline,
         "low_frequency_cutoff_hz": LOW_FREQUENCY_CUTOFF_HZ,

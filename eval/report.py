@@ -319,8 +319,9 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
     b: list[Block] = [("h1", "ASVTracking-v1 evaluation report")]
     b.append(("p", f"Command: `{command}`"))
     b.append(("p", f"{cfg['episodes']} episodes per (policy, sea state, trajectory), episode length "
-                   f"{cfg['episode_s']:g} s, held-out test seeds {seeds[0]} .. {seeds[-1]} "
-                   f"(`test_seeds({cfg['episodes']}, {cfg['seed_offset']})`). Evaluation wall time "
+                   f"{cfg['episode_s']:g} s, "
+                   + ("held-out test" if cfg.get("split", "test") == "test" else "validation")
+                   + f" seeds {seeds[0]} .. {seeds[-1]} ({cfg['seed_rule'].split(';')[0]}). Evaluation wall time "
                    f"{ev.wall_time_s:.1f} s (rollouts and statistics)."))
     for name, st in ev.solve_times.items():
         b.append(("p", f"Solve time of `{name}` per control step (one call for all {st['vehicles_mean']:.0f} "

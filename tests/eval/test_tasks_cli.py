@@ -101,3 +101,16 @@ def test_video_is_written_and_embedded(tmp_path: Path) -> None:
     assert "data:image/gif;base64," in html
     res = json.loads((out / "results.json").read_text())
     assert res["config"]["video"]["seed"] == res["config"]["seeds"][0]
+
+
+def test_validation_split_uses_the_validation_seeds(tmp_path: Path) -> None:
+    from asv_gym.seeds import TEST_SEED_START, VALIDATION_SEED_START
+
+    out = tmp_path / "val"
+    assert main(["--tasks", "line", "--policies", "los_pid", "--episodes", "2", "--episode-s", "3", "--validation",
+                 "--out", str(out), "--no-progress"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["config"]["split"] == "validation"
+    assert res["config"]["seeds"] == [VALIDATION_SEED_START, VALIDATION_SEED_START + 1]
+    assert all(s < TEST_SEED_START for s in res["config"]["seeds"])
+    assert "not the held-out test seeds" in (out / "report.md").read_text()
