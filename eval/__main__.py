@@ -2,7 +2,7 @@
 
 Examples::
 
-    python -m eval                                   # lyapunov, los_pid, ppo, sac; 8 sea states -> reports/latest
+    python -m eval                                   # lyapunov, los_pid, ppo, ppo_direct, sac; 8 sea states
     python -m eval --policies lyapunov los_pid       # the baselines only
     python -m eval --policies lyapunov runs/ppo_s0/export_best --sea-states 3 paper --episodes 50
     python -m eval --trajectories line circle --out reports/circle
@@ -36,7 +36,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-DEFAULT_POLICIES = ("lyapunov", "los_pid", "ppo", "sac")
+DEFAULT_POLICIES = ("lyapunov", "los_pid", "ppo", "ppo_direct", "sac")
 DEFAULT_SEA_STATES = ("0", "1", "2", "3", "4", "5", "paper", "paper_consistent")
 DEFAULT_TRAJECTORIES = ("line",)
 DEFAULT_OUT = "reports/latest"
@@ -70,7 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
                                 epilog="Report: report.md / report.html / results.json in --out.")
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"report folder (default {DEFAULT_OUT})")
     p.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), metavar="NAME_OR_PATH",
-                   help="lyapunov, los_pid, mpc, ppo, sac (train/pretrained/<name>), exported policy folders or "
+                   help="lyapunov, los_pid, mpc, ppo, ppo_direct, sac, ppo_hover (train/pretrained/<name>), "
+                        "exported policy folders or "
                         "training run folders (their export_best/ or export/); names win over same-named "
                         f"folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")
     p.add_argument("--tasks", nargs="+", default=None, metavar="TASK",

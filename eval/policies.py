@@ -17,7 +17,9 @@ from typing import Any, Protocol
 import numpy as np
 
 BASELINE_POLICIES = ("lyapunov", "los_pid", "mpc")
-AGENT_POLICIES = ("ppo", "sac")
+# shipped agents (train/pretrained/<name>; train/pretrained/README.md): ppo = residual PPO on LOS-PID,
+# ppo_direct = PPO steering on its own, sac, ppo_hover = residual PPO for the hover task (rudder + thrust)
+AGENT_POLICIES = ("ppo", "ppo_direct", "sac", "ppo_hover")
 POLICY_NAMES = BASELINE_POLICIES + AGENT_POLICIES
 # env kwargs that define the policy's interface (action and observation spaces); the task
 # itself (sea, trajectory, dynamics, episode length) is the benchmark's, equal for all
@@ -74,8 +76,9 @@ def baseline_spec(name: str) -> PolicySpec:
 
 def _missing_agent_message(name: str, where: Path) -> str:
     return (f"default policy {name!r} is not available: {where} holds no exported policy "
-            f"(policy.json + policy.safetensors). Train and export it:\n"
-            f"    python -m train --algo {name} --out runs/{name}\n"
+            f"(policy.json + policy.safetensors). Train and export it (train/pretrained/README.md has the "
+            f"exact commands):\n"
+            f"    python -m train --algo {name.split('_')[0]} --out runs/{name}\n"
             f"    python -m train.export runs/{name} --out train/pretrained/{name}\n"
             f"or evaluate the baselines only: python -m eval --policies lyapunov los_pid")
 

@@ -8,6 +8,7 @@ import json
 import pickle
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -33,9 +34,9 @@ def _sb3(run: Path, algo: str) -> tuple[object, VecNormalize]:
     return model, vn
 
 
-def _observations(n_random: int = 500) -> np.ndarray:
+def _observations(n_random: int = 500, **env_kwargs: Any) -> np.ndarray:
     """Real observations from a rollout plus random points of the observation box (clipping exercised)."""
-    env = ASVTrackingVectorEnv(8, sea_state=[0, 3, 5], trajectory=["line", "circle", "random"])
+    env = ASVTrackingVectorEnv(8, sea_state=[0, 3, 5], trajectory=["line", "circle", "random"], **env_kwargs)
     obs, _ = env.reset(seed=1_000_000_000)
     rng = np.random.default_rng(0)
     rows = [obs]
@@ -219,7 +220,11 @@ def test_shipped_pretrained_agent_loads_and_fits_the_env(algo: str) -> None:
     for name in ("policy.json", "policy.safetensors"):
         assert (folder / name).stat().st_size <= 5 << 20
     assert (folder / "learning_curve.png").is_file()
-    policy = load_policy(folder, env=ASVTrackingVectorEnv(1))
+    from eval.policies import INTERFACE_KEYS
+
+    meta = json.loads((folder / "policy.json").read_text())
+    iface = {k: v for k, v in meta["env_kwargs"].items() if k in INTERFACE_KEYS}
+    policy = load_policy(folder, env=ASVTrackingVectorEnv(1, **iface))
     assert policy.algo == algo
-    act, _ = policy.predict(_observations(10))
+    act, _ = policy.predict(_observations(10, **iface))
     assert act.shape[1:] == (1,) and np.all(np.abs(act) <= 1.0)

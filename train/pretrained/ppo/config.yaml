@@ -1,5 +1,5 @@
 algo: ppo
-n_timesteps: 6000000
+n_timesteps: 3000000
 n_envs: 16
 policy: MlpPolicy
 policy_kwargs:
@@ -11,7 +11,7 @@ policy_kwargs:
     - 64
     - 64
   activation_fn: tanh
-  log_std_init: -0.5
+  log_std_init: -1.2
   ortho_init: true
 normalize:
   norm_obs: true
@@ -19,28 +19,43 @@ normalize:
   clip_obs: 10.0
 env_kwargs:
   sea_state:
-  - 0
-  - 1
   - 2
   - 3
   - 4
   - 5
+  - paper
+  - paper_consistent
   trajectory:
   - line
   - circle
+  - figure8
   - random
   action_mode: rudder
+  observation_memory: integral
+  current_m_s:
+  - 0.0
+  - 0.3
+  wind_m_s: sea
+  actuator_faults:
+    steering_offset_rad:
+    - -0.05
+    - 0.05
   reward:
-    scale_m: 0.5
+    rate: 0.2
 eval_freq: 200000
 eval_episodes: 10
 eval_envs: 5
 save_freq: 500000
-seed: 2
+save_interval_s: 600.0
+seed: 5
 save_replay_buffer: false
 keep_checkpoints: 0
 device: cpu
 verbose: 0
+progress_interval_s: 60.0
+residual:
+  base: los_pid
+  scale: 0.25
 learning_rate: lin_3e-4
 n_steps: 512
 batch_size: 1024

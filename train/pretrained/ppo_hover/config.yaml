@@ -1,0 +1,55 @@
+algo: ppo
+n_timesteps: 3000000
+n_envs: 16
+policy: MlpPolicy
+policy_kwargs:
+  net_arch:
+    pi:
+    - 64
+    - 64
+    vf:
+    - 64
+    - 64
+  activation_fn: tanh
+  log_std_init: -1.2
+  ortho_init: true
+normalize:
+  norm_obs: true
+  norm_reward: true
+  clip_obs: 10.0
+env_kwargs:
+  sea_state:
+  - 2
+  - 3
+  - 4
+  trajectory:
+  - hover
+  action_mode: rudder_thrust
+  reference_timing: clock
+  observation_memory: integral
+  reward:
+    rate: 0.2
+eval_freq: 200000
+eval_episodes: 10
+eval_envs: 5
+save_freq: 500000
+save_interval_s: 600.0
+seed: 9
+save_replay_buffer: false
+keep_checkpoints: 0
+device: cpu
+verbose: 0
+progress_interval_s: 60.0
+residual:
+  base: los_pid
+  scale: 0.25
+learning_rate: lin_3e-4
+n_steps: 512
+batch_size: 1024
+n_epochs: 10
+gamma: 0.99
+gae_lambda: 0.95
+clip_range: 0.2
+ent_coef: 0.0
+vf_coef: 0.5
+max_grad_norm: 0.5
