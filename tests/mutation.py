@@ -30,6 +30,9 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 # module (or folder prefix) -> the tests that cover it; the longest matching prefix wins
 TESTS: dict[str, list[str]] = {
     "eval/metrics.py": ["tests/eval/test_metrics.py"],
+    "asv_gym/tasks.py": ["tests/asv_gym/test_tasks.py"],
+    "asv_gym/observation.py": ["tests/asv_gym/test_observation.py"],
+    "train/residual.py": ["tests/train/test_residual.py"],
     "asv_gym/envs/core.py": ["tests/asv_gym/test_reward.py", "tests/asv_gym/test_env.py",
                              "tests/asv_gym/test_observation.py", "tests/asv_gym/test_trajectories.py"],
     "asv_gym/physics/sea/drift.py": ["tests/asv_gym/physics/sea/test_wave_response.py"],

@@ -41,7 +41,7 @@ def _observations(n_random: int = 500, **env_kwargs: Any) -> np.ndarray:
     rng = np.random.default_rng(0)
     rows = [obs]
     for _ in range(30):
-        obs, *_ = env.step(rng.uniform(-1, 1, (8, 1)))
+        obs, *_ = env.step(rng.uniform(-1, 1, (8, env.single_action_space.shape[0])))
         rows.append(obs)
     space = env.single_observation_space
     rows.append(rng.uniform(space.low, space.high, (n_random, space.shape[0])).astype(np.float32))
@@ -212,13 +212,14 @@ def test_evaluate_exported_policy_on_held_out_seeds(trained_runs: dict[str, Path
     assert val["seeds"].startswith("validation 500010000")
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-def test_shipped_pretrained_agent_loads_and_fits_the_env(algo: str) -> None:
-    folder = Path(__file__).resolve().parents[2] / "train" / "pretrained" / algo
+@pytest.mark.parametrize("name", ["ppo", "ppo_direct", "sac", "ppo_hover"])
+def test_shipped_pretrained_agent_loads_and_fits_the_env(name: str) -> None:
+    folder = Path(__file__).resolve().parents[2] / "train" / "pretrained" / name
+    algo = name.split("_")[0]
     if not (folder / "policy.json").exists():
         pytest.skip(f"no shipped {algo} agent")
-    for name in ("policy.json", "policy.safetensors"):
-        assert (folder / name).stat().st_size <= 5 << 20
+    for file in ("policy.json", "policy.safetensors"):
+        assert (folder / file).stat().st_size <= 5 << 20
     assert (folder / "learning_curve.png").is_file()
     from eval.policies import INTERFACE_KEYS
 
@@ -226,5 +227,7 @@ def test_shipped_pretrained_agent_loads_and_fits_the_env(algo: str) -> None:
     iface = {k: v for k, v in meta["env_kwargs"].items() if k in INTERFACE_KEYS}
     policy = load_policy(folder, env=ASVTrackingVectorEnv(1, **iface))
     assert policy.algo == algo
+    assert iface["observation_memory"] == "integral"  # every 0.3.0 agent has the error integral
     act, _ = policy.predict(_observations(10, **iface))
-    assert act.shape[1:] == (1,) and np.all(np.abs(act) <= 1.0)
+    assert act.shape[1:] == ((2,) if name == "ppo_hover" else (1,)) and np.all(np.abs(act) <= 1.0)
+    assert (meta.get("residual") is not None) == (name in ("ppo", "ppo_hover"))
