@@ -224,10 +224,11 @@ CONTROL_COLS = (("convergence time (s)", "convergence_time_s", "convergence_time
                  "p_beats_lyapunov_cross_track_ci95", 2))
 
 METHOD_TEXT = [
-    "Each policy runs the same held-out episodes: `asv_gym.seeds.test_seeds(n, offset)`; in each vector env sub-env "
-    "i is reset with seeds[i], so every policy meets the same sea realisation and initial offset in episode i "
-    "(paired comparison). Baselines run in `action_mode='rudder'`, exported agents in the action mode of their "
-    "policy.json. The task (sea, trajectory, dynamics, episode length) is the same for all.",
+    "Each policy runs the same episodes (held-out test seeds `asv_gym.seeds.test_seeds(n, offset)`, or validation "
+    "seeds with --validation); in each vector env sub-env i is reset with seeds[i], so every policy meets the same "
+    "sea realisation and initial offset in episode i (paired comparison). Baselines run in the task's action mode "
+    "(`rudder` unless the task says otherwise), exported agents in the action mode of their policy.json, and only "
+    "on tasks of that mode. The task (sea, trajectory, dynamics, episode length) is the same for all.",
     "Per episode, over the samples at t = 0, dt, ..., episode end (the reset state included): e = tracking error "
     "(distance to the reference point at time t, `info['tracking_error']`); RMS, mean, median, 95th percentile and "
     "maximum of |e|; the fraction of time with |e| <= 0.5 m; the convergence time from the initial offset (the "

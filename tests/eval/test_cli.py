@@ -29,7 +29,8 @@ def leftovers(parent: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("argv, needles", [
-    (["--policies", "nonsense"], ("unknown policy 'nonsense'", "valid: lyapunov, los_pid, mpc, ppo, ppo_direct, sac, ppo_hover")),
+    (["--policies", "nonsense"], ("unknown policy 'nonsense'",
+                                  "valid: lyapunov, los_pid, mpc, ppo, ppo_direct, sac, ppo_hover")),
     (["--policies", "lyapunov", "--sea-states", "7"], ("unknown sea state 7", "valid: WMO codes 0-6", "paper")),
     (["--policies", "lyapunov", "--sea-states", "stormy"], ("unknown sea state 'stormy'", "valid")),
     (["--policies", "lyapunov", "--trajectories", "spiral"], ("unknown trajectory 'spiral'", "valid: line, circle")),
