@@ -59,6 +59,15 @@ class Task:
     headline_error: str = "true"
     steady_state_after_s: float = STEADY_STATE_AFTER_S
 
+    def __post_init__(self) -> None:
+        if self.headline_error not in ERRORS:
+            raise ValueError(f"task {self.name!r}: headline_error {self.headline_error!r}; valid: {', '.join(ERRORS)}")
+        if not (self.sea_states and self.trajectories and self.episodes >= 1 and self.episode_s > 0):
+            raise ValueError(f"task {self.name!r}: needs sea states, trajectories, episodes >= 1 and episode_s > 0")
+
+    def __hash__(self) -> int:  # the mapping fields are unhashable; a task is identified by its name
+        return hash(self.name)
+
     @property
     def action_mode(self) -> str:
         return str(self.env_kwargs.get("action_mode", "rudder"))

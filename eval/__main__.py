@@ -369,6 +369,12 @@ def main(argv: list[str] | None = None) -> int:
             specs = [resolve_policy(p) for p in args.policies]
         except PolicyError as e:
             raise UsageError(str(e)) from None
+        from .evaluate import task_env_kwargs
+
+        for r in runs:  # every task needs a policy that can run it, before any evaluation starts
+            if r["task"] is not None and all(task_env_kwargs(sp, r["task"]) is None for sp in specs):
+                raise UsageError(f"no policy of {[sp.name for sp in specs]} can run task {r['task'].name!r} "
+                                 f"(it sets {r['task'].kwargs()})")
         if args.video:
             from .video import check_video_support
 
@@ -385,13 +391,8 @@ def main(argv: list[str] | None = None) -> int:
     command = "python -m eval" + ("" if not argv else " " + shlex.join(argv))
     evaluations = []
     for r in runs:
-        try:
-            ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
-                          progress=not args.no_progress, task=r["task"],
-                          split="validation" if args.validation else "test")
-        except ValueError as e:  # no policy fits the task's action mode
-            print(f"python -m eval: error: {e}", file=sys.stderr)
-            return 2
+        ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
+                      progress=not args.no_progress, task=r["task"], split="validation" if args.validation else "test")
         evaluations.append((r["task"].name if r["task"] is not None else "", ev))
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -187,13 +187,18 @@ def showcase_choice(sea_states: Sequence[Any]) -> Any:
 SPLITS = ("test", "validation")
 
 
+VALIDATION_OFFSET = 10_000
+
+
 def seeds_of(split: str, n: int, offset: int = 0) -> list[int]:
-    """The ``n`` episode seeds of ``split`` from ``offset`` (``asv_gym.seeds``; range-checked)."""
+    """The ``n`` episode seeds of ``split`` from ``offset`` (``asv_gym.seeds``; range-checked).
+    Validation seeds start at ``VALIDATION_OFFSET``: the training-time EvalCallback's seeds
+    (``validation_seed(0 .. eval_envs)``) picked the runs' checkpoints and are not reused."""
     if split == "test":
         return test_seeds(n, offset)
     from asv_gym.seeds import validation_seed
 
-    start = validation_seed(offset, n)
+    start = validation_seed(VALIDATION_OFFSET + offset, n)
     return [start + k for k in range(n)]
 
 
@@ -211,6 +216,8 @@ def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
         return {**spec.env_kwargs, **kw}
     if spec.env_kwargs.get("action_mode", "rudder") != task.action_mode:
         return None
+    if any(k in kw and spec.env_kwargs[k] != kw[k] for k in spec.env_kwargs):
+        return None  # e.g. a hull-timing agent on a clock-timing task: another error definition
     return {**kw, **spec.env_kwargs}
 
 
@@ -242,8 +249,9 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     for spec in specs:
         kw = task_env_kwargs(spec, task)
         if kw is None:
-            notes.append(f"{spec.name} ({spec.env_kwargs.get('action_mode', 'rudder')} actions) is not evaluated on "
-                         f"task {task.name!r}, which needs {task.action_mode!r} actions.")
+            clash = {k: v for k, v in spec.env_kwargs.items() if task.kwargs().get(k, v) != v}
+            notes.append(f"{spec.name} (trained with {clash or spec.env_kwargs}) is not evaluated on task "
+                         f"{task.name!r}, which sets {({k: task.kwargs().get(k) for k in clash}) or task.action_mode}.")
         else:
             runnable.append((spec, kw))
     if not runnable:
@@ -331,7 +339,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         "sea_states": list(sea_states), "trajectories": list(trajectories), "episodes": episodes,
         "seed_offset": seed_offset, "episode_s": episode_s, "seeds": list(seeds),
         "seed_rule": (f"asv_gym.seeds.test_seeds({episodes}, {seed_offset})" if split == "test" else
-                      f"asv_gym.seeds.validation_seed({seed_offset} + k), k < {episodes}")
+                      f"asv_gym.seeds.validation_seed({VALIDATION_OFFSET + seed_offset} + k), k < {episodes}")
         + "; sub-env i of each vector env is reset with seeds[i] for every policy", "split": split,
         "bootstrap": {"method": "percentile", "n_resamples": 9999, "confidence": 0.95, "seed": 0},
         "steady_state_after_s": steady_after, "headline_metric": headline,
@@ -345,7 +353,8 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     for s in specs:
         if s.info.get("ignored_env_kwargs"):
             ev.notes.append(f"{s.name} was trained with env kwargs {s.info['ignored_env_kwargs']}; it is evaluated "
-                            "on the benchmark's task (default values for these).")
+                            "on the benchmark's conditions (" + (f"task {task.name!r}" if task is not None
+                                                                 else "the env's defaults") + ").")
     ev.leaderboard = leaderboard(ev)
     ev.wall_time_s = time.perf_counter() - t0
     return ev

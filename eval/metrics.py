@@ -80,10 +80,15 @@ def total_variation(x: ArrayLike) -> float | np.ndarray:
 
 
 def win_indicator(a: ArrayLike, b: ArrayLike) -> np.ndarray:
-    """Per pair: 1 where a < b (a beats b: lower error), 0.5 on a tie, 0 otherwise."""
+    """Per pair: 1 where a < b (a beats b: lower error), 0.5 on a tie, 0 otherwise.
+
+    NaN (no value: an episode that ended before a steady-state window) counts as the worst
+    value: a finite a beats a NaN b, and two NaNs tie, so p(a, b) + p(b, a) = 1 always.
+    """
     a, b = _arr(a), _arr(b)
     if a.shape != b.shape:
         raise ValueError(f"paired samples of shapes {a.shape} and {b.shape}")
+    a, b = np.where(np.isnan(a), np.inf, a), np.where(np.isnan(b), np.inf, b)
     return np.where(a < b, 1.0, np.where(a == b, 0.5, 0.0))
 
 

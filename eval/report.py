@@ -283,7 +283,9 @@ def leaderboard_blocks(ev: Evaluation) -> list[Block]:
     b.append(("p", f"Mean over all {next(iter(lb['rows'].values()))['episodes']} episodes per policy [95 % CI, "
                    "stratified bootstrap over the (sea state, trajectory) combinations]; best in bold. Headline: "
                    f"{LABELS.get(headline, headline)} (steady state: t >= {ev.config['steady_state_after_s']:g} s). "
-                   "'control' errors use the navigation estimate, the others the truth."))
+                   "'control' errors use the navigation estimate, the others the truth. Steady-state means are over "
+                   "the episodes that reached the window ('terminated' counts the others); in P(beats) an episode "
+                   "without a value loses its pair."))
     names = list(lb["rows"])
     metrics = lb["metrics"]
     same = all(lb["rows"][n]["steady_rms_control_error_m"]["mean"] == lb["rows"][n]["steady_rms_error_m"]["mean"]

@@ -28,11 +28,19 @@ from .export import ExportedPolicy, load_policy
 
 def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajectory: str = "line",
                         episodes: int = 20, seed_offset: int = 0, split: str = "test",
-                        **env_kwargs: Any) -> dict[str, Any]:
-    """Run ``episodes`` test-seed episodes in parallel (one vector env; steps after an episode ends are ignored)."""
+                        residual: dict[str, Any] | None = None, **env_kwargs: Any) -> dict[str, Any]:
+    """Run ``episodes`` test-seed episodes in parallel (one vector env; steps after an episode ends are ignored).
+
+    ``env_kwargs`` must include the policy's interface (``observation_memory``, ...); ``residual``
+    (``policy.json``'s) composes the agent with its classical base (``train.residual``).
+    """
     env = ASVTrackingVectorEnv(episodes, sea_state=sea_state, trajectory=trajectory,
                                autoreset_mode=AutoresetMode.NEXT_STEP, **env_kwargs)
     policy.check_env(env) if hasattr(policy, "check_env") else None
+    if residual is not None:
+        from .residual import ResidualPolicy
+
+        policy = ResidualPolicy(policy, env, residual)
     if split == "test":
         seeds, seed_desc = test_seeds(episodes, seed_offset), f"test_seeds({episodes}, {seed_offset})"
     elif split == "validation":
@@ -45,8 +53,10 @@ def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajec
     active = np.ones(episodes, dtype=bool)
     sq, n, ret = np.zeros(episodes), np.zeros(episodes), np.zeros(episodes)
     terminated_any = np.zeros(episodes, dtype=bool)
+    state, start = None, np.ones(episodes, dtype=bool)
     while active.any():
-        act, _ = policy.predict(obs, deterministic=True)
+        act, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+        start[:] = False
         act = np.where(active[:, None], act, 0.0)
         obs, r, term, trunc, info = env.step(act)
         e = info["tracking_error"]
@@ -82,8 +92,13 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     sea: Any = int(args.sea_state) if args.sea_state.isdigit() else args.sea_state
     policy = load_policy(args.policy)
+    from eval.policies import INTERFACE_KEYS
+
+    trained = policy.meta.get("env_kwargs") or {}
+    iface = {k: trained[k] for k in INTERFACE_KEYS if k in trained}
     for traj in args.trajectory:
-        print(json.dumps(evaluate_policy_rms(policy, sea, traj, args.episodes, split=args.split)))
+        print(json.dumps(evaluate_policy_rms(policy, sea, traj, args.episodes, split=args.split,
+                                             residual=policy.meta.get("residual"), **iface)))
     return 0
 
 

@@ -86,7 +86,8 @@ class RewardWeights:
     steep at centimetre to decimetre errors (precision once converged: slope precision / scale_m
     per m at e = 0), the linear one keeps a constant slope over the whole convergence phase, up
     to ``max_distance`` (a Gaussian alone is flat beyond ~3x its scale). The tracking part is in
-    [0, precision + distance], so a termination (which ends the positive rewards) never pays.
+    [0, precision + distance]; with the default weights the whole reward stays positive while
+    e < ~43 m (the penalties are at most 0.07), so ending an episode early does not pay there.
     Chosen (0.3.0) so that returns rank the classical controllers as their RMS errors do
     (``tests/asv_gym/test_reward_ranking.py``; the numbers are in the README).
     """
@@ -776,8 +777,20 @@ class TrackingCore:
         sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
         self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
-    def observe(self) -> None:
+    def observe(self, rows: np.ndarray | None = None) -> None:
+        """Observation, info, reward and termination from the current state (after a reset).
+
+        ``rows`` (indices): in sensor mode only these rows take the kernel's truth-based
+        observation (a reset vehicle's filter starts at the true pose); the others keep the
+        estimate-based observation of their last step (the kernel runs on every row).
+        """
+        keep = None
+        if self.suite is not None and rows is not None:
+            others = np.setdiff1d(np.arange(self.n), rows)
+            keep = (others, self.obs[others].copy())
         self._observe_kernel(self.sim.buf, self.sim.status, self.terminated, self.obs, self.ref, self.consts)
+        if keep is not None:
+            self.obs[keep[0]] = keep[1]
 
     @property
     def truncated(self) -> np.ndarray:

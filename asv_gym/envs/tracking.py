@@ -67,8 +67,8 @@ class ASVTrackingEnv(gym.Env):
     - 0.02 (alpha / alpha_max)^2 - 0.05 (d_alpha / (rate_max dt))^2`` per step (weights in
     ``RewardWeights``). The exponential term rewards precision at centimetre-to-decimetre
     errors, the linear one keeps a slope through the convergence phase; the tracking part is
-    in [0, 1], so a termination never pays. Evaluation metrics use the tracking error in
-    ``info``, never the reward.
+    in [0, 1] and, with the default penalties, the reward stays positive while e < ~43 m.
+    Evaluation metrics use the tracking error in ``info``, never the reward.
 
     ## Starting State
 

@@ -140,7 +140,7 @@ class ASVTrackingVectorEnv(VectorEnv):
         idx = np.flatnonzero(mask)
         for i in idx:
             self.core.reset_vehicle(int(i), self._generators[i], options)
-        self.core.observe()
+        self.core.observe(idx)
         self._autoreset[idx] = False
         self._needs_reset = False
         if self._renderers is not None:
@@ -170,7 +170,7 @@ class ASVTrackingVectorEnv(VectorEnv):
         if len(reset_now):
             for i in reset_now:
                 core.reset_vehicle(int(i), self._generators[i])
-            core.observe()
+            core.observe(reset_now)
             rewards[reset_now] = 0.0
             terminated[reset_now] = False
             truncated[reset_now] = False
@@ -184,7 +184,7 @@ class ASVTrackingVectorEnv(VectorEnv):
             final_info = self._masked(info, done)
             for i in idx:
                 core.reset_vehicle(int(i), self._generators[i])
-            core.observe()
+            core.observe(idx)
             info = core.batch_info()
             info["final_obs"] = final_obs
             info["_final_obs"] = done.copy()

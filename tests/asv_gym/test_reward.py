@@ -102,6 +102,8 @@ def test_tracking_part_keeps_a_slope_at_small_and_large_errors():
         slope = (track(e + 1e-4) - track(e)) / 1e-4
         assert slope <= -w.distance / 50.0 * 0.999, (e, slope)
     assert (track(0.0) - track(0.1)) > 0.08  # 10 cm cost 0.09: ~ 10x the old Gaussian's 0.0025
+    # the documented ~43 m: where the tracking part falls to the largest penalty, effort + rate = 0.07
+    assert track(42.9) > w.effort + w.rate > track(43.1)
 
 
 @pytest.mark.parametrize("field, value", [("scale_m", 0.0), ("precision", -1.0), ("distance", float("nan")),

@@ -87,3 +87,14 @@ def test_realistic_task_draws_its_disturbances():
     obs, *_ , info = env.step(np.zeros((8, 1)))
     assert "estimated_position" in info  # sensors on
     assert math.isfinite(float(info["estimated_position"][0, 0]))
+
+
+def test_a_bad_task_definition_is_refused():
+    from asv_gym.tasks import Task
+
+    with pytest.raises(ValueError, match="headline_error 'estimate'; valid: true, control"):
+        Task("x", "", (3,), ("line",), MappingProxyType({}), headline_error="estimate")
+    with pytest.raises(ValueError, match="episodes >= 1"):
+        Task("x", "", (3,), ("line",), MappingProxyType({}), episodes=0)
+    assert hash(get_task("line")) == hash("line") and get_task("hover").action_mode == "rudder_thrust"
+    assert get_task("paper").action_mode == "rudder"

@@ -311,3 +311,23 @@ def test_make_vec_sync_mode_matches_the_native_env():
         assert np.array_equal(o1, o2) and np.array_equal(r1, r2)
         assert np.array_equal(te1, te2) and np.array_equal(tr1, tr2)
     assert asv_gym.ENV_ID == "ASVTracking-v1"
+
+
+def test_sensor_mode_reset_of_one_sub_env_leaves_the_others_estimate_based():
+    """A masked reset re-observes only the reset rows: the others keep their navigation-estimate
+    observation (not the truth) and stay equal to single envs of the same seeds."""
+    from gymnasium.vector import AutoresetMode
+
+    from asv_gym import ASVTrackingEnv
+
+    venv = ASVTrackingVectorEnv(2, sea_state=4, sensors="rtk", autoreset_mode=AutoresetMode.DISABLED)
+    single = ASVTrackingEnv(sea_state=4, sensors="rtk")
+    venv.reset(seed=40)
+    so, _ = single.reset(seed=41)
+    a = np.full((2, 1), 0.1, np.float32)
+    for k in range(60):
+        vo, *_ = venv.step(a)
+        so, *_ = single.step(a[1])
+        if k == 30:  # restart sub-env 0 only
+            vo, _ = venv.reset(options={"reset_mask": np.array([True, False])})
+        np.testing.assert_array_equal(vo[1], so)

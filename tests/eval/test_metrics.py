@@ -216,3 +216,9 @@ def test_propulsive_energy_is_thrust_times_speed_times_time() -> None:
     thrust, speed = np.full((100, 2), 20.0), np.full((100, 2), 1.5)
     speed[:, 1] = 0.0
     np.testing.assert_allclose(M.propulsive_energy_j(thrust, speed, 0.1), [20.0 * 1.5 * 10.0, 0.0])
+
+
+def test_a_missing_value_loses_the_pair_and_two_missing_values_tie() -> None:
+    a, b = np.array([np.nan, 0.3, np.nan, 0.2]), np.array([0.5, np.nan, np.nan, 0.4])
+    np.testing.assert_array_equal(M.win_indicator(a, b), [0.0, 1.0, 0.5, 1.0])
+    assert M.p_beats(a, b) + M.p_beats(b, a) == pytest.approx(1.0)

@@ -49,7 +49,9 @@ def test_rudder_only_agents_skip_the_hover_task(all_tasks: Path) -> None:
     res = json.loads((all_tasks / "hover" / "results.json").read_text())
     assert [p["name"] for p in res["config"]["policies"]] == ["lyapunov", "los_pid", "mpc"]
     assert all(p["env_kwargs"]["action_mode"] == "rudder_thrust" for p in res["config"]["policies"])
-    assert "ppo (rudder actions) is not evaluated on task 'hover'" in (all_tasks / "hover" / "report.md").read_text()
+    md = (all_tasks / "hover" / "report.md").read_text()
+    assert "ppo (trained with {'action_mode': 'rudder', 'reference_timing': 'hull'}) is not evaluated on task " \
+        "'hover', which sets {'action_mode': 'rudder_thrust', 'reference_timing': 'clock'}" in md
     line = json.loads((all_tasks / "line" / "results.json").read_text())
     assert [p["name"] for p in line["config"]["policies"]] == POLICIES
     # the hover task's energy differs between policies: they set the thrust
@@ -78,6 +80,7 @@ def test_paper_task_starts_from_the_papers_initial_condition(all_tasks: Path) ->
     (["--tasks", "line", "line"], "a task is given twice"),
     (["--tasks", "line", "--sea-states", "3"], "--tasks fix their sea states"),
     (["--tasks", "hover", "--policies", "ppo"], "no policy of ['ppo'] can run task 'hover'"),
+    (["--tasks", "line", "hover", "--policies", "ppo"], "no policy of ['ppo'] can run task 'hover'"),
 ])
 def test_bad_task_arguments_exit_2_and_write_nothing(argv, message, tmp_path, capsys) -> None:
     out = tmp_path / "r"
@@ -111,6 +114,6 @@ def test_validation_split_uses_the_validation_seeds(tmp_path: Path) -> None:
                  "--out", str(out), "--no-progress"]) == 0
     res = json.loads((out / "results.json").read_text())
     assert res["config"]["split"] == "validation"
-    assert res["config"]["seeds"] == [VALIDATION_SEED_START, VALIDATION_SEED_START + 1]
+    assert res["config"]["seeds"] == [VALIDATION_SEED_START + 10_000, VALIDATION_SEED_START + 10_001]
     assert all(s < TEST_SEED_START for s in res["config"]["seeds"])
     assert "not the held-out test seeds" in (out / "report.md").read_text()
