@@ -118,7 +118,11 @@ def run_tests(tests: list[str]) -> int:
     # would otherwise be read from the stale .pyc (mtime + size check) and falsely "survive"
     with tempfile.TemporaryDirectory() as pyc:
         env = {**os.environ, "PYTHONPYCACHEPREFIX": pyc}
-        return subprocess.call(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        rc = subprocess.call(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # mutmut 2 counts only exit status 1 as a kill: a mutant that breaks the import makes pytest exit
+    # with 2 (collection error) and would be recorded as a survivor. Every failure is a kill; 5 (no
+    # tests collected) is not the mutant's doing and stays a survivor, to be looked at.
+    return 0 if rc in (0, 5) else 1
 
 
 def mutate(path: str) -> int:

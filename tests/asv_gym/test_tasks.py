@@ -67,7 +67,17 @@ def test_to_dict_is_json_ready():
 
     d = get_task("paper_platform").to_dict()
     assert json.loads(json.dumps(d)) == d
-    assert d["env_kwargs"]["current_m_s"] == [0.1, 0.5] and d["headline_error"] == "control"
+    assert d == {"name": "paper_platform", "description": "realistic with the paper's NEO-7 GPS; headline on the "
+                 "control error", "sea_states": [3, 4, 5], "trajectories": ["line", "random"],
+                 "env_kwargs": {"action_mode": "rudder", "wave_model": "spectral", "current_m_s": [0.1, 0.5],
+                                "wind_m_s": "sea", "actuator_faults": {"steering_offset_rad": [-0.05, 0.05],
+                                                                       "deadband_rad": [0.0, 0.017],
+                                                                       "thrust_loss": [0.0, 0.2]},
+                                "sensors": "paper"},
+                 "episodes": 20, "episode_s": 120.0, "seed_offset": 0, "reset_options": {},
+                 "headline_error": "control", "steady_state_after_s": 30.0}
+    assert get_task("paper").to_dict()["reset_options"] == {"scenario": "paper"}
+    assert isinstance(get_task("paper").reset_options, MappingProxyType)
 
 
 def test_unknown_task_names_the_valid_ones():
