@@ -41,13 +41,14 @@ env_kwargs:
     - -0.05
     - 0.05
   reward:
-    rate: 0.2
+    rate: 0.5
+    effort: 0.05
 eval_freq: 200000
 eval_episodes: 10
 eval_envs: 5
 save_freq: 500000
 save_interval_s: 600.0
-seed: 5
+seed: 8
 save_replay_buffer: false
 keep_checkpoints: 0
 device: cpu
