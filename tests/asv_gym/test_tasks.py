@@ -102,9 +102,16 @@ def test_realistic_task_draws_its_disturbances():
 def test_a_bad_task_definition_is_refused():
     from asv_gym.tasks import Task
 
-    with pytest.raises(ValueError, match="headline_error 'estimate'; valid: true, control"):
-        Task("x", "", (3,), ("line",), MappingProxyType({}), headline_error="estimate")
-    with pytest.raises(ValueError, match="episodes >= 1"):
-        Task("x", "", (3,), ("line",), MappingProxyType({}), episodes=0)
+    empty = MappingProxyType({})
+    with pytest.raises(ValueError, match=r"^task 'x': headline_error 'estimate'; valid: true, control$"):
+        Task("x", "", (3,), ("line",), empty, headline_error="estimate")
+    needs = r"^task 'x': needs sea states, trajectories, episodes >= 1 and episode_s > 0$"
+    for bad in ({"sea_states": ()}, {"trajectories": ()}, {"episodes": 0}, {"episode_s": 0.0}):
+        args = {"sea_states": (3,), "trajectories": ("line",), "episodes": 20, "episode_s": 120.0, **bad}
+        with pytest.raises(ValueError, match=needs):
+            Task("x", "", args["sea_states"], args["trajectories"], empty, episodes=args["episodes"],
+                 episode_s=args["episode_s"])
+    one = Task("x", "", (3,), ("line",), empty, episodes=1, episode_s=0.5)  # the smallest valid protocol
+    assert one.action_mode == "rudder"  # the env's default when a task does not set it
     assert hash(get_task("line")) == hash("line") and get_task("hover").action_mode == "rudder_thrust"
     assert get_task("paper").action_mode == "rudder"
