@@ -81,8 +81,8 @@ def test_to_dict_is_json_ready():
 
 
 def test_unknown_task_names_the_valid_ones():
-    with pytest.raises(ValueError, match="unknown task 'lines'; valid: paper, line, curves, realistic, "
-                                         "paper_platform, hover"):
+    with pytest.raises(ValueError, match="^unknown task 'lines'; valid: paper, line, curves, realistic, "
+                                         "paper_platform, hover$"):
         get_task("lines")
 
 
@@ -115,3 +115,15 @@ def test_a_bad_task_definition_is_refused():
     assert one.action_mode == "rudder"  # the env's default when a task does not set it
     assert hash(get_task("line")) == hash("line") and get_task("hover").action_mode == "rudder_thrust"
     assert get_task("paper").action_mode == "rudder"
+
+
+def test_the_task_descriptions_are_pinned():
+    """What a paper quotes of a task: its one-line description (shown in every report)."""
+    assert {n: t.description for n, t in TASKS.items()} == {
+        "paper": "the paper's sec. V.A scenario: line, 10 m / 10 deg start, rudder only, the paper's sea",
+        "line": "straight line in sea states 2-5, ideal sensors",
+        "curves": "circle, figure-8 and random paths in sea states 2-5, ideal sensors",
+        "realistic": "spectral sea 3-5, current, wind, actuator faults, RTK GNSS + compass + IMU",
+        "paper_platform": "realistic with the paper's NEO-7 GPS; headline on the control error",
+        "hover": "station keeping over a moving AUV: rudder + thrust, clock timing, sea states 2-4",
+    }
