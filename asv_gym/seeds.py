@@ -11,6 +11,10 @@ A vector env reset with seed s uses s .. s + num_envs - 1, so each range is chec
 from __future__ import annotations
 
 VALIDATION_SEED_START = 500_000_000
+# offset into the validation range for choosing between trained runs (``python -m eval --validation``,
+# ``python -m train.evaluate --split validation``): clear of the seeds the training-time EvalCallback
+# uses (``validation_seed(0 .. eval_envs)``) to pick each run's best checkpoint
+SELECTION_OFFSET = 10_000
 TEST_SEED_START = 1_000_000_000
 SEED_END = 2**31 - 1
 

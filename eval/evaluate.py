@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from asv_gym.seeds import test_seeds
+from asv_gym.seeds import SELECTION_OFFSET, test_seeds
 
 from . import metrics as M
 from .policies import PolicySpec
@@ -78,8 +78,9 @@ def _episode_metrics(ro: Rollout, episode_s: float, steady_after_s: float = STEA
     every policy there. ``episode_return``: the sum of the env's rewards.
     """
     from asv_gym.physics.params import KayakParams
+    from baselines.common import HullModel
 
-    p = params if params is not None else KayakParams()
+    hull = HullModel(params if params is not None else KayakParams())
     e = ro["tracking_error"]
     c = ro["cross_track_error"]
     alpha = ro["rudder_angle"]
@@ -87,7 +88,7 @@ def _episode_metrics(ro: Rollout, episode_s: float, steady_after_s: float = STEA
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.1
     # split the steady-state window alone: the convergence transient before it would ring into both parts
     low, wave = M.split_frequencies(M.after(c, t, steady_after_s), dt, LOW_FREQUENCY_CUTOFF_HZ)
-    thrust = ro["thrust_fraction"] * p.max_thrust_n * np.maximum(0.0, 1.0 - ro["speed"] / p.zero_thrust_speed_m_s)
+    thrust = hull.thrust_n(ro["thrust_fraction"], ro["speed"])  # eq. 8, U over ground as the advance speed
     e_ss, ce = M.after(e, t, steady_after_s), ro["control_error"]
     return {
         "rms_error_m": M.rms(e), "mean_abs_error_m": M.mean_abs(e), "median_error_m": M.percentile_abs(e, 50),
@@ -187,18 +188,15 @@ def showcase_choice(sea_states: Sequence[Any]) -> Any:
 SPLITS = ("test", "validation")
 
 
-VALIDATION_OFFSET = 10_000
-
-
 def seeds_of(split: str, n: int, offset: int = 0) -> list[int]:
     """The ``n`` episode seeds of ``split`` from ``offset`` (``asv_gym.seeds``; range-checked).
-    Validation seeds start at ``VALIDATION_OFFSET``: the training-time EvalCallback's seeds
+    Validation seeds start at ``SELECTION_OFFSET``: the training-time EvalCallback's seeds
     (``validation_seed(0 .. eval_envs)``) picked the runs' checkpoints and are not reused."""
     if split == "test":
         return test_seeds(n, offset)
     from asv_gym.seeds import validation_seed
 
-    start = validation_seed(VALIDATION_OFFSET + offset, n)
+    start = validation_seed(SELECTION_OFFSET + offset, n)
     return [start + k for k in range(n)]
 
 
@@ -339,7 +337,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         "sea_states": list(sea_states), "trajectories": list(trajectories), "episodes": episodes,
         "seed_offset": seed_offset, "episode_s": episode_s, "seeds": list(seeds),
         "seed_rule": (f"asv_gym.seeds.test_seeds({episodes}, {seed_offset})" if split == "test" else
-                      f"asv_gym.seeds.validation_seed({VALIDATION_OFFSET + seed_offset} + k), k < {episodes}")
+                      f"asv_gym.seeds.validation_seed({SELECTION_OFFSET + seed_offset} + k), k < {episodes}")
         + "; sub-env i of each vector env is reset with seeds[i] for every policy", "split": split,
         "bootstrap": {"method": "percentile", "n_resamples": 9999, "confidence": 0.95, "seed": 0},
         "steady_state_after_s": steady_after, "headline_metric": headline,

@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from asv_gym.envs.vector import ASVTrackingVectorEnv
-from asv_gym.seeds import test_seeds, validation_seed
+from asv_gym.seeds import SELECTION_OFFSET, test_seeds, validation_seed
 
 from .export import ExportedPolicy, load_policy
 
@@ -44,8 +44,7 @@ def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajec
     if split == "test":
         seeds, seed_desc = test_seeds(episodes, seed_offset), f"test_seeds({episodes}, {seed_offset})"
     elif split == "validation":
-        # offset 10_000: clear of the seeds the training-time EvalCallback uses
-        first = validation_seed(10_000 + seed_offset, episodes)
+        first = validation_seed(SELECTION_OFFSET + seed_offset, episodes)
         seeds, seed_desc = [first + k for k in range(episodes)], f"validation {first}..{first + episodes - 1}"
     else:
         raise ValueError(f"split {split!r}; valid: test, validation")
