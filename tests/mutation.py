@@ -3,6 +3,8 @@
     python -m tests.mutation eval/metrics.py asv_gym/physics/sea/drift.py ...   # run
     python -m tests.mutation --results                                         # survivors
     python -m tests.mutation --named      # issue 15's eight one-line bugs, each must be killed
+    python -m tests.mutation --sample 300 --workers 2   # a seeded random sample over SCOPE
+    python -m tests.mutation --sample-report            # its score, CI and survivors
 
 Each path is mutated by ``mutmut run`` (one mutant at a time, written into the file in place
 and restored after), and each mutant runs only the tests that cover that module
@@ -13,17 +15,33 @@ runner deletes every ``*.nbi`` / ``*.nbc`` before each test run (and once after)
 accumulate in ``.mutmut-cache`` (ignored by git); ``mutmut show ID`` prints a mutant's diff.
 Requires the ``mutation`` extra (``pip install mutmut==2.5.1``). Run it under ``nice``: the
 machine is shared.
+
+``--sample N`` estimates the score over the whole of ``SCOPE`` (issue 15's modules, about 7,300
+mutants: hours per module on two cores, since a mutant of a numba kernel recompiles the
+simulator) from a simple random sample of N of mutmut's own mutants, drawn with a seeded
+generator. Each worker mutates its own copy of the tree, first checks that the module's tests
+pass there unmutated (a failing baseline would count every mutant as killed), and kills a test
+run that takes more than ``TIMEOUT_FACTOR`` times that baseline (reported as "timeout", counted
+as killed: the mutant made the code hang). Results go to ``.mutation-results/`` one JSON line
+per mutant, so an interrupted sample resumes; ``--sample-report`` prints the kill rate with its
+Wilson 95 % interval and every survivor's diff.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
+import json
+import math
 import os
 import pathlib
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -143,11 +161,248 @@ def mutate(path: str) -> int:
         clear_numba_cache()
 
 
+# issue 15's scope: the modules whose mutation score the README reports
+SCOPE = ("asv_gym/physics", "asv_gym/envs/core.py", "eval/metrics.py", "baselines")
+RESULTS = ROOT / ".mutation-results"
+TIMEOUT_FACTOR = 3.0
+
+
+def scope_files(scope: tuple[str, ...] = SCOPE) -> list[str]:
+    out: list[str] = []
+    for s in scope:
+        p = ROOT / s
+        files = sorted(p.rglob("*.py")) if p.is_dir() else [p]
+        out += [f.relative_to(ROOT).as_posix() for f in files]
+    return out
+
+
+def enumerate_mutants(files: list[str]) -> list[dict]:
+    """Every mutmut mutant of ``files``: (file, line number, index on the line, the line)."""
+    import mutmut
+
+    out = []
+    for f in files:
+        for mid in mutmut.list_mutations(mutmut.Context(filename=f)):
+            out.append({"file": f, "line_number": mid.line_number, "index": mid.index, "line": mid.line})
+    return out
+
+
+def mutant_key(m: dict) -> str:
+    return f"{m['file']}:{m['line_number']}:{m['index']}"
+
+
+def mutated_source(root: pathlib.Path, m: dict) -> tuple[str, str]:
+    """(original, mutated) source of mutant ``m`` of the copy at ``root``."""
+    import mutmut
+
+    path = root / m["file"]
+    src = path.read_text()
+    lines = src.split("\n")
+    ln = m["line_number"]
+    if ln >= len(lines) or lines[ln] != m["line"]:  # the file was edited since: find the line by its text
+        hits = [i for i, line in enumerate(lines) if line == m["line"]]
+        if not hits:
+            raise RuntimeError(f"mutant {mutant_key(m)}: its line {m['line']!r} is no longer in {m['file']}")
+        ln = min(hits, key=lambda i: abs(i - m["line_number"]))
+    mid = mutmut.RelativeMutationID(line=m["line"], index=m["index"], line_number=ln, filename=m["file"])
+    new, n = mutmut.mutate(mutmut.Context(source=src, mutation_id=mid, filename=m["file"]))
+    if n != 1:
+        raise RuntimeError(f"mutant {mutant_key(m)} not found in {path}")
+    return src, new
+
+
+def _copy_tree(dst: pathlib.Path) -> None:
+    """The tracked and untracked-but-not-ignored files of the checkout, into ``dst``."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True,
+                           text=True, check=True).stdout.split("\n")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file():
+            (dst / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dst / f)
+
+
+def _timed_tests(root: pathlib.Path, tests: list[str], timeout: float | None) -> tuple[int | None, float]:
+    """pytest -x over ``tests`` in the copy at ``root`` with fresh numba and bytecode caches:
+    (exit status or None on timeout, seconds)."""
+    for pattern in ("*.nbi", "*.nbc"):
+        for f in root.rglob(pattern):
+            f.unlink(missing_ok=True)
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", *tests]
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as pyc:
+        env = {**os.environ, "PYTHONPYCACHEPREFIX": pyc, "PYTHONPATH": str(root)}
+        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        try:
+            rc: int | None = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, 9)
+            proc.wait()
+            rc = None
+    return rc, time.perf_counter() - t0
+
+
+def _diff(m: dict, old: str, new: str) -> str:
+    return "".join(l for l in difflib.unified_diff(old.splitlines(True), new.splitlines(True), n=0)
+                   if l[:1] in "+-" and not l.startswith(("+++", "---")))
+
+
+def _worker(i: int, jobs: list[dict], out: pathlib.Path, lock) -> None:
+    root = pathlib.Path(tempfile.mkdtemp(prefix=f"asv-mutation-{i}-"))
+    try:
+        _copy_tree(root)
+        baselines: dict[tuple[str, ...], float] = {}
+        for m in jobs:
+            tests = tests_for(m["file"])
+            key = tuple(tests)
+            if key not in baselines:
+                rc, dt = _timed_tests(root, tests, None)
+                if rc != 0:
+                    raise SystemExit(f"worker {i}: {tests} fail on the unmutated tree (exit {rc}); fix that first")
+                baselines[key] = dt
+                print(f"[w{i}] baseline {' '.join(tests)}: {dt:.0f} s", flush=True)
+            path = root / m["file"]
+            old, new = mutated_source(root, m)
+            try:
+                path.write_text(new)
+                rc, dt = _timed_tests(root, tests, max(60.0, TIMEOUT_FACTOR * baselines[key]))
+            finally:
+                path.write_text(old)
+            status = "timeout" if rc is None else "survived" if rc in (0, 5) else "killed"
+            m = {k: m[k] for k in ("file", "line_number", "index", "line")}
+            rec = {**m, "status": status, "exit": rc, "seconds": round(dt, 1), "diff": _diff(m, old, new),
+                   "tests": tests}
+            with lock, out.open("a") as fh:
+                fh.write(json.dumps(rec) + "\n")
+            print(f"[w{i}] {status:8s} {mutant_key(m)} ({dt:.0f} s) {rec['diff'].strip()[:120]!r}", flush=True)
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def sample_path(seed: int) -> pathlib.Path:
+    return RESULTS / f"sample-seed{seed}.jsonl"
+
+
+def run_sample(n: int, seed: int, workers: int) -> int:
+    """Draw ``n`` mutants of SCOPE at random (seeded), run those not yet recorded."""
+    import threading
+
+    import numpy as np
+
+    population = enumerate_mutants(scope_files())
+    idx = np.random.default_rng(seed).choice(len(population), size=min(n, len(population)), replace=False)
+    chosen = [population[k] for k in sorted(idx)]
+    RESULTS.mkdir(exist_ok=True)
+    out = sample_path(seed)
+    done = {mutant_key(json.loads(l)) for l in out.read_text().splitlines()} if out.exists() else set()
+    todo = [m for m in chosen if mutant_key(m) not in done]
+    print(f"{len(population)} mutants in {SCOPE}; sample of {len(chosen)} (seed {seed}); {len(todo)} to run",
+          flush=True)
+    # spread each module's mutants over the workers, so every worker pays each baseline once at most
+    shards = [todo[w::workers] for w in range(workers)]
+    lock = threading.Lock()
+    with ThreadPoolExecutor(workers) as ex:
+        for f in [ex.submit(_worker, w, shards[w], out, lock) for w in range(workers) if shards[w]]:
+            f.result()
+    return sample_report(seed, population_size=len(population))
+
+
+def recheck(seed: int, workers: int) -> int:
+    """Run the survivors of ``seed``'s sample again against the current tests (after tests were added)."""
+    import threading
+
+    recs = [json.loads(l) for l in sample_path(seed).read_text().splitlines()]
+    out = recheck_path(seed)
+    done = {mutant_key(json.loads(l)) for l in out.read_text().splitlines()} if out.exists() else set()
+    todo = [r for r in recs if r["status"] == "survived" and equivalent_reason(r) is None
+            and mutant_key(r) not in done]
+    print(f"re-checking {len(todo)} survivors of sample seed {seed} against the current tests", flush=True)
+    lock = threading.Lock()
+    shards = [todo[w::workers] for w in range(workers)]
+    with ThreadPoolExecutor(workers) as ex:
+        for f in [ex.submit(_worker, w, shards[w], out, lock) for w in range(workers) if shards[w]]:
+            f.result()
+    return sample_report(seed)
+
+
+def recheck_path(seed: int) -> pathlib.Path:
+    return RESULTS / f"sample-seed{seed}-recheck.jsonl"
+
+
+def equivalent_reason(r: dict) -> str | None:
+    return EQUIVALENT.get((r["file"], r["diff"]))
+
+
+# surviving mutants judged equivalent (no test can tell them from the original), with the reason;
+# keyed by (file, the mutant's diff) so edits elsewhere in the file keep the key
+EQUIVALENT: dict[tuple[str, str], str] = {}
+
+
+def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k / n (95 % by default)."""
+    if n == 0:
+        return float("nan"), float("nan")
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return c - h, c + h
+
+
+def sample_report(seed: int, population_size: int | None = None) -> int:
+    out = sample_path(seed)
+    if not out.exists():
+        raise SystemExit(f"no sample results at {out}; run --sample N --seed {seed} first")
+    recs = [json.loads(l) for l in out.read_text().splitlines()]
+    k = sum(r["status"] != "survived" for r in recs)
+    lo, hi = wilson(k, len(recs))
+    print(f"\nsample seed {seed}: {k} of {len(recs)} killed in the run ({100 * k / max(len(recs), 1):.1f} %, "
+          f"Wilson 95 % [{100 * lo:.1f}, {100 * hi:.1f}] %)"
+          + (f" of {population_size} mutants" if population_size else ""))
+    rp = recheck_path(seed)
+    later = {mutant_key(json.loads(l)): json.loads(l) for l in rp.read_text().splitlines()} if rp.exists() else {}
+    for r in recs:  # the final status: killed by a later test, equivalent, or still surviving
+        if r["status"] == "survived" and later.get(mutant_key(r), {}).get("status", "survived") != "survived":
+            r["status"] = "killed later"
+        elif r["status"] == "survived" and equivalent_reason(r):
+            r["status"] = "equivalent"
+    k2 = sum(r["status"] not in ("survived", "equivalent") for r in recs)
+    n2 = len(recs) - sum(r["status"] == "equivalent" for r in recs)
+    lo2, hi2 = wilson(k2, n2)
+    print(f"with the current tests: {k2} of {n2} non-equivalent mutants killed ({100 * k2 / max(n2, 1):.1f} %, "
+          f"Wilson 95 % [{100 * lo2:.1f}, {100 * hi2:.1f}] %); "
+          f"{sum(r['status'] == 'killed later' for r in recs)} killed by later tests, "
+          f"{len(recs) - n2} equivalent")
+    by: dict[str, list[int]] = {}  # module: [killed in the run, killed now, equivalent, sampled]
+    for r in recs:
+        top = next(s for s in SCOPE if r["file"] == s or r["file"].startswith(s + "/"))
+        c = by.setdefault(top, [0, 0, 0, 0])
+        c[0] += r["status"] in ("killed", "timeout")
+        c[1] += r["status"] not in ("survived", "equivalent")
+        c[2] += r["status"] == "equivalent"
+        c[3] += 1
+    for top, (k0, k1, eq, nn) in by.items():
+        print(f"  {top}: {nn} sampled, {k0} killed in the run, {k1} killed now, {eq} equivalent")
+    print(f"  timeouts (counted as killed): {sum(r['status'] == 'timeout' for r in recs)}")
+    for r in recs:
+        if r["status"] == "equivalent":
+            print(f"EQUIVALENT {mutant_key(r)}: {equivalent_reason(r)}\n{r['diff']}", end="")
+    for r in recs:
+        if r["status"] == "survived":
+            print(f"SURVIVED {mutant_key(r)}\n{r['diff']}", end="")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tests.mutation", description=__doc__.split("\n\n")[0])
     ap.add_argument("paths", nargs="*", help=f"modules to mutate (prefixes of {sorted(TESTS)})")
     ap.add_argument("--results", action="store_true", help="print mutmut's results (survivors) and exit")
     ap.add_argument("--named", action="store_true", help="check that the tests kill issue 15's eight mutations")
+    ap.add_argument("--sample", type=int, metavar="N", help="run a seeded random sample of N mutants of SCOPE")
+    ap.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
+    ap.add_argument("--workers", type=int, default=1, help="parallel workers for --sample (default 1)")
+    ap.add_argument("--recheck", action="store_true", help="run --seed's surviving mutants against the current tests")
+    ap.add_argument("--sample-report", action="store_true", help="print the score and survivors of --seed's sample")
     ap.add_argument("--run-tests", nargs="+", metavar="TEST", help=argparse.SUPPRESS)  # the per-mutant runner
     a = ap.parse_args(argv)
     os.chdir(ROOT)
@@ -157,6 +412,14 @@ def main(argv: list[str] | None = None) -> int:
         return subprocess.call(["mutmut", "results"], cwd=ROOT)
     if a.named:
         return run_named()
+    if a.sample is not None:
+        if a.sample < 1 or a.workers < 1:
+            ap.error(f"--sample and --workers must be >= 1, got {a.sample} and {a.workers}")
+        return run_sample(a.sample, a.seed, a.workers)
+    if a.recheck:
+        return recheck(a.seed, a.workers)
+    if a.sample_report:
+        return sample_report(a.seed)
     if not a.paths:
         ap.error("give at least one module path, e.g. eval/metrics.py")
     rc = 0

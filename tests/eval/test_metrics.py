@@ -222,3 +222,70 @@ def test_a_missing_value_loses_the_pair_and_two_missing_values_tie() -> None:
     a, b = np.array([np.nan, 0.3, np.nan, 0.2]), np.array([0.5, np.nan, np.nan, 0.4])
     np.testing.assert_array_equal(M.win_indicator(a, b), [0.0, 1.0, 0.5, 1.0])
     assert M.p_beats(a, b) + M.p_beats(b, a) == pytest.approx(1.0)
+
+
+# ---------------------------------------------------------------------- defaults and edge branches (issue 15's mutants)
+def test_bootstrap_defaults_are_the_documented_seed_level_and_resamples() -> None:
+    # the reports' intervals are reproducible only with these defaults (seed 0, 95 %, 9999 resamples)
+    x = np.random.default_rng(11).normal(0.0, 1.0, 25)
+    assert M.bootstrap_ci(x) == M.bootstrap_ci(x, confidence=0.95, n_resamples=9999, seed=0)
+    assert M.bootstrap_ci(x) != M.bootstrap_ci(x, n_resamples=10000)
+    groups = [x[:12], x[12:]]
+    assert M.stratified_bootstrap_ci(groups) == M.stratified_bootstrap_ci(groups, M.iqm, 0.95, 9999, 0)
+    assert M.stratified_bootstrap_ci(groups) != M.stratified_bootstrap_ci(groups, seed=1)
+    assert M.stratified_bootstrap_ci(groups) != M.stratified_bootstrap_ci(groups, n_resamples=10000)
+
+
+def test_bootstrap_of_a_constant_sample_is_that_value_for_any_statistic() -> None:
+    assert M.bootstrap_ci([2.5, 2.5], M.iqm) == (2.5, 2.5)
+    assert M.bootstrap_ci([np.nan, 4.0, 4.0, np.inf]) == (4.0, 4.0)  # non-finite samples dropped first
+    assert all(math.isnan(v) for v in M.bootstrap_ci([np.nan, 1.0, np.inf]))
+
+
+def test_stratified_bootstrap_resamples_two_sample_groups_and_keeps_single_samples_fixed() -> None:
+    mean = lambda v, axis=-1: np.mean(v, axis=axis)  # noqa: E731
+    # one group of two: as the plain bootstrap, the 95 % interval of the mean is (1, 3)
+    assert M.stratified_bootstrap_ci([[1.0, 3.0]], mean) == pytest.approx((1.0, 3.0))
+    # plus a fixed single sample 5: pooled means (x1 + x2 + 5) / 3 take 7/3, 3, 11/3 with
+    # probabilities 1/4, 1/2, 1/4, so the interval is (7/3, 11/3)
+    assert M.stratified_bootstrap_ci([[1.0, 3.0], [5.0]], mean) == pytest.approx((7 / 3, 11 / 3))
+    assert all(math.isnan(v) for v in M.stratified_bootstrap_ci([[1.0], [np.nan, 2.0]], mean))
+
+
+def test_after_tolerates_rounding_of_the_window_start_only() -> None:
+    t = np.array([29.0, 29.5, 30.0 - 1e-12, 30.5])  # 30 s reached by an accumulating clock
+    np.testing.assert_array_equal(M.after(np.arange(4.0), t, 30.0), [2.0, 3.0])
+
+
+def test_split_frequencies_is_a_fourth_order_butterworth_at_0_05_hz_applied_twice() -> None:
+    # sosfiltfilt squares the magnitude: |H|^2 = 1 / (1 + (f / fc)^(2 n)). At the cutoff 1/2 for
+    # any order; at twice the cutoff 1/257 for n = 4 (1/1025 for n = 5). Sines away from the edges.
+    dt = 0.1
+    t = np.arange(20000) * dt
+    mid = slice(5000, 15000)
+    for f, gain in ((0.05, 0.5), (0.1, 1 / 257), (0.025, 1 / (1 + 0.5**8))):
+        low, _ = M.split_frequencies(np.sin(2 * np.pi * f * t), dt)
+        assert np.abs(low[mid]).max() == pytest.approx(gain, rel=0.01), f
+
+
+def test_split_frequencies_of_short_and_one_dimensional_traces() -> None:
+    x = np.random.default_rng(3).normal(size=40)
+    # 15 valid samples (sosfiltfilt's padlen for order 4): too short, the slow part is the mean
+    low, wave = M.split_frequencies(x[:15], 0.1)
+    np.testing.assert_allclose(low, np.full(15, x[:15].mean()), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(wave, x[:15] - x[:15].mean(), atol=1e-15)
+    # 16 samples are filtered (with sosfiltfilt's odd extension): no longer the mean
+    low16, _ = M.split_frequencies(x[:16], 0.1)
+    assert np.abs(low16 - x[:16].mean()).min() > 1.0
+    # a 1-D trace gives 1-D parts equal to the column of the same trace in a (T, N) array
+    two = np.stack([x, -x], axis=1)
+    low2, wave2 = M.split_frequencies(two, 0.1)
+    low1, wave1 = M.split_frequencies(x, 0.1)
+    assert low1.shape == (40,) and wave1.shape == (40,)
+    np.testing.assert_array_equal(low1, low2[:, 0])
+    np.testing.assert_array_equal(wave1, wave2[:, 0])
+    np.testing.assert_allclose(low2[:, 1], -low1, atol=1e-14)
+    # an episode with no valid sample stays NaN and does not disturb the others
+    two[:, 1] = np.nan
+    low3, _ = M.split_frequencies(two, 0.1)
+    assert np.isnan(low3[:, 1]).all() and np.allclose(low3[:, 0], low1)
