@@ -58,6 +58,9 @@ TESTS: dict[str, list[str]] = {
     "asv_gym/physics/sea/spectra.py": ["tests/asv_gym/physics/sea/test_spectra.py",
                                        "tests/asv_gym/physics/sea/test_states.py"],
     "asv_gym/physics/sea": ["tests/asv_gym/physics/sea"],
+    # the database builder and its CLI: nothing at run time imports them
+    "asv_gym/physics/hull/build.py": ["tests/asv_gym/physics/hull"],
+    "asv_gym/physics/hull/__main__.py": ["tests/asv_gym/physics/hull"],
     "asv_gym/physics": ["tests/asv_gym/physics"],
     "baselines/lyapunov.py": ["tests/baselines/test_lyapunov_function.py", "tests/baselines/test_paper_scenario.py"],
     "baselines/los_pid.py": ["tests/baselines/test_los_pid.py"],
@@ -248,29 +251,52 @@ def _diff(m: dict, old: str, new: str) -> str:
                    if l[:1] in "+-" and not l.startswith(("+++", "---")))
 
 
-def _worker(i: int, jobs: list[dict], out: pathlib.Path, lock) -> None:
+def _run_pool(todo: list[dict], out: pathlib.Path, workers: int) -> None:
+    """Run ``todo`` in order over ``workers`` threads, each with its own copy of the tree."""
+    import queue
+    import threading
+
+    jobs: queue.Queue = queue.Queue()
+    for m in todo:
+        jobs.put(m)
+    lock = threading.Lock()
+    baselines: dict[tuple[str, ...], float | None] = {}  # shared: the copies are identical
+    with ThreadPoolExecutor(workers) as ex:
+        for f in [ex.submit(_worker, w, jobs, out, lock, baselines) for w in range(min(workers, len(todo)))]:
+            f.result()
+
+
+def _worker(i: int, jobs, out: pathlib.Path, lock, baselines: dict) -> None:
     root = pathlib.Path(tempfile.mkdtemp(prefix=f"asv-mutation-{i}-"))
     try:
         _copy_tree(root)
-        baselines: dict[tuple[str, ...], float] = {}
-        for m in jobs:
+        while True:
+            try:
+                m = jobs.get_nowait()
+            except Exception:  # queue.Empty: done
+                return
             tests = tests_for(m["file"])
             key = tuple(tests)
-            if key not in baselines:
+            with lock:
+                measure = key not in baselines
+                if measure:
+                    baselines[key] = None  # being measured by this worker
+            if measure:
                 rc, dt = _timed_tests(root, tests, None)
                 if rc != 0:
                     raise SystemExit(f"worker {i}: {tests} fail on the unmutated tree (exit {rc}); fix that first")
                 baselines[key] = dt
                 print(f"[w{i}] baseline {' '.join(tests)}: {dt:.0f} s", flush=True)
+            base = baselines[key]  # None while another worker measures it: a generous limit meanwhile
             path = root / m["file"]
             old, new = mutated_source(root, m)
             try:
                 path.write_text(new)
-                rc, dt = _timed_tests(root, tests, max(60.0, TIMEOUT_FACTOR * baselines[key]))
+                rc, dt = _timed_tests(root, tests, 600.0 if base is None else max(60.0, TIMEOUT_FACTOR * base))
             finally:
                 path.write_text(old)
             status = "timeout" if rc is None else "survived" if rc in (0, 5) else "killed"
-            m = {k: m[k] for k in ("file", "line_number", "index", "line")}
+            m = {k: m[k] for k in ("file", "line_number", "index", "line", "rank") if k in m}
             rec = {**m, "status": status, "exit": rc, "seconds": round(dt, 1), "diff": _diff(m, old, new),
                    "tests": tests}
             with lock, out.open("a") as fh:
@@ -284,45 +310,45 @@ def sample_path(seed: int) -> pathlib.Path:
     return RESULTS / f"sample-seed{seed}.jsonl"
 
 
-def run_sample(n: int, seed: int, workers: int) -> int:
-    """Draw ``n`` mutants of SCOPE at random (seeded), run those not yet recorded."""
-    import threading
-
+def draw_sample(population: list[dict], n: int, seed: int) -> list[dict]:
+    """``n`` mutants drawn without replacement (seeded), in a seeded random order ("rank"): the
+    first k of them are a simple random sample too, so an interrupted run still gives an
+    unbiased estimate from its longest completed prefix."""
     import numpy as np
 
+    rng = np.random.default_rng(seed)
+    idx = rng.choice(len(population), size=min(n, len(population)), replace=False)
+    idx = np.sort(idx)[rng.permutation(idx.size)]
+    return [{**population[k], "rank": rank} for rank, k in enumerate(idx)]
+
+
+def run_sample(n: int, seed: int, workers: int) -> int:
+    """Draw ``n`` mutants of SCOPE at random (seeded), run those not yet recorded."""
+
     population = enumerate_mutants(scope_files())
-    idx = np.random.default_rng(seed).choice(len(population), size=min(n, len(population)), replace=False)
-    chosen = [population[k] for k in sorted(idx)]
+    chosen = draw_sample(population, n, seed)
     RESULTS.mkdir(exist_ok=True)
+    plan = RESULTS / f"sample-seed{seed}-plan.json"
+    if not plan.exists():  # the draw, fixed at the first run (later edits of the sources move line numbers)
+        plan.write_text(json.dumps({"population": len(population), "sample": [mutant_key(m) for m in chosen]}))
     out = sample_path(seed)
     done = {mutant_key(json.loads(l)) for l in out.read_text().splitlines()} if out.exists() else set()
     todo = [m for m in chosen if mutant_key(m) not in done]
     print(f"{len(population)} mutants in {SCOPE}; sample of {len(chosen)} (seed {seed}); {len(todo)} to run",
           flush=True)
-    # spread each module's mutants over the workers, so every worker pays each baseline once at most
-    shards = [todo[w::workers] for w in range(workers)]
-    lock = threading.Lock()
-    with ThreadPoolExecutor(workers) as ex:
-        for f in [ex.submit(_worker, w, shards[w], out, lock) for w in range(workers) if shards[w]]:
-            f.result()
-    return sample_report(seed, population_size=len(population))
+    _run_pool(todo, out, workers)
+    return sample_report(seed)
 
 
 def recheck(seed: int, workers: int) -> int:
     """Run the survivors of ``seed``'s sample again against the current tests (after tests were added)."""
-    import threading
-
     recs = [json.loads(l) for l in sample_path(seed).read_text().splitlines()]
     out = recheck_path(seed)
     done = {mutant_key(json.loads(l)) for l in out.read_text().splitlines()} if out.exists() else set()
     todo = [r for r in recs if r["status"] == "survived" and equivalent_reason(r) is None
             and mutant_key(r) not in done]
     print(f"re-checking {len(todo)} survivors of sample seed {seed} against the current tests", flush=True)
-    lock = threading.Lock()
-    shards = [todo[w::workers] for w in range(workers)]
-    with ThreadPoolExecutor(workers) as ex:
-        for f in [ex.submit(_worker, w, shards[w], out, lock) for w in range(workers) if shards[w]]:
-            f.result()
+    _run_pool(todo, out, workers)
     return sample_report(seed)
 
 
@@ -349,16 +375,23 @@ def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
     return c - h, c + h
 
 
-def sample_report(seed: int, population_size: int | None = None) -> int:
+def sample_report(seed: int) -> int:
     out = sample_path(seed)
     if not out.exists():
         raise SystemExit(f"no sample results at {out}; run --sample N --seed {seed} first")
     recs = [json.loads(l) for l in out.read_text().splitlines()]
+    plan = json.loads((RESULTS / f"sample-seed{seed}-plan.json").read_text())
+    rank = {key: i for i, key in enumerate(plan["sample"])}
+    done = {mutant_key(r) for r in recs}
+    prefix = next((i for i, key in enumerate(plan["sample"]) if key not in done), len(plan["sample"]))
+    # the estimate uses the longest completed prefix of the random order (a random sample itself)
+    recs = sorted((r for r in recs if rank[mutant_key(r)] < prefix), key=lambda r: rank[mutant_key(r)])
     k = sum(r["status"] != "survived" for r in recs)
     lo, hi = wilson(k, len(recs))
-    print(f"\nsample seed {seed}: {k} of {len(recs)} killed in the run ({100 * k / max(len(recs), 1):.1f} %, "
-          f"Wilson 95 % [{100 * lo:.1f}, {100 * hi:.1f}] %)"
-          + (f" of {population_size} mutants" if population_size else ""))
+    print(f"\nsample seed {seed}: {len(done)} of {len(plan['sample'])} drawn mutants run; the first {prefix} "
+          f"in the random order are complete and give the estimate. Of {plan['population']} mutants:")
+    print(f"{k} of {len(recs)} killed in the run ({100 * k / max(len(recs), 1):.1f} %, "
+          f"Wilson 95 % [{100 * lo:.1f}, {100 * hi:.1f}] %)")
     rp = recheck_path(seed)
     later = {mutant_key(json.loads(l)): json.loads(l) for l in rp.read_text().splitlines()} if rp.exists() else {}
     for r in recs:  # the final status: killed by a later test, equivalent, or still surviving

@@ -136,7 +136,7 @@ def to_body_excitation(x_cap: np.ndarray, heading_rad: np.ndarray, cap_heading_r
         d = np.abs(np.angle(np.exp(1j * (cap_heading_rad - target))))
         k = int(np.argmin(d))
         if d[k] > 1e-9:
-            raise ValueError(f"heading {b!r} rad: capytaine direction {target!r} rad was not computed")
+            raise ValueError(f"heading {float(b)!r} rad: capytaine direction {float(target)!r} rad was not computed")
         idx.append(k)
     return np.conj(x_cap[:, idx, :]) * S_CAPYTAINE_TO_BODY
 

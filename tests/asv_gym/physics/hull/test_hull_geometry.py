@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -60,3 +62,45 @@ def test_wetted_mesh_open_at_waterline_and_outward():
     assert half_v[:, 1].min() >= -1e-12 and len(half_f) * 2 == len(f)
     x_aft, x_fwd = waterline_ends_m(s, draft)
     assert v[:, 0].min() == pytest.approx(x_aft) and v[:, 0].max() == pytest.approx(x_fwd)
+
+
+# ------------------------------------------------------------------ parameter validation, at each boundary
+HALF = 2.05  # half the default 4.1 m length
+
+
+@pytest.mark.parametrize("field,value,message", [
+    ("beam_max_m", float("nan"), r"^HullShape\.beam_max_m = nan must be a finite number$"),
+    ("depth_m", "0.3", r"^HullShape\.depth_m = '0\.3' must be a finite number$"),
+    ("length_overall_m", 0.0, r"^HullShape\.length_overall_m = 0\.0 must be > 0$"),
+    ("chine_radius_m", -0.01, r"^HullShape\.chine_radius_m = -0\.01 must be > 0$"),
+    ("end_chine_radius_m", 0.0, r"^HullShape\.end_chine_radius_m = 0\.0 must be > 0$"),
+    ("stern_planform_exponent", 0.0, r"^HullShape\.stern_planform_exponent = 0\.0 must be > 0$"),
+    ("bow_rocker_m", -0.01, r"^HullShape\.bow_rocker_m = -0\.01 must be in \[0, tip deck height\)$"),
+    ("stern_rocker_m", 0.32, r"^HullShape\.stern_rocker_m = 0\.32 must be in \[0, tip deck height\)$"),
+    ("x_max_beam_m", -HALF, r"^HullShape\.x_max_beam_m = -2\.05 must be in \(-2\.05, 2\.05\)$"),
+    ("x_max_beam_m", HALF, r"^HullShape\.x_max_beam_m = 2\.05 must be in \(-2\.05, 2\.05\)$"),
+    ("bow_rocker_start_m", -0.2, r"^HullShape\.bow_rocker_start_m = -0\.2 must be in \[x_max_beam_m, 2\.05\)$"),
+    ("bow_rocker_start_m", HALF, r"^HullShape\.bow_rocker_start_m = 2\.05 must be in \[x_max_beam_m, 2\.05\)$"),
+    ("stern_rocker_start_m", -HALF, r"^HullShape\.stern_rocker_start_m = -2\.05 must be in \(-2\.05, x_max_beam_m\]$"),
+    ("stern_rocker_start_m", -0.1, r"^HullShape\.stern_rocker_start_m = -0\.1 must be in \(-2\.05, x_max_beam_m\]$"),
+    ("deadrise_rad", -0.01, r"^HullShape\.deadrise_rad = -0\.01 must be in \[0, pi/4\)$"),
+    ("end_flare_rad", math.pi / 4, r"^HullShape\.end_flare_rad = 0\.785\d+ must be in \[0, pi/4\)$"),
+    ("bow_v_fraction", 1.01, r"^HullShape\.bow_v_fraction = 1\.01 must be in \[0, 1\]$"),
+    ("stern_v_fraction", -0.01, r"^HullShape\.stern_v_fraction = -0\.01 must be in \[0, 1\]$"),
+])
+def test_hull_shape_rejects_each_bad_parameter_by_name_and_range(field, value, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        HullShape(**{field: value})
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"bow_rocker_m": 0.0, "stern_rocker_m": 0.0},  # closed ends of the ranges
+    {"stern_rocker_m": 0.3199},
+    {"bow_rocker_start_m": -0.15, "stern_rocker_start_m": -0.15},  # both at x_max_beam_m
+    {"deadrise_rad": 0.0, "end_flare_rad": 0.0},
+    {"bow_v_fraction": 0.0, "stern_v_fraction": 1.0},
+    {"x_max_beam_m": -1.4, "stern_rocker_start_m": -1.5},
+])
+def test_hull_shape_accepts_the_closed_ends_of_each_range(kwargs) -> None:
+    s = HullShape(**kwargs)
+    assert all(getattr(s, k) == v for k, v in kwargs.items())

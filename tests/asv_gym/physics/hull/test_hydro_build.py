@@ -87,3 +87,71 @@ def test_cli_summary(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["summary", str(tmp_path / "missing.npz")])
     assert exc.value.code == 2
+
+
+def test_fine_mesh_and_lid_are_those_of_the_shipped_database():
+    """The "fine" resolution gives the panel counts recorded in the shipped database's meta, and the
+    internal lid covers the hull's horizontal section at half draft: its area equals the waterplane
+    of an independent, twice as fine wetted mesh cut at that height (measured 1.2606 vs 1.2608 m^2;
+    dropping one lid strip would lose ~1/80 of it)."""
+    from asv_gym.physics.hull.build import LID_DEPTH_FRACTION, RESOLUTIONS, _lid_half
+    from asv_gym.physics.hull.geometry import wetted_hull_mesh
+
+    pytest.importorskip("capytaine")
+    db = default_database()
+    body = make_body(HullShape(), db.draft_m, db.meta["x_cg_hull_frame_m"], db.meta["kg_m"])  # default: fine
+    assert db.meta["resolution"] == "fine"
+    assert (body.mesh.nb_faces, body.lid_mesh.nb_faces) == (db.meta["panel_count"], db.meta["lid_panel_count"])
+    z_lid = (1.0 - LID_DEPTH_FRACTION) * db.draft_m
+    res = RESOLUTIONS["fine"]
+    lv, lf = _lid_half(HullShape(), z_lid, res["n_lid_stations"], res["n_lid"])
+    p = lv[lf]
+    lid_area = np.abs(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])[:, 2]).sum()  # 2 halves x 1/2
+    v, _ = wetted_hull_mesh(HullShape(), z_lid, 201, 16, half=True)
+    top = v[np.isclose(v[:, 2], z_lid)]
+    xs = np.unique(top[:, 0])
+    half_width = np.array([top[top[:, 0] == x, 1].max() for x in xs])
+    assert lid_area == pytest.approx(2 * np.trapezoid(half_width, xs), rel=2e-3)
+
+
+def test_excitation_headings_are_matched_modulo_a_full_turn_only():
+    x = (np.arange(12) + 1j).reshape(1, 2, 6)
+    cap = np.array([0.0, math.pi / 2])  # capytaine directions computed: 0 and 90 deg
+    # ours 3 pi/2 -> capytaine -3 pi/2, which is pi/2 modulo 2 pi: found
+    np.testing.assert_array_equal(to_body_excitation(x, np.array([3 * math.pi / 2]), cap)[0, 0],
+                                  S_CAPYTAINE_TO_BODY * np.conj(x[0, 1]))
+    # ours pi -> capytaine pi: half a turn from 0 is a different direction, not computed
+    with pytest.raises(ValueError, match=r"^heading 3\.141592653589793 rad: capytaine direction "
+                                         r"3\.141592653589793 rad was not computed$"):
+        to_body_excitation(x, np.array([math.pi]), cap)
+
+
+def test_build_database_validates_its_grids_before_running_capytaine():
+    from asv_gym.physics.hull.build import build_database
+
+    pytest.importorskip("capytaine")
+    for omega in ([[1.0, 2.0]], [1.0], [2.0, 1.0], [0.0, 1.0]):
+        with pytest.raises(ValueError, match=r"^omega_rad_s must be a strictly increasing positive 1-D grid"):
+            build_database(omega_rad_s=omega)
+    # a valid grid passes that check and reaches the next one
+    with pytest.raises(ValueError, match=r"^n_jobs = 3 must be 1 or 2 \(the machine is shared\)$"):
+        build_database(omega_rad_s=[1.0, 2.0], n_jobs=3)
+    with pytest.raises(ValueError, match=r"^resolution = 'medium' must be one of \['coarse', 'fine'\]$"):
+        build_database(resolution="medium")
+
+
+def test_cli_messages_name_the_flag_and_the_bad_value(tmp_path, capsys):
+    out = str(tmp_path / "x.npz")
+    for argv, message in (
+        (["--mass-kg", "abc"], "argument --mass-kg: --mass-kg must be a number, got 'abc'"),
+        (["--kg-m", "-0.2"], "argument --kg-m: --kg-m must be a finite number > 0, got '-0.2'"),
+        (["--heading-step-deg", "x"], "argument --heading-step-deg: --heading-step-deg must be a number, got 'x'"),
+        # --kg-m and --mass-kg parse: the error is the heading step's
+        (["--kg-m", "0.3", "--mass-kg", "60", "--heading-step-deg", "20"],
+         "--heading-step-deg 20.0 must divide 360 and be <= 15"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(["build", "--out", out, *argv])
+        assert exc.value.code == 2
+        assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
