@@ -111,3 +111,17 @@ def test_tracking_part_keeps_a_slope_at_small_and_large_errors():
 def test_bad_weights_are_refused(field, value):
     with pytest.raises(ValueError, match=field):
         RewardWeights(**{field: value})
+
+
+@pytest.mark.parametrize("field,value,message", [
+    ("scale_m", 0.0, r"^RewardWeights\.scale_m = 0\.0 must be a finite number > 0$"),
+    ("scale_m", -1.0, r"^RewardWeights\.scale_m = -1\.0 must be a finite number > 0$"),
+    ("precision", -0.1, r"^RewardWeights\.precision = -0\.1 must be a finite number >= 0$"),
+    ("distance", float("inf"), r"^RewardWeights\.distance = inf must be a finite number >= 0$"),
+    ("effort", True, r"^RewardWeights\.effort = True must be a finite number >= 0$"),
+    ("rate", "0.1", r"^RewardWeights\.rate = '0\.1' must be a finite number >= 0$"),
+])
+def test_reward_weights_reject_each_bad_value_by_name_and_range(field, value, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        RewardWeights(**{field: value})
+    RewardWeights(**{field: 0.0 if field != "scale_m" else 1e-9})  # the closed end (or just above 0) is fine

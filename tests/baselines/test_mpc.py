@@ -203,3 +203,61 @@ def test_at_least_as_good_as_the_better_classical_baseline(trajectory):
         out[name] = float(np.mean(_steady_rms(res)))
     best = min(out["lyapunov"], out["los_pid"])
     assert out["mpc"] <= (1.1 * best if trajectory == "line" else best), out
+
+
+def test_curvature_between_preview_nodes_is_linear_and_held_outside():
+    from baselines.mpc_model import interp_kappa
+
+    s, k = np.array([0.0, 2.0, 3.0]), np.array([0.1, 0.3, -0.2])
+    for arc, expected in ((-1.0, 0.1), (0.0, 0.1), (0.5, 0.15), (2.0, 0.3), (2.5, 0.05), (3.0, -0.2), (9.0, -0.2)):
+        assert interp_kappa(arc, s, k) == pytest.approx(expected, abs=1e-12), arc
+
+
+@pytest.mark.parametrize("kappa", [0.1, -0.1, 0.0])
+def test_measured_error_and_arc_are_the_exact_circle_geometry(kappa):
+    """The model's path coordinates from the env's (along, cross) errors at the reference point:
+    e = signed distance to the circle (the sign of the cross-track error), arc = arc length from
+    the reference point to the hull's projection, psi = heading error minus the tangent's turn.
+    Independent: the circle's centre at (0, 1/kappa) in the reference point's (along, cross) frame."""
+    pol = make("mpc", _venv(1, sea_state=0, trajectory="line"))
+    a, c, he = np.array([3.0, -4.0, 0.5]), np.array([2.0, 1.0, -3.0]), np.array([0.2, -0.1, 0.0])
+    n = len(a)
+    d = {"reference_curvature": np.full(n, kappa), "along_track_error": a, "cross_track_error": c,
+         "heading_error": he, "u": np.full(n, 1.5), "v": np.zeros(n), "r": np.zeros(n),
+         "thrust_fraction": np.full(n, 0.7), "preview": np.zeros((n, 0, 2))}
+    X = pol.measure(d)[0]
+    if kappa == 0.0:
+        e, arc, turn = c, a, np.zeros(n)
+    else:
+        R = 1.0 / kappa
+        rel = np.stack([a, c - R], axis=1)  # from the centre
+        dist = np.hypot(rel[:, 0], rel[:, 1])
+        e = np.sign(R) * (abs(R) - dist)
+        turn = np.arctan2(a * np.sign(R), np.sign(R) * (R - c))  # the tangent's rotation to the projection
+        arc = R * turn
+    np.testing.assert_allclose(X[:, 0], e, atol=1e-12)
+    np.testing.assert_allclose(X[:, 6], arc, atol=1e-12)
+    np.testing.assert_allclose(X[:, 1], he - turn, atol=1e-12)
+    np.testing.assert_array_equal(X[:, 2:6], np.stack([d["u"], d["v"], d["r"], d["thrust_fraction"]], axis=1))
+
+
+@pytest.mark.parametrize("kappa", [0.1, -0.05])
+def test_preview_nodes_on_a_circle_give_its_curvature_at_the_chord_lengths(kappa):
+    """Preview points on the reference circle (hull frame, as the env gives them) and the reference
+    point itself lie on one circle: every node's curvature is kappa, and the node arcs are the
+    cumulative chords 2 R sin(dphi / 2) from the reference point."""
+    pol = make("mpc", _venv(1, sea_state=0, trajectory="line"))
+    R = 1.0 / kappa
+    a, c, he = np.array([1.5]), np.array([-0.8]), np.array([0.3])
+    arcs = np.array([2.0, 4.5, 7.0, 10.0])
+    phi = arcs / R
+    along, cross = R * np.sin(phi) - a[0], R * (1.0 - np.cos(phi)) - c[0]  # path frame, from the hull
+    ce, se = math.cos(he[0]), math.sin(he[0])
+    pv = np.stack([ce * along + se * cross, -se * along + ce * cross], axis=-1)[None]
+    d = {"reference_curvature": np.array([kappa]), "along_track_error": a, "cross_track_error": c,
+         "heading_error": he, "u": np.ones(1), "v": np.zeros(1), "r": np.zeros(1),
+         "thrust_fraction": np.ones(1), "preview": pv}
+    _, nodes_s, nodes_k = pol.measure(d)
+    np.testing.assert_allclose(nodes_k[0], kappa, rtol=1e-9)
+    chords = 2 * abs(R) * np.abs(np.sin(np.diff(np.concatenate([[0.0], phi])) / 2))
+    np.testing.assert_allclose(nodes_s[0], np.concatenate([[0.0], np.cumsum(chords)]), rtol=1e-12)

@@ -100,3 +100,30 @@ def test_paper_summary_fits_80_columns_and_help_shows_defaults(capsys):
     assert e.value.code == 0
     out = capsys.readouterr().out
     assert "(default: 10)" in out and "(default: reports/paper)" in out and "(default: lyapunov)" in out
+
+
+def test_paper_metrics_on_hand_built_traces() -> None:
+    """Settling time = the sample after the last one at >= 1 m; inf if that is the last valid one."""
+    import math
+
+    from baselines.paper import paper_metrics
+
+    time = np.arange(6) * 0.5
+    nan = np.nan
+    cross = np.array([[3.0, 0.2, -2.0, 0.1],
+                      [-1.5, 0.3, 0.4, 0.1],
+                      [0.4, 0.2, 0.3, 0.1],
+                      [1.0, 0.6, -1.2, 0.1],  # 1.0 counts as off
+                      [0.2, 0.4, 0.2, nan],
+                      [-0.3, 0.1, -1.1, nan]])
+    m = paper_metrics(cross, time)
+    # 0: off until index 3 -> settled from t[4] = 2.0; first below 1 m at t[2] = 1.0
+    # 1: never off -> 0; 2: off at the last sample -> inf; 3: never off, padded
+    np.testing.assert_array_equal(m["settle_1m_s"], [2.0, 0.0, math.inf, 0.0])
+    np.testing.assert_array_equal(m["first_below_1m_s"], [1.0, 0.0, 0.5, 0.0])
+    # |e| < 0.5 m: 3/6, 5/6 (0.6 is out), 3/6, 4/4 over the valid samples
+    np.testing.assert_allclose(m["frac_within_0p5"], [3 / 6, 5 / 6, 3 / 6, 1.0])
+    assert m["pooled_frac_within_0p5"] == pytest.approx(15 / 22)
+    # an episode that is off to its last valid sample (the NaN padding after it) never settled
+    m = paper_metrics(np.array([[0.1], [2.0], [nan]]), time[:3])
+    assert m["settle_1m_s"][0] == math.inf and m["first_below_1m_s"][0] == 0.0
