@@ -217,3 +217,28 @@ def test_faults_in_the_env_are_drawn_per_episode_and_reported():
     assert info["sea"]["deadband_rad"] == 0.0
     _, again = ASVTrackingEnv(actuator_faults={"steering_offset_rad": (-0.05, 0.05), "thrust_loss": 0.2}).reset(seed=3)
     assert again["sea"] == info["sea"]
+
+
+def test_actuator_fault_ranges_are_the_documented_ones_with_their_units():
+    from asv_gym.envs.core import check_actuator_faults
+
+    edges = {"steering_offset_rad": (-0.2, 0.2), "deadband_rad": (0.0, 0.1), "thrust_loss": (0.0, 0.9)}
+    assert check_actuator_faults(edges) == tuple(edges.items())  # the closed ends are valid
+    for key, value, message in (
+        ("steering_offset_rad", 0.21, r"^actuator_faults\['steering_offset_rad'\] = 0\.21 rad must be in "
+                                      r"\[-0\.2, 0\.2\]$"),
+        ("steering_offset_rad", -0.21, r"^actuator_faults\['steering_offset_rad'\] = -0\.21 rad must be in "
+                                       r"\[-0\.2, 0\.2\]$"),
+        ("deadband_rad", 0.11, r"^actuator_faults\['deadband_rad'\] = 0\.11 rad must be in \[0\.0, 0\.1\]$"),
+        ("deadband_rad", -0.01, r"^actuator_faults\['deadband_rad'\] = -0\.01 rad must be in \[0\.0, 0\.1\]$"),
+        ("thrust_loss", 0.91, r"^actuator_faults\['thrust_loss'\] = 0\.91 must be in \[0\.0, 0\.9\]$"),
+        ("thrust_loss", -0.01, r"^actuator_faults\['thrust_loss'\] = -0\.01 must be in \[0\.0, 0\.9\]$"),
+        ("thrust_loss", (0.1, 0.2, 0.3), r"^actuator_faults\['thrust_loss'\] = \(0\.1, 0\.2, 0\.3\) must be a value "
+                                         r"or a \(low, high\) pair in \[0\.0, 0\.9\]$"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            check_actuator_faults({key: value})
+    assert check_actuator_faults(None) == ()
+    with pytest.raises(TypeError, match=r"^actuator_faults must be a dict with keys steering_offset_rad, deadband_rad, "
+                                        r"thrust_loss or None, not list$"):
+        check_actuator_faults([0.1])
