@@ -261,3 +261,43 @@ def test_preview_nodes_on_a_circle_give_its_curvature_at_the_chord_lengths(kappa
     np.testing.assert_allclose(nodes_k[0], kappa, rtol=1e-9)
     chords = 2 * abs(R) * np.abs(np.sin(np.diff(np.concatenate([[0.0], phi])) / 2))
     np.testing.assert_allclose(nodes_s[0], np.concatenate([[0.0], np.cumsum(chords)]), rtol=1e-12)
+
+
+@pytest.mark.parametrize("thrust_mode", [False, True])
+def test_condensed_qp_holds_the_exact_steering_and_thrust_increment_costs(thrust_mode):
+    """With the output weights at zero only the increment costs remain, which are quadratic in
+    the decision w: the QP's 1/2 w'Hw + g'w must equal half the cost's change exactly,
+    r_da sum (alpha_k+1 - alpha_k)^2 (alpha_0 measured, fixed) + r_df sum (f_k - f_k-1)^2 (f_-1 the
+    last command; a thrust deviation holds over blocks of ``blk`` steps)."""
+    from baselines.mpc_model import NG, linearise_condense, pack_model
+
+    H, blk = 6, 2
+    nb = H // blk
+    nw = H + (nb if thrust_mode else 0)
+    rng = np.random.default_rng(4)
+    x0 = np.zeros((1, NX))
+    x0[0, 2] = 1.5
+    abar = rng.normal(0.0, 0.2, (1, H + 1))
+    fbar = rng.uniform(0.3, 0.9, (1, H))
+    fprev = np.array([0.55])
+    r_da, r_df = 3.0, 7.0
+    hess, grad, xnom = np.empty((1, nw, nw)), np.empty((1, nw)), np.empty((1, H + 1, NX))
+    linearise_condense(x0, abar, fbar, fprev, np.array([[0.0, 1.0]]), np.zeros((1, 2)), np.ones(1), np.zeros((1, 3)),
+                       pack_model(KayakParams()), 0.1, np.zeros(NG), 1.0, r_da, r_df, thrust_mode, blk, hess, grad,
+                       xnom)
+    Hu = np.triu(hess[0])  # OSQP reads the upper triangle
+    Hs = Hu + np.triu(Hu, 1).T
+
+    def cost(w: np.ndarray) -> float:
+        a = abar[0].copy()
+        a[1:] += w[:H]
+        c = r_da * np.sum(np.diff(a) ** 2)
+        if thrust_mode:
+            f = fbar[0] + np.repeat(w[H:], blk)
+            c += r_df * np.sum(np.diff(np.concatenate([fprev, f])) ** 2)
+        return c
+
+    for _ in range(5):
+        w = rng.normal(0.0, 0.1, nw)
+        model = 0.5 * w @ Hs @ w + grad[0] @ w
+        assert model == pytest.approx(0.5 * (cost(w) - cost(np.zeros(nw))), rel=1e-10, abs=1e-12)
