@@ -231,3 +231,29 @@ def test_wave_load_signs_at_a_crest():
             # theta = -pi/2: the crest is a quarter period away, the water accelerates along +y
             spectral_sample(cv, 1, wave, -0.5 * math.pi / w, 0.0, 0.0, tau)
             assert tau[1] > 0
+
+
+def test_drift_modulation_is_an_exact_gauss_markov_step_clipped_to_plus_minus_one():
+    """delta' = a delta + sigma sqrt(1 - a^2) n with a = exp(-dt / tau) and n the stream's next
+    normal (recomputed from a copy of the stream); a huge sigma pins delta to the bounds."""
+    from asv_gym.physics.params import P_DRIFT_STD, P_DRIFT_TC
+    from asv_gym.physics.sea.drift import drift_advance
+    from asv_gym.physics.sea.layout import N_WAVE, W_DELTA
+    from asv_gym.physics.sea.noise import normal_pair
+
+    P = pack_params(KayakParams()).copy()
+    wave = np.zeros(N_WAVE)
+    rng = np.array([99], dtype=np.uint64)
+    a = math.exp(-0.1 / P[P_DRIFT_TC])
+    for _ in range(20):
+        before, ref = wave[W_DELTA], rng.copy()
+        n, _ = normal_pair(ref, 0)
+        drift_advance(wave, rng, 0, 0.1, P)
+        assert wave[W_DELTA] == pytest.approx(a * before + P[P_DRIFT_STD] * math.sqrt(1 - a * a) * n, rel=1e-12)
+    P[P_DRIFT_STD] = 1e3
+    seen = set()
+    for _ in range(40):
+        drift_advance(wave, rng, 0, 0.1, P)
+        assert -1.0 <= wave[W_DELTA] <= 1.0
+        seen.add(wave[W_DELTA])
+    assert seen == {-1.0, 1.0}
