@@ -182,7 +182,7 @@ class MPCController(BasePolicy):
         bad = ~np.isfinite(o)
         if bad.any():
             idx = np.argwhere(bad)[0].tolist()
-            raise ValueError(f"observation has a non-finite entry {o[tuple(idx)]!r} at index {idx}; "
+            raise ValueError(f"observation has a non-finite entry {float(o[tuple(idx)])!r} at index {idx}; "
                              "mpc needs finite observations")
         if state is not None and not np.all(np.isfinite(np.asarray(state, dtype=np.float64))):
             raise ValueError("mpc policy state has non-finite entries; pass the state predict returned, or None")

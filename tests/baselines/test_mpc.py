@@ -160,13 +160,16 @@ def test_non_finite_input_raises():
     for bad in (np.nan, np.inf, -np.inf):
         o = obs.copy()
         o[0, 3] = bad
-        with pytest.raises(ValueError, match="non-finite"):
+        with pytest.raises(ValueError, match=rf"^observation has a non-finite entry {bad!r} at index \[0, 3\]; "
+                                             r"mpc needs finite observations$"):
             pol.predict(o)
     state = np.full((1, pol.state_size), np.nan)
-    with pytest.raises(ValueError, match="state"):
+    with pytest.raises(ValueError, match=r"^mpc policy state has non-finite entries; pass the state predict "
+                                         r"returned, or None$"):
         pol.predict(obs, state)
-    with pytest.raises(ValueError, match="horizon"):
+    with pytest.raises(ValueError, match=r"^MPCConfig\.horizon_steps = 1 must be >= 2$"):
         MPCController(env, MPCConfig(horizon_steps=1))
+    assert MPCController(env, MPCConfig(horizon_steps=2)).H == 2  # the smallest valid horizon
 
 
 def test_rudder_thrust_tracks_the_clock_reference():
