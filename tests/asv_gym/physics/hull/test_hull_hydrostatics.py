@@ -114,6 +114,9 @@ def test_kayak_against_capytaine_hydrostatics(shape, hs):
     # B below G by KG - KB (our z down: positive); capytaine's z up
     assert -cap["center_of_buoyancy"][2] + cog[2] == pytest.approx(hs.centre_of_buoyancy_m[2], rel=0.01)
     assert cap["center_of_buoyancy"][0] == pytest.approx(0.0, abs=2e-3)  # LCB at the CG by construction
+    # ours, relative to G in the body frame: B straight below G, though G is not at mid-length
+    assert abs(hs.x_cg_hull_m) > 0.01
+    np.testing.assert_allclose(hs.centre_of_buoyancy_m[:2], [0.0, 0.0], atol=1e-12)
 
 
 def test_large_angle_gz_against_capytaine_closed_mesh(shape, sections, hs):
