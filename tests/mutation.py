@@ -366,7 +366,33 @@ def equivalent_reason(r: dict) -> str | None:
 
 # surviving mutants judged equivalent (no test can tell them from the original), with the reason;
 # keyed by (file, the mutant's diff) so edits elsewhere in the file keep the key
-EQUIVALENT: dict[tuple[str, str], str] = {}
+EQUIVALENT: dict[tuple[str, str], str] = {
+    ("asv_gym/physics/hull/build.py",
+     '-                   n_jobs: int = 1, progress: bool = False, command: str = "") -> HydroDatabase:\n'
+     '+                   n_jobs: int = 2, progress: bool = False, command: str = "") -> HydroDatabase:\n'):
+        "n_jobs only sets capytaine's joblib workers: the coefficients are the same numbers",
+    ("asv_gym/envs/core.py",
+     "-        self.ref_len = int(math.ceil(max(u_ref, HOVER_SPEED_M_S) * self.horizon_s / DS_M)) + 2\n"
+     "+        self.ref_len = int(math.ceil(max(u_ref, HOVER_SPEED_M_S) * self.horizon_s / DS_M)) - 2\n"):
+        "the table already runs 10 s past the episode and the preview; 4 samples (1 m) fewer are never "
+        "reached, and the trajectories draw the same numbers (checked: same table prefix, same generator state)",
+    ("asv_gym/physics/hull/geometry.py",
+     "-        f = np.where(x >= xm, 1.0 - xi_f**self.bow_planform_exponent, "
+     "1.0 - xi_a**self.stern_planform_exponent)\n"
+     "+        f = np.where(x > xm, 1.0 - xi_f**self.bow_planform_exponent, "
+     "1.0 - xi_a**self.stern_planform_exponent)\n"):
+        "at x = x_max_beam both branches give 1 (xi_f = xi_a = 0 there)",
+    ("baselines/mpc_model.py", '-@njit(cache=True, error_model="numpy")\n'
+                               '+@njit(cache=False, error_model="numpy")\n'):
+        "numba's on-disk cache changes the compile time only",
+}
+
+# surviving mutants that are not equivalent but left alone on purpose (they still count as survivors)
+EXPLAINED: dict[tuple[str, str], str] = {
+    ("baselines/paper.py", "-    fig, ax = plt.subplots(figsize=(7, 4))\n"
+                           "+    fig, ax = plt.subplots(figsize=(7, 5))\n"):
+        "the figure's size in inches: the tests check that the PNGs are written, not their layout",
+}
 
 
 def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
@@ -426,7 +452,8 @@ def sample_report(seed: int) -> int:
             print(f"EQUIVALENT {mutant_key(r)}: {equivalent_reason(r)}\n{r['diff']}", end="")
     for r in recs:
         if r["status"] == "survived":
-            print(f"SURVIVED {mutant_key(r)}\n{r['diff']}", end="")
+            why = EXPLAINED.get((r["file"], r["diff"]))
+            print(f"SURVIVED {mutant_key(r)}" + (f" (explained: {why})" if why else "") + f"\n{r['diff']}", end="")
     return 0
 
 
