@@ -382,6 +382,10 @@ EQUIVALENT: dict[tuple[str, str], str] = {
      "+        f = np.where(x > xm, 1.0 - xi_f**self.bow_planform_exponent, "
      "1.0 - xi_a**self.stern_planform_exponent)\n"):
         "at x = x_max_beam both branches give 1 (xi_f = xi_a = 0 there)",
+    ("asv_gym/physics/simulator.py",
+     "-        if not (control_dt > 0 and n_sub >= 1 and abs(n_sub * physics_dt - control_dt) < 1e-9):\n"
+     "+        if not (control_dt >= 0 and n_sub >= 1 and abs(n_sub * physics_dt - control_dt) < 1e-9):\n"):
+        "control_dt = 0 gives n_sub = 0, which the next condition rejects",
     ("baselines/mpc_model.py", '-@njit(cache=True, error_model="numpy")\n'
                                '+@njit(cache=False, error_model="numpy")\n'):
         "numba's on-disk cache changes the compile time only",

@@ -91,7 +91,8 @@ def test_step_before_reset_raises_runtime_error():
     ({"sea_state": 7}, "unknown sea state 7; valid: WMO codes 0-6 or " + SEA_VALID),
     ({"sea_state": "storm"}, "unknown sea state 'storm'; valid: WMO codes 0-6 or " + SEA_VALID),
     ({"sea_state": -1}, "unknown sea state -1"),
-    ({"sea_state": 3.5}, "unknown sea state 3.5"),
+    ({"sea_state": 3.5}, r"unknown sea state 3\.5; valid: WMO codes 0-6 \(integral floats too\) or 'paper', "
+                         r"'paper_consistent'$"),
     ({"sea_state": True}, "unknown sea state True"),
     ({"sea_state": [3, "storm"]}, "unknown sea state 'storm'"),
     ({"sea_state": []}, "sea_state: empty list"),
@@ -118,7 +119,7 @@ def test_step_before_reset_raises_runtime_error():
 ])
 @pytest.mark.parametrize("cls", [ASVTrackingEnv, ASVTrackingVectorEnv])
 def test_bad_constructor_argument_raises_value_error_naming_it(cls, kwargs, pattern):
-    with pytest.raises(ValueError, match=pattern):
+    with pytest.raises(ValueError, match="^" + pattern):  # the message starts with the bad argument
         cls(**kwargs)
 
 

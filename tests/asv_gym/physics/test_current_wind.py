@@ -242,3 +242,23 @@ def test_actuator_fault_ranges_are_the_documented_ones_with_their_units():
     with pytest.raises(TypeError, match=r"^actuator_faults must be a dict with keys steering_offset_rad, deadband_rad, "
                                         r"thrust_loss or None, not list$"):
         check_actuator_faults([0.1])
+
+
+def test_fault_ranges_are_drawn_uniformly_per_episode():
+    """A (low, high) fault is uniform on [low, high] over episodes (KS test against scipy's
+    uniform at 1 %), a single value is that value, an unset fault is zero."""
+    from scipy import stats
+
+    from asv_gym import ASVTrackingEnv
+
+    env = ASVTrackingEnv(actuator_faults={"steering_offset_rad": (-0.05, 0.15), "thrust_loss": 0.2})
+    off, loss, band = [], [], []
+    for s in range(300):
+        _, info = env.reset(seed=s)
+        off.append(info["sea"]["steering_offset_rad"])
+        loss.append(info["sea"]["thrust_loss"])
+        band.append(info["sea"]["deadband_rad"])
+    off = np.array(off)
+    assert off.min() >= -0.05 and off.max() <= 0.15
+    assert stats.kstest(off, stats.uniform(loc=-0.05, scale=0.2).cdf).pvalue > 0.01
+    assert set(loss) == {0.2} and set(band) == {0.0}

@@ -257,3 +257,30 @@ def test_drift_modulation_is_an_exact_gauss_markov_step_clipped_to_plus_minus_on
         assert -1.0 <= wave[W_DELTA] <= 1.0
         seen.add(wave[W_DELTA])
     assert seen == {-1.0, 1.0}
+
+
+@pytest.mark.parametrize("model", ["spectral", "filter"])
+def test_first_order_loads_are_added_to_the_loads_already_there(model):
+    """Both wave models add their loads to ``tau`` (which holds the thrust by then): starting from
+    a non-zero ``tau`` shifts the result by exactly that much, and nothing else they write changes."""
+    from asv_gym.physics.sea.layout import N_CP, N_SEA, N_WAVE, S_W0
+    from asv_gym.physics.sea.loads import filter_sample, spectral_sample
+
+    rng = np.random.default_rng(8)
+    n = 12
+    cv = rng.normal(size=(N_CP, n))
+    base = np.arange(1.0, 7.0) * 10.0
+    out = {}
+    for start in (np.zeros(6), base):
+        tau, wave = start.copy(), np.full(N_WAVE, 0.3)
+        if model == "spectral":
+            spectral_sample(cv, n, wave, 1.7, 2.0, -3.0, tau)
+        else:
+            sea = np.zeros(N_SEA)
+            sea[S_W0] = 1.2
+            filter_sample(cv, wave, sea, 0.4, 0.8, tau)
+        out[tuple(start)] = (tau, wave)
+    (t0, w0), (t1, w1) = out[tuple(np.zeros(6))], out[tuple(base)]
+    assert np.all(np.abs(t0) > 1e-6)  # every DOF gets a load
+    np.testing.assert_allclose(t1 - t0, base, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(w0, w1)
