@@ -386,6 +386,13 @@ EQUIVALENT: dict[tuple[str, str], str] = {
      "-        if not (control_dt > 0 and n_sub >= 1 and abs(n_sub * physics_dt - control_dt) < 1e-9):\n"
      "+        if not (control_dt >= 0 and n_sub >= 1 and abs(n_sub * physics_dt - control_dt) < 1e-9):\n"):
         "control_dt = 0 gives n_sub = 0, which the next condition rejects",
+    ("baselines/common.py",
+     "-                st[np.broadcast_to(np.asarray(episode_start, dtype=bool).reshape(-1), (n,))] = 0.0\n"
+     "+                st[np.broadcast_to(np.asarray(episode_start, dtype=bool).reshape(-2), (n,))] = 0.0\n"):
+        "numpy 2 reads any negative size in reshape as 'inferred', as -1",
+    ("eval/metrics.py", "-    def pooled(*xs: np.ndarray, axis: int = -1) -> np.ndarray:\n"
+                        "+    def pooled(*xs: np.ndarray, axis: int = -2) -> np.ndarray:\n"):
+        "scipy.stats.bootstrap always passes axis=-1 to a vectorised statistic: the default is never used",
     ("baselines/mpc_model.py", '-@njit(cache=True, error_model="numpy")\n'
                                '+@njit(cache=False, error_model="numpy")\n'):
         "numba's on-disk cache changes the compile time only",

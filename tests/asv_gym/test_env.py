@@ -383,3 +383,15 @@ def test_hull_timing_absorbs_a_start_behind_or_ahead_of_the_origin(along, trajec
     clock = ASVTrackingEnv(sea_state=0, reference_timing="clock")
     _, info = clock.reset(seed=0, options={"initial_state": {"along_track_m": along, "cross_track_m": 3.0}})
     assert info["along_track_error"] == pytest.approx(along, abs=1e-9)
+
+
+def test_config_defaults_are_the_constructors():
+    """``TrackingConfig``'s field defaults document the env's defaults: they equal what the
+    constructor resolves with no arguments (sea 3, line, rudder, 0.1 / 0.05 s, 120 s, cruise 0.5, ...)."""
+    from asv_gym.envs.core import TrackingConfig, make_config
+
+    assert TrackingConfig() == make_config()
+    c = TrackingConfig()
+    assert (c.sea_state, c.trajectory, c.action_mode, c.control_dt, c.physics_dt, c.episode_s, c.cruise_thrust,
+            c.max_distance_m, c.n_preview, c.preview_dt_s, c.reference_timing) == (
+        (3,), ("line",), "rudder", 0.1, 0.05, 120.0, 0.5, 50.0, 5, 2.0, "hull")
