@@ -393,6 +393,11 @@ EQUIVALENT: dict[tuple[str, str], str] = {
     ("eval/metrics.py", "-    def pooled(*xs: np.ndarray, axis: int = -1) -> np.ndarray:\n"
                         "+    def pooled(*xs: np.ndarray, axis: int = -2) -> np.ndarray:\n"):
         "scipy.stats.bootstrap always passes axis=-1 to a vectorised statistic: the default is never used",
+    ("asv_gym/physics/hull/geometry.py",
+     "-        faces = np.column_stack([faces[:, 0], faces[:, 3], faces[:, 2], faces[:, 1]])\n"
+     "+        faces = np.column_stack([faces[:, 0], faces[:, 3], faces[:, 3], faces[:, 1]])\n"):
+        "the wetted mesh's defensive re-orientation never runs: its ring order (starboard, keel, port; "
+        "stations aft to fore) already gives outward normals at every resolution used (tested)",
     ("baselines/mpc_model.py", '-@njit(cache=True, error_model="numpy")\n'
                                '+@njit(cache=False, error_model="numpy")\n'):
         "numba's on-disk cache changes the compile time only",

@@ -235,8 +235,8 @@ def test_one_rule_for_sea_state_values(same):
 
 
 @pytest.mark.parametrize(("options", "exc", "pattern"), [
-    ({"wave_direction_rad": math.nan}, ValueError, r'options\["wave_direction_rad"\] = nan must be finite'),
-    ({"wave_direction_rad": math.inf}, ValueError, r'options\["wave_direction_rad"\] = inf must be finite'),
+    ({"wave_direction_rad": math.nan}, ValueError, r'^options\["wave_direction_rad"\] = nan must be finite or None'),
+    ({"wave_direction_rad": math.inf}, ValueError, r'^options\["wave_direction_rad"\] = inf must be finite or None'),
     ({"wave_direction_rad": "east"}, TypeError, r"must be a real number, not str"),
     ({"initial_state": {"speed_m_s": 1e6}}, ValueError,
      re.escape("initial_state['speed_m_s'] = 1000000.0 must be in [0, 5] m/s")),

@@ -104,3 +104,31 @@ def test_coriolis_compensation_cancels_the_yaw_row_of_omega_x_M_omega():
     off = LyapunovController(env, gains=replace(on.gains, coriolis_compensation=False), position=False)
     np.testing.assert_allclose(off.attitude_moment(d), 0.0, atol=1e-12)  # nothing else acts at rest
     np.testing.assert_allclose(on.attitude_moment(d), [-3.761759, 188.08793 * 0.12], rtol=1e-6)
+
+
+def test_attitude_moment_is_the_yaw_row_of_eq_12_with_eq_4s_matrix():
+    """-(L_ib^T K zeta)_yaw - b_r r - M sat(r / eps), compensations off; L_ib is eq. 4's matrix
+    from ``asv_gym.physics.kinematics`` (the simulator's), so the test is independent of the
+    controller's inlined column."""
+    import dataclasses
+
+    from asv_gym.physics.kinematics import euler_rate_from_trig
+    from baselines.common import decode
+    from baselines.lyapunov import LyapunovController
+
+    env = asv_gym.ASVTrackingVectorEnv(num_envs=4, sea_state=0)
+    ctl = LyapunovController(env)
+    g = dataclasses.replace(ctl.gains, bodydrag_compensation=False, coriolis_compensation=False)
+    ctl.gains = g
+    obs, _ = env.reset(seed=1)
+    d, _ = decode(obs)
+    rng = np.random.default_rng(2)
+    d = {**d, "roll": rng.normal(0, 0.3, 4), "pitch": rng.normal(0, 0.2, 4), "heading_error": rng.normal(0, 1, 4),
+         "r": np.array([0.01, -0.3, 0.5, 0.0])}
+    m = ctl.attitude_moment(d)
+    for i in range(4):
+        phi, theta, psi, r = d["roll"][i], d["pitch"][i], d["heading_error"][i], d["r"][i]
+        L = np.array(euler_rate_from_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)))
+        lkz = (L.T @ (np.array(g.k) * np.array([phi, theta, psi])))[2]
+        expected = -(lkz + g.b[2] * r + g.m_max * np.clip(r / g.eps_r, -1, 1))
+        assert m[i] == pytest.approx(expected, rel=1e-12, abs=1e-12), i

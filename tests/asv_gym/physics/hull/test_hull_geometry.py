@@ -60,6 +60,19 @@ def test_wetted_mesh_open_at_waterline_and_outward():
     assert np.all(n[side, 1] * c[side, 1] > 0)
     half_v, half_f = wetted_hull_mesh(s, draft, 41, 6, half=True)
     assert half_v[:, 1].min() >= -1e-12 and len(half_f) * 2 == len(f)
+    # Gauss: the wetted surface and the waterplane close the volume, so the wetted panels' area
+    # vectors sum to minus the waterplane's (0, 0, A_wp); A_wp from the waterline vertices alone
+    top = v[np.isclose(v[:, 2], draft)]
+    xs = np.unique(top[:, 0])
+    a_wp = np.trapezoid([2 * top[top[:, 0] == x, 1].max() for x in xs], xs)
+    np.testing.assert_allclose(_area_vector(v, f).sum(axis=0), [0.0, 0.0, -a_wp], atol=1e-9)
+    assert np.all(np.linalg.norm(_area_vector(v, f), axis=1) > 1e-8)  # no degenerate panel
+    # the port half: outward too, and half of the waterplane's area vector (its x and z parts)
+    hc, hn = face_centres(half_v, half_f), face_normals(half_v, half_f)
+    hb = hc[:, 2] < 0.2 * draft
+    assert np.all(hn[hb, 2] < 0) and np.all(hn[~hb & (hc[:, 1] > 0.1), 1] > 0)
+    hsum = _area_vector(half_v, half_f).sum(axis=0)
+    assert hsum[0] == pytest.approx(0.0, abs=1e-9) and hsum[2] == pytest.approx(-a_wp / 2, rel=1e-9)
     x_aft, x_fwd = waterline_ends_m(s, draft)
     assert v[:, 0].min() == pytest.approx(x_aft) and v[:, 0].max() == pytest.approx(x_fwd)
 

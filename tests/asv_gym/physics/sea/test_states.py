@@ -97,3 +97,10 @@ def test_wave_model_and_component_count_choices(params):
     assert s.frequencies_rad_s.size == 7 and s.spreading_s == DEFAULT_SPREADING_S
     with pytest.raises(ValueError, match="'filter', 'spectral'"):
         sample_sea(3, np.random.default_rng(1), params, wave_model="jonswap")
+
+
+def test_peak_period_is_two_pi_over_the_peak_frequency_and_zero_in_calm_water(params):
+    calm = sample_sea(0, np.random.default_rng(0), params)
+    assert calm.w0_rad_s == 0.0 and calm.tp_s == 0.0
+    sea = sample_sea(4, np.random.default_rng(0), params)
+    assert sea.tp_s == pytest.approx(2 * math.pi / sea.w0_rad_s, rel=1e-15)
