@@ -398,6 +398,12 @@ EQUIVALENT: dict[tuple[str, str], str] = {
      "+        faces = np.column_stack([faces[:, 0], faces[:, 3], faces[:, 3], faces[:, 1]])\n"):
         "the wetted mesh's defensive re-orientation never runs: its ring order (starboard, keel, port; "
         "stations aft to fore) already gives outward normals at every resolution used (tested)",
+    ("baselines/lyapunov.py", "-        v = 0.5 * ((k * zeta**2).sum(-1) + (J * omega**2).sum(-1))\n"
+                              "+        v = 0.5 * ((k * zeta**2).sum(+1) + (J * omega**2).sum(-1))\n"):
+        "zeta is (N, 3): axis 1 is axis -1",
+    ("baselines/mpc.py", "-    RHO = 0.1  # OSQP's initial ADMM step size (its default)\n"
+                         "+    RHO = 1.1  # OSQP's initial ADMM step size (its default)\n"):
+        "OSQP's initial ADMM step changes the iterations, not the solution (within eps = 1e-6)",
     ("baselines/mpc_model.py", '-@njit(cache=True, error_model="numpy")\n'
                                '+@njit(cache=False, error_model="numpy")\n'):
         "numba's on-disk cache changes the compile time only",

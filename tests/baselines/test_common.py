@@ -116,3 +116,17 @@ def test_preview_curvature_is_the_circle_through_three_points():
     d = _decoded(heading_error=he, along_track_error=-2.0)
     d["preview"] = (pts[1:] @ rot.T)[None]
     assert preview_curvature(d, np.array([9.9]))[0] == pytest.approx(0.1, rel=1e-9)
+
+
+def test_rollout_records_any_keys_on_the_control_clock():
+    import asv_gym
+    from baselines import make
+    from baselines.common import rollout
+
+    env = asv_gym.ASVTrackingVectorEnv(num_envs=2, sea_state=0, episode_s=1.0)
+    out = rollout(env, make("los_pid", env), seed=0, keys=("speed",))
+    assert set(out) == {"speed", "position", "reference_position", "time", "terminated", "done_step"}
+    np.testing.assert_allclose(out["time"], np.arange(1, 11) * 0.1)
+    assert out["speed"].shape == (10, 2) and out["position"].shape == (10, 2, 3)
+    np.testing.assert_array_equal(out["done_step"], [9, 9])
+    assert not out["terminated"].any()

@@ -304,3 +304,23 @@ def test_condensed_qp_holds_the_exact_steering_and_thrust_increment_costs(thrust
         w = rng.normal(0.0, 0.1, nw)
         model = 0.5 * w @ Hs @ w + grad[0] @ w
         assert model == pytest.approx(0.5 * (cost(w) - cost(np.zeros(nw))), rel=1e-10, abs=1e-12)
+
+
+def test_cost_weights_are_the_documented_inverse_squared_scales():
+    """W = 1 / scale^2 per output (MPCConfig's comments), the along-track terms only in
+    rudder_thrust mode (the position one only with clock timing), R_a = rate_weight /
+    (rate_max h)^2, R_f = 1 / scale^2, h = 0.2 s (two control steps), thrust blocks of 3 steps."""
+    cfg = MPCConfig()
+    rate = KayakParams().max_steering_rate_rad_s
+    base = [1 / 0.3**2, 1 / 0.25**2, 1 / 0.1**2]
+    rud = MPCController(_venv(1, sea_state=0))
+    np.testing.assert_allclose(rud.wg, [*base, 0.0, 0.0], rtol=1e-15)
+    assert (rud.h, rud.H, rud.nw) == (pytest.approx(0.2), 30, 30)
+    assert rud.r_da == pytest.approx(cfg.rate_weight / (rate * 0.2) ** 2, rel=1e-12)
+    assert rud.r_df == pytest.approx(1 / 0.1**2, rel=1e-12)
+    hull = MPCController(_venv(1, sea_state=0, action_mode="rudder_thrust", reference_timing="hull"))
+    np.testing.assert_allclose(hull.wg, [*base, 0.0, 1 / 0.3**2], rtol=1e-15)
+    assert (hull.blk, hull.nf, hull.nw) == (3, 10, 40)
+    clock = MPCController(_venv(1, sea_state=0, action_mode="rudder_thrust"))  # clock timing: its default
+    assert clock.clock
+    np.testing.assert_allclose(clock.wg, [*base, 1 / 2.0**2, 1 / 0.3**2], rtol=1e-15)
