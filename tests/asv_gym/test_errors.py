@@ -297,3 +297,17 @@ def test_vector_env_counts_reject_bools():
         ASVTrackingVectorEnv(True)
     with pytest.raises(TypeError, match="max_episode_steps = 2.0 must be an integer"):
         ASVTrackingVectorEnv(2, max_episode_steps=2.0)
+
+
+@pytest.mark.parametrize(("name", "lo", "hi"), [
+    ("control_dt", 1e-3, 1.0), ("episode_s", 1.0, 3600.0), ("cruise_thrust", 0.05, 1.0),
+    ("max_distance_m", 1.0, 1e3), ("preview_dt_s", 0.1, 30.0)])
+def test_numeric_arguments_accept_their_closed_range_and_name_it_outside(name, lo, hi):
+    from asv_gym.envs.core import make_config
+
+    for v in (lo, hi):
+        assert getattr(make_config(**{name: v}), name) == v
+    for v in (lo * 0.99, hi * 1.01):
+        with pytest.raises(ValueError, match=rf"^{name} = {re.escape(repr(v))} must be in "
+                                             rf"\[{re.escape(repr(lo))}, {re.escape(repr(hi))}\]$"):
+            make_config(**{name: v})
