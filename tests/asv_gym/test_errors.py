@@ -311,3 +311,13 @@ def test_numeric_arguments_accept_their_closed_range_and_name_it_outside(name, l
         with pytest.raises(ValueError, match=rf"^{name} = {re.escape(repr(v))} must be in "
                                              rf"\[{re.escape(repr(lo))}, {re.escape(repr(hi))}\]$"):
             make_config(**{name: v})
+
+
+def test_wave_component_count_accepts_1_to_512():
+    from asv_gym.envs.core import make_config
+
+    for n in (1, 512):
+        assert make_config(n_wave_components=n).n_wave_components == n
+    for n in (0, 513):
+        with pytest.raises(ValueError, match=rf"^n_wave_components = {n} must be an integer in \[1, 512\]$"):
+            make_config(n_wave_components=n)

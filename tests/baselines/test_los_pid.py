@@ -119,6 +119,10 @@ def test_one_step_is_the_documented_law():
         assert new[j, 1] == pytest.approx(z_ref, rel=1e-9, abs=1e-15), j
         branches.add("held" if new[j, 1] == state[j, 1] else "clamped" if abs(z_ref) < abs(state[j, 1]) - 1 else "ran")
     assert branches == {"held", "clamped", "ran"}, branches
+    # the documented defaults (module docstring: Delta 8 m, sigma 0.5, w_n 1 rad/s, zeta 1, T_i = 10 / w_n,
+    # 30 % integral limit, preview feed-forward on, along-track PD (s + 0.3)^2)
+    assert LOSPIDGains() == LOSPIDGains(8.0, 0.5, 1.0, 1.0, 10.0, 0.3, True, 0.09, 0.6)
+    assert LOSPIDController(env).gains.preview_feedforward is True
     # the documented gains: K_p = M66 w_n^2, K_d = M66 (2 zeta w_n - 1 / T_yaw), K_i = K_p w_n / 10
     m66, t = ctl.hull.m66, env.config.params.yaw_time_constant_s
     assert (ctl.kp, ctl.kd, ctl.ki) == pytest.approx((m66, m66 * (2.0 - 1.0 / t), m66 / 10.0), rel=1e-12)

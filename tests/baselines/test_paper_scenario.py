@@ -66,10 +66,13 @@ def test_literal_paper_sea_defeats_the_claim(paper_runs):
     assert 0.45 < (late < 1.0).mean() < 0.70  # measured 0.567
 
 
-def test_paper_cli_writes_figures(tmp_path):
+def test_paper_cli_writes_figures(tmp_path, capsys):
     from baselines.paper import main
 
     assert main(["--out", str(tmp_path), "--seeds", "2"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == f"paper scenario (sec. V.A), lyapunov, 2 wave seeds, 120 s, figures in {tmp_path}"
+    assert out[-1] == "(nev): seeds that never got there; mean and max over the others"
     names = sorted(p.name for p in tmp_path.iterdir())
     for sea in (0, "paper", "paper_consistent"):
         assert f"fig5_{sea}.png" in names and f"fig6_{sea}.png" in names

@@ -244,3 +244,19 @@ def test_a_million_random_steps_across_every_sea_state_stay_finite(params):
     assert set(np.unique(sim.status)) <= {STATUS_OK, STATUS_CAPSIZE}
     print(f"\n10^6 random steps: {int((sim.status == STATUS_CAPSIZE).sum())} capsized of {n}")
     assert (sim.status == STATUS_CAPSIZE).mean() < 0.02
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"control_dt": 0.125}, r"^control_dt = 0\.125 s must be a positive whole multiple of physics_dt = 0\.05 s$"),
+    ({"control_dt": 0.0}, r"^control_dt = 0\.0 s must be a positive whole multiple of physics_dt = 0\.05 s$"),
+    ({"control_dt": -0.1}, r"^control_dt = -0\.1 s must be a positive whole multiple of physics_dt = 0\.05 s$"),
+    ({"physics_dt": 0.06}, r"^physics_dt = 0\.06 s must be in \(0, 0\.05\]$"),
+    ({"physics_dt": 0.0}, r"^physics_dt = 0\.0 s must be in \(0, 0\.05\]$"),
+])
+def test_simulator_steps_must_nest(kwargs, message):
+    from asv_gym.physics import BatchSimulator
+
+    with pytest.raises(ValueError, match=message):
+        BatchSimulator(1, **kwargs)
+    # whole multiples within rounding are fine: 0.3 s is 6 steps of 0.05 s (0.3 / 0.05 = 5.999...)
+    assert BatchSimulator(1, physics_dt=0.05, control_dt=0.3).n_sub == 6

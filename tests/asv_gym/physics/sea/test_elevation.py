@@ -259,3 +259,17 @@ def test_filter_transition_is_the_matrix_exponential_of_eq_10(lam, wh):
     np.testing.assert_allclose(phi, expm(wh * np.array([[0.0, 1.0], [-1.0, -2.0 * lam]])), rtol=0, atol=1e-13)
     chol = np.array([[l11, 0.0], [l21, l22]])
     np.testing.assert_allclose(phi @ phi.T * m0 + chol @ chol.T, m0 * np.eye(2), rtol=0, atol=1e-15)
+
+
+def test_encounter_of_a_vehicle_uses_the_wave_direction_relative_to_its_heading():
+    from asv_gym.physics.sea.filter import encounter_of
+    from asv_gym.physics.sea.layout import N_SEA, S_DIR, S_W0
+
+    g, w0, u = 9.81, 1.5, 2.0
+    sea = np.zeros(N_SEA)
+    sea[S_W0], sea[S_DIR] = w0, 1.0
+    # waves travelling the way the hull heads (following): w0 - w0^2 U / g; from ahead: + w0^2 U / g
+    assert encounter_of(sea, u, 1.0) == pytest.approx(w0 - w0**2 * u / g)
+    assert encounter_of(sea, u, 1.0 + math.pi) == pytest.approx(w0 + w0**2 * u / g)
+    assert encounter_of(sea, u, 1.0 - math.pi / 3) == pytest.approx(w0 - w0**2 * u * 0.5 / g)  # beta = +60 deg
+    assert encounter_of(sea, u, 2.0) == pytest.approx(encounter_frequency(w0, u, -1.0))
