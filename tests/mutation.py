@@ -418,6 +418,13 @@ EXPLAINED: dict[tuple[str, str], str] = {
     ("baselines/paper.py", "-    fig, ax = plt.subplots(figsize=(7, 4))\n"
                            "+    fig, ax = plt.subplots(figsize=(7, 5))\n"):
         "the figure's size in inches: the tests check that the PNGs are written, not their layout",
+    ("asv_gym/physics/simulator.py", "-        x[4] += max(-0.5, min(0.5, dtheta))\n"
+                                     "+        x[4] += max(-1.5, min(0.5, dtheta))\n"):
+        "a safety clamp of the pitch that starts a hull on the wave: never reached (4096 resets in code 6: "
+        "|pitch| <= 0.31 rad)",
+    ("baselines/mpc_model.py", "-    eps = 1e-6\n+    eps = 2e-06\n"):
+        "the finite-difference step of the QP's Jacobians: doubling it changes them by O(eps), below what "
+        "the closed-loop tests resolve",
 }
 
 

@@ -324,3 +324,42 @@ def test_cost_weights_are_the_documented_inverse_squared_scales():
     clock = MPCController(_venv(1, sea_state=0, action_mode="rudder_thrust"))  # clock timing: its default
     assert clock.clock
     np.testing.assert_allclose(clock.wg, [*base, 1 / 2.0**2, 1 / 0.3**2], rtol=1e-15)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_prediction_model_kinetics_are_the_plants_in_the_horizontal_plane(seed):
+    """The 3-DOF model's surge, sway and yaw accelerations equal the 6-DOF simulator's state
+    derivative for the same (u, v, r, thrust, steering) upright in calm water (where the dropped
+    heave / roll / pitch couplings vanish); the path kinematics are e' = u sin psi + v cos psi,
+    psi' = r - kappa s', s' = (u cos psi - v sin psi) / (1 - kappa e), f' = (f_cmd - f) / T_f, and
+    the cost outputs are [e, e', psi', l, l'] of that derivative."""
+    from asv_gym.physics import dynamics
+    from asv_gym.physics.params import pack_params
+    from baselines.mpc_model import derivative, outputs, pack_model
+
+    p = KayakParams()
+    c, P = pack_model(p), pack_params(p)
+    rng = np.random.default_rng(seed)
+    e, psi, u, v, r, f, arc = rng.normal(0, 1.5), rng.normal(0, 0.4), rng.uniform(0.3, 2.0), rng.normal(0, 0.3), \
+        rng.normal(0, 0.3), rng.uniform(0.1, 1.0), rng.normal(0, 3)
+    alpha, fcmd, kappa, uref = rng.uniform(-0.6, 0.6), rng.uniform(0, 1), rng.normal(0, 0.05), 1.5
+    x = np.array([e, psi, u, v, r, f, arc])
+    der = np.empty(NX)
+    derivative(x, alpha, fcmd, kappa, uref, np.zeros(3), c, der)
+    # the plant at the same body velocities, thrust and steering
+    s = np.zeros(12)
+    s[6], s[7], s[11] = u, v, r
+    thrust = dynamics.delivered_thrust(f, u, P)
+    tx, ty, tn = dynamics.thrust_force_and_moment(thrust, alpha, p.thruster_x_m)
+    plant = np.zeros(12)
+    dynamics.state_derivative(s, np.array([tx, ty, 0.0, 0.0, 0.0, tn]), np.zeros(4), P, plant)
+    np.testing.assert_allclose(der[2:5], plant[[6, 7, 11]], rtol=1e-9, atol=1e-12)
+    sdot = (u * math.cos(psi) - v * math.sin(psi)) / max(1 - kappa * e, 0.2)
+    assert der[0] == pytest.approx(u * math.sin(psi) + v * math.cos(psi), rel=1e-12)
+    assert der[1] == pytest.approx(r - kappa * sdot, rel=1e-12, abs=1e-15)
+    assert der[5] == pytest.approx((fcmd - f) / p.thrust_time_constant_s, rel=1e-12)
+    assert der[6] == pytest.approx(sdot - uref, rel=1e-12)
+    g = np.empty(5)
+    derivative(x, 0.0, f, kappa, uref, np.zeros(3), c, der)  # outputs use zero steering, thrust held
+    outputs(x, kappa, uref, np.zeros(3), c, g, np.zeros((6, NX)))
+    np.testing.assert_allclose(g, [e, der[0], der[1], arc, der[6]], rtol=1e-12)
