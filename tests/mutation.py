@@ -408,6 +408,10 @@ EQUIVALENT: dict[tuple[str, str], str] = {
                                        "+    d = sea[S_CUR_DIR] - wave[W_CUR_DA]\n"):
         "equivalent in distribution: the direction wander is a zero-mean Gauss-Markov process, symmetric "
         "about 0, so its sign flipped gives the same statistics of currents (only a golden-value test would see it)",
+    ("asv_gym/physics/sea/loads.py",
+     "-        sn, cs = fast_sincos(w[k] * t - kk[k] * (x * cm[k] + y * sm[k]) + eps[k])\n"
+     "+        sn, cs = fast_sincos(w[k] * t - kk[k] * (x * cm[k] + y * sm[k]) - eps[k])\n"):
+        "equivalent in distribution: the phases are uniform on [0, 2 pi), and so are their negatives",
     ("baselines/mpc_model.py", '-@njit(cache=True, error_model="numpy")\n'
                                '+@njit(cache=False, error_model="numpy")\n'):
         "numba's on-disk cache changes the compile time only",
