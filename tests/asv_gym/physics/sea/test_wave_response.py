@@ -284,3 +284,41 @@ def test_first_order_loads_are_added_to_the_loads_already_there(model):
     assert np.all(np.abs(t0) > 1e-6)  # every DOF gets a load
     np.testing.assert_allclose(t1 - t0, base, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(w0, w1)
+
+
+def test_spectral_loads_are_the_real_part_of_the_complex_excitation_sum():
+    """tau_j = sum_k Re(X_jk a_k e^{i theta_k}), theta_k = w_k t - k_k (x cos mu_k + y sin mu_k) + eps_k,
+    elevation = sum a_k cos theta_k and K_FK the same sum with the Froude-Krylov roll column, all
+    against numpy's complex arithmetic (fast_sincos is accurate to ~1e-15)."""
+    from asv_gym.physics.sea.layout import (
+        CP_A,
+        CP_CMU,
+        CP_EPS,
+        CP_K,
+        CP_SMU,
+        CP_W,
+        CP_X,
+        N_CP,
+        N_WAVE,
+        W_KFK,
+        W_Z1,
+        W_Z2,
+    )
+    from asv_gym.physics.sea.loads import spectral_sample
+
+    rng = np.random.default_rng(12)
+    n = 9
+    cv = rng.normal(size=(N_CP, n))
+    mu = rng.uniform(-np.pi, np.pi, n)
+    cv[CP_CMU], cv[CP_SMU], cv[CP_W], cv[CP_K] = np.cos(mu), np.sin(mu), rng.uniform(0.5, 3, n), rng.uniform(0.1, 1, n)
+    t, x, y = 3.3, 1.2, -0.7
+    tau, wave = np.zeros(6), np.zeros(N_WAVE)
+    spectral_sample(cv, n, wave, t, x, y, tau)
+    theta = cv[CP_W] * t - cv[CP_K] * (x * cv[CP_CMU] + y * cv[CP_SMU]) + cv[CP_EPS]
+    za = cv[CP_A] * np.exp(1j * theta)
+    X = cv[CP_X:CP_X + 6] + 1j * cv[CP_X + 6:CP_X + 12]
+    np.testing.assert_allclose(tau, (X * za).real.sum(axis=1), rtol=1e-12, atol=1e-12)
+    assert wave[W_Z2] == pytest.approx(za.real.sum(), abs=1e-12)
+    assert wave[W_Z1] == pytest.approx(za.imag.sum(), abs=1e-12)
+    fk = cv[CP_X + 12] + 1j * cv[CP_X + 13]
+    assert wave[W_KFK] == pytest.approx((fk * za).real.sum(), abs=1e-12)
