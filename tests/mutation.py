@@ -35,6 +35,7 @@ import json
 import math
 import os
 import pathlib
+import queue
 import shlex
 import shutil
 import subprocess
@@ -137,13 +138,7 @@ def clear_numba_cache() -> None:
 
 def run_tests(tests: list[str]) -> int:
     """The runner mutmut calls for every mutant: fresh numba cache, then the module's tests."""
-    clear_numba_cache()
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", *tests]
-    # a fresh bytecode cache: a same-size mutant written within the second of the last import
-    # would otherwise be read from the stale .pyc (mtime + size check) and falsely "survive"
-    with tempfile.TemporaryDirectory() as pyc:
-        env = {**os.environ, "PYTHONPYCACHEPREFIX": pyc}
-        rc = subprocess.call(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    rc, _ = _timed_tests(ROOT, tests, None)
     # mutmut 2 counts only exit status 1 as a kill: a mutant that breaks the import makes pytest exit
     # with 2 (collection error) and would be recorded as a survivor. Every failure is a kill; 5 (no
     # tests collected) is not the mutant's doing and stays a survivor, to be looked at.
@@ -237,6 +232,8 @@ def _timed_tests(root: pathlib.Path, tests: list[str], timeout: float | None) ->
             f.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", *tests]
     t0 = time.perf_counter()
+    # a fresh bytecode cache: a same-size mutant written within the second of the last import
+    # would otherwise be read from the stale .pyc (mtime + size check) and falsely "survive"
     with tempfile.TemporaryDirectory() as pyc:
         env = {**os.environ, "PYTHONPYCACHEPREFIX": pyc, "PYTHONPATH": str(root)}
         proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -257,7 +254,6 @@ def _diff(m: dict, old: str, new: str) -> str:
 
 def _run_pool(todo: list[dict], out: pathlib.Path, workers: int) -> None:
     """Run ``todo`` in order over ``workers`` threads, each with its own copy of the tree."""
-    import queue
     import threading
 
     jobs: queue.Queue = queue.Queue()
@@ -277,7 +273,7 @@ def _worker(i: int, jobs, out: pathlib.Path, lock, baselines: dict) -> None:
         while True:
             try:
                 m = jobs.get_nowait()
-            except Exception:  # queue.Empty: done
+            except queue.Empty:
                 return
             tests = tests_for(m["file"])
             key = tuple(tests)
