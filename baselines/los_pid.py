@@ -1,5 +1,5 @@
 """Classical path-following baseline: integral line-of-sight guidance (ILOS, Borhaug et al.
-2008) + PID heading autopilot + allocation to the vectored thruster (physics.md §4).
+2008) + PID heading autopilot + allocation to the vectored thruster (docs/sources.md §4).
 
 Guidance. The path near the reference point is taken as its osculating circle (curvature
 kappa from the observation; a straight line when kappa = 0). The hull's closest point on it
@@ -20,7 +20,7 @@ with pi_p = psi_ref + theta the path angle at the closest point. The integral st
 the crab angle under wave drift. Delta = 8 m, sigma = 0.5 (tuned below).
 
 Autopilot. N_d = -K_p psi~ - K_d (r - r_d) - K_i int psi~ + N_ff with psi~ = psi - psi_d
-wrapped, K_p = M66 w_n^2, K_d = M66 (2 zeta w_n - 1 / T_yaw), K_i = K_p w_n / 10 (physics.md
+wrapped, K_p = M66 w_n^2, K_d = M66 (2 zeta w_n - 1 / T_yaw), K_i = K_p w_n / 10 (docs/sources.md
 §4 form; w_n = 1 rad/s, zeta = 1; M66 and T_yaw from ``KayakParams``). The yaw-rate
 reference r_d = kappa_p U_p / (1 - kappa y_e) + d(chi_LOS)/dt uses the curvature of the
 circle through the reference point and the first two preview points (the path 2-4 s ahead:
@@ -43,7 +43,7 @@ mean over envs of the RMS cross-track error after 30 s, averaged over the six tr
 (hover in ``rudder_thrust``): Delta 6 / 8 / 10 m with sigma 0.5 gave 0.48 / 0.51 / 0.56 m and
 sigma = 2 0.61-0.77 m; w_n 0.7 / 1.0 / 1.5 changed it by < 0.01 m. Delta = 6 m matched 8 m on
 the curved paths (within 0.04 m) and was better on the line and hover, at ~25 % more rudder
-activity (std of the per-step steering change); 8 m was kept, nearer physics.md's 10-20 m.
+activity (std of the per-step steering change); 8 m was kept, nearer docs/sources.md's 10-20 m.
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ from ..observation import (
     observation_bounds,
     observation_size,
 )
-from ..physics.kinematics import rotation_body_to_ned
+from ..physics.kinematics import rotation_body_to_ned, wrap_angle_rad
 from ..physics.params import N_PARAMS, KayakParams
 from ..physics.sea.layout import W_Z2, WAVE_MODELS
 from ..physics.sea.spectra import DEFAULT_SPREADING_S
@@ -328,7 +328,7 @@ WINDAGE_HEIGHT_M = 0.5  # height of the kayak's windage centre above the water, 
 
 def wind_of_the_sea(hs_m: float) -> float:
     """Mean wind at the windage height of a fully developed Pierson-Moskowitz sea of significant
-    height Hs: U19.5 = sqrt(g Hs / 0.21) (Hs = 0.21 U19.5^2 / g, physics.md sec. 3c), brought down to
+    height Hs: U19.5 = sqrt(g Hs / 0.21) (Hs = 0.21 U19.5^2 / g, docs/sources.md sec. 3c), brought down to
     WINDAGE_HEIGHT_M with the 1/7 power law of the marine surface layer (m/s)."""
     if hs_m <= 0.0:
         return 0.0
@@ -405,11 +405,6 @@ def check_initial_state(user: Any, max_distance_m: float) -> dict[str, float]:
 
 
 @njit(cache=True, error_model="numpy")
-def _wrap(a):
-    return math.atan2(math.sin(a), math.cos(a))
-
-
-@njit(cache=True, error_model="numpy")
 def _ref_at(ref, i, s, ds):
     """Linear interpolation of vehicle i's reference table at arc length s.
 
@@ -462,7 +457,7 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
     along = c * dx + sn * dy
     cross = -sn * dx + c * dy
     track = math.sqrt(dx * dx + dy * dy)
-    he = _wrap(psi - rpsi)
+    he = wrap_angle_rad(psi - rpsi)
     o = obs[i]
     o[O_ALONG] = along
     o[O_CROSS] = cross
@@ -686,7 +681,7 @@ class TrackingCore:
         state = np.zeros(12)
         state[0] = rx + c * init["along_track_m"] - s * init["cross_track_m"]
         state[1] = ry + s * init["along_track_m"] + c * init["cross_track_m"]
-        state[5] = math.atan2(math.sin(rpsi + init["heading_error_rad"]), math.cos(rpsi + init["heading_error_rad"]))
+        state[5] = wrap_angle_rad(rpsi + init["heading_error_rad"])
         state[6] = init["speed_m_s"]
         self.sim.reset_vehicle(i, sea, state, 0.0, cfg.cruise_thrust)
         self.ref[i] = traj.table

@@ -98,7 +98,7 @@ def thrust_force_and_moment(thrust_n: float, alpha_rad: float, x_p_m: float):
 def delivered_thrust(thrust_fraction: float, u_m_s: float, P) -> float:
     """Thrust of the propeller at advance speed u: T = f T_max (1 - u / u_0), never negative.
 
-    The linear fall-off with advance speed fits physics.md's two points (150 N static,
+    The linear fall-off with advance speed fits docs/sources.md's two points (150 N static,
     ~80 N at the 2.19 m/s top speed). The kernel passes the surge speed through the water
     (current and the waves' orbital velocity removed), the propeller's real advance speed.
     """

@@ -13,6 +13,12 @@ from numba import njit
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def wrap_angle_rad(a: float) -> float:
+    """An angle wrapped to (-pi, pi] (rad), the one wrapping of the package (kernels and sensors)."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def rotation_from_trig(cf: float, sf: float, ct: float, st: float, cp: float, sp: float):
     """Eq. 2 from the cosines and sines of (phi, theta, psi); the kernel reuses them."""
     return ((ct * cp, cp * st * sf - cf * sp, cp * st * cf + sf * sp),

@@ -6,7 +6,7 @@ parameters). Sources:
 
 * [P]   the paper, ``shared/seeds/000_74f09cfe39d7908d.txt`` (section II: a 4 m Ocean
         Kayak with a Torqeedo vectored thruster).
-* [PHY] ``shared/reference/physics.md`` section 2 (hull and thruster specs, hydrostatic
+* [PHY] ``docs/sources.md`` section 2 (hull and thruster specs, hydrostatic
         estimates "the Otter way").
 * [F21] Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.
         2021, and its PythonVehicleSimulator ``otter.py`` (damping time constants).

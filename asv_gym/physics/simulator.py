@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit, prange
 
 from .dynamics import delivered_thrust, rk4_step, thrust_force_and_moment
-from .kinematics import rotation_body_to_ned
+from .kinematics import rotation_body_to_ned, wrap_angle_rad
 from .params import (
     GRAVITY_M_S2,
     P_AMAX,
@@ -222,7 +222,7 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     status[i] = s1
     if s1 == STATUS_NONFINITE:
         return
-    xi[5] = math.atan2(math.sin(xi[5]), math.cos(xi[5]))  # heading in (-pi, pi]
+    xi[5] = wrap_angle_rad(xi[5])  # heading in (-pi, pi]
     row[C_STATE:C_STATE + N_STATE] = xi
 
 

@@ -25,6 +25,7 @@ import math
 
 from numba import njit
 
+from .kinematics import wrap_angle_rad
 from .params import P_GUST_STD, P_GUST_TC, P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, RHO_AIR_KG_M3
 from .sea.layout import S_WIND_DIR, S_WIND_U, W_GUST
 from .sea.noise import normal_pair
@@ -60,7 +61,7 @@ def wind_loads(x, sea, wave, P, tau) -> None:
 
 def wind_to_direction(from_rad: float) -> float:
     """The direction a wind blows toward from the meteorological 'from' direction (rad)."""
-    return math.atan2(math.sin(from_rad + math.pi), math.cos(from_rad + math.pi))
+    return wrap_angle_rad(from_rad + math.pi)
 
 
 __all__ = ["gust_advance", "wind_loads", "wind_to_direction"]

@@ -1,7 +1,7 @@
 """Sensor parameters (``SensorConfig``) and the named presets.
 
 Every value carries its source; "estimate" marks a value chosen by us within the datasheet's
-range or from common practice. Datasheet figures: ``../shared/reference/physics.md`` section 2
+range or from common practice. Datasheet figures: ``docs/sources.md`` section 2
 (u-blox NEO-7 UBX-13003830, Honeywell HMC5883L, InvenSense MPU-6000/6050 rev 3.4).
 
 GPS horizontal error: per axis (north, east) the sum of a first-order Gauss-Markov process
@@ -9,7 +9,7 @@ GPS horizontal error: per axis (north, east) the sum of a first-order Gauss-Mark
 (variance ``f sigma^2``), f = ``gps_white_fraction``. Both parts are Gaussian and independent per
 axis, so the horizontal error is circular Gaussian with per-axis sigma and its CEP (the median
 radial error) is ``CEP = sigma sqrt(2 ln 2) = 1.1774 sigma``: sigma = CEP / 1.1774 (2.12 m for
-2.5 m CEP, physics.md section 2).
+2.5 m CEP, docs/sources.md section 2).
 """
 
 from __future__ import annotations
@@ -39,13 +39,13 @@ class SensorConfig:
     """NEO-7: navigation update rate up to 10 Hz, 1 Hz default (UBX-13003830); 5 Hz: estimate of a
     configured autopilot GPS (ArduPilot sets u-blox receivers to 5 Hz)."""
     gps_cep_m: float = 2.5
-    """NEO-7 horizontal position accuracy 2.5 m CEP (UBX-13003830; physics.md section 2)."""
+    """NEO-7 horizontal position accuracy 2.5 m CEP (UBX-13003830; docs/sources.md section 2)."""
     gps_white_fraction: float = 0.2
     """Share of the per-axis error variance that is white (uncorrelated from fix to fix); the rest
     is Gauss-Markov. Estimate: GNSS position error is dominated by slowly varying
-    ionosphere/multipath terms (physics.md section 2), receiver noise is the smaller part."""
+    ionosphere/multipath terms (docs/sources.md section 2), receiver noise is the smaller part."""
     gps_correlation_time_s: float = 100.0
-    """Time constant of the Gauss-Markov part: "of order 100 s is typical" (physics.md section 2)."""
+    """Time constant of the Gauss-Markov part: "of order 100 s is typical" (docs/sources.md section 2)."""
     gps_latency_s: float = 0.2
     """Estimate: u-blox solutions are output ~0.1-0.2 s after their epoch (position + UART transfer)."""
     gps_velocity_noise_m_s: float = 0.1
@@ -58,7 +58,7 @@ class SensorConfig:
     """White heading noise: "1 to 2 deg heading accuracy" (HMC5883L datasheet); 1.5 deg taken."""
     magnetic_inclination_rad: float = math.radians(44.0)
     """Dip angle of the Earth's field (positive down). 44 deg: the Israeli Mediterranean coast of the
-    paper's experiment (World Magnetic Model, ~44-45 deg at 32 N 35 E; physics.md section 2 example)."""
+    paper's experiment (World Magnetic Model, ~44-45 deg at 32 N 35 E; docs/sources.md section 2 example)."""
     compass_latency_s: float = 0.0
     """Estimate: one read per 15 Hz conversion (67 ms) is below one 0.1 s control step."""
     # --- gyro (MPU-6050 class) ---

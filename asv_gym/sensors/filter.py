@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from ..physics.kinematics import wrap_angle_rad
 from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import SensorConfig, get_sensor_config
 from .models import F_CMP, F_FIX, F_GYRO, F_VALID, M_COG, M_COMPASS, M_GPS, M_GYRO, M_SOG, N_F, N_M
@@ -49,11 +50,6 @@ C_DT, C_RGPS, C_RVEL, C_RCMP, C_RGYR, C_LGPS, C_LCMP, C_Q = range(8)
 C_P0 = C_Q + NX
 N_C = C_P0 + NX
 E_BIAS, E_PSTD, N_E = 12, 13, 14  # estimate buffer: 12 state columns, gyro bias, position std
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 @njit(cache=True, error_model="numpy")
@@ -131,7 +127,7 @@ def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
         h[:] = 0.0
         h[X_PSI] = 1.0
         h[X_R] = -Lc
-        _scalar_update(x, P, h, _wrap(compass[i] - (x[X_PSI] - Lc * x[X_R])), C[C_RCMP], ph)
+        _scalar_update(x, P, h, wrap_angle_rad(compass[i] - (x[X_PSI] - Lc * x[X_R])), C[C_RCMP], ph)
     if (new_fix[i] and math.isfinite(gps[i, 0]) and math.isfinite(gps[i, 1]) and math.isfinite(sog_cog[i, 0])
             and math.isfinite(sog_cog[i, 1])):
         for axis in range(2):  # position, latency compensated: z = p - L v_ned
@@ -158,7 +154,7 @@ def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
                 innov = ve - (u * s + v * c)
                 h[X_PSI], h[X_U], h[X_V] = u * c - v * s, s, c
             _scalar_update(x, P, h, innov, C[C_RVEL], ph)
-    x[X_PSI] = _wrap(x[X_PSI])
+    x[X_PSI] = wrap_angle_rad(x[X_PSI])
     ok = True
     for a in range(NX):
         if not math.isfinite(x[a]):
@@ -267,7 +263,7 @@ class NavigationFilter:
                              f"r]; got shape {s.shape}")
         if not 0 <= i < self.n:
             raise ValueError(f"vehicle index {i!r} must be in [0, {self.n - 1}]")
-        self.x[i] = (s[0], s[1], math.atan2(math.sin(s[5]), math.cos(s[5])), s[6], s[7], s[11], 0.0)
+        self.x[i] = (s[0], s[1], wrap_angle_rad(s[5]), s[6], s[7], s[11], 0.0)
         self.P[i] = np.diag(self.p0)
         self.est[i] = 0.0
         self.est[i, :12] = s

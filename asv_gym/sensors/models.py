@@ -34,7 +34,7 @@ and the tilt error e = psi_m - psi is, at heading north (psi = 0),
 
 (roll to starboard, phi > 0, reads a heading to port of the truth in the northern hemisphere),
 vanishing at psi = +/- 90 deg to first order in phi. (*) is the "atan(tan(I) sin(phi))" figure of
-physics.md section 2 (9.5 deg at 10 deg roll, I = 44 deg); the model implements the full vector
+docs/sources.md section 2 (9.5 deg at 10 deg roll, I = 44 deg); the model implements the full vector
 expression above, pitch included, not (*) alone.
 
 Gyro: body rates [p, q, r] of the delayed truth + bias + white noise. The bias is a per-episode
@@ -55,7 +55,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..physics.kinematics import rotation_body_to_ned
+from ..physics.kinematics import rotation_body_to_ned, wrap_angle_rad
 from ..physics.sea.noise import normal_pair
 from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import MAX_LATENCY_S, SensorConfig, get_sensor_config
@@ -83,11 +83,6 @@ def compass_heading_uncompensated(phi: float, theta: float, psi: float, cos_i: f
     mbx = R[0][0] * cos_i + R[2][0] * sin_i
     mby = R[0][1] * cos_i + R[2][1] * sin_i
     return math.atan2(-mby, mbx)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -167,7 +162,8 @@ def measure_vehicle(i, truth, t, hist, head, fresh, vs, rng, Q, out, flags) -> N
     if cmp_due:
         d = hist[i, (head[i] - lc) % H]
         c1, _ = normal_pair(rng, i)
-        out[i, M_COMPASS] = _wrap(compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI]) + Q[Q_SC] * c1)
+        heading = compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI])
+        out[i, M_COMPASS] = wrap_angle_rad(heading + Q[Q_SC] * c1)
     # --- gyro ---
     gyr_due = _due(clk, i, K_NGYR, Q[Q_GYR_PER], ti)
     flags[i, F_GYRO] = gyr_due

@@ -4,7 +4,7 @@ Steps (``build_database``):
 
 1. hydrostatics of the hull at the configured mass and KG by strip integration (``hydrostatics.py``);
 2. the wetted surface below the design waterline, open at the waterline (no lid in the hull mesh: a
-   closing panel at z = 0 ruins the heave Froude-Krylov force, physics.md s3b), as a capytaine
+   closing panel at z = 0 ruins the heave Froude-Krylov force, docs/sources.md s3b), as a capytaine
    ``ReflectionSymmetricMesh`` about xOz (port/starboard symmetry: capytaine solves two half-size
    systems instead of one full one); an *internal lid* at half the draft below the waterline, passed
    as ``lid_mesh``, removes the irregular frequencies (the first is estimated near 15 rad/s for this

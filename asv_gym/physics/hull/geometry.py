@@ -17,8 +17,8 @@ Frame of this module ("hull frame"): x forward from mid-length, y to PORT, z UP 
 (x forward, y starboard, z down, origin at the CG) is applied in ``hydrostatics.py`` / ``build.py``.
 
 Sources: overall length and beam from the retailer's specification of the Prowler 13
-(``shared/reference/physics.md`` section 2: 4.1 m x 0.71 m); every other number is an
-"estimate" (a plausible sit-on-top shape, chosen so the waterline is ~3.8 m long like physics.md's
+(``docs/sources.md`` section 2: 4.1 m x 0.71 m); every other number is an
+"estimate" (a plausible sit-on-top shape, chosen so the waterline is ~3.8 m long like docs/sources.md's
 estimate and so the chine emerges near 9-10 deg of heel at the 52 kg design draft).
 """
 
@@ -34,8 +34,8 @@ import numpy as np
 class HullShape:
     """Dimensions of the parametric kayak hull (metres, radians)."""
 
-    length_overall_m: float = 4.1  # Prowler 13 spec [physics.md s2]
-    beam_max_m: float = 0.71  # Prowler 13 spec [physics.md s2]
+    length_overall_m: float = 4.1  # Prowler 13 spec [docs/sources.md s2]
+    beam_max_m: float = 0.71  # Prowler 13 spec [docs/sources.md s2]
     depth_m: float = 0.30  # keel to deck at midship, estimate (sit-on-top hulls are ~0.3 m deep)
     bow_height_m: float = 0.38  # deck height above the baseline at the bow tip (sheer), estimate
     stern_height_m: float = 0.32  # deck height at the stern tip, estimate

@@ -33,8 +33,8 @@ from scipy.optimize import brentq
 from ..params import GRAVITY_M_S2, RHO_WATER_KG_M3
 from .geometry import HullShape, chine_point_m
 
-DEFAULT_MASS_KG = 52.0  # hull 28 + thruster 9 + electronics 15, unmanned [physics.md s2]
-DEFAULT_KG_M = 0.21  # CG height above the keel, estimate [physics.md s2]
+DEFAULT_MASS_KG = 52.0  # hull 28 + thruster 9 + electronics 15, unmanned [docs/sources.md s2]
+DEFAULT_KG_M = 0.21  # CG height above the keel, estimate [docs/sources.md s2]
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ Choices where the paper is silent (tested in ``tests/asv_gym/physics/sea``):
 
 * **Intensity.** The driving noise is scaled so that the stationary elevation variance is the
   spectrum's m0 = Hs^2 / 16 exactly (4 std = Hs); with unit-intensity noise it would be
-  lambda w0 sigma^2, 37 % (MPM) / 32 % (JONSWAP) of m0 (physics.md §3's pitfall).
+  lambda w0 sigma^2, 37 % (MPM) / 32 % (JONSWAP) of m0 (docs/sources.md §3's pitfall).
 * **Exact discretisation.** In normalised coordinates z = [w x1, x2] (x2 the elevation, x1 its
   integral, so z1 is the quadrature component, a quarter period from the elevation, with the
   same variance) z_dot = w [[0, 1], [-1, -2 lambda]] z + [0, K] n is advanced with the

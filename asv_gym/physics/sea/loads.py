@@ -37,6 +37,7 @@ import math
 
 from numba import njit
 
+from ..kinematics import wrap_angle_rad
 from .drift import facing_length_m
 from .layout import (
     CP_A,
@@ -137,7 +138,7 @@ def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
     last = wave[W_PSI_X]
     if last == last:  # not NaN
         d = psi - last
-        d = math.atan2(math.sin(d), math.cos(d))
+        d = wrap_angle_rad(d)
         if abs(d) <= HEADING_TOLERANCE_RAD:
             return
     wave[W_PSI_X] = psi

@@ -5,7 +5,7 @@ range, mean wave direction, the kernel's noise seed and, for the spectral model,
 components' frequencies, directions and phases) from the caller's numpy Generator, so a sea
 state plus a seed determine the realisation.
 
-WMO / Douglas codes (physics.md §3): Hs is drawn uniformly in the code's range; the peak
+WMO / Douglas codes (docs/sources.md §3): Hs is drawn uniformly in the code's range; the peak
 period follows the fully developed Pierson-Moskowitz relation w0 = 1.25 / sqrt(Hs)
 (Tp = 5.03 sqrt(Hs)), a lower bound for real seas; the spectrum is modified
 Pierson-Moskowitz. Code 0 is flat calm (no waves, no drift).

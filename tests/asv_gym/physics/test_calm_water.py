@@ -22,7 +22,7 @@ import pytest
 
 from asv_gym.physics import BatchSimulator
 
-TOP_SPEED_M_S = 2.19  # physics.md sec. 2 (Torqeedo Ultralight on a kayak)
+TOP_SPEED_M_S = 2.19  # docs/sources.md sec. 2 (Torqeedo Ultralight on a kayak)
 
 
 def _run(sim: BatchSimulator, command: np.ndarray, steps: int) -> np.ndarray:

@@ -52,7 +52,7 @@ def test_thrust_is_eqs_8_and_9(params):
 
 
 def test_delivered_thrust_matches_physics_md(params):
-    """150 N static, ~80 N at the 2.19 m/s top speed (physics.md sec. 2), linear in the
+    """150 N static, ~80 N at the 2.19 m/s top speed (docs/sources.md sec. 2), linear in the
     commanded fraction, never negative."""
     P = pack_params(params)
     assert delivered_thrust(1.0, 0.0, P) == pytest.approx(150.0)

@@ -1,4 +1,4 @@
-"""KayakParams: validation and the derived hydrostatics / speeds against physics.md sec. 2."""
+"""KayakParams: validation and the derived hydrostatics / speeds against docs/sources.md sec. 2."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ def test_thruster_lever_arm_may_be_negative_and_defaults_are_valid():
 
 def test_hydrostatics_come_from_the_database(params):
     """Unmanned 52 kg load case: the database floats exactly the configured mass, at a draft of
-    4.5-5 cm (physics.md's Otter-style estimate: ~4.8 cm)."""
+    4.5-5 cm (docs/sources.md's Otter-style estimate: ~4.8 cm)."""
     assert params.displacement_m3 * RHO_WATER_KG_M3 == pytest.approx(52.0, rel=1e-3)
     assert params.draft_m == pytest.approx(0.048, abs=0.004)
     assert params.inertia_kg_m2[0] == pytest.approx(52.0 * 0.248**2)
@@ -67,7 +67,7 @@ def test_a_mass_that_does_not_float_the_database_hull_is_refused():
 def test_natural_periods_use_the_added_mass_at_the_natural_frequency(params):
     """T_i = 2 pi sqrt((M_RB,ii + A_ii(w_n)) / C_ii) with w_n = 2 pi / T_i: the fixed point is
     consistent with the database's A(w) (recomputed here with numpy), and the radiation damping
-    is the database's B(w_n). Heave, roll and pitch periods lie in 0.7-1.1 s (physics.md's
+    is the database's B(w_n). Heave, roll and pitch periods lie in 0.7-1.1 s (docs/sources.md's
     Otter-style estimates, 0.54 / 0.66 / 0.41 s, had no frequency-dependent added mass)."""
     import numpy as np
 
@@ -90,7 +90,7 @@ def test_natural_periods_use_the_added_mass_at_the_natural_frequency(params):
 
 
 def test_steady_speed_and_thrust_match_the_documented_top_speed(params):
-    """Full thrust: 2.19 m/s (physics.md, Torqeedo Ultralight on a kayak), where the delivered
+    """Full thrust: 2.19 m/s (docs/sources.md, Torqeedo Ultralight on a kayak), where the delivered
     thrust is ~80 N; half thrust is slower but more than half as fast (quadratic drag)."""
     assert params.steady_speed_m_s(1.0) == pytest.approx(2.19, rel=0.01)
     assert params.thrust_n(1.0, 2.19) == pytest.approx(80.0, rel=0.03)

@@ -17,7 +17,7 @@ def test_presets_and_datasheet_values():
     p = get_sensor_config("paper")
     assert not p.perfect and p.gps_cep_m == 2.5 and p.gps_correlation_time_s == 100.0
     assert p.gyro_noise_density_rad_s_sqrt_hz == pytest.approx(math.radians(0.005))
-    # per-axis sigma of a circular Gaussian with CEP 2.5 m: 2.5 / sqrt(2 ln 2) = 2.123 m (physics.md: ~2.1 m)
+    # per-axis sigma of a circular Gaussian with CEP 2.5 m: 2.5 / sqrt(2 ln 2) = 2.123 m (docs/sources.md: ~2.1 m)
     assert p.gps_sigma_m == pytest.approx(2.5 / 1.1774, rel=1e-4)
     assert CEP_PER_SIGMA == pytest.approx(1.17741, rel=1e-5)
     assert 0.01 <= get_sensor_config("rtk").gps_cep_m <= 0.03

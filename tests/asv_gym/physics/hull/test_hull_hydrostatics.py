@@ -86,7 +86,7 @@ def test_displacement_at_draft(sections, hs):
     assert hs.displacement_m3 == pytest.approx(52.0 / RHO_WATER_KG_M3, rel=1e-12)
     vol, _ = immersed_volume(sections, 0.0, hs.draft_m)
     assert vol == pytest.approx(52.0 / RHO_WATER_KG_M3, rel=1e-9)  # root-finder tolerance 1e-12
-    assert 0.03 < hs.draft_m < 0.07  # a few cm, physics.md s2 estimated 4.8 cm
+    assert 0.03 < hs.draft_m < 0.07  # a few cm, docs/sources.md s2 estimated 4.8 cm
     assert 3.5 < hs.waterline_length_m < 4.1
 
 

@@ -12,7 +12,7 @@ from asv_gym.physics.sea.filter import fit_damping_ratio
 from asv_gym.physics.sea.spectra import DEFAULT_SPREADING_S
 
 HS_RANGES = {0: (0.0, 0.0), 1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4: (1.25, 2.5), 5: (2.5, 4.0),
-             6: (4.0, 6.0)}  # physics.md sec. 3
+             6: (4.0, 6.0)}  # docs/sources.md sec. 3
 
 
 @pytest.mark.parametrize("bad", [7, -1, "7", "rough", "Paper", 3.5, True, None])
@@ -63,7 +63,7 @@ def test_paper_presets(params):
     c = sample_sea("paper_consistent", np.random.default_rng(0), params)
     assert c.hs_m == 0.43 and c.w0_rad_s * math.sqrt(0.43) == pytest.approx(1.75)
     assert c.spectrum == "jonswap"
-    # literal 0.5 Hz sea: wavelength 2 pi g / w0^2 ~ 6.2 m (physics.md sec. 3)
+    # literal 0.5 Hz sea: wavelength 2 pi g / w0^2 ~ 6.2 m (docs/sources.md sec. 3)
     assert 2 * math.pi / s.wavenumber_rad_m == pytest.approx(6.24, abs=0.05)
 
 
