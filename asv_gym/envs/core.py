@@ -45,6 +45,7 @@ from ..physics.params import N_PARAMS, KayakParams
 from ..physics.sea.layout import W_Z2, WAVE_MODELS
 from ..physics.sea.spectra import DEFAULT_SPREADING_S
 from ..physics.sea.states import SeaRealisation, get_sea_state, sample_sea
+from ..physics.sea.wind import wind_of_the_sea
 from ..physics.simulator import (
     C_ACT,
     C_CMD,
@@ -323,18 +324,6 @@ CONDITIONS: dict[str, dict[str, Any]] = {
     # current of 0.1-0.3 m/s, the wind of a fully developed sea (``wind_m_s="sea"``)
     "paper_platform": {"sensors": "paper", "current_m_s": (0.1, 0.3), "wind_m_s": "sea"},
 }
-WINDAGE_HEIGHT_M = 0.5  # height of the kayak's windage centre above the water, estimate
-
-
-def wind_of_the_sea(hs_m: float) -> float:
-    """Mean wind at the windage height of a fully developed Pierson-Moskowitz sea of significant
-    height Hs: U19.5 = sqrt(g Hs / 0.21) (Hs = 0.21 U19.5^2 / g, docs/sources.md sec. 3c), brought down to
-    WINDAGE_HEIGHT_M with the 1/7 power law of the marine surface layer (m/s)."""
-    if hs_m <= 0.0:
-        return 0.0
-    return math.sqrt(9.81 * hs_m / 0.21) * (WINDAGE_HEIGHT_M / 19.5) ** (1.0 / 7.0)
-
-
 # actuator faults: (valid range, unit); a steering offset of either sign, a deadband, a thrust loss
 ACTUATOR_FAULTS: dict[str, tuple[float, float, str]] = {
     "steering_offset_rad": (-0.2, 0.2, " rad"), "deadband_rad": (0.0, 0.1, " rad"), "thrust_loss": (0.0, 0.9, "")}

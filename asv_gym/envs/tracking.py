@@ -117,7 +117,7 @@ class ASVTrackingEnv(gym.Env):
       toward) and ``wind_direction_rad`` (the direction the wind comes from, meteorological),
       None = drawn per episode. Both vary slowly (bounded Gauss-Markov current, gusts) and are
       reported in the reset ``info["sea"]``. The current acts through the velocity relative to
-      the water; the wind on the hull's windage (``physics/sea/current.py``, ``physics/wind.py``).
+      the water; the wind on the hull's windage (``physics/sea/current.py``, ``physics/sea/wind.py``).
     * ``actuator_faults``: None or a dict with ``steering_offset_rad`` (+/-0.2), ``deadband_rad``
       (0-0.1) and ``thrust_loss`` (0-0.9), each a value or a (low, high) range per episode.
     * ``sensors``: ``"ideal"`` (default: the observation is built from the exact state),

@@ -106,7 +106,7 @@ from .sea.layout import (
 from .sea.loads import filter_sample, refresh_components, spectral_sample
 from .sea.noise import normal_pair
 from .sea.states import SeaRealisation
-from .wind import gust_advance, wind_loads, wind_to_direction
+from .sea.wind import gust_advance, wind_loads, wind_to_direction
 
 N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3

@@ -11,7 +11,7 @@ import pytest
 
 import asv_gym
 from asv_gym import ASVTrackingEnv, ASVTrackingVectorEnv
-from asv_gym.envs.core import wind_of_the_sea
+from asv_gym.physics.sea.wind import wind_of_the_sea
 
 
 def _run(env, n=60, a=0.1):

@@ -28,7 +28,7 @@
                  never), W_DFX, W_DFY the mean drift force in body axes there (N)
     W_CUR_DU, W_CUR_DA   slow variation of the current: relative speed deviation (-) and
                  direction deviation (rad), bounded Gauss-Markov (``current.py``)
-    W_GUST       relative wind-speed deviation of the gusts (-), Gauss-Markov (``physics/wind.py``)
+    W_GUST       relative wind-speed deviation of the gusts (-), Gauss-Markov (``physics/sea/wind.py``)
 
 ``comp`` table (N, N_CP, n_components) per vehicle, one column per harmonic component and one
 row per field, so each field is contiguous over the components (the filter model uses

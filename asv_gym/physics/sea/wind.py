@@ -25,10 +25,10 @@ import math
 
 from numba import njit
 
-from .kinematics import wrap_angle_rad
-from .params import P_GUST_STD, P_GUST_TC, P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, RHO_AIR_KG_M3
-from .sea.layout import S_WIND_DIR, S_WIND_U, W_GUST
-from .sea.noise import normal_pair
+from ..kinematics import wrap_angle_rad
+from ..params import P_GUST_STD, P_GUST_TC, P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, RHO_AIR_KG_M3
+from .layout import S_WIND_DIR, S_WIND_U, W_GUST
+from .noise import normal_pair
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -64,4 +64,16 @@ def wind_to_direction(from_rad: float) -> float:
     return wrap_angle_rad(from_rad + math.pi)
 
 
-__all__ = ["gust_advance", "wind_loads", "wind_to_direction"]
+WINDAGE_HEIGHT_M = 0.5  # height of the kayak's windage centre above the water, estimate
+
+
+def wind_of_the_sea(hs_m: float) -> float:
+    """Mean wind at the windage height of a fully developed Pierson-Moskowitz sea of significant
+    height Hs: U19.5 = sqrt(g Hs / 0.21) (Hs = 0.21 U19.5^2 / g, docs/sources.md sec. 3c), brought down to
+    WINDAGE_HEIGHT_M with the 1/7 power law of the marine surface layer (m/s)."""
+    if hs_m <= 0.0:
+        return 0.0
+    return math.sqrt(9.81 * hs_m / 0.21) * (WINDAGE_HEIGHT_M / 19.5) ** (1.0 / 7.0)
+
+
+__all__ = ["gust_advance", "wind_loads", "wind_to_direction", "wind_of_the_sea", "WINDAGE_HEIGHT_M"]
