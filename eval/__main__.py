@@ -17,6 +17,9 @@ Every policy runs the same episodes (``asv_gym.seeds.test_seeds(episodes, seed)`
 report (report.md, report.html, results.json, PNG figures) is written to a temporary folder
 next to ``--out`` and swapped into place only when complete (an atomic exchange of the two
 folders on Linux: an interruption at any moment leaves the old or the new report at ``--out``).
+An existing ``--out`` is replaced only if it is a report this command wrote and holds nothing
+else (its manifest ``.asv-gym-report.json`` lists every file, ``eval.report_folder``); any other
+non-empty folder, the working directory and its parents are refused before any evaluation.
 Bad arguments (unknown policy, sea state or trajectory; missing or corrupt policy files; an
 ``--out`` that cannot be written) exit with status 2 and write nothing.
 """
@@ -40,7 +43,6 @@ DEFAULT_POLICIES = ("lyapunov", "los_pid", "ppo", "ppo_direct", "sac")
 DEFAULT_SEA_STATES = ("0", "1", "2", "3", "4", "5", "paper", "paper_consistent")
 DEFAULT_TRAJECTORIES = ("line",)
 DEFAULT_OUT = "reports/latest"
-REPORT_MARKERS = ("results.json", "report.md")
 
 
 class UsageError(ValueError):
@@ -128,13 +130,15 @@ def parse_trajectories(values: list[str]) -> list[str]:
 
 
 def check_target(out: Path) -> None:
-    """Refuse to replace a file or a non-empty folder that is not a report."""
-    if out.exists() or out.is_symlink():
-        if not out.is_dir() or out.is_symlink():
-            raise UsageError(f"--out {str(out)!r} exists and is not a folder")
-        if any(out.iterdir()) and not any((out / m).exists() for m in REPORT_MARKERS):
-            raise UsageError(f"--out {str(out)!r} is a non-empty folder that holds no report "
-                             f"({', '.join(REPORT_MARKERS)}); refusing to replace it")
+    """Refuse a file, the working directory or a parent of it, and any non-empty folder that is
+    not a report this command wrote (``eval.report_folder``): nothing of the user's is replaced."""
+    from .report_folder import ReportFolderError
+    from .report_folder import check_target as _check
+
+    try:
+        _check(out)
+    except ReportFolderError as e:
+        raise UsageError(str(e)) from None
 
 
 def folder_problem(path: Path) -> str | None:
@@ -414,6 +418,11 @@ def main(argv: list[str] | None = None) -> int:
             write_report(ev, folder, command, log_hist=args.log_hist, video=video)
         if multi:
             write_index(evaluations, tmp, command)
+        from asv_gym import __version__
+
+        from .report_folder import write_manifest
+
+        write_manifest(tmp, __version__)  # last: it lists every file written above
         publish(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

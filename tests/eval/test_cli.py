@@ -153,7 +153,10 @@ def test_existing_report_is_replaced_and_other_folders_are_refused(tmp_path: Pat
     out = tmp_path / "r"
     out.mkdir()
     (out / "results.json").write_text("{}")
-    (out / "stale.png").write_bytes(b"x")
+    (out / "stale.png").write_bytes(b"x")  # a figure an older report of this command wrote
+    from eval.report_folder import write_manifest
+
+    write_manifest(out, "0.0")
     assert run_main(["--policies", "los_pid", "--out", str(out), *SMALL_ARGS]) == 0
     assert not (out / "stale.png").exists() and json.loads((out / "results.json").read_text())["results"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]

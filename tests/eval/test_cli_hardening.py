@@ -18,6 +18,7 @@ import pytest
 from eval_helpers import REPO
 
 import eval.__main__ as M
+from eval.report_folder import write_manifest
 
 SMALL_ARGS = ["--sea-states", "3", "--episodes", "2", "--episode-s", "5", "--no-progress"]
 
@@ -58,6 +59,7 @@ def _report(folder: Path, tag: str) -> Path:
     folder.mkdir()
     (folder / "results.json").write_text(json.dumps({"tag": tag}))
     (folder / "report.md").write_text(tag)
+    write_manifest(folder, "0.0")
     return folder
 
 
