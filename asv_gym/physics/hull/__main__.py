@@ -88,7 +88,8 @@ def _summary(args: argparse.Namespace) -> int:
     from .database import default_database, load_database
 
     db = default_database() if args.file is None else load_database(args.file)
-    m = db.meta
+    m = {k: db.meta.get(k, "(not recorded)") for k in ("mass_kg", "kg_m", "panel_count", "capytaine_version",
+                                                       "date_utc")}  # meta is provenance: any key may be absent
     np.set_printoptions(precision=4, suppress=True, linewidth=120)
     print(f"mass {m['mass_kg']} kg, KG {m['kg_m']} m, draft {db.draft_m:.4f} m, V {db.displacement_m3:.5f} m^3, "
           f"A_wp {db.waterplane_area_m2:.4f} m^2, GM_T {db.gm_transverse_m:.4f} m, GM_L {db.gm_longitudinal_m:.3f} m")

@@ -27,7 +27,6 @@ with ``allow_pickle=False``; written atomically (temp file in the same folder + 
 from __future__ import annotations
 
 import functools
-import io
 import json
 import math
 import os
@@ -35,6 +34,7 @@ import tempfile
 import zipfile
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -136,6 +136,73 @@ def _validate(db: HydroDatabase, where: str) -> None:
         raise ValueError(f"{where}: heading spacing {math.degrees(step):.2f} deg exceeds 15 deg")
     if not isinstance(db.meta, dict):
         raise ValueError(f"{where}: meta must be a dict, got {type(db.meta).__name__}")
+    _validate_physics(db, where)
+
+
+RHO_WATER_KG_M3 = 1025.0  # sea water, when meta does not say (build.py writes rho_kg_m3 and g_m_s2)
+G_M_S2 = 9.81
+ADDED_MASS_LIMIT = 100.0  # x the displaced mass (translations) or x displaced mass * waterplane area (rotations)
+RESTORING_TOLERANCE = 0.02  # C33, C44, C55 against their hydrostatic formulas (the shipped file: < 0.1 %)
+GZ_UPRIGHT_RAD = math.radians(10.0)  # the righting arm must be positive over (0, 10 deg]
+
+
+def _meta_real(meta: dict, key: str, default: float, lo: float, hi: float, where: str) -> float:
+    v = meta.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= float(v) <= hi:
+        raise ValueError(f"{where}: meta[{key!r}] = {v!r} must be a number in [{lo}, {hi}]")
+    return float(v)
+
+
+def _min_eigenvalue(m: np.ndarray) -> float:
+    return float(np.linalg.eigvalsh(0.5 * (m + m.T)).min())
+
+
+def _validate_physics(db: HydroDatabase, where: str) -> None:
+    """Physical admissibility (each violation named): added mass positive definite and below a
+    sanity limit, radiation damping positive semi-definite (a floating body radiates energy, it
+    never absorbs it: Newman 1977, sec. 6.16), hydrostatic restoring positive and equal to its
+    formulas C33 = rho g A_wp, C44 = rho g V GM_T, C55 = rho g V GM_L (Fossen 2021, sec. 4.2), and a
+    righting arm that rights the hull near upright."""
+    rho = _meta_real(db.meta, "rho_kg_m3", RHO_WATER_KG_M3, 900.0, 1100.0, where)
+    g = _meta_real(db.meta, "g_m_s2", G_M_S2, 9.7, 9.9, where)
+    mass = rho * db.displacement_m3
+    limits = ADDED_MASS_LIMIT * mass * np.array([1.0, 1.0, 1.0, *[max(1.0, db.waterplane_area_m2)] * 3])
+    for name, mats in (("added_mass_inf", db.added_mass_inf[None]), ("added_mass", db.added_mass)):
+        for k, a in enumerate(mats):
+            at = f"{name}" if name == "added_mass_inf" else f"{name} at omega = {db.omega_rad_s[k]:.4g} rad/s"
+            diag = np.diag(a)
+            bad = np.flatnonzero(~(diag > 0.0))
+            if bad.size:
+                raise ValueError(f"{where}: {at}: diagonal entry A{bad[0] + 1}{bad[0] + 1} = {float(diag[bad[0]])!r} "
+                                 "must be > 0 (a hull accelerates water with it)")
+            big = np.flatnonzero(diag > limits)
+            if big.size:
+                raise ValueError(f"{where}: {at}: A{big[0] + 1}{big[0] + 1} = {diag[big[0]]:.6g} exceeds the "
+                                 f"sanity limit {limits[big[0]]:.6g} ({ADDED_MASS_LIMIT:g} x the displaced mass)")
+            if _min_eigenvalue(a) <= 0.0:
+                raise ValueError(f"{where}: {at} is not positive definite (smallest eigenvalue "
+                                 f"{_min_eigenvalue(a):.6g})")
+    for k, b in enumerate(db.radiation_damping):
+        scale = float(np.abs(b).max())
+        if _min_eigenvalue(b) < -1e-4 * max(1.0, scale):
+            raise ValueError(f"{where}: radiation_damping at omega = {db.omega_rad_s[k]:.4g} rad/s is not positive "
+                             f"semi-definite (smallest eigenvalue {_min_eigenvalue(b):.6g}): it would feed energy "
+                             "into the hull")
+    c = db.restoring
+    expected = {2: rho * g * db.waterplane_area_m2, 3: rho * g * db.displacement_m3 * db.gm_transverse_m,
+                4: rho * g * db.displacement_m3 * db.gm_longitudinal_m}
+    for i, (label, formula) in zip((2, 3, 4), (("C33", "rho g A_wp"), ("C44", "rho g V GM_T"),
+                                               ("C55", "rho g V GM_L")), strict=True):
+        if not c[i, i] > 0.0:
+            raise ValueError(f"{where}: restoring {label} = {float(c[i, i])!r} must be > 0 (the hull would not float "
+                             "upright)")
+        if abs(c[i, i] - expected[i]) > RESTORING_TOLERANCE * abs(expected[i]):
+            raise ValueError(f"{where}: restoring {label} = {c[i, i]:.6g} differs from {formula} = "
+                             f"{expected[i]:.6g} by more than {RESTORING_TOLERANCE:.0%}")
+    near = (db.gz_heel_rad > 0.0) & (db.gz_heel_rad <= GZ_UPRIGHT_RAD)
+    if not near.any() or not np.all(db.gz_m[near] > 0.0):
+        raise ValueError(f"{where}: gz_m must be > 0 at every heel in (0, 10] deg (the hull must right itself "
+                         "near upright)")
 
 
 def save_database(db: HydroDatabase, path: str | os.PathLike) -> None:
@@ -159,23 +226,64 @@ def save_database(db: HydroDatabase, path: str | os.PathLike) -> None:
         raise
 
 
+MAX_DATABASE_BYTES = 64 << 20  # the shipped file is 0.2 MB
+MAX_GRID_POINTS = 10_000  # frequencies, headings, heel angles, sinkages
+MAX_META_CHARS = 1 << 20
+_MEMBER_DTYPES = {**{k: np.dtype(np.float64) for k in (*_ARRAY_FIELDS, *_SCALAR_FIELDS)},
+                  "excitation": np.dtype(np.complex128), "froude_krylov": np.dtype(np.complex128)}
+_GRIDS = ("omega_rad_s", "heading_rad", "gz_heel_rad", "sinkage_m")
+
+
+def _read_member(zf: zipfile.ZipFile, key: str, where: str, shape_ok: Any, expected: str) -> np.ndarray:
+    """One array of the archive, its dtype and shape checked from the .npy header before any data
+    is read (``shape_ok(shape)``; ``expected`` says what is valid), so a forged header cannot make
+    the loader allocate more than a valid database of the same grids holds."""
+    with zf.open(key + ".npy") as fh:
+        version = np.lib.format.read_magic(fh)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+        elif version == (2, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+        else:
+            raise ValueError(f"{where}: {key} has an unsupported .npy version {version}")
+        if key == "meta":
+            ok = dtype.kind == "U" and dtype.itemsize <= 4 * MAX_META_CHARS and shape == (1,)
+        else:
+            ok = dtype == _MEMBER_DTYPES[key] and shape_ok(shape)
+        if not ok or fortran:
+            raise ValueError(f"{where}: {key} declares dtype {dtype} and shape {shape}; expected {expected}")
+        count = math.prod(shape)
+        raw = fh.read(count * dtype.itemsize + 1)
+    if len(raw) != count * dtype.itemsize:
+        raise ValueError(f"{where}: {key} holds {len(raw)} bytes of data, its header declares {count * dtype.itemsize}")
+    return np.frombuffer(raw, dtype=dtype).reshape(shape).copy()
+
+
 def load_database(path: str | os.PathLike) -> HydroDatabase:
     """Read and validate a database file (never unpickles). ValueError naming the file and the problem."""
     path = Path(path)
     where = f"hydrodynamic database {str(path)!r}"
     if not path.is_file():
         raise ValueError(f"{where}: file not found")
+    if path.stat().st_size > MAX_DATABASE_BYTES:
+        raise ValueError(f"{where}: {path.stat().st_size} bytes, more than the {MAX_DATABASE_BYTES} a database "
+                         "may have")
     try:
-        raw = path.read_bytes()
-        obj = np.load(io.BytesIO(raw), allow_pickle=False)
-        if not isinstance(obj, np.lib.npyio.NpzFile):
-            raise ValueError(f"{where}: not an npz archive (a single .npy array)")
-        with obj as npz:
-            data = {}
-            for key in (*_ARRAY_FIELDS, *_SCALAR_FIELDS, "meta"):
-                if key not in npz.files:
-                    raise ValueError(f"{where}: missing key {key!r}")
-                data[key] = npz[key]
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            missing = [k for k in (*_ARRAY_FIELDS, *_SCALAR_FIELDS, "meta") if k + ".npy" not in names]
+            if missing:
+                raise ValueError(f"{where}: missing key {missing[0]!r}")
+            data = {k: _read_member(zf, k, where, lambda s: len(s) == 1 and 2 <= s[0] <= MAX_GRID_POINTS,
+                                    f"float64 of shape (n,), 2 <= n <= {MAX_GRID_POINTS}") for k in _GRIDS}
+            shapes = _expected_shapes(*(data[k].size for k in _GRIDS))
+            shapes.update({k: () for k in _SCALAR_FIELDS})
+            for key, shape in shapes.items():
+                if key not in data:
+                    data[key] = _read_member(zf, key, where, lambda s, shape=shape: s == shape,
+                                             f"{_MEMBER_DTYPES[key]} of shape {shape} (C order)")
+            data["meta"] = _read_member(zf, "meta", where, lambda s: s == (1,),
+                                        f"a 1-element unicode array of at most {MAX_META_CHARS} characters")
     except ValueError as exc:
         if str(exc).startswith(where):
             raise
@@ -196,8 +304,8 @@ def load_database(path: str | os.PathLike) -> HydroDatabase:
         raise ValueError(f"{where}: meta must be a 1-element unicode array holding JSON")
     try:
         meta = json.loads(str(m[0]))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{where}: meta is not valid JSON ({exc})") from exc
+    except (ValueError, RecursionError) as exc:  # bad JSON, too deep, or an int of 10^5 digits
+        raise ValueError(f"{where}: meta is not valid JSON ({type(exc).__name__}: {str(exc)[:200]})") from None
     if not isinstance(meta, dict):
         raise ValueError(f"{where}: meta JSON must be an object")
     kwargs["meta"] = meta

@@ -77,11 +77,11 @@ def test_missing_key(db, tmp_path, key):
 def test_wrong_shape_and_dtype(db, tmp_path):
     arrays = _arrays(db)
     arrays["added_mass"] = arrays["added_mass"][:, :5, :5]
-    with pytest.raises(ValueError, match="shape.npz.*added_mass has shape"):
+    with pytest.raises(ValueError, match=r"shape.npz.*added_mass declares dtype float64 and shape \(46, 5, 5\); expected float64 of shape \(46, 6, 6\)"):
         load_database(_write(tmp_path, "shape.npz", arrays))
     arrays = _arrays(db)
     arrays["excitation"] = np.abs(arrays["excitation"])
-    with pytest.raises(ValueError, match="dtype.npz.*excitation has dtype float64"):
+    with pytest.raises(ValueError, match="dtype.npz.*excitation declares dtype float64 .*expected complex128"):
         load_database(_write(tmp_path, "dtype.npz", arrays))
 
 
@@ -122,7 +122,7 @@ def test_single_npy_and_bad_meta(db, tmp_path):
     p = tmp_path / "single.npz"
     with open(p, "wb") as fh:
         np.save(fh, np.zeros(3))
-    with pytest.raises(ValueError, match="single.npz.*not an npz"):
+    with pytest.raises(ValueError, match="single.npz.*not a valid npz archive"):
         load_database(p)
     arrays = _arrays(db)
     arrays["meta"] = np.array(["{not json"])
