@@ -77,7 +77,8 @@ def test_missing_key(db, tmp_path, key):
 def test_wrong_shape_and_dtype(db, tmp_path):
     arrays = _arrays(db)
     arrays["added_mass"] = arrays["added_mass"][:, :5, :5]
-    with pytest.raises(ValueError, match=r"shape.npz.*added_mass declares dtype float64 and shape \(46, 5, 5\); expected float64 of shape \(46, 6, 6\)"):
+    with pytest.raises(ValueError, match=r"shape.npz.*added_mass declares dtype float64 and shape \(46, 5, 5\); "
+                                         r"expected float64 of shape \(46, 6, 6\)"):
         load_database(_write(tmp_path, "shape.npz", arrays))
     arrays = _arrays(db)
     arrays["excitation"] = np.abs(arrays["excitation"])

@@ -38,11 +38,13 @@ def test_the_shipped_database_is_admissible(db, tmp_path):
 
 
 @pytest.mark.parametrize("field,index,value,needle", [
-    ("added_mass", (slice(None), 0, 0), -60.0, r"added_mass at omega = 0.2 rad/s: diagonal entry A11 = -60.0 must be > 0"),
+    ("added_mass", (slice(None), 0, 0), -60.0, r"added_mass at omega = 0.2 rad/s: diagonal entry A11 = -60.0 must "
+                                               r"be > 0"),
     ("added_mass_inf", (3, 3), -1.0, r"added_mass_inf: diagonal entry A44 = -1.0 must be > 0"),
     ("added_mass", (slice(None), 2, 2), 1e300, r"A33 = 1e\+300 exceeds the sanity limit 5200 "),
     ("added_mass_inf", (1, 3), 1e3, r"added_mass_inf is not positive definite"),
-    ("radiation_damping", (slice(None), 2, 2), -5.0, r"radiation_damping at omega = 0.2 rad/s is not positive semi-def"),
+    ("radiation_damping", (slice(None), 2, 2), -5.0, r"radiation_damping at omega = 0.2 rad/s is not "
+                                                     r"positive semi-def"),
     ("restoring", (2, 2), -15361.0, r"restoring C33 = -15361.0 must be > 0"),
     ("restoring", (3, 3), 0.0, r"restoring C44 = 0.0 must be > 0"),
     ("restoring", (4, 4), 2e4, r"restoring C55 = 20000 differs from rho g V GM_L = 11061"),
