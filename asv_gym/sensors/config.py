@@ -18,8 +18,22 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 CEP_PER_SIGMA = math.sqrt(2.0 * math.log(2.0))  # median of a Rayleigh(sigma) radius / sigma
 MAX_LATENCY_S = 2.0  # ring-buffer depth bound: latencies up to 2 s
+# upper bounds of the other fields: far beyond any real device, below where the noise models
+# overflow or a sample rate no longer fits a control step's bookkeeping
+MAX_RATE_HZ = 10_000.0
+MAX_FIELD: dict[str, float] = {
+    "gps_cep_m": 1000.0,  # 400x a NEO-7's 2.5 m: a receiver without a fix
+    "gps_correlation_time_s": 1e5,  # longer than any episode: a constant offset
+    "gps_velocity_noise_m_s": 10.0,
+    "compass_noise_rad": math.pi,
+    "gyro_noise_density_rad_s_sqrt_hz": 1.0,
+    "gyro_bias_rad_s": 1.0,  # 57 deg/s, beyond the MPU-6050's uncalibrated +/-20 deg/s
+    "gyro_bias_random_walk_rad_s_sqrt_s": 1.0,
+}
 
 
 @dataclass(frozen=True)
@@ -84,13 +98,15 @@ class SensorConfig:
             if f.name == "perfect":
                 continue
             v = getattr(self, f.name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise TypeError(f"SensorConfig.{f.name} = {v!r} must be a real number")
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise TypeError(f"SensorConfig.{f.name} = {v!r} must be a real number, not {type(v).__name__}")
+            v = float(v)
+            object.__setattr__(self, f.name, v)  # numpy scalars are stored as Python floats
             if not math.isfinite(v):
                 raise ValueError(f"SensorConfig.{f.name} = {v!r} must be finite")
-            if f.name.endswith("_rate_hz") or f.name == "gps_correlation_time_s":
-                if not v > 0:
-                    raise ValueError(f"SensorConfig.{f.name} = {v!r} must be > 0 (valid range (0, inf))")
+            if f.name.endswith("_rate_hz"):
+                if not 0 < v <= MAX_RATE_HZ:
+                    raise ValueError(f"SensorConfig.{f.name} = {v!r} Hz must be in (0, {MAX_RATE_HZ:g}]")
             elif f.name.endswith("_latency_s"):
                 if not 0 <= v <= MAX_LATENCY_S:
                     raise ValueError(f"SensorConfig.{f.name} = {v!r} s must be in [0, {MAX_LATENCY_S}]")
@@ -101,8 +117,11 @@ class SensorConfig:
                 if not abs(v) < math.radians(89.0):
                     raise ValueError(f"SensorConfig.magnetic_inclination_rad = {v!r} must be in "
                                      f"(-{math.radians(89.0):.4f}, {math.radians(89.0):.4f}) rad (|I| < 89 deg)")
-            elif v < 0:
-                raise ValueError(f"SensorConfig.{f.name} = {v!r} must be >= 0 (valid range [0, inf))")
+            elif f.name == "gps_correlation_time_s":
+                if not 0 < v <= MAX_FIELD[f.name]:
+                    raise ValueError(f"SensorConfig.{f.name} = {v!r} must be in (0, {MAX_FIELD[f.name]:g}]")
+            elif not 0 <= v <= MAX_FIELD[f.name]:
+                raise ValueError(f"SensorConfig.{f.name} = {v!r} must be in [0, {MAX_FIELD[f.name]:g}]")
 
     @property
     def gps_sigma_m(self) -> float:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -26,15 +27,15 @@ def test_presets_and_datasheet_values():
 
 
 @pytest.mark.parametrize("field, value, match", [
-    ("gps_cep_m", -1.0, r"gps_cep_m = -1.0 must be >= 0"),
-    ("compass_noise_rad", -0.1, r"compass_noise_rad .* >= 0"),
-    ("gyro_noise_density_rad_s_sqrt_hz", -1e-5, r"gyro_noise_density_rad_s_sqrt_hz .* >= 0"),
+    ("gps_cep_m", -1.0, r"gps_cep_m = -1.0 must be in \[0, 1000\]"),
+    ("compass_noise_rad", -0.1, r"compass_noise_rad .* must be in \[0, 3.14"),
+    ("gyro_noise_density_rad_s_sqrt_hz", -1e-5, r"gyro_noise_density_rad_s_sqrt_hz .* must be in \[0, 1\]"),
     ("gyro_bias_rad_s", math.nan, r"gyro_bias_rad_s = nan must be finite"),
     ("gps_velocity_noise_m_s", math.inf, r"gps_velocity_noise_m_s = inf must be finite"),
-    ("gps_rate_hz", 0.0, r"gps_rate_hz = 0.0 must be > 0"),
-    ("compass_rate_hz", -5.0, r"compass_rate_hz .* > 0"),
+    ("gps_rate_hz", 0.0, r"gps_rate_hz = 0.0 Hz must be in \(0, 10000\]"),
+    ("compass_rate_hz", -5.0, r"compass_rate_hz .* must be in \(0, 10000\]"),
     ("gyro_rate_hz", math.inf, r"gyro_rate_hz = inf must be finite"),
-    ("gps_correlation_time_s", 0.0, r"gps_correlation_time_s .* > 0"),
+    ("gps_correlation_time_s", 0.0, r"gps_correlation_time_s .* must be in \(0, 100000\]"),
     ("gps_latency_s", 2.5, r"gps_latency_s = 2.5 s must be in \[0, 2.0\]"),
     ("compass_latency_s", -0.1, r"compass_latency_s .* \[0, 2.0\]"),
     ("gps_white_fraction", 1.5, r"gps_white_fraction = 1.5 must be in \[0, 1\]"),
@@ -74,3 +75,23 @@ def test_bad_types_and_names():
         f.reset(0, np.full(12, np.nan))
     with pytest.raises(ValueError, match=r"\(12,\)"):
         f.reset(0, np.zeros(6))
+
+
+@pytest.mark.parametrize("name", [f.name for f in dataclasses.fields(SensorConfig) if f.name != "perfect"])
+def test_every_field_has_a_finite_upper_bound_named_in_the_error(name):
+    """Before: SensorConfig(gps_cep_m=1e200) and the other noise fields overflowed in the models."""
+    with pytest.raises(ValueError, match=rf"SensorConfig.{name} = 1e\+200 .*must be in [\[(].*, [0-9.]+[\])]"):
+        SensorConfig(**{name: 1e200})
+
+
+@pytest.mark.parametrize("value", [np.float32(2.5), np.float64(2.5), np.int64(2)])
+def test_numpy_scalars_are_accepted_and_stored_as_floats(value):
+    cfg = SensorConfig(gps_cep_m=value)
+    assert type(cfg.gps_cep_m) is float and cfg.gps_cep_m == float(value)
+
+
+def test_numpy_arrays_and_bools_are_refused():
+    with pytest.raises(TypeError, match="gps_cep_m .* must be a real number, not ndarray"):
+        SensorConfig(gps_cep_m=np.array([2.5]))
+    with pytest.raises(TypeError, match="must be a real number, not bool"):
+        SensorConfig(gps_cep_m=np.bool_(True))
