@@ -23,5 +23,9 @@ if ENV_ID not in registry:
              # spec would cut episode_s=240 or control_dt=0.05 at 1200 steps
              max_episode_steps=None)
 
+from .tasks import register_task_envs  # noqa: E402  (after ENV_ID: the task ids build on it)
+
+register_task_envs()  # asv_gym/Paper-v1 ... asv_gym/Hover-v1
+
 __all__ = ["ASVTrackingEnv", "ASVTrackingVectorEnv", "KayakParams", "RewardWeights", "decode_observation",
            "OBS_NAMES", "SEA_STATE_NAMES", "TRAJECTORY_NAMES", "get_sea_state", "ENV_ID"]

@@ -38,6 +38,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+import gymnasium as gym
+from gymnasium.vector import VectorWrapper
+
 STEADY_STATE_AFTER_S = 30.0
 ERRORS = ("true", "control")  # which error a task's headline metric uses
 
@@ -131,4 +134,88 @@ def get_task(name: str) -> Task:
     return TASKS[name]
 
 
-__all__ = ["Task", "TASKS", "TASK_NAMES", "get_task", "STEADY_STATE_AFTER_S", "ERRORS"]
+# ---------------------------------------------------------------------------- tasks as env ids
+ENV_VERSION = 1  # the dynamics of ASVTracking-v1: a task id carries the env's version
+NAMESPACE = "asv_gym"
+
+
+def task_env_id(name: str) -> str:
+    """``"realistic"`` -> ``"asv_gym/Realistic-v1"``, ``"paper_platform"`` -> ``"asv_gym/PaperPlatform-v1"``."""
+    return f"{NAMESPACE}/{''.join(w.capitalize() for w in get_task(name).name.split('_'))}-v{ENV_VERSION}"
+
+
+def task_make_kwargs(name: str, **overrides: Any) -> dict[str, Any]:
+    """The env kwargs of the whole task: every sea state and trajectory, drawn per episode as the
+    task's training mix, the task's episode length and its env kwargs; ``overrides`` win."""
+    task = get_task(name)
+    kw: dict[str, Any] = {"sea_state": list(task.sea_states), "trajectory": list(task.trajectories),
+                          "episode_s": task.episode_s, **task.kwargs()}
+    kw.update(overrides)
+    return kw
+
+
+def _merged(defaults: dict[str, Any], options: Any) -> Any:
+    """The task's reset options under the caller's own (a non-dict is left to the env's check)."""
+    if options is not None and not isinstance(options, dict):
+        return options
+    return {**defaults, **(options or {})}
+
+
+class TaskResetOptions(gym.Wrapper):
+    """Applies a task's reset options (``paper``: the sec. V.A start) at every reset."""
+
+    def __init__(self, env: gym.Env, defaults: dict[str, Any]) -> None:
+        super().__init__(env)
+        self.defaults = dict(defaults)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        return self.env.reset(seed=seed, options=_merged(self.defaults, options))
+
+
+class TaskResetOptionsVector(VectorWrapper):
+    """``TaskResetOptions`` for the native vector env."""
+
+    def __init__(self, env: Any, defaults: dict[str, Any]) -> None:
+        super().__init__(env)
+        self.defaults = dict(defaults)
+
+    def reset(self, *, seed: Any = None, options: dict | None = None):
+        return self.env.reset(seed=seed, options=_merged(self.defaults, options))
+
+
+def make_task_env(task: str, **overrides: Any) -> gym.Env:
+    """Entry point of the task env ids (``gym.make("asv_gym/Line-v1")``): an ``ASVTrackingEnv``
+    built from ``task_make_kwargs``; a task with reset options (``paper``) applies them at every
+    reset, under the options a caller passes."""
+    from .envs import ASVTrackingEnv
+
+    env = ASVTrackingEnv(**task_make_kwargs(task, **overrides))
+    options = dict(get_task(task).reset_options)
+    return TaskResetOptions(env, options) if options else env
+
+
+def make_task_vector_env(task: str, num_envs: int = 1, **overrides: Any) -> Any:
+    """Vector entry point of the task env ids (``gym.make_vec("asv_gym/Line-v1", num_envs=16)``):
+    the native ``ASVTrackingVectorEnv`` with the task's kwargs and reset options."""
+    from .envs import ASVTrackingVectorEnv
+
+    env = ASVTrackingVectorEnv(num_envs=num_envs, **task_make_kwargs(task, **overrides))
+    options = dict(get_task(task).reset_options)
+    return TaskResetOptionsVector(env, options) if options else env
+
+
+def register_task_envs() -> None:
+    """Register ``asv_gym/<Task>-v1`` for every task (``import asv_gym`` calls it)."""
+    from gymnasium.envs.registration import register, registry
+
+    for name in TASK_NAMES:
+        env_id = task_env_id(name)
+        if env_id not in registry:
+            # the env truncates itself at the task's episode length (no TimeLimit: see asv_gym/__init__.py)
+            register(id=env_id, entry_point="asv_gym.tasks:make_task_env",
+                     vector_entry_point="asv_gym.tasks:make_task_vector_env", kwargs={"task": name},
+                     max_episode_steps=None)
+
+
+__all__ = ["Task", "TASKS", "TASK_NAMES", "get_task", "STEADY_STATE_AFTER_S", "ERRORS", "ENV_VERSION",
+           "task_env_id", "task_make_kwargs", "make_task_env", "make_task_vector_env", "register_task_envs"]
