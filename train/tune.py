@@ -144,9 +144,21 @@ def check_space_configs(base: dict[str, Any], space: dict[str, dict[str, Any]]) 
 
 
 # ---------------------------------------------------------------------- storage and study
+def redact_url(url: str) -> str:
+    """``url`` with the password of its user-info part replaced by ``***`` (never echo a secret)."""
+    import re
+
+    return re.sub(r"^([A-Za-z][A-Za-z0-9+.-]*://[^/@:]*):[^/@]*@", r"\1:***@", url)
+
+
 def make_storage(url: str) -> Any:
-    """Optuna RDB storage for a SQLAlchemy URL; bad or unreachable URLs -> TuneError."""
+    """Optuna RDB storage for a SQLAlchemy URL; bad or unreachable URLs -> TuneError (the URL's
+    password redacted in every message)."""
     import optuna
+
+    if not isinstance(url, str) or not url.strip():
+        raise TuneError(f"--storage {url!r}: empty; give a SQLAlchemy URL such as sqlite:///study.db, or leave "
+                        "--storage out for OUT/study.db")
 
     kwargs: dict[str, Any] = {}
     if url.startswith("sqlite"):
@@ -154,7 +166,11 @@ def make_storage(url: str) -> Any:
     try:
         return optuna.storages.RDBStorage(url, **kwargs)
     except Exception as e:  # sqlalchemy ArgumentError / OperationalError, a missing DB driver, ...
-        raise TuneError(f"--storage {url!r}: {type(e).__name__}: {str(e).splitlines()[0]}") from None
+        first = (str(e).splitlines() or [""])[0]
+        secret = url.split("://", 1)[-1].split("@", 1)[0].partition(":")[2] if "@" in url else ""
+        if secret:
+            first = first.replace(secret, "***")
+        raise TuneError(f"--storage {redact_url(url)!r}: {type(e).__name__}: {first}") from None
 
 
 def _sampler_pruner(seed: int | None, n_startup: int, n_warmup: int) -> tuple[Any, Any]:
@@ -350,7 +366,7 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(args.out) if args.out else Path("runs") / f"tune_{study_name}"
         if out.exists() and not out.is_dir():
             raise TuneError(f"--out {out} exists and is not a folder")
-        if args.storage:
+        if args.storage is not None:
             storage_url = args.storage
             storage = make_storage(storage_url)  # checked before anything is written
             out.mkdir(parents=True, exist_ok=True)
@@ -363,12 +379,12 @@ def main(argv: list[str] | None = None) -> int:
         study = optuna.create_study(storage=storage, study_name=study_name, direction="minimize", sampler=sampler,
                                     pruner=pruner, load_if_exists=True)
         if study.direction != optuna.study.StudyDirection.MINIMIZE:
-            raise TuneError(f"study {study_name!r} in {storage_url} maximises; this objective is minimised")
+            raise TuneError(f"study {study_name!r} in {redact_url(storage_url)} maximises; this objective is minimised")
     except (C.ConfigError, TuneError) as e:
         parser.error(str(e))
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     before = _finished(study)
-    print(f"[tune] study {study_name!r} in {storage_url}: {before} finished trials, target {args.trials}")
+    print(f"[tune] study {study_name!r} in {redact_url(storage_url)}: {before} finished trials, target {args.trials}")
     t0 = time.perf_counter()
     call = (storage_url, study_name, args.trials, base, space, str(out.resolve()))
     if args.workers == 1:

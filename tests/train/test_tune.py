@@ -91,6 +91,31 @@ def test_bad_storage_exits_2_and_writes_nothing(tmp_path: Path, capsys: pytest.C
     assert not (tmp_path / "o").exists() and not (tmp_path / "missing").exists()
 
 
+@pytest.mark.parametrize("url", ["postgresql://user:S3cretPASS@127.0.0.1:1/optuna",
+                                 "sqlite+pysqlite://admin:S3cretPASS@/nonexistent/dir/x.db"])
+def test_storage_errors_never_echo_the_password(tmp_path: Path, capsys: pytest.CaptureFixture[str], url: str) -> None:
+    with pytest.raises(SystemExit) as e:
+        T.main([*TUNE_FLAGS, "--trials", "1", "--storage", url, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "--storage" in err and ":***@" in err
+    assert "S3cretPASS" not in err
+
+
+def test_empty_storage_is_refused_not_replaced_by_the_default(tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    for url in ("", "  "):
+        with pytest.raises(SystemExit) as e:
+            T.main([*TUNE_FLAGS, "--trials", "1", "--storage", url, "--out", str(tmp_path / "o")])
+        assert e.value.code == 2 and "empty" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_redact_url_hides_only_the_password() -> None:
+    assert T.redact_url("postgresql://u:p@h:5432/d") == "postgresql://u:***@h:5432/d"
+    assert T.redact_url("sqlite:////abs/path/study.db") == "sqlite:////abs/path/study.db"
+    assert T.redact_url("mysql://u@h/d") == "mysql://u@h/d"
+
+
 @pytest.mark.parametrize("space, message", [
     ({"gamma": {"type": "float", "low": 0.99, "high": 0.9}}, "low <= high"),
     ({"ent_coef": {"type": "float", "low": 0.0, "high": 0.1, "log": True}}, "log scale"),
