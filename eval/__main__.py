@@ -43,6 +43,7 @@ DEFAULT_POLICIES = ("lyapunov", "los_pid", "ppo", "ppo_direct", "sac")
 DEFAULT_SEA_STATES = ("0", "1", "2", "3", "4", "5", "paper", "paper_consistent")
 DEFAULT_TRAJECTORIES = ("line",)
 DEFAULT_OUT = "reports/latest"
+MAX_EPISODES = 10_000  # per (policy, sea state, trajectory): the traces of one vector env stay in memory
 
 
 class UsageError(ValueError):
@@ -299,9 +300,13 @@ def plan_runs(args: argparse.Namespace) -> list[dict[str, Any]]:
     """The evaluations to run: one per task, or one from --sea-states / --trajectories."""
     from .evaluate import seeds_of
 
+    if args.seed is not None and args.seed < 0:
+        split = "validation" if args.validation else "test"
+        raise UsageError(f"--seed {args.seed} must be >= 0 (an offset into the {split} seeds; a negative one "
+                         "would reach the seeds training used)")
     for flag, v in (("--episodes", args.episodes), ("--episode-s", args.episode_s)):
-        if v is not None and flag == "--episodes" and v < 1:
-            raise UsageError(f"--episodes {v} must be >= 1")
+        if v is not None and flag == "--episodes" and not 1 <= v <= MAX_EPISODES:
+            raise UsageError(f"--episodes {v} must be in [1, {MAX_EPISODES}]")
         if v is not None and flag == "--episode-s" and not (1.0 <= v <= 3600.0):
             raise UsageError(f"--episode-s {v} must be in [1, 3600]")
     runs = []

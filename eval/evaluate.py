@@ -192,6 +192,9 @@ def seeds_of(split: str, n: int, offset: int = 0) -> list[int]:
     """The ``n`` episode seeds of ``split`` from ``offset`` (``asv_gym.seeds``; range-checked).
     Validation seeds start at ``SELECTION_OFFSET``: the training-time EvalCallback's seeds
     (``validation_seed(0 .. eval_envs)``) picked the runs' checkpoints and are not reused."""
+    if isinstance(offset, bool) or not isinstance(offset, int) or offset < 0:
+        raise ValueError(f"seed offset {offset!r} must be an integer >= 0 (negative offsets reach the seeds of "
+                         "training and of the training-time validation)")
     if split == "test":
         return test_seeds(n, offset)
     from asv_gym.seeds import validation_seed

@@ -183,3 +183,26 @@ def test_eval_help_shows_every_default(monkeypatch: pytest.MonkeyPatch) -> None:
             assert "default" in fmt._get_help_string(action), action.option_strings
     monkeypatch.setattr(sys, "argv", ["/usr/bin/asv-eval"])
     assert M.build_parser().prog == "asv-eval"
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--validation", "--seed", "-10000"], "--seed -10000 must be >= 0 (an offset into the validation seeds"),
+    (["--seed", "-1"], "--seed -1 must be >= 0 (an offset into the test seeds"),
+    (["--episodes", "1000000000"], "--episodes 1000000000 must be in [1, 10000]"),
+])
+def test_seed_offsets_and_episode_counts_are_bounded_before_any_work(tmp_path: Path, capsys, args, needle) -> None:
+    """Before: --validation --seed -10000 ran on the training-time validation seeds, and
+    --episodes 10^9 ended in MemoryError."""
+    base = ["--policies", "lyapunov", "--sea-states", "3", "--episode-s", "5", "--no-progress"]
+    extra = [] if "--episodes" in args else ["--episodes", "2"]
+    assert run_main([*base, *extra, *args, "--out", str(tmp_path / "r")]) == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_seeds_of_refuses_negative_offsets() -> None:
+    from eval.evaluate import seeds_of
+
+    with pytest.raises(ValueError, match="seed offset -10000 must be an integer >= 0"):
+        seeds_of("validation", 2, -10000)
+    assert seeds_of("validation", 1, 0) == [500_010_000]

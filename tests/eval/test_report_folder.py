@@ -114,3 +114,4 @@ def test_a_report_is_replaced_by_the_next_run_and_a_user_file_stops_it(tmp_path:
     (out / "mine.txt").write_text("keep me")
     assert run_main(["--policies", "lyapunov", "--out", str(out), *SMALL_ARGS]) == 2
     assert (out / "mine.txt").read_text() == "keep me"
+
