@@ -15,6 +15,9 @@ theme:
   palette:
     primary: indigo
 
+extra_css:
+  - stylesheets/extra.css
+
 markdown_extensions:
   - admonition
   - attr_list
