@@ -279,3 +279,31 @@ def test_there_are_python_blocks_to_run():
     names = [p.values[0] for p in python_blocks()]
     assert any(n.startswith("README.md") for n in names)
     assert any(n.startswith("docs/") for n in names)
+
+
+# ------------------------------------------------------------------------------ moved numbers
+
+
+def _table_rows(section: str) -> dict[str, list[str]]:
+    rows = {}
+    for line in section.splitlines():
+        if line.startswith("|") and not line.startswith(("| policy", "|---")):
+            cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+            rows[cells[0]] = cells[1:]
+    return rows
+
+
+def test_the_readme_leaderboard_quotes_the_results_page():
+    """The README's leaderboard is the headline column of each task's table in docs/results.md."""
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    results = (DOCS / "results.md").read_text(encoding="utf-8")
+    board = readme.split("## Leaderboard", 1)[1].split("\n## ", 1)[0]
+    header = next(line for line in board.splitlines() if line.startswith("| policy"))
+    tasks = [cell.strip().strip("`") for cell in header.strip().strip("|").split("|")[1:]]
+    quoted = _table_rows(board)
+    assert tasks and quoted
+    for column, task in enumerate(tasks):
+        section = results.split(f"## `{task}`\n", 1)[1].split("\n## ", 1)[0]
+        measured = {policy: cells[0] for policy, cells in _table_rows(section).items()}
+        for policy, cells in quoted.items():
+            assert cells[column] == measured.get(policy, "-"), (task, policy)
