@@ -13,7 +13,7 @@ from collections import deque
 import numpy as np
 from PIL import Image, ImageDraw
 
-from .envs.core import I_ELEV, I_PSI, I_REFX, I_REFY, I_TRACK, I_X, I_Y, TrackingCore
+from .envs.core import TrackingCore
 from .trajectories import DS_M, R_PSI, R_X, R_Y
 
 SIZE = 400
@@ -33,13 +33,12 @@ class TopViewRenderer:
         self.record(core, i)
 
     def record(self, core: TrackingCore, i: int) -> None:
-        f = core.info[i]
-        self.wake.append((f[I_X], f[I_Y]))
-        self.elev.append(f[I_ELEV])
+        x, y, _ = core.info_field("position")[i]
+        self.wake.append((x, y))
+        self.elev.append(core.info_field("wave_elevation")[i])
 
     def draw(self, core: TrackingCore, i: int) -> np.ndarray:
-        f = core.info[i]
-        cx, cy = f[I_X], f[I_Y]
+        cx, cy, _ = core.info_field("position")[i]
         half = self.size / 2
 
         def px(north: float, east: float) -> tuple[float, float]:
@@ -55,12 +54,12 @@ class TopViewRenderer:
         pts = [px(core.ref[i, j, R_X], core.ref[i, j, R_Y]) for j in range(j0, j1, 4)]
         if len(pts) > 1:
             d.line(pts, fill=(170, 170, 170), width=2)
-        rx, ry = px(f[I_REFX], f[I_REFY])
+        rx, ry = px(*core.info_field("reference_position")[i])
         d.ellipse((rx - 4, ry - 4, rx + 4, ry + 4), outline=(255, 80, 80), width=2)
         if len(self.wake) > 1:
             d.line([px(a, b) for a, b in self.wake], fill=(235, 235, 255), width=1)
         # hull: 4.1 m x 0.71 m pointed outline
-        psi = f[I_PSI]
+        psi = core.info_field("euler")[i, 2]
         c, s = math.cos(psi), math.sin(psi)
         outline = [(2.05, 0.0), (0.8, 0.36), (-2.0, 0.3), (-2.0, -0.3), (0.8, -0.36)]
         hull = [px(cx + c * a - s * b, cy + s * a + c * b) for a, b in outline]
@@ -86,5 +85,6 @@ class TopViewRenderer:
             d.rectangle((10, y0 - h0 / 2 - 2, 10 + w, y0 + h0 / 2 + 2), outline=(120, 160, 200))
             d.line(list(zip(xs, y0 - e / amp * h0 / 2, strict=True)), fill=(120, 220, 255), width=1)
             d.text((14, y0 - h0 / 2), f"wave elevation +/-{amp:.2f} m", fill=(200, 230, 255))
-        d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {core.info[i, I_TRACK]:5.2f} m", fill=(255, 255, 255))
+        error = core.info_field("tracking_error")[i]
+        d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {error:5.2f} m", fill=(255, 255, 255))
         return np.asarray(img)

@@ -18,11 +18,11 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from asv_gym.envs.layout import SCALAR_INFO_KEYS
 from asv_gym.envs.vector import ASVTrackingVectorEnv
 
 # scalar per-step info copied into each sub-env's dict (cheap; arrays like position are left out)
-INFO_KEYS = ("tracking_error", "cross_track_error", "along_track_error", "heading_error", "rudder_angle",
-             "speed", "thrust_fraction", "time", "status")
+INFO_KEYS = SCALAR_INFO_KEYS
 
 
 class ASVSB3VecEnv(VecEnv):

@@ -1,6 +1,7 @@
 """Gymnasium envs around the physics in ``asv_gym.physics``."""
 
-from .core import ACTION_MODES, RewardWeights, TrackingConfig
+from .config import ACTION_MODES, TrackingConfig
+from .reward import RewardWeights
 from .tracking import ASVTrackingEnv
 from .vector import ASVTrackingVectorEnv
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 from typing import Any
 
@@ -9,9 +10,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..physics.params import KayakParams
-from ..physics.sea.spectra import DEFAULT_SPREADING_S
-from .core import RewardWeights, TrackingCore, make_config, validate_actions
+from .config import Argument, argument_table, make_config, signature_parameters
+from .core import TrackingCore, validate_actions
 
 
 class ASVTrackingEnv(gym.Env):
@@ -94,46 +94,39 @@ class ASVTrackingEnv(gym.Env):
     ## Arguments
 
     ``gym.make("asv_gym:ASVTracking-v1", sea_state=3, trajectory="line",
-    action_mode="rudder", control_dt=0.1, episode_s=120.0, render_mode=None)``
+    action_mode="rudder", control_dt=0.1, episode_s=120.0, render_mode=None)``; keyword
+    arguments only. The table is generated from ``asv_gym.envs.config.ARGUMENTS``:
 
-    * ``sea_state``: WMO code 0-6, ``"paper"`` (literal 0.8 m / 0.5 Hz) or
-      ``"paper_consistent"``; a list draws one per episode (domain randomisation). A code
-      may be an int (numpy ints too), an integral float (``3.0``) or its string (``"3"``);
-      all mean the same sea (``core.canonical_sea_state``). Numbers such as ``control_dt``
-      must be real numbers (a bool or a string is a ``TypeError``).
-    * ``trajectory``: ``line``, ``circle``, ``lawnmower``, ``figure8``, ``random``,
-      ``hover``, or a list of them.
-    * ``action_mode``: ``"rudder"`` or ``"rudder_thrust"``.
-    * ``control_dt`` (s), ``physics_dt`` (s, <= 0.05, RK4 sub-step), ``episode_s`` (s),
-      ``cruise_thrust`` (fraction, 0.5: 1.68 m/s), ``max_distance_m``, ``n_preview``,
-      ``preview_dt_s``, ``wave_direction_rad`` (None = random), ``params``
-      (``KayakParams``), ``reward`` (``RewardWeights``), ``reference_timing``
-      (``"hull"`` or ``"clock"``; None = by action mode, see Reference timing).
-    * ``wave_model``: ``"spectral"`` (default; a sum of ``n_wave_components`` harmonic
-      components, 32 by default, with cos-2s spreading of exponent ``wave_spreading_s``,
-      10 by default, None = long-crested) or ``"filter"`` (the paper's eq. 10).
-    * ``current_m_s`` (default 0) and ``wind_m_s`` (default 0): a speed or a ``(low, high)``
-      range drawn per episode; ``current_direction_rad`` (the direction the current flows
-      toward) and ``wind_direction_rad`` (the direction the wind comes from, meteorological),
-      None = drawn per episode. Both vary slowly (bounded Gauss-Markov current, gusts) and are
-      reported in the reset ``info["sea"]``. The current acts through the velocity relative to
+    {ARGUMENTS}
+
+    Notes:
+
+    * ``sea_state``: ``"paper"`` is the paper's literal 0.8 m / 0.5 Hz sea; a code may be an int
+      (numpy ints too), an integral float (``3.0``) or its string (``"3"``), all the same sea
+      (``config.canonical_sea_state``). Numbers such as ``control_dt`` must be real numbers (a
+      bool or a string is a ``TypeError``).
+    * ``wave_model="spectral"``: a sum of ``n_wave_components`` harmonic components with cos-2s
+      spreading of exponent ``wave_spreading_s`` (None = long-crested); ``"filter"``: eq. 10.
+    * ``current_m_s`` and ``wind_m_s``: both vary slowly (bounded Gauss-Markov current, gusts) and
+      are reported in the reset ``info["sea"]``. The current acts through the velocity relative to
       the water; the wind on the hull's windage (``physics/sea/current.py``, ``physics/sea/wind.py``).
-    * ``actuator_faults``: None or a dict with ``steering_offset_rad`` (+/-0.2), ``deadband_rad``
-      (0-0.1) and ``thrust_loss`` (0-0.9), each a value or a (low, high) range per episode.
-    * ``sensors``: ``"ideal"`` (default: the observation is built from the exact state),
-      ``"paper"`` (the paper's platform: u-blox NEO-7 GPS 2.5 m CEP, HMC5883L compass with its
-      tilt error, MPU-6050-class gyro), ``"rtk"`` or an ``asv_gym.sensors.SensorConfig``. With
-      sensors the observation (same layout) is built from a navigation filter's estimate (an
-      EKF fusing GPS, compass and gyro); ``info`` keeps the *true* errors and state and adds
-      ``gps_position``, ``compass_heading``, ``gyro_rate``, ``estimated_position`` and
-      ``estimated_heading``.
-    * ``conditions``: ``"ideal"`` or ``"paper_platform"`` (the paper's sensors, a 0.1-0.3 m/s
-      coastal current, and ``wind_m_s="sea"``: the wind of a fully developed sea of the drawn
-      Hs, blowing the way the waves travel); it sets those of ``sensors``, ``current_m_s`` and
-      ``wind_m_s`` left at their defaults.
-    * ``observation_memory``: None (default) or ``"integral"``: a 26th observation entry, the
-      leaky integral of the cross-track error (``asv_gym.observation``).
-    * ``render_mode``: None or ``"rgb_array"`` (top view with wake, heading and wave insets).
+      ``wind_m_s="sea"``: the wind of a fully developed sea of the drawn Hs, blowing the way the
+      waves travel.
+    * ``sensors``: ``"paper"`` is the paper's platform (u-blox NEO-7 GPS 2.5 m CEP, HMC5883L compass
+      with its tilt error, MPU-6050-class gyro). With sensors the observation (same layout) is built
+      from a navigation filter's estimate (an EKF fusing GPS, compass and gyro); ``info`` keeps the
+      *true* errors and state and adds ``gps_position``, ``compass_heading``, ``gyro_rate``,
+      ``estimated_position`` and ``estimated_heading``.
+    * ``conditions="paper_platform"``: the paper's sensors, a 0.1-0.3 m/s coastal current and
+      ``wind_m_s="sea"``, for those of the three left at their defaults.
+    * ``observation_memory="integral"``: a 26th observation entry (``asv_gym.observation``).
+
+    ## Info
+
+    ``step`` and ``reset`` return ``asv_gym.envs.layout.INFO_KEYS`` (floats; ``position``,
+    ``euler`` and ``reference_position`` arrays; ``status`` an int). ``reward_precision``,
+    ``reward_distance``, ``reward_effort`` and ``reward_rate`` are the reward's terms (penalties
+    negative), as gymnasium's MuJoCo v5 envs report them: their sum is the reward.
 
     Named benchmark tasks (frozen kwargs + evaluation protocol) are in ``asv_gym.tasks``.
 
@@ -159,23 +152,8 @@ class ASVTrackingEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, sea_state: Any = 3, trajectory: Any = "line", action_mode: str = "rudder",
-                 control_dt: float = 0.1, physics_dt: float = 0.05, episode_s: float = 120.0,
-                 cruise_thrust: float = 0.5, max_distance_m: float = 50.0, n_preview: int = 5,
-                 preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
-                 params: KayakParams | None = None, reward: RewardWeights | None = None,
-                 reference_timing: str | None = None, wave_model: str = "spectral",
-                 n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
-                 current_m_s: Any = 0.0, current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
-                 wind_direction_rad: float | None = None, actuator_faults: dict | None = None,
-                 sensors: Any = "ideal", conditions: str | None = None, observation_memory: str | None = None,
-                 render_mode: str | None = None) -> None:
-        self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
-                                  cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
-                                  params, reward, reference_timing, wave_model, n_wave_components,
-                                  wave_spreading_s, current_m_s, current_direction_rad, wind_m_s,
-                                  wind_direction_rad, actuator_faults, sensors, conditions,
-                                  observation_memory)
+    def __init__(self, *, render_mode: str | None = None, **kwargs: Any) -> None:
+        self.config = make_config(**kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         self.render_mode = render_mode
@@ -241,3 +219,13 @@ class ASVTrackingEnv(gym.Env):
         return d
 
 
+
+
+# the env's own argument beside the schema's
+RENDER_MODE = Argument("render_mode", "str | None", None, "frame rendering", "None, 'rgb_array' (top view)")
+ASVTrackingEnv.__init__.__signature__ = inspect.Signature([
+    inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD), *signature_parameters(),
+    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None, annotation=RENDER_MODE.type)],
+    return_annotation="None")
+ASVTrackingEnv.__doc__ = ASVTrackingEnv.__doc__.replace(
+    "{ARGUMENTS}", argument_table((RENDER_MODE,)).replace("\n", "\n    "))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 import numpy as np
@@ -9,9 +10,10 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..physics.params import KayakParams
-from ..physics.sea.spectra import DEFAULT_SPREADING_S
-from .core import RewardWeights, TrackingCore, check_real, make_config, validate_actions
+from .config import ARGUMENTS, check_real, make_config, signature_parameters
+from .core import TrackingCore, validate_actions
+
+DEFAULTS = {a.name: a.default for a in ARGUMENTS}
 
 
 def _check_count(name: str, v: Any) -> int:
@@ -69,28 +71,19 @@ class ASVTrackingVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, sea_state: Any = 3, trajectory: Any = "line",
-                 action_mode: str = "rudder", control_dt: float = 0.1, physics_dt: float = 0.05,
-                 episode_s: float | None = None, cruise_thrust: float = 0.5, max_distance_m: float = 50.0,
-                 n_preview: int = 5, preview_dt_s: float = 2.0, wave_direction_rad: float | None = None,
-                 params: KayakParams | None = None, reward: RewardWeights | None = None,
-                 reference_timing: str | None = None, wave_model: str = "spectral",
-                 n_wave_components: int = 32, wave_spreading_s: float | None = DEFAULT_SPREADING_S,
-                 current_m_s: Any = 0.0, current_direction_rad: float | None = None, wind_m_s: Any = 0.0,
-                 wind_direction_rad: float | None = None, actuator_faults: dict | None = None,
-                 sensors: Any = "ideal", conditions: str | None = None, observation_memory: str | None = None,
-                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 max_episode_steps: int | None = None, render_mode: str | None = None) -> None:
+    def __init__(self, num_envs: int = 1, *, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 max_episode_steps: int | None = None, render_mode: str | None = None, **kwargs: Any) -> None:
         _check_count("num_envs", num_envs)
+        episode_s = kwargs.get("episode_s")
         if max_episode_steps is not None:
             _check_count("max_episode_steps", max_episode_steps)
-            limit_s = max_episode_steps * check_real("control_dt", control_dt)
+            limit_s = max_episode_steps * check_real("control_dt", kwargs.get("control_dt", DEFAULTS["control_dt"]))
             if episode_s is None:
                 episode_s = limit_s
             else:
                 episode_s = min(check_real("episode_s", episode_s), limit_s)
         elif episode_s is None:
-            episode_s = 120.0  # the single env's default
+            episode_s = DEFAULTS["episode_s"]  # the single env's default
         try:
             self.autoreset_mode = AutoresetMode(autoreset_mode)
         except ValueError:
@@ -98,16 +91,11 @@ class ASVTrackingVectorEnv(VectorEnv):
                              f"{', '.join(m.value for m in AutoresetMode)}") from None
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
-        self.config = make_config(sea_state, trajectory, action_mode, control_dt, physics_dt, episode_s,
-                                  cruise_thrust, max_distance_m, n_preview, preview_dt_s, wave_direction_rad,
-                                  params, reward, reference_timing, wave_model, n_wave_components,
-                                  wave_spreading_s, current_m_s, current_direction_rad, wind_m_s,
-                                  wind_direction_rad, actuator_faults, sensors, conditions,
-                                  observation_memory)
+        self.config = make_config(**{**kwargs, "episode_s": episode_s})
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
-                         "render_fps": int(round(1.0 / control_dt))}
+                         "render_fps": int(round(1.0 / self.config.control_dt))}
         self.core = TrackingCore(self.num_envs, self.config)
         self.single_action_space = spaces.Box(-1.0, 1.0, (self.core.act_dim,), np.float32)
         self.single_observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
@@ -235,3 +223,14 @@ class ASVTrackingVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._renderers = None
+
+
+# num_envs, the schema's arguments (episode_s: None, the single env's unless max_episode_steps is shorter),
+# then the vector env's own
+_P = inspect.Parameter
+ASVTrackingVectorEnv.__init__.__signature__ = inspect.Signature([
+    _P("self", _P.POSITIONAL_OR_KEYWORD), _P("num_envs", _P.POSITIONAL_OR_KEYWORD, default=1, annotation="int"),
+    *signature_parameters({"episode_s": ("float | None", None)}),
+    _P("autoreset_mode", _P.KEYWORD_ONLY, default=AutoresetMode.NEXT_STEP, annotation="AutoresetMode | str"),
+    _P("max_episode_steps", _P.KEYWORD_ONLY, default=None, annotation="int | None"),
+    _P("render_mode", _P.KEYWORD_ONLY, default=None, annotation="str | None")], return_annotation="None")

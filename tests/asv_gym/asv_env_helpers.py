@@ -7,11 +7,11 @@ from typing import Any
 import numpy as np
 
 import asv_gym
-from asv_gym.envs.core import INFO_KEYS
+from asv_gym.envs.layout import INFO_KEYS
 
 # every per-step info key (the ones the single env returns from step and reset, minus the
 # reset-only "sea" / "trajectory")
-STEP_INFO_KEYS: tuple[str, ...] = (*INFO_KEYS, "position", "euler", "reference_position", "time", "status")
+STEP_INFO_KEYS: tuple[str, ...] = INFO_KEYS
 
 # domain-randomised, short, tight episodes: several autoresets (truncations every 20 steps,
 # some terminations at 6 m) in a few dozen steps

@@ -388,7 +388,7 @@ def test_hull_timing_absorbs_a_start_behind_or_ahead_of_the_origin(along, trajec
 def test_config_defaults_are_the_constructors():
     """``TrackingConfig``'s field defaults document the env's defaults: they equal what the
     constructor resolves with no arguments (sea 3, line, rudder, 0.1 / 0.05 s, 120 s, cruise 0.5, ...)."""
-    from asv_gym.envs.core import TrackingConfig, make_config
+    from asv_gym.envs.config import TrackingConfig, make_config
 
     assert TrackingConfig() == make_config()
     c = TrackingConfig()

@@ -303,7 +303,7 @@ def test_vector_env_counts_reject_bools():
     ("control_dt", 1e-3, 1.0), ("episode_s", 1.0, 3600.0), ("cruise_thrust", 0.05, 1.0),
     ("max_distance_m", 1.0, 1e3), ("preview_dt_s", 0.1, 30.0)])
 def test_numeric_arguments_accept_their_closed_range_and_name_it_outside(name, lo, hi):
-    from asv_gym.envs.core import make_config
+    from asv_gym.envs.config import make_config
 
     for v in (lo, hi):
         assert getattr(make_config(**{name: v}), name) == v
@@ -314,7 +314,7 @@ def test_numeric_arguments_accept_their_closed_range_and_name_it_outside(name, l
 
 
 def test_wave_component_count_accepts_1_to_512():
-    from asv_gym.envs.core import make_config
+    from asv_gym.envs.config import make_config
 
     for n in (1, 512):
         assert make_config(n_wave_components=n).n_wave_components == n

@@ -116,8 +116,8 @@ def test_vector_env_runs_serial_when_numba_has_one_thread():
     """With one numba thread the parallel kernel is only overhead (failed before: N >= 256 always parallel)."""
     code = textwrap.dedent("""
         import asv_gym
-        from asv_gym.envs import core
-        print("KERNEL", asv_gym.ASVTrackingVectorEnv(512).core._step_kernel is core._env_step_parallel)
+        from asv_gym.envs import kernel
+        print("KERNEL", asv_gym.ASVTrackingVectorEnv(512).core._step_kernel is kernel._env_step_parallel)
     """)
     assert _lines(_python(code, NUMBA_NUM_THREADS="1"), "KERNEL") == ["False"]
     assert _lines(_python(code, NUMBA_NUM_THREADS="2"), "KERNEL") == ["True"]
