@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from asv_gym import ASVTrackingEnv
-from asv_gym.envs.core import RewardWeights
+from asv_gym import ASVTrackingEnv, ASVTrackingVectorEnv
+from asv_gym.envs.reward import RewardWeights, reward_terms
 
 AMAX = math.radians(35.0)  # KayakParams.max_steering_angle_rad
 STEP_MAX = math.radians(60.0) * 0.1  # max_steering_rate_rad_s * control_dt: largest rudder change per step
@@ -125,3 +125,64 @@ def test_reward_weights_reject_each_bad_value_by_name_and_range(field, value, me
     with pytest.raises(ValueError, match=message):
         RewardWeights(**{field: value})
     RewardWeights(**{field: 0.0 if field != "scale_m" else 1e-9})  # the closed end (or just above 0) is fine
+
+
+# ---------------------------------------------------------------- the per-term breakdown in info
+TERM_KEYS = ("reward_precision", "reward_distance", "reward_effort", "reward_rate")
+
+
+def _term_rollout(weights: RewardWeights, max_distance_m: float = 50.0):
+    env = ASVTrackingEnv(sea_state=3, episode_s=10.0, reward=weights, max_distance_m=max_distance_m)
+    _, info = env.reset(seed=0)
+    steps = []
+    prev = info["rudder_angle"]
+    for a in ACTIONS:
+        _, r, _, _, info = env.step(np.array([a], np.float32))
+        steps.append((r, info, prev))
+        prev = info["rudder_angle"]
+    return steps
+
+
+def test_info_terms_sum_to_the_reward_bit_for_bit():
+    w = RewardWeights(precision=0.7, scale_m=0.3, distance=0.4, effort=0.03, rate=0.08)  # every term distinct
+    for r, info, _ in _term_rollout(w):
+        p, d, e, rt = (info[k] for k in TERM_KEYS)
+        assert all(type(info[k]) is float for k in TERM_KEYS)
+        assert r == p + d + e + rt  # summed left to right, the kernel's order: exactly equal
+        assert p > 0.0 and d > 0.0 and e <= 0.0 and rt <= 0.0
+
+
+def test_each_info_term_is_its_formula():
+    w = RewardWeights(precision=0.7, scale_m=0.3, distance=0.4, effort=0.03, rate=0.08)
+    steps = _term_rollout(w, max_distance_m=20.0)
+    for _, info, prev in steps:
+        e, alpha = info["tracking_error"], info["rudder_angle"]
+        expected = {"reward_precision": w.precision * math.exp(-e / w.scale_m),
+                    "reward_distance": w.distance * (1.0 - min(e, 20.0) / 20.0),
+                    "reward_effort": -w.effort * (alpha / AMAX) ** 2,
+                    "reward_rate": -w.rate * ((alpha - prev) / STEP_MAX) ** 2}
+        for k, v in expected.items():
+            assert info[k] == pytest.approx(v, rel=1e-13, abs=1e-16), k
+    # the rollout exercises both penalties, at their saturation too
+    assert min(info["reward_rate"] for _, info, _ in steps) == pytest.approx(-w.rate)
+    assert min(info["reward_effort"] for _, info, _ in steps) == pytest.approx(-w.effort)
+
+
+def test_reward_terms_by_hand():
+    # e = 0.3 m, alpha = amax / 2 after amax / 4: rate = (amax / 4) / step
+    amax, step = 0.6, 0.1
+    t = reward_terms(0.3, amax / 2, amax / 4, amax, step, 50.0, 0.5, 0.5, 0.5, 0.02, 0.05)
+    assert t == pytest.approx((0.5 * math.exp(-0.6), 0.5 * (1.0 - 0.3 / 50.0), -0.02 * 0.25,
+                               -0.05 * (0.15 / 0.1) ** 2), rel=1e-15)
+    # beyond max_distance the distance term is 0, never negative
+    assert reward_terms(80.0, 0.0, 0.0, amax, step, 50.0, 0.5, 0.5, 0.5, 0.02, 0.05)[1] == 0.0
+
+
+def test_vector_env_reports_the_terms_per_sub_env():
+    venv = ASVTrackingVectorEnv(3, sea_state=3, episode_s=10.0)
+    venv.reset(seed=4)
+    for a in ACTIONS:
+        _, r, _, _, info = venv.step(np.full((3, 1), a, np.float32))
+        total = info["reward_precision"] + info["reward_distance"] + info["reward_effort"] + info["reward_rate"]
+        np.testing.assert_array_equal(r, total)
+        assert all(info[f"_{k}"].all() for k in TERM_KEYS)
