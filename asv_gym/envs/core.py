@@ -43,7 +43,7 @@ from .config import (
     make_config,
 )
 from .episode import EpisodeSampler
-from .layout import CONSTS, ENV, ENV_COLUMNS, INFO, INFO_KEYS
+from .layout import CONSTS, ENV, ENV_COLUMNS, INFO, INFO_KEYS, row_info
 from .reward import RewardWeights
 
 # per-vehicle reset values beside the sea's own (``SeaRealisation.info``), as the reset info["sea"] reports them
@@ -246,9 +246,7 @@ class TrackingCore:
         """Vehicle i's info (``layout.INFO_KEYS``: floats, ``status`` an int, arrays for the wider
         fields; with sensors the measurements and the estimate too)."""
         f = self.info[i].copy()
-        v = f.tolist()
-        out = {k: (v[lo] if kind is float else kind(v[lo])) if kind else f[lo:hi]
-               for k, lo, hi, kind in self._info_fields}
+        out = row_info(f, f.tolist())
         if self.measurements is not None:
             out.update(self._sensor_info(i))
         return out

@@ -72,6 +72,24 @@ INFO_KEYS: tuple[str, ...] = tuple(f.name for f in INFO.fields)
 SCALAR_INFO_KEYS: tuple[str, ...] = tuple(f.name for f in INFO.fields if f.width == 1)
 REWARD_INFO_KEYS: tuple[str, ...] = tuple(f"reward_{t}" for t in REWARD_TERMS)
 
+
+
+def _row_reader(info: Layout):
+    """``row_info(f, v)``: the info dict of one vehicle's info row ``f`` (a copy) and ``v = f.tolist()``,
+    written out field by field from the declaration as one dict display (the single env's hot path:
+    as fast as a hand-written one, a loop over the fields takes twice as long)."""
+    items = []
+    for fl in info.fields:
+        lo, hi = info.slices[fl.name]
+        value = f"f[{lo}:{hi}]" if fl.width > 1 else f"v[{lo}]" if fl.kind is float else f"{fl.kind.__name__}(v[{lo}])"
+        items.append(f"{fl.name!r}: {value}")
+    namespace: dict[str, Any] = {}
+    exec(f"def row_info(f, v):\n    return {{{', '.join(items)}}}\n", namespace)  # noqa: S102 (our own text)
+    return namespace["row_info"]
+
+
+row_info = _row_reader(INFO)
+
 ENV = Layout("E", (Field("ref_speed"), Field("time"), Field("prev_alpha"), Field("reward"), Field("arc"),
                    Field("info", N_INFO)), start=SIM_COLUMNS)
 ENV_COLUMNS = ENV.size
@@ -84,4 +102,4 @@ N_K = CONSTS.stop  # the observation bounds start here: low at N_K + k, high at 
 
 globals().update({**INFO.constants(), **ENV.constants(), **CONSTS.constants()})
 __all__ = ["Field", "Layout", "INFO", "ENV", "CONSTS", "N_INFO", "N_K", "ENV_COLUMNS", "INFO_KEYS",
-           "SCALAR_INFO_KEYS", "REWARD_INFO_KEYS", *INFO.constants(), *ENV.constants(), *CONSTS.constants()]
+           "SCALAR_INFO_KEYS", "REWARD_INFO_KEYS", "row_info", *INFO.constants(), *ENV.constants(), *CONSTS.constants()]
