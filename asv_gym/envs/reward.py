@@ -41,6 +41,8 @@ class RewardWeights:
                                  f"{'> 0' if name == 'scale_m' else '>= 0'}")
 
 
+# compiled into kernel.observe_vehicle: numba's disk cache of kernel.py does not see an edit here,
+# so delete asv_gym/envs/__pycache__/*.nb[ic] after changing it
 @njit(cache=True, error_model="numpy")
 def reward_terms(track: float, alpha: float, prev_alpha: float, alpha_max: float, rate_step: float,
                  max_distance: float, w_precision: float, scale_m: float, w_distance: float, w_effort: float,

@@ -47,7 +47,9 @@ def _seed_list(seed: Any, n: int) -> list[int | None]:
 
 
 class ASVTrackingVectorEnv(VectorEnv):
-    """Natively batched ``ASVTracking-v1`` (same arguments as ``ASVTrackingEnv``, plus below).
+    """Natively batched ``ASVTracking-v1``: ``num_envs`` (positional or keyword), then keyword
+    arguments only, those of ``ASVTrackingEnv`` (``config.ARGUMENTS``; ``episode_s`` defaults to
+    None: 120 s, or ``max_episode_steps`` steps where that is shorter) plus below.
 
     * ``num_envs``: number of vehicles.
     * ``autoreset_mode``: ``AutoresetMode.NEXT_STEP`` (default, what gymnasium's wrappers
