@@ -65,6 +65,7 @@ def _leading(v: Any) -> int | None:
 
 
 _LAYOUTS: dict[tuple[type, int], tuple[Any, frozenset[Path]]] = {}
+_MAX_LAYOUTS = 64
 
 
 def vehicle_paths(core: Any) -> frozenset[Path]:
@@ -86,6 +87,8 @@ def vehicle_paths(core: Any) -> frozenset[Path]:
     one, two = probes
     paths = frozenset(k for k, v in one.items() if k in two and _leading(v) == 1 and _leading(two[k]) == 2)
     _LAYOUTS[key] = (core.cfg, paths)  # the config is kept alive, so its id is not reused
+    if len(_LAYOUTS) > _MAX_LAYOUTS:  # bounded: a planner per env would grow it forever
+        del _LAYOUTS[next(iter(_LAYOUTS))]
     return paths
 
 

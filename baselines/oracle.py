@@ -66,10 +66,16 @@ def _check(name: str, v: Any, lo: float, hi: float, integer: bool = False, open_
 
 @dataclass(frozen=True)
 class OracleConfig:
-    """MPPI settings (module docstring). Noise standard deviations are in action units ([-1, 1])."""
+    """MPPI settings (module docstring). Noise standard deviations are in action units ([-1, 1]).
 
-    samples: int = 64  # K
-    horizon: int = 20  # H, control steps (2 s at the default control_dt)
+    The horizon matters more than the sample count: on ``line`` in sea state 3 (2 episodes,
+    tracking-error RMS after 15 s) K = 32, 64, 128 gave the same RMS within 10 % at each H, while
+    H = 20 gave ~0.43 m, H = 40 ~0.13 m, and H = 10 (1 s, shorter than the hull's inverse response
+    to the rudder) lost the line. Hence K = 32, H = 40: the cost of K = 64, H = 20.
+    """
+
+    samples: int = 32  # K
+    horizon: int = 40  # H, control steps (4 s at the default control_dt)
     temperature: float = 0.02  # of the cost range
     noise_std: float = 0.25  # steering
     thrust_noise_std: float = 0.3  # rudder_thrust mode
