@@ -68,16 +68,23 @@ _LAYOUTS: dict[tuple[type, int], tuple[Any, frozenset[Path]]] = {}
 _MAX_LAYOUTS = 64
 
 
+def core_config(core: Any) -> Any:
+    """The config a core was built with (``TrackingCore(n, config)``)."""
+    cfg = getattr(core, "cfg", None)
+    return cfg if cfg is not None else core.config
+
+
 def vehicle_paths(core: Any) -> frozenset[Path]:
     """The paths of the per-vehicle arrays and lists of cores of ``core``'s class and config
     (probed once per config, see the module docstring)."""
-    key = (type(core), id(core.cfg))
+    cfg = core_config(core)
+    key = (type(core), id(cfg))
     hit = _LAYOUTS.get(key)
-    if hit is not None and hit[0] is core.cfg:
+    if hit is not None and hit[0] is cfg:
         return hit[1]
     probes = []
     for n in (1, 2):
-        p = type(core)(n, core.cfg)
+        p = type(core)(n, cfg)
         for i in range(n):
             p.reset_vehicle(i, np.random.default_rng(i))
         p.observe()
@@ -86,7 +93,7 @@ def vehicle_paths(core: Any) -> frozenset[Path]:
         probes.append(dict(iter_values(p)))
     one, two = probes
     paths = frozenset(k for k, v in one.items() if k in two and _leading(v) == 1 and _leading(two[k]) == 2)
-    _LAYOUTS[key] = (core.cfg, paths)  # the config is kept alive, so its id is not reused
+    _LAYOUTS[key] = (cfg, paths)  # the config is kept alive, so its id is not reused
     if len(_LAYOUTS) > _MAX_LAYOUTS:  # bounded: a planner per env would grow it forever
         del _LAYOUTS[next(iter(_LAYOUTS))]
     return paths
@@ -189,4 +196,4 @@ def vehicle_arrays(core: Any) -> dict[Path, Any]:
     return out
 
 
-__all__ = ["copy_vehicle", "vehicle_arrays", "vehicle_paths", "iter_values"]
+__all__ = ["copy_vehicle", "vehicle_arrays", "vehicle_paths", "iter_values", "core_config"]

@@ -140,7 +140,7 @@ class OraclePlanner(BasePolicy):
     def _planner_core(self) -> Any:
         n, k = self.core.n, self.cfg.samples
         if self._planner is None or self._planner.n != n * k:
-            cfg = dataclasses.replace(self.core.cfg, sensors=None)  # the planner scores the truth
+            cfg = dataclasses.replace(self.config, sensors=None)  # the planner scores the truth
             self._planner = type(self.core)(n * k, cfg)
         return self._planner
 
@@ -249,7 +249,7 @@ class MPPIPlanner(OraclePlanner):
     def _load(self, planner: Any) -> None:
         from asv_gym.physics import sample_sea
 
-        core, k, cfg = self.core, self.cfg.samples, self.core.cfg
+        core, k, cfg = self.core, self.cfg.samples, self.config
         est = None
         if core.estimate is not None:
             from asv_gym.sensors import estimated_state
