@@ -124,3 +124,27 @@ def test_predict_refuses_observations_of_another_env():
         pol.predict(obs[:1])
     act, state = pol.predict(obs)
     assert act.shape == (2, 1) and act.dtype == np.float32 and state is None
+
+
+@pytest.mark.parametrize("name", ["oracle", "mppi"])
+def test_the_oracle_planner_predicts_the_env_exactly_and_mppi_does_not(name):
+    """With sensors, current, wind and faults on: the oracle's (sensorless) planner vehicles,
+    loaded from the env, follow the env's true trajectory bit for bit under the same actions;
+    mppi's do not (another sea, the estimate as start)."""
+    env = _env(2, sea_state=4, sensors="paper", current_m_s=0.3, wind_m_s="sea", episode_s=5.0,
+               actuator_faults={"steering_offset_rad": 0.05, "thrust_loss": 0.2})
+    pol = baselines.make(name, env, samples=3, horizon=2)
+    _episode(env, pol, seed=2, steps=10)
+    planner = pol._planner_core()
+    pol._load(planner)
+    rng = np.random.default_rng(0)
+    same = []
+    for _ in range(20):
+        a = rng.uniform(-1, 1, (2, 1))
+        _, _, _, _, info = env.step(a)
+        planner.set_actions(np.repeat(a, 3, axis=0))
+        planner.advance()
+        mine = planner.batch_info()
+        same.append(all(np.array_equal(mine[key][3 * i + j], info[key][i]) for key in ("position", "tracking_error")
+                        for i in range(2) for j in range(3)))
+    assert all(same) if name == "oracle" else not any(same)
