@@ -203,12 +203,13 @@ class RaoComparison:
     bem: np.ndarray
     status: np.ndarray  # (n_omega, n_heading) simulator status at the end (0 = ok)
     max_yaw_deg: np.ndarray  # (n_omega, n_heading) largest |psi| in the fit window: the heading the fit saw
+    bem_peak: np.ndarray  # (n_omega, 6) largest |RAO_ref| over all the database's headings
 
     def significant(self, relative: float = 1e-2) -> np.ndarray:
-        """Cases where the BEM response of a DOF is above ``relative`` of that DOF's largest over the
-        headings at the same frequency: symmetry zeros (sway, roll, yaw in head and following seas,
-        nonzero only by the mesh's asymmetry) are left out."""
-        peak = np.abs(self.bem).max(axis=1, keepdims=True)
+        """Cases where the BEM response of a DOF is above ``relative`` of that DOF's largest over all
+        the database's headings at the same frequency: symmetry zeros (sway, roll, yaw in head and
+        following seas, nonzero only by the mesh's asymmetry) are left out."""
+        peak = self.bem_peak[:, None, :]
         return np.abs(self.bem) > relative * np.where(peak > 0, peak, np.inf)
 
     @property
@@ -242,8 +243,9 @@ def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.
             for d in range(6):
                 td[i, j, d] = fit_harmonic(t[win], eta[win, i, j, d], w, ph) / amplitude_m
     bem = np.stack([bem_rao(params, omegas, math.radians(h), roll_viscous) for h in headings], axis=1)
+    peak = np.max([np.abs(bem_rao(params, omegas, b, roll_viscous)) for b in params.hydro.heading_rad], axis=0)
     return RaoComparison(omegas, headings, float(amplitude_m), float(seconds), roll_viscous, td, bem, status,
-                         max_yaw)
+                         max_yaw, peak)
 
 
 def wave_slope_rad_m(omega_rad_s: float) -> float:
@@ -257,7 +259,7 @@ def markdown_table(cmp: RaoComparison) -> str:
     ref = "BEM + the model's viscous roll damping K_p" if cmp.roll_viscous else "BEM alone"
     lines = [f"Amplitude a = {cmp.amplitude_m:g} m, {cmp.seconds:g} s per run; reference: {ref}. "
              "Cells: |RAO_td| / |RAO_ref| (phase of td minus ref, deg); '-' where the reference response is "
-             "a symmetry zero (below 1 % of that DOF's largest over the headings at that w). "
+             "a symmetry zero (below 1 % of that DOF's largest over all headings at that w). "
              f"'yawed' marks a hull that turned by more than {YAW_FLAG_DEG:g} deg in the fit window (max |psi| given): "
              "its relative heading was no longer the nominal one."]
     for j, h in enumerate(cmp.headings_deg):

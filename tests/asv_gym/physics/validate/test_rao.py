@@ -1,0 +1,201 @@
+"""The RAO validation: the frequency-domain RAO against hand-solved cases and the long-wave limits,
+the harmonic fit against known signals, and today's measured agreement where it is good (long
+waves), plus the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from asv_gym.physics.params import GRAVITY_M_S2, KayakParams
+from asv_gym.physics.validate.__main__ import main
+from asv_gym.physics.validate.rao import (
+    bem_rao,
+    compare_rao,
+    drift_phase_rad,
+    fit_harmonic,
+    interpolate_in_frequency,
+    markdown_table,
+    response_amplitude_operator,
+    rigid_body_mass_matrix,
+    roll_viscous_damping_n_m_s,
+    whole_period_window,
+)
+
+P0 = KayakParams(drift_reflection_coefficient=0.0)
+
+
+def test_one_dof_heave_is_the_hand_solved_oscillator():
+    """Diagonal 6x6 with heave excitation only: RAO_3 = X3 / (C33 - w^2 (m + A33) + i w B33), complex
+    (the sign of i w B sets the phase: a lag behind the load below resonance)."""
+    w, m, a33, b33, c33, x3 = 3.0, 52.0, 250.0, 400.0, 15361.0, -12000.0 + 3000.0j
+    mass = np.diag([m, m, m, 3.2, 54.6, 54.6])
+    added = np.diag([1.0, 10.0, a33, 2.0, 200.0, 8.0])
+    damping = np.diag([0.0, 0.0, b33, 0.0, 0.0, 0.0])
+    restoring = np.diag([0.0, 0.0, c33, 222.0, 11068.0, 0.0])
+    x = np.zeros(6, dtype=complex)
+    x[2] = x3
+    rao = response_amplitude_operator(w, mass, added, damping, restoring, x)
+    expected = x3 / (c33 - w * w * (m + a33) + 1j * w * b33)
+    assert rao[2] == pytest.approx(expected, rel=1e-12)
+    assert np.all(rao[[0, 1, 3, 4, 5]] == 0)
+    # below resonance the response lags the load: arg(RAO / X) in (-90, 0) deg
+    assert -90.0 < math.degrees(np.angle(rao[2] / x3)) < 0.0
+
+
+def test_coupled_two_dof_is_cramers_rule_of_the_unsymmetric_impedance():
+    """Heave-pitch with unsymmetric couplings (A35 != A53, B35 != B53): the solve is of Z xi = X with
+    Z = -w^2 (M + A) + i w B + C as written, not its transpose (Cramer's rule by hand)."""
+    w = 2.0
+    mass = np.diag([1.0, 1.0, 50.0, 1.0, 60.0, 1.0])
+    added = np.zeros((6, 6))
+    added[2, 2], added[4, 4], added[2, 4], added[4, 2] = 300.0, 150.0, 20.0, -35.0
+    damping = np.zeros((6, 6))
+    damping[2, 2], damping[4, 4], damping[2, 4], damping[4, 2] = 100.0, 30.0, 15.0, -5.0
+    restoring = np.eye(6)
+    restoring[2, 2], restoring[4, 4], restoring[2, 4], restoring[4, 2] = 15000.0, 11000.0, -300.0, -320.0
+    x = np.zeros(6, dtype=complex)
+    x[2], x[4] = 9000.0 - 1000.0j, 2000.0j
+
+    def z(i, j):
+        return -w * w * (mass[i, j] + added[i, j]) + 1j * w * damping[i, j] + restoring[i, j]
+
+    det = z(2, 2) * z(4, 4) - z(2, 4) * z(4, 2)
+    rao = response_amplitude_operator(w, mass, added, damping, restoring, x)
+    assert rao[2] == pytest.approx((x[2] * z(4, 4) - z(2, 4) * x[4]) / det, rel=1e-12)
+    assert rao[4] == pytest.approx((z(2, 2) * x[4] - z(4, 2) * x[2]) / det, rel=1e-12)
+
+
+@pytest.mark.parametrize("beta_deg,pitch_sign", [(180.0, 1.0), (0.0, -1.0)])
+def test_long_waves_the_hull_follows_the_surface(beta_deg, pitch_sign):
+    """w -> 0 (the database's lowest frequency, 0.2 rad/s, wavelength 1540 m): heave RAO -> -1 (z
+    down: the hull rises with the crest) and pitch -> +i k in head seas, -i k in following seas (the
+    wave slope: zeta = a cos(w t + k x) in head seas, bow up where the surface rises ahead)."""
+    w = float(P0.hydro.omega_rad_s[0])
+    k = w * w / GRAVITY_M_S2
+    rao = bem_rao(P0, [w], math.radians(beta_deg))[0]
+    assert rao[2] == pytest.approx(-1.0, abs=0.01)
+    assert rao[4] / k == pytest.approx(pitch_sign * 1j, abs=0.02)
+
+
+def test_beam_sea_long_waves_sway_with_the_water_and_roll_with_the_slope():
+    """Beam seas toward starboard, 0.5 rad/s: sway -> -i (the orbital excursion a sin w t) and roll -> +i k."""
+    w = 0.5
+    rao = bem_rao(P0, [w], math.pi / 2)[0]
+    assert rao[1] == pytest.approx(-1j, abs=0.02)
+    assert rao[3] / (w * w / GRAVITY_M_S2) == pytest.approx(1j, abs=0.03)
+
+
+def test_bem_rao_at_a_grid_frequency_uses_that_row_of_the_database():
+    """At a grid frequency the RAO is the 6x6 solve with that row's A, B, X and M_RB + the roll
+    viscous damping, all couplings kept; without ``roll_viscous`` B44 is the BEM's alone."""
+    db = P0.hydro
+    j = int(np.argmin(np.abs(db.omega_rad_s - 4.5)))
+    w = float(db.omega_rad_s[j])
+    ib = int(np.argmin(np.abs(db.heading_rad - math.radians(135.0))))
+    b = db.radiation_damping[j].copy()
+    b[3, 3] += roll_viscous_damping_n_m_s(P0)
+    z = -w * w * (rigid_body_mass_matrix(P0) + db.added_mass[j]) + 1j * w * b + db.restoring
+    expected = np.linalg.solve(z, db.excitation[j, ib])
+    np.testing.assert_allclose(bem_rao(P0, [w], math.radians(135.0))[0], expected, rtol=1e-10)
+    z0 = z - 1j * w * roll_viscous_damping_n_m_s(P0) * np.diag([0, 0, 0, 1.0, 0, 0])
+    np.testing.assert_allclose(bem_rao(P0, [w], math.radians(135.0), roll_viscous=False)[0],
+                               np.linalg.solve(z0, db.excitation[j, ib]), rtol=1e-10)
+    # between grid points: linear interpolation of each coefficient
+    mid = 0.5 * (db.omega_rad_s[j] + db.omega_rad_s[j + 1])
+    np.testing.assert_allclose(interpolate_in_frequency(db.omega_rad_s, db.added_mass, mid),
+                               0.5 * (db.added_mass[j] + db.added_mass[j + 1]), rtol=1e-12)
+
+
+def test_fit_recovers_a_known_sinusoid_exactly():
+    """y = c0 + c1 t + Re(c e^{i w t}) (a trend, as a drifting hull's position has) is recovered to
+    rounding, also over a window that is not whole periods, and with a phase reference."""
+    w = 2.7
+    c = 0.31 * np.exp(1j * math.radians(-57.0))
+    t = np.arange(0.0, 40.0, 0.05)
+    y = 0.4 - 0.02 * t + (c * np.exp(1j * w * t)).real
+    assert fit_harmonic(t, y, w) == pytest.approx(c, abs=1e-12)
+    assert fit_harmonic(t[:333], y[:333], w) == pytest.approx(c, abs=1e-12)
+    ph = 0.3 - 0.01 * t
+    y2 = 0.4 + (c * np.exp(1j * (w * t + ph))).real
+    assert fit_harmonic(t, y2, w, ph) == pytest.approx(c, abs=1e-12)
+
+
+def test_whole_period_window_spans_whole_periods_at_the_end():
+    t = 0.05 * np.arange(1, 2401)
+    for w in (0.5, 1.0, 4.5, 10.0):
+        s = whole_period_window(t, w)
+        assert s.stop == t.size
+        span = (s.stop - s.start) * 0.05
+        n = span / (2 * math.pi / w)
+        assert abs(n - round(n)) * 2 * math.pi / w <= 0.025 + 1e-12  # within half a sample
+        assert span <= 0.5 * (t[-1] - t[0]) + 1e-9
+
+
+def test_drift_phase_refers_the_fit_to_the_origin():
+    """A hull drifting along the wave at 0.01 m/s: its response is in phase with the elevation at its
+    own position; referred back, the fit gives the amplitude at the origin's phase."""
+    w, mu = 3.0, math.radians(30.0)
+    k = w * w / GRAVITY_M_S2
+    t = np.arange(0.0, 60.0, 0.05)
+    x, y = 0.01 * t * math.cos(mu), 0.01 * t * math.sin(mu)
+    c = 0.8 - 0.2j
+    z = (c * np.exp(1j * (w * t - k * (x * math.cos(mu) + y * math.sin(mu))))).real
+    ph = drift_phase_rad(t, x, y, k, mu)
+    assert fit_harmonic(t, z, w, ph) == pytest.approx(c, abs=1e-10)
+
+
+@pytest.fixture(scope="module")
+def long_waves():
+    """Today's model at 1 rad/s (61.6 m waves) in head and beam seas, a = 0.05 m, 60 s."""
+    return compare_rao(P0, [1.0], [90.0, 180.0], 0.05, 60.0)
+
+
+def test_long_wave_time_domain_agrees_with_the_bem_rao(long_waves):
+    """Measured today (docs/validation.md): heave 0.96, pitch 1.02 (head), sway 1.00 (beam), phases
+    within 6 deg: within 10 % and 10 deg."""
+    r, d = long_waves.ratio, long_waves.phase_difference_deg
+    heave_h, pitch_h, heave_b, sway_b = r[0, 1, 2], r[0, 1, 4], r[0, 0, 2], r[0, 0, 1]
+    print(f"\n1 rad/s: heave head {heave_h:.3f}, pitch head {pitch_h:.3f}, heave beam {heave_b:.3f}, sway beam "
+          f"{sway_b:.3f}; phases {d[0, 1, 2]:+.1f} {d[0, 1, 4]:+.1f} {d[0, 0, 2]:+.1f} {d[0, 0, 1]:+.1f} deg")
+    assert np.all(long_waves.status == 0)
+    for ratio in (heave_h, pitch_h, heave_b, sway_b):
+        assert ratio == pytest.approx(1.0, abs=0.10)
+    for phase in (d[0, 1, 2], d[0, 1, 4], d[0, 0, 2], d[0, 0, 1]):
+        assert abs(phase) < 10.0
+    # the symmetry zeros are not compared: head-sea sway and roll, beam-sea surge and pitch
+    assert np.isnan(r[0, 1, 1]) and np.isnan(r[0, 1, 3]) and np.isnan(r[0, 0, 0]) and np.isnan(r[0, 0, 4])
+    table = markdown_table(long_waves)
+    assert "| 1 | - | 1.00 (" in table  # beam seas, surge a symmetry zero, sway 1.00
+
+
+def test_command_line_rejects_bad_values_with_exit_2(capsys):
+    for argv, text in ((["rao", "--omegas", "0.2"], "--omegas = '0.2' out of range: must be in [0.5, 10]"),
+                       (["rao", "--headings-deg", "90,400"], "--headings-deg = '400' out of range"),
+                       (["rao", "--amplitude-m", "nan"], "--amplitude-m = 'nan' out of range"),
+                       (["rao", "--seconds", "5"], "--seconds = '5' out of range: must be in [20, 1200]"),
+                       (["rao", "--omegas", "1,1"], "repeats a value"),
+                       (["rao", "--json", "out.txt"], "must end in .json"),
+                       (["yaw-walk", "--amplitudes-m", "x"], "--amplitudes-m must be a number, got 'x'")):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2
+        assert text in capsys.readouterr().err
+
+
+def test_command_line_writes_table_json_and_figure(tmp_path, capsys):
+    out, fig = tmp_path / "rao.json", tmp_path / "rao.png"
+    assert main(["rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20", "--json", str(out),
+                 "--figure", str(fig)]) == 0
+    text = capsys.readouterr().out
+    assert "**heading 180 deg**" in text and "| w (rad/s) | surge | sway | heave | roll | pitch | yaw | note |" in text
+    data = json.loads(out.read_text())
+    assert data["omegas_rad_s"] == [1.0] and data["headings_deg"] == [180.0]
+    assert len(data["ratio"][0][0]) == 6 and data["ratio"][0][0][1] is None  # head-sea sway: a symmetry zero
+    assert fig.stat().st_size > 1000 and fig.read_bytes()[:4] == b"\x89PNG"
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary left behind
+    assert main(["yaw-walk", "--amplitudes-m", "0.01", "--seconds", "20"]) == 0
+    assert "| 0.01 |" in capsys.readouterr().out
