@@ -60,6 +60,7 @@ nav:
       - Evaluation: evaluation.md
   - Model:
       - The physics model: model.md
+      - Validation against BEM: validation.md
       - Sources: sources.md
       - The paper: paper.md
   - Results:
