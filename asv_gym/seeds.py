@@ -12,7 +12,7 @@ from __future__ import annotations
 
 VALIDATION_SEED_START = 500_000_000
 # offset into the validation range for choosing between trained runs (``python -m eval --validation``,
-# ``python -m train.evaluate --split validation``): clear of the seeds the training-time EvalCallback
+# ``python -m train.check_policy --split validation``): clear of the seeds the training-time EvalCallback
 # uses (``validation_seed(0 .. eval_envs)``) to pick each run's best checkpoint
 SELECTION_OFFSET = 10_000
 TEST_SEED_START = 1_000_000_000

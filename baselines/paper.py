@@ -20,13 +20,13 @@ import argparse
 import json
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 import asv_gym
+from asv_gym.io import atomic_write, atomic_write_text
 from asv_gym.seeds import test_seed
 
 from . import BASELINE_NAMES, make
@@ -88,34 +88,8 @@ def paper_metrics(cross: np.ndarray, time: np.ndarray) -> dict[str, Any]:
             "pooled_frac_within_0p5": float(within.sum() / max(valid.sum(), 1))}
 
 
-def _umask_mode() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def _atomic_savefig(fig: Any, path: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".tmp_", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, format="png", dpi=120)
-        os.chmod(tmp, _umask_mode())  # mkstemp creates 0600
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
-def _atomic_write_text(text: str, path: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", prefix=".tmp_", suffix=".txt")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+def _savefig(fig: Any, path: str) -> None:
+    atomic_write(path, lambda p: fig.savefig(p, format="png", dpi=120), suffix=".png")
 
 
 def plot_fig5(res: dict[str, Any], path: str) -> None:
@@ -143,7 +117,7 @@ def plot_fig5(res: dict[str, Any], path: str) -> None:
     n = pos.shape[1]
     fig.suptitle(f"Paper scenario, sea {res['sea']!r}, {res['controller']} ({n} wave seeds; first bold)")
     fig.tight_layout()
-    _atomic_savefig(fig, path)
+    _savefig(fig, path)
     plt.close(fig)
 
 
@@ -164,7 +138,7 @@ def plot_fig6(res: dict[str, Any], path: str) -> None:
     ax.set_title(f"Histogram of error, sea {res['sea']!r}, {res['controller']}")
     ax.legend()
     fig.tight_layout()
-    _atomic_savefig(fig, path)
+    _savefig(fig, path)
     plt.close(fig)
 
 
@@ -213,7 +187,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         summary[str(sea)] = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in m.items()}
         summary[str(sea)]["seed"] = res["seed"]
     summary["controller"] = args.controller
-    _atomic_write_text(json.dumps(summary, indent=1, default=str), os.path.join(args.out, "summary.json"))
+    atomic_write_text(os.path.join(args.out, "summary.json"), json.dumps(summary, indent=1, default=str))
     print(f"paper scenario (sec. V.A), {args.controller}, {args.seeds} wave seeds, 120 s, figures in {args.out}")
     print("\n".join(summary_lines(results)))
     return 0

@@ -142,7 +142,7 @@ def folder_problem(path: Path) -> str | None:
     writes nothing. An existing non-folder is left to ``check_target``, which names it."""
     if path.exists() and not path.is_dir():
         return None
-    from train.io import folder_problem as _folder_problem  # stdlib only; train/__init__ is light
+    from asv_gym.io import folder_problem as _folder_problem
 
     return _folder_problem(path)
 
@@ -399,9 +399,9 @@ def main(argv: list[str] | None = None) -> int:
     # the pid in the name lets a later run tell a dead process's leftover from a running evaluation
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-", dir=out.parent))
     try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700
+        from asv_gym.io import current_umask
+
+        os.chmod(tmp, 0o777 & ~current_umask())  # mkdtemp makes it 0700
         multi = len(evaluations) > 1
         for (name, ev), r in zip(evaluations, runs, strict=True):
             folder = tmp / name if multi else tmp

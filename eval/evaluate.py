@@ -8,7 +8,6 @@ episodes of each, with a 95 % percentile-bootstrap CI over episodes.
 
 from __future__ import annotations
 
-import platform
 import time
 import warnings
 from collections.abc import Sequence
@@ -17,12 +16,15 @@ from typing import Any
 
 import numpy as np
 
+from asv_gym.provenance import versions
 from asv_gym.seeds import SELECTION_OFFSET, test_seeds
 
 from . import metrics as M
 from .policies import PolicySpec
 from .rollout import Rollout, make_env, run_episodes
 
+# recorded in results.json's config.versions, in this order (torch left out where not installed)
+EVAL_PACKAGES = ("asv_gym", "numpy", "scipy", "gymnasium", "torch")
 REFERENCE_POLICY = "lyapunov"  # p_beats_lyapunov is against this one
 CLASSICAL = ("lyapunov", "los_pid", "mpc")  # p_beats[...] is against each of these that ran
 WITHIN_M = 0.5
@@ -163,21 +165,6 @@ class Evaluation:
 
     def results(self) -> dict[str, Any]:
         return {"config": self.config, "leaderboard": self.leaderboard, "results": self.records}
-
-
-def versions() -> dict[str, str]:
-    import gymnasium
-    import scipy
-
-    import asv_gym
-    out = {"python": platform.python_version(), "asv_gym": asv_gym.__version__, "numpy": np.__version__,
-           "scipy": scipy.__version__, "gymnasium": gymnasium.__version__}
-    try:
-        import torch
-        out["torch"] = torch.__version__
-    except ImportError:
-        pass
-    return out
 
 
 def showcase_choice(sea_states: Sequence[Any]) -> Any:
@@ -343,7 +330,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         "steady_state_after_s": steady_after, "headline_metric": headline,
         "low_frequency_cutoff_hz": LOW_FREQUENCY_CUTOFF_HZ,
         "task": task.to_dict() if task is not None else None,
-        "versions": versions(), **(config_extra or {}),
+        "versions": versions(EVAL_PACKAGES), **(config_extra or {}),
     }
     ev = Evaluation(config, records, errors, cross_errors, showcase, (show_sea, show_traj), show_ep)
     ev.solve_times = {name: solve_time_summary(t) for name, t in timings.items()}

@@ -83,12 +83,25 @@ def _missing_agent_message(name: str, where: Path) -> str:
             f"or evaluate the baselines only: python -m eval --policies lyapunov los_pid")
 
 
+def residual_policy(agent: Policy, env: Any, residual: dict[str, Any]) -> Policy:
+    """``agent`` as a correction of the classical base ``residual["base"]`` built for ``env``.
+
+    The composition is ``asv_gym.policy.residual``'s; the base is built here because ``asv_gym``
+    may not import ``baselines`` (one-way package graph) and ``eval`` may.
+    """
+    from asv_gym.policy.residual import ResidualPolicy, check_residual
+
+    r = check_residual(residual)
+    assert r is not None
+    return ResidualPolicy(agent, make_baseline(r["base"], env), r["scale"])
+
+
 def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
-    """Load an exported policy folder (``train.export.load_policy``); errors -> ``PolicyError``."""
+    """Load an exported policy folder (``asv_gym.policy.load_policy``); errors -> ``PolicyError``."""
     try:
-        from train.export import load_policy
+        from asv_gym.policy.loader import load_policy
     except ImportError as e:
-        raise PolicyError(f"loading exported policy {str(path)!r} needs the 'train' package: {e}") from None
+        raise PolicyError(f"loading exported policy {str(path)!r} needs torch and safetensors: {e}") from None
     from asv_gym.envs.core import ACTION_MODES
     from asv_gym.envs.vector import ASVTrackingVectorEnv
 
@@ -112,7 +125,7 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
     except ValueError as e:
         raise PolicyError(f"policy {str(path)!r} does not fit ASVTracking-v1 with {iface}: {e}") from None
     ignored = {k: v for k, v in trained.items() if k not in INTERFACE_KEYS and k not in EVAL_OWNED_KEYS}
-    from train.residual import ResidualPolicy, check_residual
+    from asv_gym.policy.residual import check_residual
 
     try:
         residual = check_residual(meta.get("residual"))
@@ -123,7 +136,7 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
             "trained_env_kwargs": trained, "ignored_env_kwargs": ignored}
     if residual is not None:  # the agent corrects a classical law: rebuild the same composition
         info["residual"] = residual
-        return PolicySpec(name or Path(path).name, lambda env: ResidualPolicy(policy, env, residual), iface,
+        return PolicySpec(name or Path(path).name, lambda env: residual_policy(policy, env, residual), iface,
                           source=str(path), info=info)
     return PolicySpec(name or Path(path).name, lambda env: policy, iface, source=str(path), info=info)
 
@@ -169,4 +182,4 @@ def resolve_policy(arg: str) -> PolicySpec:
 
 
 __all__ = ["PolicySpec", "PolicyError", "Policy", "resolve_policy", "baseline_spec", "exported_spec",
-           "make_baseline", "POLICY_NAMES", "BASELINE_POLICIES", "AGENT_POLICIES", "INTERFACE_KEYS"]
+           "make_baseline", "residual_policy", "POLICY_NAMES", "BASELINE_POLICIES", "AGENT_POLICIES", "INTERFACE_KEYS"]

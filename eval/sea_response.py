@@ -18,15 +18,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from asv_gym.io import atomic_write_text
 from asv_gym.seeds import test_seeds
 
 from .metrics import bootstrap_ci
@@ -114,11 +112,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{a.episodes} test episodes per cell, mean [95 % CI], {a.wave_model} sea, conditions {a.conditions}")
     print(markdown_table(res))
     if a.json:
-        out = Path(a.json)
-        fd, tmp = tempfile.mkstemp(dir=out.parent or ".", prefix=f".{out.name}.", suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump(res, f, indent=1, default=str)
-        os.replace(tmp, out)
+        atomic_write_text(a.json, json.dumps(res, indent=1, default=str))
     return 0
 
 

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from asv_gym.io import atomic_write
+
 PANEL_PX = 260
 FRAME_EVERY_S = 1.0
 PLAYBACK_SPEEDUP = 10.0  # 120 s of simulated time play in 12 s
@@ -96,10 +98,9 @@ def write_episode_video(ev: Any, specs: Sequence[Any], path: str | Path, task: A
         panels.append(episode_frames(spec, kw, sea, traj, seed, ev.config["episode_s"], options, frame_every_s,
                                      panel_px))
     frames = side_by_side(panels)
-    tmp = path.with_name(f".{path.name}.tmp")
-    iio.imwrite(tmp, np.stack(frames), extension=".gif", duration=1000.0 * frame_every_s / PLAYBACK_SPEEDUP,
-                loop=0)
-    tmp.replace(path)
+    duration_ms = 1000.0 * frame_every_s / PLAYBACK_SPEEDUP
+    atomic_write(path, lambda tmp: iio.imwrite(tmp, np.stack(frames), extension=".gif", duration=duration_ms, loop=0),
+                 suffix=".gif")
     ev.config["video_seed"] = seed
     ev.config["video"] = {"file": path.name, "sea_state": sea, "trajectory": traj, "seed": seed,
                           "frame_every_s": frame_every_s, "playback_speedup": PLAYBACK_SPEEDUP}

@@ -1,7 +1,7 @@
 """Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v1`` vector env, and pickle-free export.
 
 ``python -m train --algo ppo`` trains; ``python -m train.export RUN_DIR`` exports;
-``train.load_policy(path)`` loads an exported policy for inference.
+``train.load_policy(path)`` loads an exported policy for inference (``asv_gym.policy``, the file format).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ __all__ = ["ExportedPolicy", "PolicyFileError", "load_policy"]
 def __getattr__(name: str) -> Any:
     # lazy: ``python -m train --help`` / flag errors should not pay for importing torch
     if name in __all__:
-        from . import export
+        import asv_gym.policy
 
-        return getattr(export, name)
+        return getattr(asv_gym.policy, name)
     raise AttributeError(f"module 'train' has no attribute {name!r}")

@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         if args.out is not None:
-            from .io import folder_problem
+            from asv_gym.io import folder_problem
 
             problem = folder_problem(args.out)
             if problem:

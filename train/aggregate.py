@@ -29,16 +29,13 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from eval.metrics import iqm  # the one interquartile mean (eval's); a float for 1-D input, an array along axis
+
 ArrayLike = np.ndarray | Sequence[float]
 Strata = Sequence[Sequence[ArrayLike]]
 
 CONFIDENCE = 0.95
 N_RESAMPLES = 9999
-
-
-def iqm(x: ArrayLike, axis: int = -1) -> Any:
-    """Interquartile mean: mean of the middle 50 % (``scipy.stats.trim_mean(x, 0.25)``)."""
-    return stats.trim_mean(np.asarray(x, dtype=np.float64), 0.25, axis=axis)
 
 
 def mean(x: ArrayLike, axis: int = -1) -> Any:

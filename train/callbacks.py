@@ -17,7 +17,7 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize, sync_envs_normalization
 
-from .io import atomic_write, atomic_write_json
+from asv_gym.io import atomic_write, atomic_write_json
 
 CKPT_RE = re.compile(r"^model_(\d+)_steps\.zip$")
 

@@ -1,36 +1,19 @@
 """Pieces that both ``train.trainer`` and ``train.export`` need (so neither imports the other).
 
 Import direction inside ``train``: ``trainer -> export -> common``; ``common`` imports only
-``config``, ``vec_env`` and third-party packages.
+``config``, ``vec_env``, ``asv_gym`` and third-party packages.
 """
 
 from __future__ import annotations
 
-import platform
 from typing import Any
 
-import numpy as np
-import torch
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from asv_gym.seeds import validation_seed
 
 from . import config as C
 from .vec_env import ASVSB3VecEnv
-
-
-def versions() -> dict[str, str]:
-    import gymnasium
-    import numba
-    import safetensors
-    import stable_baselines3
-
-    import asv_gym
-
-    return {"python": platform.python_version(), "platform": platform.platform(), "numpy": np.__version__,
-            "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
-            "gymnasium": gymnasium.__version__, "numba": numba.__version__, "safetensors": safetensors.__version__,
-            "asv_gym": asv_gym.__version__}
 
 
 def make_eval_env(cfg: dict[str, Any]) -> VecEnv:

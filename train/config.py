@@ -21,7 +21,10 @@ from stable_baselines3.common.utils import LinearSchedule
 from torch import nn
 
 from asv_gym.envs.core import RewardWeights
+from asv_gym.io import atomic_write_text
 from asv_gym.physics.params import KayakParams
+from asv_gym.policy.loader import ACTIVATIONS
+from asv_gym.policy.residual import check_residual
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ALGOS: dict[str, type] = {"ppo": PPO, "sac": SAC}
@@ -50,8 +53,6 @@ def _env_kwarg_names() -> tuple[str, ...]:
 ENV_KWARGS = _env_kwarg_names()
 NORMALIZE_KEYS = {"norm_obs": bool, "norm_reward": bool, "clip_obs": float, "clip_reward": float,
                   "epsilon": float, "gamma": float}
-ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
-                                           "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
 
 
 # YAML guards: a config is small; aliases must not expand it (a "billion laughs" file of a few
@@ -375,8 +376,6 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         if not isinstance(cfg[key], bool):
             raise ConfigError(f"{key} = {short(cfg[key])} must be true or false")
     check_device(cfg["device"])
-    from .residual import check_residual
-
     try:
         check_residual(cfg["residual"])
     except ValueError as e:
@@ -529,6 +528,4 @@ def normalize_kwargs(cfg: dict[str, Any]) -> dict[str, Any] | None:
 
 
 def dump_yaml(data: Any, path: str | Path) -> None:
-    from .io import atomic_write_text
-
     atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))

@@ -283,7 +283,8 @@ def validation_curve(folder: Path) -> dict[str, list[float]]:
 def run_trial(trial: dict[str, Any], sweep_dir: str, submitted_at: float | None = None) -> dict[str, Any]:
     """Train (or resume) one trial, evaluate it on held-out seeds, write ``result.json`` (last)."""
     started = time.time()
-    from .io import atomic_write_json
+    from asv_gym.io import atomic_write_json
+
     from .trainer import train
 
     folder = Path(sweep_dir) / "trials" / trial["id"]
@@ -419,7 +420,7 @@ def run_sweep(spec: dict[str, Any], trials: list[dict[str, Any]], out: Path, sta
               address: str | None, num_cpus: int | None, command: str) -> int:
     import ray
 
-    from .io import atomic_write_json, atomic_write_text
+    from asv_gym.io import atomic_write_json, atomic_write_text
 
     t0 = time.perf_counter()
     resources = start_ray(address, num_cpus, spec["cpus_per_trial"])  # SweepError here: nothing written yet

@@ -10,7 +10,7 @@ Reads ``trials/*/result.json`` (written by ``train.sweep.run_trial``) and comput
 * probability of improvement between every ordered pair of algos (lower RMS is better);
 * per task: a leaderboard ordered by IQM.
 
-Every file is written atomically (``train.io``); the Markdown/HTML rendering is eval's
+Every file is written atomically (``asv_gym.io``); the Markdown/HTML rendering is eval's
 (``eval.report.render_markdown`` / ``render_html``). ``python -m train.sweep_report DIR``
 rebuilds the report of a sweep folder.
 """
@@ -25,8 +25,9 @@ from typing import Any
 
 import numpy as np
 
+from asv_gym.io import atomic_write, atomic_write_text
+
 from . import aggregate as A
-from .io import atomic_write, atomic_write_text
 
 METRIC = "rms_error_m"
 

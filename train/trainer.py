@@ -9,7 +9,7 @@ Run folder layout::
                                  latest.json (written last: names the newest complete checkpoint)
     OUT/eval/                    evaluations.npz, best_model.zip, best_vecnormalize.npz, best.json
     OUT/model.zip  OUT/vecnormalize.npz   final model
-    OUT/export/                  policy.safetensors + policy.json (pickle-free, see train.export)
+    OUT/export/                  policy.safetensors + policy.json (pickle-free, see asv_gym.policy)
     OUT/learning_curve.png
     OUT/.lock                    flock of the training that uses the folder (stale once its process died)
 """
@@ -27,6 +27,9 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CallbackList
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from asv_gym.io import atomic_write_json, atomic_write_text, clean_stale_temporaries, folder_problem
+from asv_gym.policy.export import TRAINING_PACKAGES, export_policy
+from asv_gym.provenance import versions
 from asv_gym.seeds import VALIDATION_SEED_START, training_seed
 from asv_gym.threads import configure_torch_threads
 
@@ -43,8 +46,8 @@ from .callbacks import (
     save_vecnormalize,
 )
 from .common import custom_objects as _custom_objects
-from .common import make_eval_env, versions
-from .io import LockError, RunLock, atomic_write_json, atomic_write_text, clean_stale_temporaries, folder_problem
+from .common import make_eval_env
+from .lock import LockError, RunLock
 from .vec_env import ASVSB3VecEnv
 
 
@@ -104,7 +107,7 @@ def _save_run_metadata(out: Path, cfg: dict[str, Any], argv: list[str] | None, a
     atomic_write_text(out / "cmd.txt", prev + cmd + "\n")
     name = "args.yaml" if generation == 0 else f"args_resume{generation}.yaml"
     C.dump_yaml(args or {}, out / name)
-    atomic_write_json(out / "versions.json", versions())
+    atomic_write_json(out / "versions.json", versions(TRAINING_PACKAGES, with_platform=True))
 
 
 def _quote(a: str) -> str:
@@ -263,7 +266,6 @@ def _train_locked(cfg: dict[str, Any], out: Path, progress: bool, resume: bool, 
 
 def finish(model: BaseAlgorithm, cfg: dict[str, Any], out: Path, ckpt_cb: AtomicCheckpointCallback) -> None:
     """Final model + stats, a last checkpoint, the pickle-free export and the learning curve."""
-    from .export import export_policy
     from .plot import plot_learning_curve
 
     vn = model.get_vec_normalize_env()

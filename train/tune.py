@@ -233,7 +233,7 @@ def _ray_optimize(*a: Any) -> int:
 
 def write_best(study: Any, out: Path, algo: str) -> Path | None:
     """``best_<algo>.yaml`` (train/configs style) and ``best.json`` of the study's best trial."""
-    from .io import atomic_write_json, atomic_write_text
+    from asv_gym.io import atomic_write_json, atomic_write_text
 
     try:
         best = study.best_trial

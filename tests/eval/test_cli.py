@@ -93,7 +93,7 @@ def test_module_entry_point_exits_2(tmp_path: Path) -> None:
 def exported_thrust_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """An (untrained) tiny PPO exported for action_mode='rudder_thrust'."""
     pytest.importorskip("stable_baselines3")
-    export = pytest.importorskip("train.export")
+    export = pytest.importorskip("asv_gym.policy.export")
     from stable_baselines3 import PPO
 
     from asv_gym.envs.tracking import ASVTrackingEnv

@@ -136,7 +136,7 @@ def test_leftovers_of_dead_evaluations_are_cleaned(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def fake_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A run folder (config.yaml) whose export/ holds an (untrained) tiny PPO export."""
-    export = pytest.importorskip("train.export")
+    export = pytest.importorskip("asv_gym.policy.export")
     from stable_baselines3 import PPO
 
     from asv_gym.envs.tracking import ASVTrackingEnv

@@ -127,12 +127,12 @@ def _check_every_option_documents_its_default(parser: argparse.ArgumentParser) -
 
 
 def test_train_and_train_evaluate_help_show_every_default() -> None:
-    """Before: --algo, --timesteps, --seed, ... (train) and --episodes, --split (train.evaluate) had no default
-    in their help."""
+    """Before: --algo, --timesteps, --seed, ... (train) and --episodes, --split (train.check_policy, then
+    train.evaluate) had no default in their help."""
     _check_every_option_documents_its_default(build_parser())
-    from train.evaluate import build_parser as evaluate_parser
+    from train.check_policy import build_parser as check_policy_parser
 
-    _check_every_option_documents_its_default(evaluate_parser())
+    _check_every_option_documents_its_default(check_policy_parser())
     text = build_parser().format_help()
     cfg = C.load_yaml(C.default_config_path("ppo"))
     assert f"PPO {cfg['n_timesteps']}" in text  # the defaults are read from the shipped configs

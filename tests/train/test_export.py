@@ -1,12 +1,11 @@
-"""Pickle-free export: same actions as the SB3 model, refusal of tampered / truncated / foreign files."""
+"""``python -m train.export`` of trained runs: same actions as the SB3 model; the shipped agents load.
+
+The loader's refusals of tampered / truncated / foreign files: tests/asv_gym/policy/test_policy_loader.py.
+"""
 
 from __future__ import annotations
 
-import base64
-import hashlib
 import json
-import pickle
-import shutil
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +15,7 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import VecNormalize
 
 from asv_gym.envs.vector import ASVTrackingVectorEnv
-from train import PolicyFileError, load_policy
+from train import load_policy
 from train.callbacks import load_vecnormalize_stats
 from train.config import load_yaml
 from train.export import main as export_main
@@ -89,127 +88,6 @@ def test_export_files_are_small(trained_runs: dict[str, Path]) -> None:
     for run in trained_runs.values():
         assert (run / "export" / "policy.safetensors").stat().st_size < 5 << 20
         assert (run / "export" / "policy.json").stat().st_size < 5 << 20
-
-
-# ---------------------------------------------------------------------- refusals (nothing executed)
-class _Payload:
-    """Unpickling this creates ``marker`` (what an attacker's payload would do)."""
-
-    def __init__(self, marker: Path) -> None:
-        self.marker = str(marker)
-
-    def __reduce__(self):  # noqa: ANN204
-        return (open, (self.marker, "w"))
-
-
-@pytest.fixture
-def export_copy(trained_runs: dict[str, Path], tmp_path: Path) -> Path:
-    dst = tmp_path / "export"
-    shutil.copytree(trained_runs["ppo"] / "export", dst)
-    return dst
-
-
-def _rewrite_json(folder: Path, **changes: object) -> dict:
-    meta = json.loads((folder / "policy.json").read_text())
-    meta.update(changes)
-    (folder / "policy.json").write_text(json.dumps(meta))
-    return meta
-
-
-def test_planted_serialized_field_in_json_is_refused(export_copy: Path, tmp_path: Path) -> None:
-    marker = tmp_path / "PWNED"
-    payload = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
-    meta = json.loads((export_copy / "policy.json").read_text())
-    meta["training"]["source"] = {":type:": "<class 'function'>", ":serialized:": payload}
-    (export_copy / "policy.json").write_text(json.dumps(meta))
-    with pytest.raises(PolicyFileError, match="serialized"):
-        load_policy(export_copy)
-    assert not marker.exists()
-
-
-@pytest.mark.parametrize("update_hash", [False, True])
-def test_pickle_in_place_of_safetensors_is_refused(export_copy: Path, tmp_path: Path, update_hash: bool) -> None:
-    marker = tmp_path / "PWNED"
-    blob = pickle.dumps(_Payload(marker))
-    (export_copy / "policy.safetensors").write_bytes(blob)
-    if update_hash:  # an attacker who also edits the JSON still only reaches the safetensors parser
-        _rewrite_json(export_copy, tensors_sha256=hashlib.sha256(blob).hexdigest())
-    with pytest.raises(PolicyFileError, match="sha256|safetensors"):
-        load_policy(export_copy)
-    assert not marker.exists()
-
-
-def test_torch_save_file_in_place_of_safetensors_is_refused(export_copy: Path, tmp_path: Path) -> None:
-    import torch
-
-    marker = tmp_path / "PWNED"
-    torch.save({"x": _Payload(marker)}, export_copy / "policy.safetensors")
-    blob = (export_copy / "policy.safetensors").read_bytes()
-    _rewrite_json(export_copy, tensors_sha256=hashlib.sha256(blob).hexdigest())
-    with pytest.raises(PolicyFileError, match="safetensors"):
-        load_policy(export_copy)
-    assert not marker.exists()
-
-
-@pytest.mark.parametrize("name", ["policy.safetensors", "policy.json"])
-def test_truncated_file_is_refused(export_copy: Path, name: str) -> None:
-    p = export_copy / name
-    data = p.read_bytes()
-    p.write_bytes(data[: len(data) // 2])
-    with pytest.raises(PolicyFileError, match="corrupt|truncated|JSON"):
-        load_policy(export_copy)
-
-
-def test_truncated_safetensors_with_matching_hash_is_refused(export_copy: Path) -> None:
-    p = export_copy / "policy.safetensors"
-    blob = p.read_bytes()[:-100]
-    p.write_bytes(blob)
-    _rewrite_json(export_copy, tensors_sha256=hashlib.sha256(blob).hexdigest())
-    with pytest.raises(PolicyFileError, match="safetensors"):
-        load_policy(export_copy)
-
-
-def test_missing_files_and_bad_paths_are_refused(export_copy: Path, tmp_path: Path) -> None:
-    with pytest.raises(PolicyFileError, match="missing"):
-        load_policy(tmp_path / "nowhere")
-    with pytest.raises(PolicyFileError):
-        load_policy(tmp_path / "model.zip")
-    (export_copy / "policy.safetensors").unlink()
-    with pytest.raises(PolicyFileError, match="missing"):
-        load_policy(export_copy)
-
-
-def test_tampered_architecture_is_refused(export_copy: Path) -> None:
-    meta = json.loads((export_copy / "policy.json").read_text())
-    meta["architecture"]["layer_sizes"] = [25, 16, 8, 1]
-    (export_copy / "policy.json").write_text(json.dumps(meta))
-    with pytest.raises(PolicyFileError, match="tensor"):
-        load_policy(export_copy)
-    _rewrite_json(export_copy, format="something-else")
-    with pytest.raises(PolicyFileError, match="not an"):
-        load_policy(export_copy)
-
-
-def test_policy_for_other_spaces_is_refused(trained_runs: dict[str, Path]) -> None:
-    export = trained_runs["ppo"] / "export"
-    with pytest.raises(PolicyFileError, match="observation space"):
-        load_policy(export, env=ASVTrackingVectorEnv(1, n_preview=3))
-    with pytest.raises(PolicyFileError, match="action space"):
-        load_policy(export, env=ASVTrackingVectorEnv(1, action_mode="rudder_thrust"))
-    with pytest.raises(PolicyFileError, match="observation space"):
-        load_policy(export, env=ASVTrackingVectorEnv(1, max_distance_m=80.0))  # same shape, other bounds
-    assert issubclass(PolicyFileError, ValueError)
-
-
-def test_evaluate_exported_policy_on_held_out_seeds(trained_runs: dict[str, Path]) -> None:
-    from train.evaluate import evaluate_policy_rms
-
-    policy = load_policy(trained_runs["sac"] / "export")
-    res = evaluate_policy_rms(policy, 3, "line", episodes=3, episode_s=5.0)
-    assert res["seeds"] == "test_seeds(3, 0)" and res["episodes"] == 3
-    assert 0 < res["rms_tracking_error_mean"] <= res["rms_tracking_error_max"]
-    val = evaluate_policy_rms(policy, 3, "line", episodes=3, split="validation", episode_s=5.0)
-    assert val["seeds"].startswith("validation 500010000")
 
 
 @pytest.mark.parametrize("name", ["ppo", "ppo_direct", "sac", "ppo_hover"])

@@ -1,36 +1,18 @@
-"""Residual agents (``train.residual``): base + scale * agent, clipped; a zero residual is the
-classical controller exactly, in training (the SB3 adapter) and in evaluation (the export)."""
+"""Residual agents in training (the SB3 adapter ``train.vec_env``) and through export and evaluation.
+
+A zero residual is the classical controller exactly; the composition itself (``asv_gym.policy.residual``)
+is tested in tests/asv_gym/policy/test_policy_residual.py."""
 
 from __future__ import annotations
 
 import json
 
 import numpy as np
-import pytest
 from train_helpers import tiny_config
 
 from asv_gym import ASVTrackingVectorEnv
 from baselines import make as make_baseline
-from train.residual import ResidualPolicy, check_residual, compose
 from train.vec_env import ASVSB3VecEnv
-
-
-@pytest.mark.parametrize("value, message", [
-    ("los_pid", "must be null or a mapping"), ({"base": "mpc"}, "residual.base = 'mpc'; valid: los_pid, lyapunov"),
-    ({"base": "los_pid", "scale": 0.0}, r"residual.scale = 0.0 must be a number in \(0, 2\]"),
-    ({"base": "los_pid", "scale": float("nan")}, "residual.scale = nan"),
-    ({"base": "los_pid", "gain": 1}, r"unknown key\(s\) \['gain'\]"),
-])
-def test_bad_residual_settings_are_named(value, message):
-    with pytest.raises(ValueError, match=message):
-        check_residual(value)
-
-
-def test_defaults_and_composition():
-    assert check_residual(None) is None
-    assert check_residual({"base": "lyapunov"}) == {"base": "lyapunov", "scale": 0.5}
-    np.testing.assert_allclose(compose(np.array([[0.5], [-0.9]]), np.array([[1.0], [-1.0]]), 0.5), [[1.0], [-1.0]])
-    np.testing.assert_allclose(compose(np.array([[0.2]]), np.array([[0.4]]), 0.5), [[0.4]], rtol=1e-6)
 
 
 def _los_pid_errors(seeds, steps):
@@ -66,24 +48,6 @@ def test_zero_residual_in_the_training_adapter_is_the_base_controller():
         venv.step_async(np.ones((3, 1), np.float32))
         _, _, _, infos = venv.step_wait()
     assert abs(infos[0]["tracking_error"] - expected[49, 0]) > 0.5
-
-
-class _Zero:
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        return np.zeros((np.asarray(obs).shape[0], 1), np.float32), None
-
-
-def test_residual_policy_with_a_zero_agent_is_the_base():
-    env = ASVTrackingVectorEnv(4, sea_state=3)
-    obs, _ = env.reset(seed=5)
-    base = make_baseline("los_pid", env)
-    res = ResidualPolicy(_Zero(), env, {"base": "los_pid"})
-    for _ in range(30):
-        a0, s0 = base.predict(obs, None, None)
-        a1, s1 = res.predict(obs, None, None)
-        np.testing.assert_array_equal(a0, a1)
-        np.testing.assert_array_equal(s0, s1)
-        obs, *_ = env.step(a0)
 
 
 def test_a_trained_residual_agent_is_exported_and_evaluated_as_trained(tmp_path):

@@ -113,12 +113,12 @@ def test_stale_temporaries_of_killed_writes_are_removed(run_copy: Path, capsys: 
 
 # ---------------------------------------------------------------------- lock
 def test_run_folder_lock_is_exclusive_and_dies_with_its_process(tmp_path: Path) -> None:
-    """Before: no lock at all (train.io.RunLock did not exist); two trainings mixed their files."""
-    from train.io import LockError, RunLock
+    """Before: no lock at all (no RunLock, now train.lock.RunLock); two trainings mixed their files."""
+    from train.lock import LockError, RunLock
 
     folder = tmp_path / "run"
     folder.mkdir()
-    code = ("import sys, time; from train.io import RunLock; RunLock(sys.argv[1]).acquire(); "
+    code = ("import sys, time; from train.lock import RunLock; RunLock(sys.argv[1]).acquire(); "
             "print('locked', flush=True); time.sleep(120)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(folder)], cwd=REPO, env=subprocess_env(),
                             stdout=subprocess.PIPE, text=True)
@@ -138,7 +138,7 @@ def test_run_folder_lock_is_exclusive_and_dies_with_its_process(tmp_path: Path) 
 
 def test_second_training_into_a_locked_folder_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Before: both trainings ran into one --out. Also checks the SAC n_steps warning on the CLI."""
-    from train.io import RunLock
+    from train.lock import RunLock
 
     out = tmp_path / "run"
     out.mkdir()

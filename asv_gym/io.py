@@ -1,6 +1,8 @@
-"""Atomic file writes: write a temporary file beside the target, then ``os.replace`` it.
+"""Atomic file writes and writable-folder checks, shared by ``baselines``, ``eval`` and ``train``.
 
-A run killed with SIGKILL mid-write leaves either the old file or the new one, never half of one.
+A file is written to a temporary name beside the target and moved onto it with ``os.replace``:
+a run killed with SIGKILL mid-write leaves either the old file or the new one, never half of one.
+Standard library only, so importing it costs nothing.
 """
 
 from __future__ import annotations
@@ -13,14 +15,19 @@ from pathlib import Path
 from typing import Any
 
 
-def _umask() -> int:
+def current_umask() -> int:
+    """The process umask (``os.umask`` can only be read by setting it, so it is set back at once)."""
     mask = os.umask(0)
     os.umask(mask)
     return mask
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], Any], suffix: str = "") -> Path:
-    """Call ``write(tmp_path)`` then move ``tmp_path`` onto ``path`` (same folder, so same filesystem)."""
+    """Call ``write(tmp_path)`` then move ``tmp_path`` onto ``path`` (same folder, so same filesystem).
+
+    The temporary file is ``.<name>.<random><suffix>.tmp`` (``clean_stale_temporaries`` finds the
+    ones a killed writer left); the result gets the umask's permissions, not mkstemp's 0600.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f"{suffix}.tmp", dir=path.parent)
@@ -28,7 +35,7 @@ def atomic_write(path: str | Path, write: Callable[[Path], Any], suffix: str = "
     tmp_path = Path(tmp)
     try:
         write(tmp_path)
-        os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp creates 0600; give the file normal permissions
+        os.chmod(tmp_path, 0o666 & ~current_umask())
         with open(tmp_path, "rb") as f:
             os.fsync(f.fileno())
         os.replace(tmp_path, path)
@@ -50,56 +57,10 @@ def atomic_write_json(path: str | Path, data: Any) -> Path:
     return atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
 
 
-# ---------------------------------------------------------------------- run-folder lock and leftovers
-class LockError(RuntimeError):
-    """The run folder is locked by another live process."""
-
-
-class RunLock:
-    """Exclusive ``flock`` on ``folder/.lock`` (holder's pid written in it).
-
-    The kernel drops a ``flock`` when its process dies (SIGKILL included), so a lock file left
-    by a dead process is stale by construction and the next run simply takes it.
-    """
-
-    NAME = ".lock"
-
-    def __init__(self, folder: str | Path) -> None:
-        self.path = Path(folder) / self.NAME
-        self._fd: int | None = None
-
-    def acquire(self) -> RunLock:
-        import fcntl
-
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666 & ~_umask())
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip() or "?"
-            os.close(fd)
-            raise LockError(f"{self.path.parent} is in use by another training (pid {holder}, lock "
-                            f"{self.path}); wait for it to finish or use another folder") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        self._fd = fd
-        return self
-
-    def release(self) -> None:
-        if self._fd is not None:
-            os.close(self._fd)  # closing drops the flock
-            self._fd = None
-
-    def __enter__(self) -> RunLock:
-        return self.acquire()
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
-
-
 def clean_stale_temporaries(folders: list[Path]) -> list[Path]:
     """Delete ``.<name>.*.tmp`` files left by killed atomic writes in ``folders`` (not recursive).
 
-    Only call this while holding the folder's ``RunLock``: then no live writer can own them.
+    Only call this while no live writer can own them (``train`` holds the folder's run lock).
     """
     removed = []
     for d in folders:
@@ -137,3 +98,7 @@ def folder_problem(path: str | Path) -> str | None:
     except OSError as e:
         return f"cannot create folders in {base} ({e.strerror or e})"
     return None
+
+
+__all__ = ["atomic_write", "atomic_write_bytes", "atomic_write_text", "atomic_write_json", "clean_stale_temporaries",
+           "folder_problem", "current_umask"]

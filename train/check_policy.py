@@ -1,13 +1,14 @@
 """Quick held-out check of an exported policy: RMS tracking error on TEST seeds (asv_gym.seeds).
 
-``python -m train.evaluate POLICY [--sea-state 3] [--trajectory line] [--episodes 20] [--split test|validation]``
+``python -m train.check_policy POLICY [--sea-state 3] [--trajectory line] [--episodes 20] [--split test|validation]``
 
 Choose between candidate policies on ``--split validation`` and report ``test`` numbers only
 for the chosen one (the test seeds stay unseen by every choice).
 
 Per episode: RMS of ``info["tracking_error"]`` over its steps (1200 at the defaults, fewer if it
 terminates); reported: mean / median / max over episodes, mean return, terminations. The
-project's reported evaluation is ``python -m eval``; this is the trainer's own sanity check.
+project's reported evaluation is ``python -m eval``; this is the trainer's own sanity check
+(``python -m train.evaluate`` before: renamed so that ``evaluate`` means ``eval.evaluate`` only).
 """
 
 from __future__ import annotations
@@ -21,9 +22,9 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from asv_gym.envs.vector import ASVTrackingVectorEnv
+from asv_gym.policy.loader import ExportedPolicy, load_policy
 from asv_gym.seeds import SELECTION_OFFSET, test_seeds, validation_seed
-
-from .export import ExportedPolicy, load_policy
+from eval.policies import INTERFACE_KEYS, residual_policy
 
 
 def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajectory: str = "line",
@@ -32,15 +33,13 @@ def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajec
     """Run ``episodes`` test-seed episodes in parallel (one vector env; steps after an episode ends are ignored).
 
     ``env_kwargs`` must include the policy's interface (``observation_memory``, ...); ``residual``
-    (``policy.json``'s) composes the agent with its classical base (``train.residual``).
+    (``policy.json``'s) composes the agent with its classical base (``asv_gym.policy.residual``).
     """
     env = ASVTrackingVectorEnv(episodes, sea_state=sea_state, trajectory=trajectory,
                                autoreset_mode=AutoresetMode.NEXT_STEP, **env_kwargs)
     policy.check_env(env) if hasattr(policy, "check_env") else None
     if residual is not None:
-        from .residual import ResidualPolicy
-
-        policy = ResidualPolicy(policy, env, residual)
+        policy = residual_policy(policy, env, residual)
     if split == "test":
         seeds, seed_desc = test_seeds(episodes, seed_offset), f"test_seeds({episodes}, {seed_offset})"
     elif split == "validation":
@@ -75,7 +74,7 @@ def evaluate_policy_rms(policy: ExportedPolicy | Any, sea_state: Any = 3, trajec
 def build_parser() -> argparse.ArgumentParser:
     from .__main__ import HelpFormatter
 
-    p = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n")[0],
+    p = argparse.ArgumentParser(prog="python -m train.check_policy", description=__doc__.split("\n")[0],
                                 formatter_class=HelpFormatter)
     p.add_argument("policy", help="exported policy folder, policy.json or policy.safetensors")
     p.add_argument("--sea-state", default="3", help="sea state: WMO code 0-6, paper or paper_consistent (default: 3)")
@@ -91,8 +90,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     sea: Any = int(args.sea_state) if args.sea_state.isdigit() else args.sea_state
     policy = load_policy(args.policy)
-    from eval.policies import INTERFACE_KEYS
-
     trained = policy.meta.get("env_kwargs") or {}
     iface = {k: trained[k] for k in INTERFACE_KEYS if k in trained}
     for traj in args.trajectory:

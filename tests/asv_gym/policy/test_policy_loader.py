@@ -1,13 +1,17 @@
-"""Issue 9 section 4 (policy loader) and section 6 (learning curve).
+"""Loading an exported policy (``asv_gym.policy.loader``): what it refuses.
 
-Every test here failed on the code before the fix (the docstring of each says how).
+The refusals (issue 9 section 4 and the export review) tamper with a real export of an untrained
+agent (``conftest.exported``); nothing in a refused file is ever executed. The shipped agents'
+loading is tested with them, in tests/train/test_export.py.
 """
 
 from __future__ import annotations
 
+import base64
 import hashlib
 import json
 import os
+import pickle
 import shutil
 from pathlib import Path
 
@@ -16,15 +20,9 @@ import pytest
 from safetensors.numpy import load as st_load
 from safetensors.numpy import save as st_save
 
-from train import PolicyFileError, load_policy
-from train.export import MAX_JSON_BYTES, _read
-
-
-@pytest.fixture
-def export_copy(trained_runs: dict[str, Path], tmp_path: Path) -> Path:
-    dst = tmp_path / "export"
-    shutil.copytree(trained_runs["ppo"] / "export", dst)
-    return dst
+from asv_gym.envs.vector import ASVTrackingVectorEnv
+from asv_gym.policy.format import MAX_JSON_BYTES
+from asv_gym.policy.loader import PolicyFileError, _read, load_policy
 
 
 def _retamper(folder: Path, **changes: np.ndarray) -> None:
@@ -145,25 +143,104 @@ def test_read_is_bounded_even_when_the_size_lies(tmp_path: Path) -> None:
     assert _read(p, 1001) == b" " * 1001
 
 
-# ---------------------------------------------------------------------- learning curve
-def test_learning_curve_smooths_and_plots_the_rms_tracking_error(trained_runs: dict[str, Path],
-                                                                tmp_path: Path) -> None:
-    """Before: the window was len // 50 = 1 episode below 100 episodes ("smoothed" = raw) and the monitor's
-    rms_tracking_error was not plotted."""
-    from train.plot import learning_curve_data, plot_learning_curve, smooth
+# ---------------------------------------------------------------------- refusals (nothing executed)
+class _Payload:
+    """Unpickling this creates ``marker`` (what an attacker's payload would do)."""
 
-    rng = np.random.default_rng(0)
-    y = rng.normal(0.0, 1.0, 60)
-    s, w = smooth(y)
-    assert w == 6 and len(s) == 60  # n // 10, at least 5
-    np.testing.assert_allclose(s[10], y[5:11].mean())
-    # a moving average of w independent unit-variance samples has variance 1/w: well below the raw 1
-    assert np.var(s[w:]) < 0.5 * np.var(y)
+    def __init__(self, marker: Path) -> None:
+        self.marker = str(marker)
 
-    run = trained_runs["sac"]
-    data = learning_curve_data(run)
-    tr = data["train"]
-    assert np.isfinite(tr["rms"]).all() and (tr["rms"] > 0).all()
-    assert tr["window"] >= min(5, len(tr["rms"])) and tr["window"] > 1
-    assert data["validation"]["rms"] is not None and np.isfinite(data["validation"]["rms"]).all()
-    assert plot_learning_curve(run, tmp_path / "lc.png").stat().st_size > 1000
+    def __reduce__(self):  # noqa: ANN204
+        return (open, (self.marker, "w"))
+
+
+def _rewrite_json(folder: Path, **changes: object) -> dict:
+    meta = json.loads((folder / "policy.json").read_text())
+    meta.update(changes)
+    (folder / "policy.json").write_text(json.dumps(meta))
+    return meta
+
+
+def test_planted_serialized_field_in_json_is_refused(export_copy: Path, tmp_path: Path) -> None:
+    marker = tmp_path / "PWNED"
+    payload = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
+    meta = json.loads((export_copy / "policy.json").read_text())
+    meta["training"]["source"] = {":type:": "<class 'function'>", ":serialized:": payload}
+    (export_copy / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(PolicyFileError, match="serialized"):
+        load_policy(export_copy)
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize("update_hash", [False, True])
+def test_pickle_in_place_of_safetensors_is_refused(export_copy: Path, tmp_path: Path, update_hash: bool) -> None:
+    marker = tmp_path / "PWNED"
+    blob = pickle.dumps(_Payload(marker))
+    (export_copy / "policy.safetensors").write_bytes(blob)
+    if update_hash:  # an attacker who also edits the JSON still only reaches the safetensors parser
+        _rewrite_json(export_copy, tensors_sha256=hashlib.sha256(blob).hexdigest())
+    with pytest.raises(PolicyFileError, match="sha256|safetensors"):
+        load_policy(export_copy)
+    assert not marker.exists()
+
+
+def test_torch_save_file_in_place_of_safetensors_is_refused(export_copy: Path, tmp_path: Path) -> None:
+    import torch
+
+    marker = tmp_path / "PWNED"
+    torch.save({"x": _Payload(marker)}, export_copy / "policy.safetensors")
+    blob = (export_copy / "policy.safetensors").read_bytes()
+    _rewrite_json(export_copy, tensors_sha256=hashlib.sha256(blob).hexdigest())
+    with pytest.raises(PolicyFileError, match="safetensors"):
+        load_policy(export_copy)
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize("name", ["policy.safetensors", "policy.json"])
+def test_truncated_file_is_refused(export_copy: Path, name: str) -> None:
+    p = export_copy / name
+    data = p.read_bytes()
+    p.write_bytes(data[: len(data) // 2])
+    with pytest.raises(PolicyFileError, match="corrupt|truncated|JSON"):
+        load_policy(export_copy)
+
+
+def test_truncated_safetensors_with_matching_hash_is_refused(export_copy: Path) -> None:
+    p = export_copy / "policy.safetensors"
+    blob = p.read_bytes()[:-100]
+    p.write_bytes(blob)
+    _rewrite_json(export_copy, tensors_sha256=hashlib.sha256(blob).hexdigest())
+    with pytest.raises(PolicyFileError, match="safetensors"):
+        load_policy(export_copy)
+
+
+def test_missing_files_and_bad_paths_are_refused(export_copy: Path, tmp_path: Path) -> None:
+    with pytest.raises(PolicyFileError, match="missing"):
+        load_policy(tmp_path / "nowhere")
+    with pytest.raises(PolicyFileError):
+        load_policy(tmp_path / "model.zip")
+    (export_copy / "policy.safetensors").unlink()
+    with pytest.raises(PolicyFileError, match="missing"):
+        load_policy(export_copy)
+
+
+def test_tampered_architecture_is_refused(export_copy: Path) -> None:
+    meta = json.loads((export_copy / "policy.json").read_text())
+    meta["architecture"]["layer_sizes"] = [25, 16, 8, 1]
+    (export_copy / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(PolicyFileError, match="tensor"):
+        load_policy(export_copy)
+    _rewrite_json(export_copy, format="something-else")
+    with pytest.raises(PolicyFileError, match="not an"):
+        load_policy(export_copy)
+
+
+def test_policy_for_other_spaces_is_refused(exported: dict[str, Path]) -> None:
+    export = exported["ppo"]
+    with pytest.raises(PolicyFileError, match="observation space"):
+        load_policy(export, env=ASVTrackingVectorEnv(1, n_preview=3))
+    with pytest.raises(PolicyFileError, match="action space"):
+        load_policy(export, env=ASVTrackingVectorEnv(1, action_mode="rudder_thrust"))
+    with pytest.raises(PolicyFileError, match="observation space"):
+        load_policy(export, env=ASVTrackingVectorEnv(1, max_distance_m=80.0))  # same shape, other bounds
+    assert issubclass(PolicyFileError, ValueError)
