@@ -2,6 +2,8 @@
 
 Everything is checked here, before any training starts: unknown keys, wrong types, unknown SB3
 algorithm kwargs and bad env kwargs (the env's own validation is run) raise ``ConfigError``.
+Reading and writing the YAML itself (bounded against alias bombs) is ``train.config_yaml``; its
+``ConfigError``, ``load_yaml``, ``parse_override``, ``apply_override``, ``short`` are importable here too.
 """
 
 from __future__ import annotations
@@ -9,22 +11,21 @@ from __future__ import annotations
 import copy
 import inspect
 import math
-import reprlib
 import warnings
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-import yaml
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.utils import LinearSchedule
 from torch import nn
 
 from asv_gym.envs.core import RewardWeights
-from asv_gym.io import atomic_write_text
 from asv_gym.physics.params import KayakParams
 from asv_gym.policy.loader import ACTIVATIONS
 from asv_gym.policy.residual import check_residual
+
+from .config_yaml import ConfigError, apply_override, clip_text, load_yaml, parse_override, short
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ALGOS: dict[str, type] = {"ppo": PPO, "sac": SAC}
@@ -55,12 +56,6 @@ NORMALIZE_KEYS = {"norm_obs": bool, "norm_reward": bool, "clip_obs": float, "cli
                   "epsilon": float, "gamma": float}
 
 
-# YAML guards: a config is small; aliases must not expand it (a "billion laughs" file of a few
-# hundred bytes otherwise reaches gigabytes), and nesting must not exhaust the recursion limit
-MAX_YAML_BYTES = 1 << 20
-MAX_YAML_EXPANDED = 200_000   # scalar characters + nodes after expanding every alias
-MAX_YAML_DEPTH = 64
-
 # keys both algorithms accept with a different meaning: a PPO habit must not silently change SAC
 CROSS_MEANING: dict[str, dict[str, str]] = {
     "n_steps": {"ppo": "the rollout length per env between updates",
@@ -83,27 +78,6 @@ NORMALIZE_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "clip_obs": (0.0, math.inf, True, True), "clip_reward": (0.0, math.inf, True, True),
     "epsilon": (0.0, 1.0, True, False), "gamma": (0.0, 1.0, True, False)}
 
-_short_repr = reprlib.Repr()
-_short_repr.maxstring = 60
-_short_repr.maxother = 60
-_short_repr.maxlist = _short_repr.maxdict = _short_repr.maxtuple = 6
-_short_repr.maxlevel = 3
-
-
-def short(v: Any) -> str:
-    """A bounded repr for error messages (a config value may be huge)."""
-    return _short_repr.repr(v)
-
-
-def clip_text(text: str, limit: int = 400) -> str:
-    """``text`` cut to ``limit`` characters (messages of other code may quote a whole value)."""
-    return text if len(text) <= limit else text[:limit] + f"... [{len(text) - limit} more characters]"
-
-
-class ConfigError(ValueError):
-    """A bad configuration key or value (reported before training starts)."""
-
-
 class ConfigWarning(UserWarning):
     """A config value that is legal but probably not what was meant."""
 
@@ -118,66 +92,6 @@ def _range_text(rng: tuple[float, float, bool, bool]) -> str:
     return f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
 
 
-def _yaml_expanded_size(root: yaml.Node) -> int:
-    """Size of ``root`` with every alias expanded, computed on the shared node graph (no expansion)."""
-    memo: dict[int, int] = {}
-    depth_of: dict[int, int] = {id(root): 0}
-    order: list[yaml.Node] = []
-    stack = [root]
-    seen: set[int] = set()
-    while stack:  # iterative DFS: a deep file must not hit the recursion limit here
-        node = stack.pop()
-        if id(node) in seen:
-            continue
-        seen.add(id(node))
-        order.append(node)
-        d = depth_of[id(node)]
-        if d > MAX_YAML_DEPTH:
-            raise ConfigError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels")
-        for child in _children(node):
-            depth_of.setdefault(id(child), d + 1)
-            if id(child) in seen and id(child) not in memo:
-                raise ConfigError("YAML holds a recursive alias")
-            stack.append(child)
-    for node in reversed(order):
-        if isinstance(node, yaml.ScalarNode):
-            memo[id(node)] = 1 + len(node.value)
-        else:
-            memo[id(node)] = 1 + sum(memo.get(id(c), 0) for c in _children(node))
-    return memo[id(root)]
-
-
-def _children(node: yaml.Node) -> list[yaml.Node]:
-    if isinstance(node, yaml.SequenceNode):
-        return list(node.value)
-    if isinstance(node, yaml.MappingNode):
-        return [x for kv in node.value for x in kv]
-    return []
-
-
-def safe_yaml_load(text: str, where: str) -> Any:
-    """``yaml.safe_load`` with bounded size, nesting and alias expansion; errors -> ``ConfigError``."""
-    if len(text) > MAX_YAML_BYTES:
-        raise ConfigError(f"{where}: {len(text)} characters of YAML (limit {MAX_YAML_BYTES})")
-    loader = yaml.SafeLoader(text)
-    try:
-        try:
-            node = loader.get_single_node()
-        except RecursionError:
-            raise ConfigError(f"{where}: YAML nested too deeply") from None
-        if node is None:
-            return None
-        size = _yaml_expanded_size(node)
-        if size > MAX_YAML_EXPANDED:
-            raise ConfigError(f"{where}: YAML expands to {size} nodes + characters through aliases "
-                              f"(limit {MAX_YAML_EXPANDED}); refused")
-        return loader.construct_document(node)
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{where} is not valid YAML: {clip_text(str(e))}") from None
-    finally:
-        loader.dispose()
-
-
 def algo_kwarg_defaults(algo: str) -> dict[str, Any]:
     sig = inspect.signature(ALGOS[algo].__init__)
     return {k: p.default for k, p in sig.parameters.items() if k not in _EXCLUDED_ALGO_KWARGS}
@@ -185,50 +99,6 @@ def algo_kwarg_defaults(algo: str) -> dict[str, Any]:
 
 def default_config_path(algo: str) -> Path:
     return CONFIG_DIR / f"{algo}.yaml"
-
-
-def load_yaml(path: str | Path) -> dict[str, Any]:
-    p = Path(path)
-    if not p.exists():
-        raise ConfigError(f"config file {path} not found")
-    if not p.is_file():
-        raise ConfigError(f"config file {path} is not a regular file (a folder?)")
-    try:
-        with open(p, "rb") as f:
-            raw = f.read(MAX_YAML_BYTES + 1)
-        text = raw.decode("utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ConfigError(f"config file {path} cannot be read: {e}") from None
-    data = safe_yaml_load(text, f"config file {path}")
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"config file {path} must hold a mapping of keys, got {type(data).__name__}")
-    return data
-
-
-def parse_override(item: str) -> tuple[list[str], Any]:
-    """``key=value`` or ``a.b=value`` (nested); the value is parsed as YAML."""
-    if "=" not in item:
-        raise ConfigError(f"override {short(item)} must look like key=value")
-    key, raw = item.split("=", 1)
-    key = key.strip()
-    if not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"override {short(item)} has an empty key")
-    value = safe_yaml_load(raw, f"override {short(item)}: value")
-    return key.split("."), value
-
-
-def apply_override(cfg: dict[str, Any], path: list[str], value: Any) -> None:
-    node = cfg
-    for part in path[:-1]:
-        nxt = node.get(part)
-        if nxt is None:
-            nxt = node[part] = {}
-        if not isinstance(nxt, dict):
-            raise ConfigError(f"override {'.'.join(path)}: {short(part)} is not a mapping")
-        node = nxt
-    node[path[-1]] = value
 
 
 def _is_int(v: Any) -> bool:
@@ -525,7 +395,3 @@ def normalize_kwargs(cfg: dict[str, Any]) -> dict[str, Any] | None:
     if "gamma" not in out:
         out["gamma"] = float(cfg.get("gamma", 0.99))
     return out
-
-
-def dump_yaml(data: Any, path: str | Path) -> None:
-    atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))

@@ -47,6 +47,7 @@ from .callbacks import (
 )
 from .common import custom_objects as _custom_objects
 from .common import make_eval_env
+from .config_yaml import dump_yaml
 from .lock import LockError, RunLock
 from .vec_env import ASVSB3VecEnv
 
@@ -101,12 +102,12 @@ def check_config_buildable(cfg: dict[str, Any]) -> None:
 
 def _save_run_metadata(out: Path, cfg: dict[str, Any], argv: list[str] | None, args: dict[str, Any] | None,
                        generation: int) -> None:
-    C.dump_yaml(cfg, out / "config.yaml")
+    dump_yaml(cfg, out / "config.yaml")
     cmd = "python -m train " + " ".join(_quote(a) for a in (argv if argv is not None else sys.argv[1:]))
     prev = (out / "cmd.txt").read_text() if (out / "cmd.txt").exists() else ""
     atomic_write_text(out / "cmd.txt", prev + cmd + "\n")
     name = "args.yaml" if generation == 0 else f"args_resume{generation}.yaml"
-    C.dump_yaml(args or {}, out / name)
+    dump_yaml(args or {}, out / name)
     atomic_write_json(out / "versions.json", versions(TRAINING_PACKAGES, with_platform=True))
 
 

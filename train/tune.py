@@ -293,7 +293,7 @@ def resolve_task(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         if not args.tasks:
             raise TuneError(f"--task {args.task}: give the sweep YAML that defines it with --tasks FILE "
                             "(there is no built-in task registry yet)")
-        from .sweep import SweepError, load_sweep
+        from .sweep_spec import SweepError, load_sweep
 
         try:
             tasks = load_sweep(args.tasks)["tasks"]
@@ -376,7 +376,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         import ray
 
-        from .sweep import SweepError, start_ray
+        from .sweep import start_ray
+        from .sweep_spec import SweepError
 
         try:
             start_ray(args.address, None, 1)

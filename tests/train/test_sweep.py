@@ -13,23 +13,12 @@ from typing import Any
 
 import pytest
 import yaml
-from train_helpers import REPO, TINY, subprocess_env
+from train_helpers import PPO_STEPS, REPO, SAC_STEPS, subprocess_env, tiny_sweep
 
 pytest.importorskip("ray")
 
 from train import sweep as S  # noqa: E402
-
-PPO_STEPS, SAC_STEPS = 4096, 400
-
-
-def sweep_spec() -> dict[str, Any]:
-    ppo = {**TINY["ppo"], "eval_freq": 1024, "save_freq": 512}  # long enough to be caught between checkpoints
-    sac = {**TINY["sac"], "eval_freq": 200, "save_freq": 200}
-    for p in (ppo, sac):
-        p.pop("n_timesteps", None)
-    return {"name": "tiny", "algos": {"ppo": {"params": ppo}, "sac": {"params": sac}}, "seeds": 2,
-            "tasks": [{"name": "line3", "env_kwargs": {"sea_state": 3, "trajectory": "line", "episode_s": 10.0}}],
-            "timesteps": {"ppo": PPO_STEPS, "sac": SAC_STEPS}, "eval": {"episodes": 4}}
+from train import sweep_spec as SP  # noqa: E402
 
 
 def _cmd(yaml_path: Path, out: Path, *extra: str) -> list[str]:
@@ -80,7 +69,7 @@ def killed_and_resumed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, An
     once one trial has finished and another is mid-training with a checkpoint, then ``--resume`` it to the end."""
     tmp = tmp_path_factory.mktemp("sweep")
     spec_file = tmp / "sweep.yaml"
-    spec_file.write_text(yaml.safe_dump(sweep_spec()))
+    spec_file.write_text(yaml.safe_dump(tiny_sweep()))
     out = tmp / "out"
     log = open(tmp / "first.log", "w")
     proc = subprocess.Popen(_cmd(spec_file, out), cwd=REPO, env=subprocess_env(), stdout=log, stderr=subprocess.STDOUT,
@@ -139,7 +128,7 @@ def test_resume_continues_unfinished_trials_from_their_checkpoint(killed_and_res
 
 def test_every_trial_finished_with_its_budget(killed_and_resumed: dict[str, Any]) -> None:
     out = killed_and_resumed["out"]
-    ids = {S.trial_id(a, "line3", s) for a in ("ppo", "sac") for s in (0, 1)}
+    ids = {SP.trial_id(a, "line3", s) for a in ("ppo", "sac") for s in (0, 1)}
     assert {p.name for p in (out / "trials").iterdir()} == ids
     for tid in ids:
         res = json.loads((out / "trials" / tid / "result.json").read_text())
@@ -157,7 +146,7 @@ def test_aggregate_report(killed_and_resumed: dict[str, Any]) -> None:
         assert (rep / name).stat().st_size > 0
     s = json.loads((rep / "summary.json").read_text())
     assert s["agents"] == ["ppo", "sac"] and s["tasks"] == ["line3"] and s["missing"] == []
-    res = {a: [json.loads((killed_and_resumed["out"] / "trials" / S.trial_id(a, "line3", k) / "result.json")
+    res = {a: [json.loads((killed_and_resumed["out"] / "trials" / SP.trial_id(a, "line3", k) / "result.json")
                           .read_text())["heldout"]["rms_error_m"] for k in (0, 1)] for a in ("ppo", "sac")}
     for a in ("ppo", "sac"):
         agg = s["aggregate"][a]
@@ -194,7 +183,7 @@ def _write(tmp: Path, spec: dict[str, Any]) -> Path:
 ])
 def test_bad_input_exits_2_and_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                               change: dict[str, Any], extra: list[str], message: str) -> None:
-    spec = {**sweep_spec(), **change}
+    spec = {**tiny_sweep(), **change}
     out = tmp_path / "out"
     with pytest.raises(SystemExit) as e:
         S.main([str(_write(tmp_path, spec)), "--out", str(out), *extra])
@@ -204,7 +193,7 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path: Path, capsys: pytest.Cap
 
 
 def test_resume_needs_a_sweep_and_a_new_sweep_needs_a_fresh_folder(tmp_path: Path) -> None:
-    spec = _write(tmp_path, sweep_spec())
+    spec = _write(tmp_path, tiny_sweep())
     with pytest.raises(SystemExit) as e:
         S.main([str(spec), "--out", str(tmp_path / "none"), "--resume"])
     assert e.value.code == 2 and not (tmp_path / "none").exists()
@@ -213,23 +202,3 @@ def test_resume_needs_a_sweep_and_a_new_sweep_needs_a_fresh_folder(tmp_path: Pat
     with pytest.raises(SystemExit) as e:
         S.main([str(spec), "--out", str(tmp_path / "old")])
     assert e.value.code == 2
-
-
-def test_trials_are_the_grid_with_resolved_configs() -> None:
-    spec = S.parse_sweep(sweep_spec())
-    trials = S.build_trials(spec)
-    assert [t["id"] for t in trials] == ["ppo__line3__s0", "ppo__line3__s1", "sac__line3__s0", "sac__line3__s1"]
-    t = trials[1]
-    assert t["config"]["seed"] == 1 and t["config"]["n_timesteps"] == PPO_STEPS
-    assert t["config"]["env_kwargs"]["sea_state"] == 3 and t["config"]["env_kwargs"]["episode_s"] == 10.0
-    assert t["config"]["policy_kwargs"] == TINY["ppo"]["policy_kwargs"]
-    # a default task name comes from its kwargs, so reordering tasks keeps trial ids
-    assert S.parse_sweep({"algos": ["ppo"], "tasks": [{"env_kwargs": {"sea_state": 2, "trajectory": "circle"}}]}
-                         )["tasks"].keys() == {S._task_name({"sea_state": 2, "trajectory": "circle"})}
-
-
-def test_shipped_example_sweep_resolves() -> None:
-    spec = S.load_sweep(REPO / "train" / "sweeps" / "ppo_vs_sac.yaml")
-    trials = S.build_trials(spec)
-    assert len(trials) == 2 * 5 * 3 and len({t["id"] for t in trials}) == 30
-    assert {t["config"]["n_timesteps"] for t in trials if t["algo"] == "ppo"} == {3_000_000}  # from train/configs

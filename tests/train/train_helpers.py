@@ -22,6 +22,19 @@ TINY: dict[str, dict[str, Any]] = {
 }
 TINY_ENV = {"episode_s": 10.0}
 
+PPO_STEPS, SAC_STEPS = 4096, 400  # n_timesteps of the tiny sweep's trials
+
+
+def tiny_sweep() -> dict[str, Any]:
+    """A sweep of 2 algos x 2 seeds x 1 short task (tests/train/test_sweep.py runs it on Ray)."""
+    ppo = {**TINY["ppo"], "eval_freq": 1024, "save_freq": 512}  # long enough to be caught between checkpoints
+    sac = {**TINY["sac"], "eval_freq": 200, "save_freq": 200}
+    for p in (ppo, sac):
+        p.pop("n_timesteps", None)
+    return {"name": "tiny", "algos": {"ppo": {"params": ppo}, "sac": {"params": sac}}, "seeds": 2,
+            "tasks": [{"name": "line3", "env_kwargs": {"sea_state": 3, "trajectory": "line", "episode_s": 10.0}}],
+            "timesteps": {"ppo": PPO_STEPS, "sac": SAC_STEPS}, "eval": {"episodes": 4}}
+
 
 def tiny_config(algo: str, **extra: Any) -> dict[str, Any]:
     from train import config as C
