@@ -249,7 +249,7 @@ def _ray_optimize(*a: Any) -> int:
 
 def write_best(study: Any, out: Path, algo: str) -> Path | None:
     """``best_<algo>.yaml`` (train/configs style) and ``best.json`` of the study's best trial."""
-    from .io import atomic_write_json, atomic_write_text
+    from asv_gym.io import atomic_write_json, atomic_write_text
 
     try:
         best = study.best_trial
@@ -309,7 +309,7 @@ def resolve_task(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         if not args.tasks:
             raise TuneError(f"--task {args.task}: give the sweep YAML that defines it with --tasks FILE "
                             "(there is no built-in task registry yet)")
-        from .sweep import SweepError, load_sweep
+        from .sweep_spec import SweepError, load_sweep
 
         try:
             tasks = load_sweep(args.tasks)["tasks"]
@@ -392,7 +392,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         import ray
 
-        from .sweep import SweepError, start_ray
+        from .sweep import start_ray
+        from .sweep_spec import SweepError
 
         try:
             start_ray(args.address, None, 1)
