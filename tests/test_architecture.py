@@ -26,9 +26,8 @@ ALLOWED: dict[str, set[str]] = {
     "train": {"asv_gym", "baselines", "eval"},
 }
 MAX_LINES = 500
-# KNOWN EXCEPTION, TO BE EMPTIED AT THE MERGE: asv_gym/envs/core.py (837 lines here) is being shrunk on
-# the envs branch. A listed file that is no longer over MAX_LINES fails the test, so the entry goes with the fix.
-KNOWN_LONG: set[str] = {"asv_gym/envs/core.py"}
+# files allowed over MAX_LINES (none); a listed file that is no longer over the limit fails the test
+KNOWN_LONG: set[str] = set()
 
 
 def imported_packages(source: str, module: str, is_package: bool = False) -> set[tuple[str, int]]:
