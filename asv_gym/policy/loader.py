@@ -260,6 +260,7 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     norm = meta.get("normalization")
     if not (isinstance(norm, dict) and isinstance(norm.get("obs"), bool)):
         raise PolicyFileError(f"{meta_path}: bad normalization {norm!r}")
+    _check_residual_agrees(meta, meta_path)
     blob = _read(weights_path, MAX_TENSOR_BYTES, folder)
     digest = hashlib.sha256(blob).hexdigest()
     if digest != meta.get("tensors_sha256"):
@@ -294,6 +295,29 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     if env is not None:
         policy.check_env(env)
     return policy
+
+
+def _check_residual_agrees(meta: dict[str, Any], where: Path) -> None:
+    """The export's ``residual`` (absent or null: an agent that steers alone) is the one its
+    training config names: a residual agent run without its base, or a direct agent run as a
+    correction, would act as nobody trained it."""
+    from .residual import check_residual
+
+    try:
+        exported = check_residual(meta.get("residual"))
+    except ValueError as e:
+        raise PolicyFileError(f"{where}: {e}") from None
+    training = meta.get("training")
+    config = training.get("config") if isinstance(training, dict) else None
+    if isinstance(config, dict):
+        try:
+            trained = check_residual(config.get("residual"))
+        except ValueError as e:
+            raise PolicyFileError(f"{where}: training.config: {e}") from None
+        if trained != exported:
+            raise PolicyFileError(f"{where}: residual = {meta.get('residual')!r} but the agent was trained with "
+                                  f"training.config.residual = {config.get('residual')!r}; refused (tampered or "
+                                  "mixed files): the agent only acts as trained on the same composition")
 
 
 def _check_normalization(tensors: dict[str, np.ndarray], where: Path) -> None:

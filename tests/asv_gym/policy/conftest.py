@@ -5,35 +5,11 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-import gymnasium as gym
-import numpy as np
 import pytest
+from policy_helpers import untrained, vecnormalize_with_statistics
 
 import asv_gym  # noqa: F401  (registers ASVTracking-v1)
 from asv_gym.policy.export import export_policy
-
-
-def vecnormalize_with_statistics(steps: int = 40):
-    """SB3 ``VecNormalize`` over the scalar env whose running statistics have seen ``steps`` random steps."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    venv = VecNormalize(DummyVecEnv([lambda: gym.make("ASVTracking-v1", sea_state=3)]), norm_obs=True,
-                        norm_reward=False)
-    venv.seed(7)
-    venv.reset()
-    rng = np.random.default_rng(0)
-    for _ in range(steps):
-        venv.step(rng.uniform(-1, 1, (1, 1)).astype(np.float32))
-    venv.training = False
-    return venv
-
-
-def untrained(algo: str, venv):
-    from stable_baselines3 import PPO, SAC
-
-    if algo == "ppo":
-        return PPO("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": {"pi": [8, 8], "vf": [8, 8]}})
-    return SAC("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": [8, 8]})
 
 
 @pytest.fixture(scope="session")

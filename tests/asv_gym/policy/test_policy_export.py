@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import untrained, vecnormalize_with_statistics
+from policy_helpers import untrained, vecnormalize_with_statistics
 
 from asv_gym.policy.export import TRAINING_PACKAGES, export_policy
 from asv_gym.policy.format import FORMAT, FORMAT_VERSION
