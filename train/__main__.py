@@ -45,15 +45,15 @@ def prog_name(module: str, script: str) -> str:
 
 
 def _config_defaults() -> dict[str, dict[str, Any]]:
-    """The shipped YAML configs (for the help texts; plain PyYAML, no torch import)."""
-    import yaml
+    """The shipped YAML configs (for the help texts; the bounded reader, no torch import)."""
+    from .config_yaml import ConfigError, load_yaml
 
     here = Path(__file__).resolve().parent / "configs"
     out: dict[str, dict[str, Any]] = {}
     for algo in ("ppo", "sac"):
         try:
-            out[algo] = yaml.safe_load((here / f"{algo}.yaml").read_text()) or {}
-        except (OSError, yaml.YAMLError):
+            out[algo] = load_yaml(here / f"{algo}.yaml")
+        except ConfigError:
             out[algo] = {}
     return out
 

@@ -14,8 +14,6 @@ from typing import Any
 
 import yaml
 
-from asv_gym.io import atomic_write_text
-
 MAX_YAML_BYTES = 1 << 20
 MAX_YAML_EXPANDED = 200_000   # scalar characters + nodes after expanding every alias
 MAX_YAML_DEPTH = 64
@@ -101,23 +99,26 @@ def safe_yaml_load(text: str, where: str) -> Any:
         loader.dispose()
 
 
-def load_yaml(path: str | Path) -> dict[str, Any]:
+def load_yaml(path: str | Path, kind: str = "config file") -> dict[str, Any]:
+    """The mapping in the YAML file ``path`` (a training config, sweep or hyperparams file: every
+    YAML file the project reads comes through here), bounded in size, depth and alias expansion;
+    ``ConfigError`` naming ``kind`` and the path otherwise."""
     p = Path(path)
     if not p.exists():
-        raise ConfigError(f"config file {path} not found")
+        raise ConfigError(f"{kind} {path} not found")
     if not p.is_file():
-        raise ConfigError(f"config file {path} is not a regular file (a folder?)")
+        raise ConfigError(f"{kind} {path} is not a regular file (a folder?)")
     try:
         with open(p, "rb") as f:
             raw = f.read(MAX_YAML_BYTES + 1)
         text = raw.decode("utf-8")
     except (OSError, UnicodeDecodeError) as e:
-        raise ConfigError(f"config file {path} cannot be read: {e}") from None
-    data = safe_yaml_load(text, f"config file {path}")
+        raise ConfigError(f"{kind} {path} cannot be read: {e}") from None
+    data = safe_yaml_load(text, f"{kind} {path}")
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(f"config file {path} must hold a mapping of keys, got {type(data).__name__}")
+        raise ConfigError(f"{kind} {path} must hold a mapping of keys, got {type(data).__name__}")
     return data
 
 
@@ -146,6 +147,8 @@ def apply_override(cfg: dict[str, Any], path: list[str], value: Any) -> None:
 
 
 def dump_yaml(data: Any, path: str | Path) -> None:
+    from asv_gym.io import atomic_write_text  # here: reading configs must not import the env package
+
     atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))
 
 

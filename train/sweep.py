@@ -60,6 +60,7 @@ from typing import Any
 
 import yaml
 
+from .config_yaml import ConfigError, load_yaml
 from .sweep_spec import SweepError, build_trials, listify, load_sweep
 
 CONNECT_TIMEOUT_S = 3.0
@@ -233,6 +234,86 @@ def start_ray(address: str | None, num_cpus: int | None, cpus_per_trial: int) ->
     return {k: float(v) for k, v in ray.cluster_resources().items() if k in ("CPU", "memory")}
 
 
+# ---------------------------------------------------------------------- Ray's processes after a SIGKILL
+RAY_SESSION_FILE = "ray_session.json"
+
+
+def _session_dir() -> str | None:
+    """The local Ray runtime's session folder (``/tmp/ray/session_...``), or None where unknown."""
+    try:
+        import ray
+
+        return str(ray._private.worker.global_worker.node.get_session_dir_path())
+    except Exception:  # a Ray without this private path: no cleanup record, nothing else changes
+        return None
+
+
+def record_ray_session(out: Path) -> None:
+    """Note the driver's pid and its local Ray session in ``out``, so that the next start can end
+    Ray's processes (dashboard and runtime-env agents ignore SIGTERM and outlive a killed driver)."""
+    from asv_gym.io import atomic_write_json
+
+    session = _session_dir()
+    if session:
+        atomic_write_json(out / RAY_SESSION_FILE, {"driver_pid": os.getpid(), "session_dir": session})
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def processes_of_session(session_dir: str) -> list[int]:
+    """Pids (Linux ``/proc``) whose command line names ``session_dir``'s session (``session_<date>_<pid>``)."""
+    name = os.path.basename(session_dir.rstrip("/"))
+    if not name.startswith("session_"):
+        return []
+    found = []
+    for entry in Path("/proc").glob("[0-9]*"):
+        try:
+            cmd = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if name.encode() in cmd and int(entry.name) != os.getpid():
+            found.append(int(entry.name))
+    return sorted(found)
+
+
+def cleanup_killed_session(out: Path) -> list[str]:
+    """End what a killed sweep driver left of its local Ray runtime; returns what was done. A
+    session whose driver still runs (another sweep in this folder) is left alone."""
+    path = out / RAY_SESSION_FILE
+    try:
+        rec = json.loads(path.read_text())
+        pid, session = int(rec["driver_pid"]), str(rec["session_dir"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    if _pid_alive(pid):
+        return []
+    done = []
+    for p in processes_of_session(session):
+        try:
+            os.kill(p, signal.SIGKILL)
+            done.append(f"ended Ray process {p} of the killed sweep driver {pid} ({os.path.basename(session)})")
+        except (ProcessLookupError, PermissionError):
+            pass
+    path.unlink(missing_ok=True)
+    return done
+
+
+def check_under(root: Path, path: Path) -> Path:
+    """``path`` resolved, refused unless it lies inside ``root`` (a trial id cannot climb out)."""
+    r, p = root.resolve(), path.resolve()
+    if r != p and r not in p.parents:
+        raise SweepError(f"output path {path} resolves to {p}, outside the sweep folder {r}")
+    return p
+
+
 # ---------------------------------------------------------------------- the sweep folder
 def prepare_folder(out: Path, trials: list[dict[str, Any]], resume: bool) -> dict[str, str]:
     """Check ``out`` against ``--resume`` and the saved trial configs; returns id -> state. Writes nothing."""
@@ -246,9 +327,13 @@ def prepare_folder(out: Path, trials: list[dict[str, Any]], resume: bool) -> dic
     states: dict[str, str] = {}
     for t in trials:
         folder = out / "trials" / t["id"]
+        check_under(out, folder)
         states[t["id"]] = trial_state(folder)
         if states[t["id"]] != "new" and (folder / "config.yaml").exists():
-            old = yaml.safe_load((folder / "config.yaml").read_text())
+            try:
+                old = load_yaml(folder / "config.yaml", f"trial {t['id']}'s config")
+            except ConfigError as e:
+                raise SweepError(str(e)) from None
             if _roundtrip(old) != _roundtrip(t["config"]):
                 diff = sorted(k for k in set(old) | set(t["config"]) if old.get(k) != t["config"].get(k))
                 raise SweepError(f"trial {t['id']} in {out} was started with another config (keys {diff} differ); "
@@ -272,6 +357,8 @@ def run_sweep(spec: dict[str, Any], trials: list[dict[str, Any]], out: Path, sta
     failed: dict[str, str] = {}
     try:
         out.mkdir(parents=True, exist_ok=True)
+        if address is None:
+            record_ray_session(out)
         atomic_write_json(out / "sweep.json", {"spec": spec, "trials": [t["id"] for t in trials]})
         prev = (out / "cmd.txt").read_text() if (out / "cmd.txt").exists() else ""
         atomic_write_text(out / "cmd.txt", prev + command + "\n")
@@ -298,6 +385,7 @@ def run_sweep(spec: dict[str, Any], trials: list[dict[str, Any]], out: Path, sta
                 print(f"[sweep] {t['id']}: FAILED ({failed[t['id']].splitlines()[0][:200]})", file=sys.stderr)
     finally:
         ray.shutdown()
+        (out / RAY_SESSION_FILE).unlink(missing_ok=True)
     from .sweep_report import write_sweep_report
 
     paths = write_sweep_report(out, trial_ids=[t["id"] for t in trials], command=command,
@@ -350,7 +438,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         spec = load_sweep(args.sweep)
         trials = build_trials(spec)
-        out = Path(args.out) if args.out else Path("sweeps") / spec["name"]
+        out = Path(args.out) if args.out else check_under(Path("sweeps"), Path("sweeps") / spec["name"])
+        for msg in cleanup_killed_session(out):
+            print(f"[sweep] {msg}", file=sys.stderr)
         states = prepare_folder(out, trials, args.resume)
         return run_sweep(spec, trials, out, states, args.address, args.num_cpus, command)
     except SweepError as e:

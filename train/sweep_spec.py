@@ -14,11 +14,13 @@ import re
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 SWEEP_KEYS = ("name", "algos", "seeds", "tasks", "timesteps", "params", "cpus_per_trial", "eval")
 EVAL_KEYS = {"episodes": 20, "seed_offset": 0}
 TRIAL_ID_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
+# a sweep's name is the folder sweeps/<name>: one path component that cannot climb ('..') or root ('/x')
+SWEEP_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,99}$")
+MAX_SEEDS = 1000
+MAX_TRIALS = 10_000  # algos x tasks x seeds, checked before any trial config is resolved
 
 
 class SweepError(ValueError):
@@ -81,10 +83,14 @@ def parse_sweep(data: Any, base_dir: Path | None = None) -> dict[str, Any]:
     if _is_int(seeds):
         if seeds < 1:
             raise SweepError(f"seeds = {seeds} must be >= 1 (a count) or a list of seeds")
+        if seeds > MAX_SEEDS:
+            raise SweepError(f"seeds = {seeds} must be in [1, {MAX_SEEDS}]")
         seeds = list(range(seeds))
+    if isinstance(seeds, list) and len(seeds) > MAX_SEEDS:
+        raise SweepError(f"seeds: {len(seeds)} seeds, more than {MAX_SEEDS}")
     if not (isinstance(seeds, list) and seeds and all(_is_int(s) and s >= 0 for s in seeds)
             and len(set(seeds)) == len(seeds)):
-        raise SweepError(f"seeds = {data.get('seeds')!r} must be a count or a list of distinct integers >= 0")
+        raise SweepError(f"seeds = {C.short(data.get('seeds'))} must be a count or a list of distinct integers >= 0")
     tasks_in = data.get("tasks", [{}])
     if not isinstance(tasks_in, list) or not tasks_in:
         raise SweepError(f"tasks = {tasks_in!r} must be a non-empty list of {{name, env_kwargs}} mappings")
@@ -126,18 +132,28 @@ def parse_sweep(data: Any, base_dir: Path | None = None) -> dict[str, Any]:
         raise SweepError(f"unknown eval key(s) {sorted(set(ev) - set(EVAL_KEYS))}; valid: {', '.join(EVAL_KEYS)}")
     if not (_is_int(ev["episodes"]) and ev["episodes"] >= 1 and _is_int(ev["seed_offset"]) and ev["seed_offset"] >= 0):
         raise SweepError(f"eval = {ev!r}: episodes must be an integer >= 1, seed_offset an integer >= 0")
-    return {"name": str(data.get("name") or "sweep"), "agents": agents, "seeds": seeds, "tasks": tasks,
+    name = "sweep" if data.get("name") is None else data["name"]
+    if not isinstance(name, str) or not SWEEP_NAME_RE.match(name):
+        raise SweepError(f"name = {C.short(name)} must be one folder name of letters, digits, '_', '-', '.' "
+                         "(starting with a letter or digit, at most 100 characters): the sweep is written to "
+                         "sweeps/<name>")
+    n_trials = len(agents) * len(tasks) * len(seeds)
+    if n_trials > MAX_TRIALS:
+        raise SweepError(f"{len(agents)} algos x {len(tasks)} tasks x {len(seeds)} seeds = {n_trials} trials, more "
+                         f"than {MAX_TRIALS}")
+    return {"name": name, "agents": agents, "seeds": seeds, "tasks": tasks,
             "timesteps": ts, "params": params, "cpus_per_trial": cpus, "eval": ev}
 
 
 def load_sweep(path: str | Path) -> dict[str, Any]:
+    """Read and check a sweep file through the project's one bounded YAML reader."""
+    from .config_yaml import ConfigError, load_yaml
+
     p = Path(path)
     try:
-        data = yaml.safe_load(p.read_text())
-    except FileNotFoundError:
-        raise SweepError(f"sweep file {p} not found") from None
-    except yaml.YAMLError as e:
-        raise SweepError(f"sweep file {p} is not valid YAML: {e}") from None
+        data = load_yaml(p, "sweep file")
+    except ConfigError as e:
+        raise SweepError(str(e)) from None
     return parse_sweep(data, p.resolve().parent)
 
 
