@@ -8,6 +8,7 @@ The package is laid out so that each physical effect is found from folder and fi
 * ``dynamics.py``    the 6-DOF kinetics (eqs. 1, 5-9 in the standard marine form)
 * ``hull/``          the hull's geometry, hydrostatics and BEM hydrodynamic database (capytaine)
 * ``sea/``           spectra, sea states, the spectral and eq. 10 wave models, their loads, drift
+* ``rng.py``         the kernels' per-vehicle random stream (SplitMix64, Box-Muller)
 * ``simulator.py``   the batched compiled time stepping that joins them (numba)
 
 Hull and sea are folders because each has several parts that a reader looks up separately

@@ -51,6 +51,7 @@ from .params import (
     KayakParams,
     pack_params,
 )
+from .rng import normal_pair
 from .sea.current import current_advance, current_ned
 from .sea.drift import drift_advance, drift_coefficient_n_m
 from .sea.filter import LOAD_LOWPASS_PEAK_FACTOR, encounter_frequency, wave_filter_advance, wave_filter_coefficients
@@ -104,7 +105,6 @@ from .sea.layout import (
     WAVE_SPECTRAL,
 )
 from .sea.loads import filter_sample, refresh_components, spectral_sample
-from .sea.noise import normal_pair
 from .sea.states import SeaRealisation
 from .sea.wind import gust_advance, wind_loads, wind_to_direction
 

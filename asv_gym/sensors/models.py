@@ -2,7 +2,7 @@
 
 ``SensorSuite`` keeps, per vehicle, a ring buffer of past true states (latency), the fix and
 sample clocks (update rates), the GPS Gauss-Markov error, the gyro bias and a SplitMix64 stream
-(``asv_gym.physics.sea.noise``) seeded at ``reset`` from the caller's numpy Generator. One compiled
+(``asv_gym.physics.rng``) seeded at ``reset`` from the caller's numpy Generator. One compiled
 call (``_measure_impl``, serial below 256 vehicles, parallel above, as the simulator) measures
 the whole batch; each vehicle's draws come from its own stream, so the result does not depend on
 the batch or the kernel.
@@ -56,7 +56,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..physics.kinematics import rotation_body_to_ned, wrap_angle_rad
-from ..physics.sea.noise import normal_pair
+from ..physics.rng import normal_pair
 from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import MAX_LATENCY_S, SensorConfig, get_sensor_config
 

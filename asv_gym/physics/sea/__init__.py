@@ -10,7 +10,6 @@ Each physical effect has its own file, so a reader finds it by name:
 * ``loads.py``     first-order wave loads, elevation and water velocity at the hull, from the
                    hull's hydrodynamic database (``wave_model="spectral"`` and ``"filter"``)
 * ``drift.py``     second-order mean drift and its slow variation
-* ``noise.py``     the compiled kernel's per-vehicle random stream
 * ``layout.py``    the per-vehicle columns the kernel reads
 
 The hull's side of the wave-body problem (geometry, hydrostatics, the BEM database) lives in

@@ -20,8 +20,8 @@ import math
 from numba import njit
 
 from ..params import P_CUR_ASTD, P_CUR_TC, P_CUR_USTD
+from ..rng import normal_pair
 from .layout import S_CUR_DIR, S_CUR_U, W_CUR_DA, W_CUR_DU
-from .noise import normal_pair
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -29,8 +29,8 @@ import math
 from numba import njit
 
 from ..params import GRAVITY_M_S2, P_BWL, P_DRIFT_STD, P_DRIFT_TC, P_LWL, RHO_WATER_KG_M3
+from ..rng import normal_pair
 from .layout import W_DELTA
-from .noise import normal_pair
 
 
 def drift_coefficient_n_m(amplitude_m: float, wavenumber_rad_m: float, draft_m: float, reflection: float) -> float:

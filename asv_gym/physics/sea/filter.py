@@ -53,8 +53,8 @@ from numba import njit
 from scipy.optimize import minimize_scalar
 
 from ..params import GRAVITY_M_S2
+from ..rng import normal_pair
 from .layout import S_DIR, S_LAMBDA, S_M0, S_W0, W_Z1, W_Z2
-from .noise import normal_pair
 from .spectra import spectrum
 
 LOAD_LOWPASS_PEAK_FACTOR = 2.0  # w_c <= 2 w0 (module docstring)

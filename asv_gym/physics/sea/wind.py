@@ -27,8 +27,8 @@ from numba import njit
 
 from ..kinematics import wrap_angle_rad
 from ..params import P_GUST_STD, P_GUST_TC, P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, RHO_AIR_KG_M3
+from ..rng import normal_pair
 from .layout import S_WIND_DIR, S_WIND_U, W_GUST
-from .noise import normal_pair
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -237,9 +237,9 @@ def test_drift_modulation_is_an_exact_gauss_markov_step_clipped_to_plus_minus_on
     """delta' = a delta + sigma sqrt(1 - a^2) n with a = exp(-dt / tau) and n the stream's next
     normal (recomputed from a copy of the stream); a huge sigma pins delta to the bounds."""
     from asv_gym.physics.params import P_DRIFT_STD, P_DRIFT_TC
+    from asv_gym.physics.rng import normal_pair
     from asv_gym.physics.sea.drift import drift_advance
     from asv_gym.physics.sea.layout import N_WAVE, W_DELTA
-    from asv_gym.physics.sea.noise import normal_pair
 
     P = pack_params(KayakParams()).copy()
     wave = np.zeros(N_WAVE)

@@ -1,4 +1,6 @@
-"""Random numbers inside the compiled kernel: a per-vehicle SplitMix64 stream.
+"""The compiled kernels' random numbers: a per-vehicle SplitMix64 stream (uniforms) and
+Box-Muller (normals), drawn by the sea (eq. 10's filter, the drift modulation), the current,
+the wind gusts and the sensors.
 
 Each vehicle's stream state is one uint64 seeded at reset from the caller's numpy Generator
 (the env's ``np_random``), so a seed determines every draw the kernel makes, independently of

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from asv_gym.physics.sea.noise import normal_pair, splitmix64_uniform
+from asv_gym.physics.rng import normal_pair, splitmix64_uniform
 
 MASK = (1 << 64) - 1
 
