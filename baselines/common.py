@@ -15,6 +15,7 @@ from gymnasium.vector import AutoresetMode
 from asv_gym import decode_observation
 from asv_gym.physics.kinematics import rotation_from_trig
 from asv_gym.physics.params import RHO_WATER_KG_M3, KayakParams
+from asv_gym.physics.thruster import propeller_thrust_n
 
 N_STRIPS = 8  # strip-theory cross-flow integral, as in the simulator's dynamics
 
@@ -63,8 +64,8 @@ class HullModel:
         self.strip_c = 0.5 * RHO_WATER_KG_M3 * p.draft_m * p.crossflow_drag_coefficient * dx
 
     def thrust_n(self, fraction: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Delivered thrust F = f T_max (1 - u / u_0) (N), as ``KayakParams.thrust_n``."""
-        return fraction * self.t_max * np.maximum(0.0, 1.0 - u / self.u0)
+        """Delivered thrust (N) at surge speed u: the simulator's thrust law (eq. 8's F)."""
+        return propeller_thrust_n(fraction, u, self.t_max, self.u0)
 
     def yaw_coriolis(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Yaw row of -(omega x M omega): -(M55 - M44) p q (N m).

@@ -15,8 +15,9 @@ Kinetics: the 6-DOF plant's surge, sway and yaw rows with roll, pitch and heave 
     M22 v_dot = T sin(alpha) - M11 u r - Y_v v + Y_cf(v, r) + d_Y
     M66 r_dot = x_p T sin(alpha) - (M22 - M11) u v - N_r (1 + c |r|) r + N_cf(v, r) + d_N
 
-T = f T_max (1 - u / u_0) (eqs. 8-9), Y_cf / N_cf the strip-theory cross-flow drag, the thrust
-lag f_dot = (f_cmd - f) / T_thr, and d_Y (N), d_N (N m) the estimated constant disturbances.
+T = f T_max (1 - u / u_0) (eqs. 8-9) and the thrust lag f_dot = (f_cmd - f) / T_thr are the
+simulator's (``asv_gym.physics.thruster``), Y_cf / N_cf the strip-theory cross-flow drag, and
+d_Y (N), d_N (N m) the estimated constant disturbances.
 Kinematics on a path of curvature kappa(s) (the Serret-Frenet path frame of path following, e.g. Fossen 2021, ch. 12)::
 
     s_dot = (u cos psi_p - v sin psi_p) / (1 - kappa e)
@@ -39,6 +40,7 @@ import numpy as np
 from numba import njit
 
 from asv_gym.physics.dynamics import strip_crossflow_drag
+from asv_gym.physics.thruster import propeller_thrust_n, thrust_lag_rate
 
 # packed model constants (``pack_model``)
 (M_M11, M_M22, M_M66, M_XU, M_XUU, M_YV, M_NR, M_NRR, M_TMAX, M_U0, M_XP, M_TTHR, M_CDT, M_LWL,
@@ -70,7 +72,7 @@ def pack_model(params) -> np.ndarray:
 def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     """Right-hand side of the prediction model (module docstring) into ``out`` (NX,)."""
     e, psi, u, v, r, f = x[0], x[1], x[2], x[3], x[4], x[5]
-    thrust = f * c[M_TMAX] * max(0.0, 1.0 - u / c[M_U0])
+    thrust = propeller_thrust_n(f, u, c[M_TMAX], c[M_U0])
     sa = math.sin(alpha)
     # strip-theory cross-flow drag (Fossen 2021 sec. 6.7): the plant's formula
     ycf, ncf = strip_crossflow_drag(v, r, c[M_LWL], c[M_CDT])
@@ -83,7 +85,7 @@ def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     out[3] = (thrust * sa - m11 * u * r - c[M_YV] * v + ycf + d[0]) / m22
     out[4] = (c[M_XP] * thrust * sa - (m22 - m11) * u * v - c[M_NR] * (1.0 + c[M_NRR] * abs(r)) * r + ncf
               + d[1]) / m66
-    out[5] = (fcmd - f) / c[M_TTHR]
+    out[5] = thrust_lag_rate(f, fcmd, c[M_TTHR])
     out[6] = sdot - uref
 
 

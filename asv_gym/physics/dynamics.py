@@ -71,8 +71,6 @@ from .params import (
     P_NR,
     P_NRR,
     P_RHOGV,
-    P_TMAX,
-    P_U0,
     P_XU,
     P_XUU,
     P_YV,
@@ -80,29 +78,6 @@ from .params import (
 )
 
 N_STRIPS = 8  # strips for the cross-flow drag integral
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def thrust_force_and_moment(thrust_n: float, alpha_rad: float, x_p_m: float):
-    """Eqs. 8-9: vectored thrust F at steering angle alpha.
-
-    F_thrust = [F cos a, F sin a, 0] (N, body); M_thrust = [x_p, 0, 0] x F_thrust =
-    [0, 0, x_p F sin a] (N m). With the thruster aft (x_p < 0) a positive angle gives a
-    negative (port) yaw moment. Returns (X, Y, N).
-    """
-    fy = thrust_n * math.sin(alpha_rad)
-    return thrust_n * math.cos(alpha_rad), fy, x_p_m * fy
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def delivered_thrust(thrust_fraction: float, u_m_s: float, P) -> float:
-    """Thrust of the propeller at advance speed u: T = f T_max (1 - u / u_0), never negative.
-
-    The linear fall-off with advance speed fits docs/sources.md's two points (150 N static,
-    ~80 N at the 2.19 m/s top speed). The kernel passes the surge speed through the water
-    (current and the waves' orbital velocity removed), the propeller's real advance speed.
-    """
-    return thrust_fraction * P[P_TMAX] * max(0.0, 1.0 - u_m_s / P[P_U0])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -232,5 +207,5 @@ def rk4_step(x, tau, water, P, h, work) -> None:
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-__all__ = ["thrust_force_and_moment", "delivered_thrust", "strip_crossflow_drag", "crossflow_drag", "righting_moment",
+__all__ = ["strip_crossflow_drag", "crossflow_drag", "righting_moment",
            "state_derivative", "rk4_step"]

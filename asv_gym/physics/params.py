@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .thruster import propeller_thrust_n
+
 if TYPE_CHECKING:
     from .hull.database import HydroDatabase
 
@@ -260,8 +262,9 @@ class KayakParams:
         return float(w0 + (x3[0] / math.sqrt(2.0) - y0) * (w1 - w0) / (y1 - y0))
 
     def thrust_n(self, thrust_fraction: float, surge_speed_m_s: float) -> float:
-        """Delivered thrust for a commanded fraction of static thrust at surge speed u."""
-        return thrust_fraction * self.max_thrust_n * max(0.0, 1.0 - surge_speed_m_s / self.zero_thrust_speed_m_s)
+        """Delivered thrust (N) for a fraction of static thrust at surge speed u (``thruster.py``'s law)."""
+        return float(propeller_thrust_n(float(thrust_fraction), float(surge_speed_m_s), self.max_thrust_n,
+                                        self.zero_thrust_speed_m_s))
 
     def steady_speed_m_s(self, thrust_fraction: float) -> float:
         """Calm-water straight-line speed where thrust equals surge resistance."""

@@ -33,7 +33,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .dynamics import delivered_thrust, rk4_step, thrust_force_and_moment
+from .dynamics import rk4_step
 from .kinematics import rotation_body_to_ned, wrap_angle_rad
 from .params import (
     GRAVITY_M_S2,
@@ -45,7 +45,9 @@ from .params import (
     P_G55,
     P_MAXPITCH,
     P_MAXROLL,
+    P_TMAX,
     P_TTHR,
+    P_U0,
     P_WC,
     P_XP,
     KayakParams,
@@ -107,6 +109,15 @@ from .sea.layout import (
 from .sea.loads import filter_sample, refresh_components, spectral_sample
 from .sea.states import SeaRealisation
 from .sea.wind import gust_advance, wind_loads, wind_to_direction
+from .thruster import (
+    propeller_thrust_n,
+    servo_slew_rad,
+    servo_target_rad,
+    thrust_after_loss_n,
+    thrust_force_and_moment,
+    thrust_lag_gain,
+    thrust_lag_step,
+)
 
 N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3
@@ -159,16 +170,11 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     xi = w[0]
     xi[:] = row[C_STATE:C_STATE + N_STATE]
     tau = w[6]
-    amax = P[P_AMAX]
     dmax = P[P_ARATE] * h
-    a_thr = 1.0 - math.exp(-h / P[P_TTHR])
-    # actuator faults (zero by default): the servo holds the commanded angle plus an offset and
-    # does not move for command changes inside its deadband; the propeller loses a fraction
-    a_cmd = min(amax, max(-amax, row[C_CMD] + sea[S_STEER_OFFSET]))
-    if abs(a_cmd - act[A_ALPHA]) <= sea[S_DEADBAND]:
-        a_cmd = act[A_ALPHA]
+    a_thr = thrust_lag_gain(h, P[P_TTHR])
+    # the servo's target holds for the control step (actuator faults: zero by default)
+    a_cmd = servo_target_rad(row[C_CMD], act[A_ALPHA], P[P_AMAX], sea[S_STEER_OFFSET], sea[S_DEADBAND])
     f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
-    thrust_gain = 1.0 - sea[S_THRUST_LOSS]
     model = int(sea[S_MODEL])
     n_comp = int(sea[S_NCOMP])
     # current and wind: their slow variation once per control step
@@ -194,8 +200,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
             r_lp = we / wc
     for _ in range(n_sub):
         # actuators: slew-rate limited steering, first-order thrust lag (exact)
-        act[A_ALPHA] += min(dmax, max(-dmax, a_cmd - act[A_ALPHA]))
-        act[A_THRUST] += a_thr * (f_cmd - act[A_THRUST])
+        act[A_ALPHA] = servo_slew_rad(act[A_ALPHA], a_cmd, dmax)
+        act[A_THRUST] = thrust_lag_step(act[A_THRUST], f_cmd, a_thr)
         tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = dfx, dfy, 0.0, 0.0, 0.0, 0.0
         if model == WAVE_SPECTRAL:
             spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
@@ -210,7 +216,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         # the propeller's advance speed is the surge speed through the water (heading rotation)
         cp, sp = math.cos(xi[5]), math.sin(xi[5])
         u_water = xi[6] - (cp * wave[W_UN] + sp * wave[W_UE])
-        thrust = thrust_gain * delivered_thrust(act[A_THRUST], u_water, P)
+        thrust = thrust_after_loss_n(propeller_thrust_n(act[A_THRUST], u_water, P[P_TMAX], P[P_U0]),
+                                     sea[S_THRUST_LOSS])
         fx, fy, mz = thrust_force_and_moment(thrust, act[A_ALPHA], P[P_XP])
         tau[0] += fx
         tau[1] += fy

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from asv_gym.physics import dynamics
-from asv_gym.physics.params import P_M11, P_M66, KayakParams, pack_params
+from asv_gym.physics import dynamics, thruster
+from asv_gym.physics.params import P_M11, P_M66, P_TMAX, P_U0, KayakParams, pack_params
 from baselines.common import HullModel, ground_velocity, preview_curvature, reference_frame_velocity
 
 PARAMS = KayakParams()
@@ -40,8 +40,9 @@ def test_hull_model_yaw_and_surge_loads_are_the_simulators(u, v, r):
 
 def test_thrust_model_and_its_inverse():
     f, u = np.array([0.0, 0.4, 1.0, 0.7]), np.array([0.5, 1.2, 2.0, 3.5])
-    expected = [dynamics.delivered_thrust(fi, ui, P) for fi, ui in zip(f, u, strict=True)]  # eq. 8, the simulator's
-    np.testing.assert_allclose(HULL.thrust_n(f, u), expected, rtol=1e-12)
+    # the simulator's law, called per vehicle with its packed parameters: the same numbers
+    expected = [thruster.propeller_thrust_n(fi, ui, P[P_TMAX], P[P_U0]) for fi, ui in zip(f, u, strict=True)]
+    np.testing.assert_array_equal(HULL.thrust_n(f, u), expected)
     assert HULL.thrust_n(np.array([1.0]), np.array([0.0]))[0] == pytest.approx(150.0)  # static thrust (datasheet)
     back = HULL.thrust_fraction_for(HULL.thrust_n(f[:3], u[:3]), u[:3])
     np.testing.assert_allclose(back, f[:3], rtol=1e-12)
@@ -54,7 +55,7 @@ def test_thrust_model_and_its_inverse():
 def test_steering_for_a_moment_inverts_eq_9_and_saturates():
     thrust = np.array([80.0, 80.0, 0.0])
     alpha = np.array([0.3, -0.2, 0.0])
-    moment = np.array([dynamics.thrust_force_and_moment(t, a, PARAMS.thruster_x_m)[2]
+    moment = np.array([thruster.thrust_force_and_moment(t, a, PARAMS.thruster_x_m)[2]
                        for t, a in zip(thrust, alpha, strict=True)])
     np.testing.assert_allclose(HULL.steering_for_moment(moment[:2], thrust[:2]), alpha[:2], rtol=1e-12)
     # beyond the servo's reach: the largest angle, sign kept; zero thrust divides by the 1 N floor

@@ -333,8 +333,8 @@ def test_prediction_model_kinetics_are_the_plants_in_the_horizontal_plane(seed):
     heave / roll / pitch couplings vanish); the path kinematics are e' = u sin psi + v cos psi,
     psi' = r - kappa s', s' = (u cos psi - v sin psi) / (1 - kappa e), f' = (f_cmd - f) / T_f, and
     the cost outputs are [e, e', psi', l, l'] of that derivative."""
-    from asv_gym.physics import dynamics
-    from asv_gym.physics.params import pack_params
+    from asv_gym.physics import dynamics, thruster
+    from asv_gym.physics.params import P_TMAX, P_U0, pack_params
     from baselines.mpc_model import derivative, outputs, pack_model
 
     p = KayakParams()
@@ -349,8 +349,8 @@ def test_prediction_model_kinetics_are_the_plants_in_the_horizontal_plane(seed):
     # the plant at the same body velocities, thrust and steering
     s = np.zeros(12)
     s[6], s[7], s[11] = u, v, r
-    thrust = dynamics.delivered_thrust(f, u, P)
-    tx, ty, tn = dynamics.thrust_force_and_moment(thrust, alpha, p.thruster_x_m)
+    thrust = thruster.propeller_thrust_n(f, u, P[P_TMAX], P[P_U0])
+    tx, ty, tn = thruster.thrust_force_and_moment(thrust, alpha, p.thruster_x_m)
     plant = np.zeros(12)
     dynamics.state_derivative(s, np.array([tx, ty, 0.0, 0.0, 0.0, tn]), np.zeros(4), P, plant)
     np.testing.assert_allclose(der[2:5], plant[[6, 7, 11]], rtol=1e-9, atol=1e-12)
