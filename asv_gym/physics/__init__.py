@@ -5,11 +5,14 @@ The package is laid out so that each physical effect is found from folder and fi
 * ``params.py``      ``KayakParams``: every parameter with its source, and what follows from the
                      hydrodynamic database (added mass, radiation damping, restoring, GZ curve)
 * ``kinematics.py``  the paper's eqs. 2-4 (rotation, Euler-rate matrix)
-* ``dynamics.py``    the 6-DOF kinetics (eqs. 1, 5-9 in the standard marine form)
+* ``dynamics.py``    the 6-DOF kinetics (eqs. 1, 5-7 in the standard marine form)
+* ``thruster.py``    the vectored thruster: thrust law, eqs. 8-9, steering servo, thrust lag, faults
 * ``hull/``          the hull's geometry, hydrostatics and BEM hydrodynamic database (capytaine)
 * ``sea/``           spectra, sea states, the spectral and eq. 10 wave models, their loads, drift
 * ``rng.py``         the kernels' per-vehicle random stream (SplitMix64, Box-Muller)
 * ``simulator.py``   the batched compiled time stepping that joins them (numba)
+* ``layout.py``      ``Layout``: a packed buffer's fields declared once (offsets, views)
+* ``columns.py``     the simulator's per-vehicle columns, actuator state and actuator faults
 
 Hull and sea are folders because each has several parts that a reader looks up separately
 (a wave-body problem has a body side and a sea side); the kernel stays apart from both because

@@ -1,4 +1,5 @@
-"""Kinetics of the kayak: the paper's eqs. 1, 5-9 extended to the standard marine form.
+"""Kinetics of the kayak: the paper's eqs. 1 and 5-7 extended to the standard marine form (the thrust
+of eqs. 8-9 is ``thruster.py``'s).
 
     M nu_dot + C_RB(nu) nu + C_A(nu_r) nu_r + D_v(nu_r) nu_r + B_rad nu + g(eta)
         = tau_thrust + tau_waves                                          (Fossen 2021, eq. 10.1)

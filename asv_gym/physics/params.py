@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .layout import Layout, scalars
 from .thruster import propeller_thrust_n
 
 if TYPE_CHECKING:
@@ -279,57 +280,53 @@ class KayakParams:
         return asdict(self)
 
 
-# Indices of the packed parameter vector read by the compiled kernels.
-(P_M11, P_M22, P_M33, P_M44, P_M55, P_M66,          # total mass matrix diagonal
- P_MRB, P_IXX, P_IYY, P_IZZ,                          # rigid body
- P_A11, P_A22, P_A33, P_A44, P_A55, P_A66,            # added mass (C_A: A11, A22, A66 on nu_r)
- P_XU, P_XUU, P_YV, P_NR, P_NRR,                      # viscous linear / quadratic damping
- P_ZW, P_KP, P_MQ,                                    # viscous heave / roll / pitch damping
- P_B33, P_B44, P_B55,                                 # radiation damping
- P_G33, P_G44, P_G55, P_G35, P_RHOGV,                 # restoring; rho g V for the GZ curve
- P_CDT, P_LWL, P_BWL,                                 # cross-flow: 0.5 rho T Cd, length, beam
- P_TMAX, P_U0, P_TTHR, P_XP, P_AMAX, P_ARATE,         # thruster
- P_DRIFT_TC, P_DRIFT_STD, P_MAXROLL, P_MAXPITCH, P_WC,
- P_CUR_TC, P_CUR_USTD, P_CUR_ASTD,                    # current's slow variation
- P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, P_GUST_STD, P_GUST_TC,  # wind
- P_GZ) = range(57)
-N_PARAMS = P_GZ + N_GZ
+# The packed parameter vector read by the compiled kernels: constants P_<NAME> and N_PARAMS.
+PACKED = Layout("P_", (
+    *scalars("M11 M22 M33 M44 M55 M66"),  # total mass matrix diagonal
+    *scalars("MRB IXX IYY IZZ"),  # rigid body
+    *scalars("A11 A22 A33 A44 A55 A66"),  # added mass (C_A: A11, A22, A66 on nu_r)
+    *scalars("XU XUU YV NR NRR"),  # viscous linear / quadratic damping
+    *scalars("ZW KP MQ"),  # viscous heave / roll / pitch damping
+    *scalars("B33 B44 B55"),  # radiation damping
+    *scalars("G33 G44 G55 G35 RHOGV"),  # restoring; rho g V for the GZ curve
+    *scalars("CDT LWL BWL"),  # cross-flow: 0.5 rho T Cd, length, beam
+    *scalars("TMAX U0 TTHR XP AMAX ARATE"),  # thruster
+    *scalars("DRIFT_TC DRIFT_STD MAXROLL MAXPITCH WC"),
+    *scalars("CUR_TC CUR_USTD CUR_ASTD"),  # current's slow variation
+    *scalars("WIND_AF WIND_AL WIND_CX WIND_CY WIND_XW GUST_STD GUST_TC"),  # wind
+    ("GZ", N_GZ),  # righting-arm table
+), "N_PARAMS")
+PACKED.export(globals())
 
 
 def pack_params(p: KayakParams) -> np.ndarray:
-    """Flatten ``p`` into the float64 vector the numba kernels read (indices P_*)."""
+    """Flatten ``p`` into the float64 vector the numba kernels read (``PACKED``, constants P_*)."""
     M = p.mass_matrix_diag
     A = p.added_mass_diag
     B = p.radiation_damping_diag
     ixx, iyy, izz = p.inertia_kg_m2
     g33, g44, g55 = p.restoring_n
-    v = np.zeros(N_PARAMS)
-    v[P_M11:P_M66 + 1] = M
-    v[P_MRB], v[P_IXX], v[P_IYY], v[P_IZZ] = p.mass_kg, ixx, iyy, izz
-    v[P_A11:P_A66 + 1] = A
-    v[P_XU] = M[0] / p.surge_time_constant_s
-    v[P_XUU] = p.surge_quadratic_drag_ns2_m2
-    v[P_YV] = M[1] / p.sway_time_constant_s
-    v[P_NR] = M[5] / p.yaw_time_constant_s
-    v[P_NRR] = p.yaw_quadratic_factor
-    v[P_ZW] = 2 * p.heave_viscous_damping_ratio * math.sqrt(g33 * M[2])
-    v[P_KP] = 2 * p.roll_viscous_damping_ratio * math.sqrt(g44 * M[3])
-    v[P_MQ] = 2 * p.pitch_viscous_damping_ratio * math.sqrt(g55 * M[4])
-    v[P_B33], v[P_B44], v[P_B55] = B[2], B[3], B[4]
-    v[P_G33], v[P_G44], v[P_G55] = g33, g44, g55
-    v[P_G35] = float(p.hydro.restoring[2, 4])
-    v[P_RHOGV] = RHO_WATER_KG_M3 * GRAVITY_M_S2 * p.displacement_m3
-    v[P_CDT] = 0.5 * RHO_WATER_KG_M3 * p.draft_m * p.crossflow_drag_coefficient
-    v[P_LWL], v[P_BWL] = p.waterline_length_m, p.waterline_beam_m
-    v[P_TMAX], v[P_U0], v[P_TTHR] = p.max_thrust_n, p.zero_thrust_speed_m_s, p.thrust_time_constant_s
-    v[P_XP], v[P_AMAX], v[P_ARATE] = p.thruster_x_m, p.max_steering_angle_rad, p.max_steering_rate_rad_s
-    v[P_DRIFT_TC], v[P_DRIFT_STD] = p.drift_time_constant_s, p.drift_relative_std
-    v[P_MAXROLL], v[P_MAXPITCH] = p.capsize_roll_rad, p.max_pitch_rad
-    v[P_WC] = p.excitation_rolloff_rad_s
-    v[P_CUR_TC], v[P_CUR_USTD], v[P_CUR_ASTD] = (p.current_time_constant_s, p.current_speed_relative_std,
-                                                 p.current_direction_std_rad)
-    v[P_WIND_AF], v[P_WIND_AL] = p.frontal_windage_area_m2, p.lateral_windage_area_m2
-    v[P_WIND_CX], v[P_WIND_CY], v[P_WIND_XW] = p.wind_coefficient_x, p.wind_coefficient_y, p.windage_centre_x_m
-    v[P_GUST_STD], v[P_GUST_TC] = p.gust_relative_std, p.gust_time_constant_s
-    v[P_GZ:P_GZ + N_GZ] = p.gz_table_m
-    return v
+    return PACKED.pack(
+        M11=M[0], M22=M[1], M33=M[2], M44=M[3], M55=M[4], M66=M[5],
+        MRB=p.mass_kg, IXX=ixx, IYY=iyy, IZZ=izz,
+        A11=A[0], A22=A[1], A33=A[2], A44=A[3], A55=A[4], A66=A[5],
+        XU=M[0] / p.surge_time_constant_s, XUU=p.surge_quadratic_drag_ns2_m2, YV=M[1] / p.sway_time_constant_s,
+        NR=M[5] / p.yaw_time_constant_s, NRR=p.yaw_quadratic_factor,
+        ZW=2 * p.heave_viscous_damping_ratio * math.sqrt(g33 * M[2]),
+        KP=2 * p.roll_viscous_damping_ratio * math.sqrt(g44 * M[3]),
+        MQ=2 * p.pitch_viscous_damping_ratio * math.sqrt(g55 * M[4]),
+        B33=B[2], B44=B[3], B55=B[4],
+        G33=g33, G44=g44, G55=g55, G35=float(p.hydro.restoring[2, 4]),
+        RHOGV=RHO_WATER_KG_M3 * GRAVITY_M_S2 * p.displacement_m3,
+        CDT=0.5 * RHO_WATER_KG_M3 * p.draft_m * p.crossflow_drag_coefficient,
+        LWL=p.waterline_length_m, BWL=p.waterline_beam_m,
+        TMAX=p.max_thrust_n, U0=p.zero_thrust_speed_m_s, TTHR=p.thrust_time_constant_s, XP=p.thruster_x_m,
+        AMAX=p.max_steering_angle_rad, ARATE=p.max_steering_rate_rad_s,
+        DRIFT_TC=p.drift_time_constant_s, DRIFT_STD=p.drift_relative_std,
+        MAXROLL=p.capsize_roll_rad, MAXPITCH=p.max_pitch_rad, WC=p.excitation_rolloff_rad_s,
+        CUR_TC=p.current_time_constant_s, CUR_USTD=p.current_speed_relative_std,
+        CUR_ASTD=p.current_direction_std_rad,
+        WIND_AF=p.frontal_windage_area_m2, WIND_AL=p.lateral_windage_area_m2, WIND_CX=p.wind_coefficient_x,
+        WIND_CY=p.wind_coefficient_y, WIND_XW=p.windage_centre_x_m,
+        GUST_STD=p.gust_relative_std, GUST_TC=p.gust_time_constant_s,
+        GZ=p.gz_table_m)

@@ -16,7 +16,8 @@ stability region of ~2.8) and a 0.5 Hz wave gets 40 samples per period.
 
 All per-vehicle float data lives in one (N, width) buffer, so a kernel call passes few
 arguments (numba's call overhead grows with each one); ``state``, ``actuator``, ``wave``,
-``sea`` and ``command`` are views into it.
+``sea``, ``faults``, ``environment`` and ``command`` are views into it (columns declared once in
+``columns.py``).
 
 A vehicle whose state leaves the valid domain gets a non-zero ``status`` and is frozen
 until reset (never integrated into NaN): STATUS_NONFINITE, STATUS_CAPSIZE (|phi| above
@@ -33,6 +34,25 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .columns import (
+    A_ALPHA,
+    A_THRUST,
+    C_ACT,
+    C_CMD,
+    C_ENV,
+    C_FAULT,
+    C_SEA,
+    C_STATE,
+    C_WAVE,
+    COLUMNS,
+    FAULT_DEADBAND,
+    FAULT_STEER_OFFSET,
+    FAULT_THRUST_LOSS,
+    N_ACT,
+    N_FAULT,
+    N_STATE,
+    SIM_COLUMNS,
+)
 from .dynamics import rk4_step
 from .kinematics import rotation_body_to_ned, wrap_angle_rad
 from .params import (
@@ -69,29 +89,27 @@ from .sea.layout import (
     CP_MU,
     CP_SMU,
     CP_W,
+    ENV_CUR_DA,
+    ENV_CUR_DIR,
+    ENV_CUR_DU,
+    ENV_CUR_U,
+    ENV_GUST,
+    ENV_WIND_DIR,
+    ENV_WIND_U,
     N_CP,
+    N_ENV,
     N_SEA,
     N_WAVE,
-    S_CUR_DIR,
-    S_CUR_U,
-    S_DEADBAND,
     S_DIR,
     S_K,
     S_LAMBDA,
     S_M0,
     S_MODEL,
     S_NCOMP,
-    S_STEER_OFFSET,
-    S_THRUST_LOSS,
     S_W0,
-    S_WIND_DIR,
-    S_WIND_U,
-    W_CUR_DA,
-    W_CUR_DU,
     W_DELTA,
     W_DFX,
     W_DFY,
-    W_GUST,
     W_KFK,
     W_LP1,
     W_LP2,
@@ -119,19 +137,9 @@ from .thruster import (
     thrust_lag_step,
 )
 
-N_STATE = 12
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3
 STATUS_NAMES = {STATUS_OK: "ok", STATUS_NONFINITE: "non-finite state",
                 STATUS_CAPSIZE: "capsized (roll limit)", STATUS_PITCH: "pitch limit (Euler singularity)"}
-# actuator state: steering angle (rad), thrust as a fraction of static thrust
-A_ALPHA, A_THRUST = 0, 1
-# columns of the per-vehicle buffer
-C_STATE = 0
-C_ACT = C_STATE + N_STATE
-C_WAVE = C_ACT + 2
-C_SEA = C_WAVE + N_WAVE
-C_CMD = C_SEA + N_SEA
-SIM_COLUMNS = C_CMD + 2
 N_WORK = 7  # scratch rows per vehicle: state, 5 RK4 rows, loads
 
 
@@ -161,10 +169,12 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     if s0 != STATUS_OK:
         status[i] = s0
         return
-    act = row[C_ACT:C_ACT + 2]
+    act = row[C_ACT:C_ACT + N_ACT]
     wave = row[C_WAVE:C_WAVE + N_WAVE]
     water = wave[W_UN:W_KFK + 1]  # water velocity (NED) and the Froude-Krylov roll moment
     sea = row[C_SEA:C_SEA + N_SEA]
+    fault = row[C_FAULT:C_FAULT + N_FAULT]
+    env = row[C_ENV:C_ENV + N_ENV]
     cv = comp[i]
     w = work[i]
     xi = w[0]
@@ -173,14 +183,14 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     dmax = P[P_ARATE] * h
     a_thr = thrust_lag_gain(h, P[P_TTHR])
     # the servo's target holds for the control step (actuator faults: zero by default)
-    a_cmd = servo_target_rad(row[C_CMD], act[A_ALPHA], P[P_AMAX], sea[S_STEER_OFFSET], sea[S_DEADBAND])
+    a_cmd = servo_target_rad(row[C_CMD], act[A_ALPHA], P[P_AMAX], fault[FAULT_STEER_OFFSET], fault[FAULT_DEADBAND])
     f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
     model = int(sea[S_MODEL])
     n_comp = int(sea[S_NCOMP])
     # current and wind: their slow variation once per control step
-    current_advance(wave, sea, rng, i, h * n_sub, P)
-    gust_advance(wave, sea, rng, i, h * n_sub, P)
-    cur_n, cur_e = current_ned(wave, sea)
+    current_advance(env, rng, i, h * n_sub, P)
+    gust_advance(env, rng, i, h * n_sub, P)
+    cur_n, cur_e = current_ned(env)
     coef = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     a_lp = 0.0
     dfx = 0.0
@@ -217,12 +227,12 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         cp, sp = math.cos(xi[5]), math.sin(xi[5])
         u_water = xi[6] - (cp * wave[W_UN] + sp * wave[W_UE])
         thrust = thrust_after_loss_n(propeller_thrust_n(act[A_THRUST], u_water, P[P_TMAX], P[P_U0]),
-                                     sea[S_THRUST_LOSS])
+                                     fault[FAULT_THRUST_LOSS])
         fx, fy, mz = thrust_force_and_moment(thrust, act[A_ALPHA], P[P_XP])
         tau[0] += fx
         tau[1] += fy
         tau[5] += mz
-        wind_loads(xi, sea, wave, P, tau)
+        wind_loads(xi, env, P, tau)
         rk4_step(xi, tau, water, P, h, w[1:6])
         wave[W_TIME] += h
     s1 = _domain_status(xi, P)
@@ -287,8 +297,9 @@ class BatchSimulator:
 
     Views (float64): ``state`` (N, 12) = [x, y, z, phi, theta, psi, u, v, w, p, q, r] (NED,
     rad, body velocities), ``actuator`` (N, 2) = [steering angle rad, thrust fraction],
-    ``wave`` (N, N_WAVE) and ``sea`` (N, N_SEA) (layout in ``sea/layout.py``), ``command``
-    (N, 2) = [steering rad, thrust fraction]; ``status`` (N,) int8; ``comp`` (N,
+    ``wave`` (N, N_WAVE), ``sea`` (N, N_SEA) and ``environment`` (N, N_ENV) (layouts in
+    ``sea/layout.py``), ``faults`` (N, N_FAULT) (``columns.py``), ``command`` (N, 2) =
+    [steering rad, thrust fraction]; ``status`` (N,) int8; ``comp`` (N,
     n_components, N_CP) the harmonic components of each vehicle's sea.
     ``extra_columns`` reserves buffer columns for a caller (the env) after SIM_COLUMNS.
     """
@@ -332,12 +343,14 @@ class BatchSimulator:
         self._kernel = _step_parallel if self.parallel else _step_serial
 
     def _bind_views(self) -> None:
-        buf = self.buf
-        self.state = buf[:, C_STATE:C_STATE + N_STATE]
-        self.actuator = buf[:, C_ACT:C_ACT + 2]
-        self.wave = buf[:, C_WAVE:C_WAVE + N_WAVE]
-        self.sea = buf[:, C_SEA:C_SEA + N_SEA]
-        self.command = buf[:, C_CMD:C_CMD + 2]
+        sim = self.buf[:, :SIM_COLUMNS]
+        self.state = COLUMNS.view(sim, "STATE")
+        self.actuator = COLUMNS.view(sim, "ACT")
+        self.wave = COLUMNS.view(sim, "WAVE")
+        self.sea = COLUMNS.view(sim, "SEA")
+        self.faults = COLUMNS.view(sim, "FAULT")
+        self.environment = COLUMNS.view(sim, "ENV")
+        self.command = COLUMNS.view(sim, "CMD")
 
     def __setstate__(self, state: dict) -> None:
         # pickle and deepcopy turn the views into independent copies: rebind them to buf
@@ -409,6 +422,8 @@ class BatchSimulator:
         sv[S_K] = sea.wavenumber_rad_m
         self.rng[i] = np.uint64(sea.noise_seed)
         self.wave[i] = 0.0
+        self.faults[i] = 0.0
+        self.environment[i] = 0.0
         self.comp[i] = 0.0
         if m0 <= 0.0:
             sv[S_MODEL] = WAVE_CALM
@@ -439,10 +454,10 @@ class BatchSimulator:
         """Vehicle i's mean current (speed, direction it flows toward) and wind (speed at the
         windage, meteorological direction it comes from), after ``reset_vehicle``; the hull
         starts moving with the current, and the slow variations start at zero."""
-        sv = self.sea[i]
-        sv[S_CUR_U], sv[S_CUR_DIR] = float(current_m_s), float(current_direction_rad)
-        sv[S_WIND_U], sv[S_WIND_DIR] = float(wind_m_s), wind_to_direction(float(wind_from_rad))
-        self.wave[i, W_CUR_DU] = self.wave[i, W_CUR_DA] = self.wave[i, W_GUST] = 0.0
+        ev = self.environment[i]
+        ev[ENV_CUR_U], ev[ENV_CUR_DIR] = float(current_m_s), float(current_direction_rad)
+        ev[ENV_WIND_U], ev[ENV_WIND_DIR] = float(wind_m_s), wind_to_direction(float(wind_from_rad))
+        ev[ENV_CUR_DU] = ev[ENV_CUR_DA] = ev[ENV_GUST] = 0.0
         x = self.state[i]
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         c = current_m_s * np.array([math.cos(current_direction_rad), math.sin(current_direction_rad), 0.0])
@@ -453,8 +468,9 @@ class BatchSimulator:
         """Vehicle i's actuator faults for the episode (after ``reset_vehicle``): a constant
         steering offset (rad; the servo's zero is off), a deadband (rad; command changes smaller
         than it do not move the servo) and a thrust-loss fraction in [0, 1)."""
-        sv = self.sea[i]
-        sv[S_STEER_OFFSET], sv[S_DEADBAND], sv[S_THRUST_LOSS] = steering_offset_rad, deadband_rad, thrust_loss
+        fv = self.faults[i]
+        fv[FAULT_STEER_OFFSET], fv[FAULT_DEADBAND] = steering_offset_rad, deadband_rad
+        fv[FAULT_THRUST_LOSS] = thrust_loss
 
     def step(self, command: np.ndarray | None = None) -> None:
         """Advance all vehicles one control step.

@@ -21,27 +21,28 @@ from numba import njit
 
 from ..params import P_CUR_ASTD, P_CUR_TC, P_CUR_USTD
 from ..rng import normal_pair
-from .layout import S_CUR_DIR, S_CUR_U, W_CUR_DA, W_CUR_DU
+from .layout import ENV_CUR_DA, ENV_CUR_DIR, ENV_CUR_DU, ENV_CUR_U
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def current_advance(wave, sea, rng, i, dt, P) -> None:
-    """One exact Gauss-Markov step (dt s) of the current's speed and direction deviations."""
-    if sea[S_CUR_U] <= 0.0:
+def current_advance(env, rng, i, dt, P) -> None:
+    """One exact Gauss-Markov step (dt s) of the current's speed and direction deviations in the
+    vehicle's ``environment`` block ``env`` (``layout.py``)."""
+    if env[ENV_CUR_U] <= 0.0:
         return
     a = math.exp(-dt / P[P_CUR_TC])
     b = math.sqrt(1.0 - a * a)
     n1, n2 = normal_pair(rng, i)
     su, sa = P[P_CUR_USTD], P[P_CUR_ASTD]
-    wave[W_CUR_DU] = min(2.0 * su, max(-2.0 * su, a * wave[W_CUR_DU] + su * b * n1))
-    wave[W_CUR_DA] = min(2.0 * sa, max(-2.0 * sa, a * wave[W_CUR_DA] + sa * b * n2))
+    env[ENV_CUR_DU] = min(2.0 * su, max(-2.0 * su, a * env[ENV_CUR_DU] + su * b * n1))
+    env[ENV_CUR_DA] = min(2.0 * sa, max(-2.0 * sa, a * env[ENV_CUR_DA] + sa * b * n2))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def current_ned(wave, sea):
+def current_ned(env):
     """(north, east) current velocity (m/s) with its slow variation."""
-    u = sea[S_CUR_U] * (1.0 + wave[W_CUR_DU])
-    d = sea[S_CUR_DIR] + wave[W_CUR_DA]
+    u = env[ENV_CUR_U] * (1.0 + env[ENV_CUR_DU])
+    d = env[ENV_CUR_DIR] + env[ENV_CUR_DA]
     return u * math.cos(d), u * math.sin(d)
 
 

@@ -1,4 +1,5 @@
-"""Column layout of the per-vehicle sea data read by the compiled kernel.
+"""Layouts (``physics/layout.py``) of the per-vehicle sea data read by the compiled kernel; each
+constant ``S_*``, ``W_*``, ``ENV_*``, ``CP_*`` is generated from the declarations below.
 
 ``sea`` vector (N_SEA,) per vehicle, set at reset:
     S_MODEL   wave model: WAVE_CALM (no waves), WAVE_FILTER (eq. 10), WAVE_SPECTRAL
@@ -8,11 +9,6 @@
     S_DIR     mean direction the waves travel toward, NED (rad)
     S_K       peak wavenumber w0^2 / g (rad/m)
     S_NCOMP   number of harmonic components in use (spectral model)
-    S_CUR_U, S_CUR_DIR     mean ocean current: speed (m/s) and the direction it flows toward (rad)
-    S_WIND_U, S_WIND_DIR   mean wind at the windage height: speed (m/s) and the direction it
-                           blows toward (rad; the meteorological "from" direction + pi)
-    S_STEER_OFFSET, S_DEADBAND, S_THRUST_LOSS   actuator faults of the episode: a steering
-                           offset (rad), a servo deadband (rad), a thrust-loss fraction (-)
 
 ``wave`` state (N_WAVE,) per vehicle, advanced by the kernel:
     W_Z1, W_Z2   quadrature and in-phase elevation at the hull (m): zeta = W_Z2
@@ -26,9 +22,15 @@
                  drive its loads (``filter.py``)
     W_PSI_X      heading at which the components' excitation was last interpolated (rad; NaN:
                  never), W_DFX, W_DFY the mean drift force in body axes there (N)
-    W_CUR_DU, W_CUR_DA   slow variation of the current: relative speed deviation (-) and
-                 direction deviation (rad), bounded Gauss-Markov (``current.py``)
-    W_GUST       relative wind-speed deviation of the gusts (-), Gauss-Markov (``physics/sea/wind.py``)
+
+``environment`` (N_ENV,) per vehicle: the means set after reset, their slow variation advanced
+by the kernel:
+    ENV_CUR_U, ENV_CUR_DIR     mean ocean current: speed (m/s) and the direction it flows toward (rad)
+    ENV_WIND_U, ENV_WIND_DIR   mean wind at the windage height: speed (m/s) and the direction it
+                               blows toward (rad; the meteorological "from" direction + pi)
+    ENV_CUR_DU, ENV_CUR_DA     slow variation of the current: relative speed deviation (-) and
+                               direction deviation (rad), bounded Gauss-Markov (``current.py``)
+    ENV_GUST                   relative wind-speed deviation of the gusts (-), Gauss-Markov (``wind.py``)
 
 ``comp`` table (N, N_CP, n_components) per vehicle, one column per harmonic component and one
 row per field, so each field is contiguous over the components (the filter model uses
@@ -46,13 +48,25 @@ column 0 for the peak frequency):
     CP_AC, CP_AS      scratch: a cos(theta) and a sin(theta) of the latest sample
 """
 
+from __future__ import annotations
+
+from ..layout import Layout, scalars
+
 WAVE_CALM, WAVE_FILTER, WAVE_SPECTRAL = 0, 1, 2
 WAVE_MODELS = ("filter", "spectral")
-(S_MODEL, S_W0, S_LAMBDA, S_M0, S_DIR, S_K, S_NCOMP, S_CUR_U, S_CUR_DIR, S_WIND_U, S_WIND_DIR, S_STEER_OFFSET,
- S_DEADBAND, S_THRUST_LOSS, N_SEA) = range(15)
-(W_Z1, W_Z2, W_DELTA, W_TIME, W_UN, W_UE, W_WD, W_KFK, W_LP1, W_LP2, W_PSI_X, W_DFX, W_DFY, W_CUR_DU, W_CUR_DA,
- W_GUST, N_WAVE) = range(17)
-CP_W, CP_K, CP_CMU, CP_SMU, CP_MU, CP_A, CP_EPS, CP_J, CP_FW, CP_DRIFT, CP_DECAY, CP_X = range(12)
-CP_AC, CP_AS = CP_X + 14, CP_X + 15
-N_CP = CP_X + 16
 N_HX = 14  # columns of the database table the kernel reads (see ``BatchSimulator``)
+
+
+SEA = Layout("S_", scalars("MODEL W0 LAMBDA M0 DIR K NCOMP"), "N_SEA")
+SEA.export(globals())
+WAVE = Layout("W_", scalars("Z1 Z2 DELTA TIME UN UE WD KFK LP1 LP2 PSI_X DFX DFY"), "N_WAVE")
+WAVE.export(globals())
+ENVIRONMENT = Layout("ENV_", scalars("CUR_U CUR_DIR WIND_U WIND_DIR CUR_DU CUR_DA GUST"), "N_ENV")
+ENVIRONMENT.export(globals())
+COMPONENTS = Layout("CP_", (*scalars("W K CMU SMU MU A EPS J FW DRIFT DECAY"), ("X", N_HX),
+                            *scalars("AC AS")), "N_CP")
+COMPONENTS.export(globals())
+
+__all__ = ["WAVE_CALM", "WAVE_FILTER", "WAVE_SPECTRAL", "WAVE_MODELS", "N_HX", "SEA", "WAVE", "ENVIRONMENT",
+           "COMPONENTS", *SEA.constants(), *WAVE.constants(),
+           *ENVIRONMENT.constants(), *COMPONENTS.constants()]

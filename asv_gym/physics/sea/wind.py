@@ -28,27 +28,28 @@ from numba import njit
 from ..kinematics import wrap_angle_rad
 from ..params import P_GUST_STD, P_GUST_TC, P_WIND_AF, P_WIND_AL, P_WIND_CX, P_WIND_CY, P_WIND_XW, RHO_AIR_KG_M3
 from ..rng import normal_pair
-from .layout import S_WIND_DIR, S_WIND_U, W_GUST
+from .layout import ENV_GUST, ENV_WIND_DIR, ENV_WIND_U
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def gust_advance(wave, sea, rng, i, dt, P) -> None:
-    """One exact Gauss-Markov step (dt s) of the relative gust deviation."""
-    if sea[S_WIND_U] <= 0.0:
+def gust_advance(env, rng, i, dt, P) -> None:
+    """One exact Gauss-Markov step (dt s) of the relative gust deviation in the vehicle's
+    ``environment`` block ``env`` (``layout.py``)."""
+    if env[ENV_WIND_U] <= 0.0:
         return
     a = math.exp(-dt / P[P_GUST_TC])
     n, _ = normal_pair(rng, i)
     s = P[P_GUST_STD]
-    wave[W_GUST] = min(3.0 * s, max(-3.0 * s, a * wave[W_GUST] + s * math.sqrt(1.0 - a * a) * n))
+    env[ENV_GUST] = min(3.0 * s, max(-3.0 * s, a * env[ENV_GUST] + s * math.sqrt(1.0 - a * a) * n))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def wind_loads(x, sea, wave, P, tau) -> None:
+def wind_loads(x, env, P, tau) -> None:
     """Add the wind's (X, Y, N) on a hull with state ``x`` (12,) to ``tau`` (module docstring)."""
-    vw = sea[S_WIND_U] * (1.0 + wave[W_GUST])
+    vw = env[ENV_WIND_U] * (1.0 + env[ENV_GUST])
     if vw <= 0.0:
         return
-    d = sea[S_WIND_DIR] - x[5]  # the direction the wind blows toward, relative to the bow
+    d = env[ENV_WIND_DIR] - x[5]  # the direction the wind blows toward, relative to the bow
     ua = vw * math.cos(d) - x[6]
     va = vw * math.sin(d) - x[7]
     speed = math.sqrt(ua * ua + va * va)

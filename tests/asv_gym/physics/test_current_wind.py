@@ -11,6 +11,7 @@ import pytest
 from asv_gym.physics import BatchSimulator, KayakParams, sample_sea
 from asv_gym.physics.params import P_XU, P_XUU, RHO_AIR_KG_M3, pack_params
 from asv_gym.physics.sea.current import current_ned
+from asv_gym.physics.sea.layout import ENV_GUST
 
 STEADY = KayakParams(current_speed_relative_std=0.0, current_direction_std_rad=0.0, gust_relative_std=0.0)
 
@@ -50,7 +51,7 @@ def _drifts_with_the_current(params, tol):
         sim.step(np.zeros((4, 2)))
     v = _ned_velocity(sim)
     for i in range(4):
-        cn, ce = current_ned(sim.wave[i], sim.sea[i])
+        cn, ce = current_ned(sim.environment[i])
         assert v[i] == pytest.approx([cn, ce], abs=tol * 0.3)
     assert np.all(sim.state[:, 1] > 10.0)  # ~18 m east after 60 s
 
@@ -110,7 +111,7 @@ def test_gusts_vary_the_wind_with_the_configured_intensity():
     g = []
     for _ in range(10000):
         sim.step(np.zeros((8, 2)))
-        g.append(sim.wave[:, 15].copy())  # W_GUST
+        g.append(sim.environment[:, ENV_GUST].copy())
     assert np.std(g) == pytest.approx(p.gust_relative_std, rel=0.2)
 
 

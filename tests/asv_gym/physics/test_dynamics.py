@@ -1,4 +1,4 @@
-"""Kinetics (``dynamics.py``): the paper's eqs. 1, 5, 8-9 and the marine-form extensions
+"""Kinetics (``dynamics.py``): the paper's eqs. 1, 5 and the marine-form extensions
 (added mass, Coriolis, damping, restoring), checked term by term on ``state_derivative``."""
 
 from __future__ import annotations
@@ -12,9 +12,7 @@ from asv_gym.physics import KayakParams
 from asv_gym.physics.dynamics import (
     N_STRIPS,
     crossflow_drag,
-    delivered_thrust,
     state_derivative,
-    thrust_force_and_moment,
 )
 from asv_gym.physics.params import GRAVITY_M_S2, P_CDT, RHO_WATER_KG_M3, pack_params
 
@@ -31,35 +29,6 @@ def _random_states(n: int, seed: int) -> np.ndarray:
     x[:, 6:9] = rng.normal(0, 1.0, (n, 3))
     x[:, 9:12] = rng.normal(0, 0.7, (n, 3))
     return x
-
-
-def test_thrust_is_eqs_8_and_9(params):
-    """F_thrust = [F cos a, F sin a, 0], M_thrust = [x_p, 0, 0] x F_thrust; with the thruster
-    aft (x_p < 0) a positive angle gives a negative (port) yaw moment."""
-    xp = params.thruster_x_m
-    assert xp < 0
-    for a in np.linspace(-params.max_steering_angle_rad, params.max_steering_angle_rad, 15):
-        F = 123.0
-        X, Y, N = thrust_force_and_moment(F, a, xp)
-        f = np.array([F * math.cos(a), F * math.sin(a), 0.0])
-        m = np.cross([xp, 0.0, 0.0], f)
-        np.testing.assert_allclose([X, Y, 0.0], f, atol=1e-12)
-        np.testing.assert_allclose([0.0, 0.0, N], m, atol=1e-12)
-        if a > 0:
-            assert N < 0
-        elif a < 0:
-            assert N > 0
-
-
-def test_delivered_thrust_matches_physics_md(params):
-    """150 N static, ~80 N at the 2.19 m/s top speed (docs/sources.md sec. 2), linear in the
-    commanded fraction, never negative."""
-    P = pack_params(params)
-    assert delivered_thrust(1.0, 0.0, P) == pytest.approx(150.0)
-    assert delivered_thrust(1.0, 2.19, P) == pytest.approx(80.0, rel=0.03)
-    assert delivered_thrust(0.5, 1.0, P) == pytest.approx(0.5 * delivered_thrust(1.0, 1.0, P))
-    assert delivered_thrust(1.0, 10.0, P) == 0.0
-    assert delivered_thrust(0.0, 1.0, P) == 0.0
 
 
 def test_rigid_body_limit_is_paper_eqs_1_and_5(strip_loads):

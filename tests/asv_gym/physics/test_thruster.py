@@ -69,11 +69,22 @@ def test_simulator_surge_acceleration_from_rest_is_the_laws_thrust():
     assert sim.state[0, 6] / 0.001 == pytest.approx(propeller_thrust_n(0.6, 0.0, T0, U0) / m11, rel=1e-3)
 
 
-def test_eqs_8_9_vectored_thrust_and_its_yaw_moment():
-    x, y, n = thrust_force_and_moment(100.0, 0.3, -1.9)
-    assert (x, y) == pytest.approx((100.0 * math.cos(0.3), 100.0 * math.sin(0.3)), rel=1e-15)
-    assert n == pytest.approx(-1.9 * 100.0 * math.sin(0.3), rel=1e-15)  # thruster aft: positive angle -> port yaw
-    assert thrust_force_and_moment(100.0, 0.0, -1.9) == (100.0, 0.0, -0.0)
+def test_thrust_is_eqs_8_and_9():
+    """F_thrust = [F cos a, F sin a, 0], M_thrust = [x_p, 0, 0] x F_thrust; with the thruster
+    aft (x_p < 0) a positive angle gives a negative (port) yaw moment."""
+    xp = PARAMS.thruster_x_m
+    assert xp < 0
+    for a in np.linspace(-PARAMS.max_steering_angle_rad, PARAMS.max_steering_angle_rad, 15):
+        F = 123.0
+        X, Y, N = thrust_force_and_moment(F, a, xp)
+        f = np.array([F * math.cos(a), F * math.sin(a), 0.0])
+        m = np.cross([xp, 0.0, 0.0], f)
+        np.testing.assert_allclose([X, Y, 0.0], f, atol=1e-12)
+        np.testing.assert_allclose([0.0, 0.0, N], m, atol=1e-12)
+        if a > 0:
+            assert N < 0
+        elif a < 0:
+            assert N > 0
 
 
 def test_servo_target_clips_adds_the_offset_and_holds_inside_the_deadband():

@@ -1,0 +1,36 @@
+"""The simulator's per-vehicle columns, its actuator state and the actuator faults (``Layout``).
+
+Per-vehicle columns of ``BatchSimulator.buf`` (N, SIM_COLUMNS + the caller's extra columns),
+constants ``C_<NAME>``:
+
+    STATE (12)  [x, y, z, phi, theta, psi, u, v, w, p, q, r] (NED m, rad; body m/s, rad/s)
+    ACT (2)     the actuator state: ``A_ALPHA`` steering angle (rad), ``A_THRUST`` thrust fraction (-)
+    WAVE        the sea's state advanced by the kernel (``sea/layout.py``, ``W_*``)
+    SEA         the sea's parameters set at reset (``sea/layout.py``, ``S_*``)
+    FAULT       the episode's actuator faults (``FAULT_*`` below; ``thruster.py``)
+    ENV         current, wind and gust (``sea/layout.py``, ``ENV_*``)
+    CMD (2)     the command: steering angle (rad), thrust fraction (-)
+
+Faults, constants ``FAULT_<NAME>`` (zero: a healthy actuator):
+
+    STEER_OFFSET  constant offset of the servo's zero (rad)
+    DEADBAND      command changes smaller than this do not move the servo (rad)
+    THRUST_LOSS   fraction of the delivered thrust lost, in [0, 1)
+"""
+
+from __future__ import annotations
+
+from .layout import Layout
+from .sea.layout import N_ENV, N_SEA, N_WAVE
+
+N_STATE = 12
+ACTUATOR = Layout("A_", (("ALPHA", 1), ("THRUST", 1)), "N_ACT")
+ACTUATOR.export(globals())
+FAULTS = Layout("FAULT_", (("STEER_OFFSET", 1), ("DEADBAND", 1), ("THRUST_LOSS", 1)), "N_FAULT")
+FAULTS.export(globals())
+COLUMNS = Layout("C_", (("STATE", N_STATE), ("ACT", ACTUATOR.size), ("WAVE", N_WAVE), ("SEA", N_SEA),
+                        ("FAULT", FAULTS.size), ("ENV", N_ENV), ("CMD", 2)), "SIM_COLUMNS")
+COLUMNS.export(globals())
+
+__all__ = ["N_STATE", "ACTUATOR", "FAULTS", "COLUMNS",
+           *ACTUATOR.constants(), *FAULTS.constants(), *COLUMNS.constants()]
