@@ -1,11 +1,15 @@
-"""Navigation sensors and the navigation filter (issue 11, items 3-4): not hull physics.
+"""Navigation sensors and the navigation filter that estimates the state from them: not hull physics.
 
 * ``config.py``  ``SensorConfig`` (GPS u-blox NEO-7, compass HMC5883L, gyro MPU-6050 class, each
                  value with its source), ``SENSOR_PRESETS`` ("ideal", "paper", "rtk"), ``get_sensor_config``
-* ``models.py``  ``SensorSuite``: batched, seeded measurements with update rates, latencies, a
-                 Gauss-Markov GPS error and the compass tilt error (compiled kernel)
-* ``filter.py``  ``NavigationFilter`` (EKF over [x, y, psi, u, v, r, b_r], vectorised over vehicles)
+* ``gps.py``     the GPS: Gauss-Markov position error, position and SOG/COG samples
+* ``compass.py`` the uncompensated magnetic compass and its tilt error
+* ``gyro.py``    the rate gyro: bias random walk and white noise
+* ``suite.py``   ``SensorSuite``: batched, seeded measurements of the three with update rates and
+                 latencies (one compiled kernel)
+* ``ekf.py``     ``NavigationFilter`` (EKF over [x, y, psi, u, v, r, b_r], vectorised over vehicles)
                  and ``estimated_state``
+* ``layout.py``  the packed buffers of the suite and the filter
 
 How an env builds its observation from the estimate (the observation layout and
 ``decode_observation`` stay unchanged): per control step, after the simulator step::
@@ -23,9 +27,10 @@ and at each vehicle's reset: ``suite.reset(i, np_random)`` then ``nav.reset(i, i
 env without sensors and with ``"ideal"`` give the same observation bit for bit.
 """
 
+from .compass import compass_heading_uncompensated
 from .config import SENSOR_PRESETS, SensorConfig, get_sensor_config
-from .filter import FilterTuning, NavigationFilter, estimated_state
-from .models import SensorSuite, compass_heading_uncompensated
+from .ekf import FilterTuning, NavigationFilter, estimated_state
+from .suite import SensorSuite
 
 __all__ = ["SensorConfig", "SENSOR_PRESETS", "get_sensor_config", "SensorSuite", "NavigationFilter", "FilterTuning",
            "estimated_state", "compass_heading_uncompensated"]

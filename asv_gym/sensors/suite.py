@@ -1,46 +1,12 @@
-"""Batched sensor models: GPS (position + SOG/COG), uncompensated magnetic compass, gyro.
+"""``SensorSuite``: GPS (``gps.py``), compass (``compass.py``) and gyro (``gyro.py``) of N vehicles,
+measured by one compiled kernel per control step.
 
-``SensorSuite`` keeps, per vehicle, a ring buffer of past true states (latency), the fix and
-sample clocks (update rates), the GPS Gauss-Markov error, the gyro bias and a SplitMix64 stream
+The suite keeps, per vehicle, a ring buffer of past true states (latency), the fix and sample
+clocks (update rates), the GPS Gauss-Markov error, the gyro bias and a SplitMix64 stream
 (``asv_gym.physics.rng``) seeded at ``reset`` from the caller's numpy Generator. One compiled
 call (``_measure_impl``, serial below 256 vehicles, parallel above, as the simulator) measures
-the whole batch; each vehicle's draws come from its own stream, so the result does not depend on
-the batch or the kernel.
-
-GPS error per axis (north, east), stepped exactly between fixes t_{k-1} -> t_k (dt = t_k - t_{k-1};
-first-order Gauss-Markov = Ornstein-Uhlenbeck, exact discretisation, as in Brown & Hwang,
-"Introduction to Random Signals and Applied Kalman Filtering")::
-
-    b_k = exp(-dt / T) b_{k-1} + sigma_gm sqrt(1 - exp(-2 dt / T)) n_k,   n_k ~ N(0, 1)
-    p_k = p_true(t_k - L) + b_k + sigma_w w_k
-
-drawn from the stationary N(0, sigma_gm^2) at reset. SOG/COG: the true horizontal velocity over
-ground (eq. 2, v_ned = R_i^b v_b) plus white per-axis noise, as speed and course atan2(v_e, v_n).
-
-Compass (uncompensated, level-mounted magnetometer; declination 0, so the reference is true
-north). The Earth field in NED is ``m_n = B [cos I, 0, sin I]`` (I > 0: field dipping down). The
-magnetometer measures ``m_b = R^T m_n`` (R = R_i^b of eq. 2, ZYX), and a compass without tilt
-compensation takes the heading as if the body were level::
-
-    psi_m = atan2(-m_b,y, m_b,x) + noise
-
-Written out at pitch 0: m_b = B [cos I cos psi, -cos I sin psi cos phi + sin I sin phi, ...], so
-
-    psi_m = atan2(cos I sin psi cos phi - sin I sin phi, cos I cos psi)
-
-and the tilt error e = psi_m - psi is, at heading north (psi = 0),
-
-    e = -atan(tan I sin phi)                                       (*)
-
-(roll to starboard, phi > 0, reads a heading to port of the truth in the northern hemisphere),
-vanishing at psi = +/- 90 deg to first order in phi. (*) is the "atan(tan(I) sin(phi))" figure of
-docs/sources.md section 2 (9.5 deg at 10 deg roll, I = 44 deg); the model implements the full vector
-expression above, pitch included, not (*) alone.
-
-Gyro: body rates [p, q, r] of the delayed truth + bias + white noise. The bias is a per-episode
-constant drawn N(0, sigma_b^2) at reset plus a random walk of density q_b (b += q_b sqrt(dt) n per
-sample). The white noise is that of the average of the samples over the reading interval
-T_avg = max(1 / rate, control_dt): sigma = ND / sqrt(T_avg) (ND the rate noise density).
+the whole batch; each vehicle's draws come from its own stream, in the order GPS, compass, gyro,
+so the result does not depend on the batch or the kernel. Buffer layouts: ``layout.py``.
 
 Update rates and latency: a sensor of rate f samples at t0 + k / f (t0: the first ``measure`` after
 ``reset``); a control step at time t reads the samples with t0 + k / f <= t (tolerance 1e-9 s),
@@ -55,44 +21,55 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..physics.kinematics import rotation_body_to_ned, wrap_angle_rad
-from ..physics.rng import normal_pair
 from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
+from .compass import compass_sample
 from .config import MAX_LATENCY_S, SensorConfig, get_sensor_config
+from .gps import gps_error_step, gps_position_sample, sog_cog_sample, true_sog_cog
+from .gyro import gyro_sample
+from .layout import (
+    F_CMP,
+    F_FIX,
+    F_GYRO,
+    F_VALID,
+    M_COG,
+    M_COMPASS,
+    M_GPS,
+    M_GYRO,
+    M_SOG,
+    N_F,
+    N_M,
+    N_V,
+    Q_CMP_PER,
+    Q_GPS_PER,
+    Q_GYR_PER,
+    Q_LC,
+    Q_LG,
+    Q_LY,
+    Q_SG,
+    Q_SGM,
+    Q_SW,
+    SUITE,
+    V_BIAS,
+    V_GM,
+    V_NCMP,
+    V_NGPS,
+    V_NGYR,
+    V_T0,
+    V_TBIAS,
+    V_TGPS,
+)
 
 _EPS_T = 1e-9  # s: a sample due at t counts at a step at t despite float sums of control_dt
-
-# per-vehicle float clock/state columns of SensorSuite._clk
-(K_T0, K_NGPS, K_NCMP, K_NGYR, K_TGPS, K_TBIAS, V_GM, V_BIAS, N_V) = (0, 1, 2, 3, 4, 5, 6, 8, 11)
-# measurement buffer columns (SensorSuite.out) and flags (SensorSuite.flags)
-M_GPS, M_SOG, M_COG, M_COMPASS, M_GYRO, N_M = 0, 2, 3, 4, 5, 8
-F_VALID, F_FIX, F_CMP, F_GYRO, N_F = range(5)
-# packed constants of the kernel
-(Q_GPS_PER, Q_CMP_PER, Q_GYR_PER, Q_TAU, Q_SGM, Q_SW, Q_SV, Q_SC, Q_CI, Q_SI, Q_SG, Q_QB, Q_LG, Q_LC, Q_LY,
- N_Q) = range(16)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def compass_heading_uncompensated(phi: float, theta: float, psi: float, cos_i: float, sin_i: float) -> float:
-    """Heading (rad) of a level-assumed magnetometer on a body at Euler angles (phi, theta, psi).
-
-    m_b = R_i^b(phi, theta, psi)^T [cos I, 0, sin I] (eq. 2), psi_m = atan2(-m_b,y, m_b,x); see the
-    module docstring for the derivation and its north-heading limit -atan(tan I sin phi).
-    """
-    R = rotation_body_to_ned(phi, theta, psi)
-    mbx = R[0][0] * cos_i + R[2][0] * sin_i
-    mby = R[0][1] * cos_i + R[2][1] * sin_i
-    return math.atan2(-mby, mbx)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _due(clk, i, k_count, period, t) -> bool:
     """True when the sample after ``clk[i, k_count]`` samples is due at t; advances the count past t."""
-    nxt = clk[i, K_T0] + clk[i, k_count] * period
+    nxt = clk[i, V_T0] + clk[i, k_count] * period
     if t + _EPS_T < nxt:
         return False
     # newest sample at or before t (a sensor slower than expected skips none; a faster one gives 1/step)
-    k = math.floor((t + _EPS_T - clk[i, K_T0]) / period)
+    k = math.floor((t + _EPS_T - clk[i, V_T0]) / period)
     clk[i, k_count] = k + 1.0
     return True
 
@@ -100,7 +77,7 @@ def _due(clk, i, k_count, period, t) -> bool:
 @njit(cache=True, error_model="numpy")
 def measure_vehicle(i, truth, t, hist, head, fresh, vs, rng, Q, out, flags) -> None:
     """Vehicle i's measurements of this control step (module docstring), written into its rows of
-    ``out`` (layout M_*) and ``flags`` (F_*); ``vs`` holds its clocks (K_*), GPS error and gyro bias."""
+    ``out`` (layout M_*) and ``flags`` (F_*); ``vs`` holds its clocks, GPS error and gyro bias (V_*)."""
     H = hist.shape[1]
     clk = vs
     gm = vs[:, V_GM:V_GM + 2]
@@ -120,12 +97,12 @@ def measure_vehicle(i, truth, t, hist, head, fresh, vs, rng, Q, out, flags) -> N
                 hist[i, k, j] = truth[i, j] if ok else 0.0
         head[i] = 0
         fresh[i] = False
-        clk[i, K_T0] = ti
-        clk[i, K_NGPS] = 0.0
-        clk[i, K_NCMP] = 0.0
-        clk[i, K_NGYR] = 0.0
-        clk[i, K_TGPS] = ti
-        clk[i, K_TBIAS] = ti
+        clk[i, V_T0] = ti
+        clk[i, V_NGPS] = 0.0
+        clk[i, V_NCMP] = 0.0
+        clk[i, V_NGYR] = 0.0
+        clk[i, V_TGPS] = ti
+        clk[i, V_TBIAS] = ti
     else:
         prev = head[i]
         h = (prev + 1) % H
@@ -133,54 +110,27 @@ def measure_vehicle(i, truth, t, hist, head, fresh, vs, rng, Q, out, flags) -> N
             hist[i, h, j] = truth[i, j] if ok else hist[i, prev, j]
         head[i] = h
     # --- GPS ---
-    fix = _due(clk, i, K_NGPS, Q[Q_GPS_PER], ti)
+    fix = _due(clk, i, V_NGPS, Q[Q_GPS_PER], ti)
     flags[i, F_FIX] = fix
     if fix:
         d = hist[i, (head[i] - lg) % H]
-        dt = ti - clk[i, K_TGPS]
-        a = math.exp(-dt / Q[Q_TAU])
-        s = Q[Q_SGM] * math.sqrt(max(0.0, 1.0 - a * a))
-        n1, n2 = normal_pair(rng, i)
-        gm[i, 0] = a * gm[i, 0] + s * n1
-        gm[i, 1] = a * gm[i, 1] + s * n2
-        clk[i, K_TGPS] = ti
-        w1, w2 = normal_pair(rng, i)
-        gps[i, 0] = d[0] + gm[i, 0] + Q[Q_SW] * w1
-        gps[i, 1] = d[1] + gm[i, 1] + Q[Q_SW] * w2
-        R = rotation_body_to_ned(d[3], d[4], d[5])
-        vn = R[0][0] * d[6] + R[0][1] * d[7] + R[0][2] * d[8]
-        ve = R[1][0] * d[6] + R[1][1] * d[7] + R[1][2] * d[8]
-        v1, v2 = normal_pair(rng, i)
-        vn += Q[Q_SV] * v1
-        ve += Q[Q_SV] * v2
-        sog_cog[i, 0] = math.sqrt(vn * vn + ve * ve)
-        sog_cog[i, 1] = math.atan2(ve, vn)
+        gps_error_step(gm[i], rng, i, ti - clk[i, V_TGPS], Q)
+        clk[i, V_TGPS] = ti
+        gps_position_sample(d, gm[i], rng, i, Q, gps[i])
+        sog_cog_sample(d, rng, i, Q, sog_cog[i])
         flags[i, F_VALID] = True
     # --- compass ---
-    cmp_due = _due(clk, i, K_NCMP, Q[Q_CMP_PER], ti)
+    cmp_due = _due(clk, i, V_NCMP, Q[Q_CMP_PER], ti)
     flags[i, F_CMP] = cmp_due
     if cmp_due:
-        d = hist[i, (head[i] - lc) % H]
-        c1, _ = normal_pair(rng, i)
-        heading = compass_heading_uncompensated(d[3], d[4], d[5], Q[Q_CI], Q[Q_SI])
-        out[i, M_COMPASS] = wrap_angle_rad(heading + Q[Q_SC] * c1)
+        out[i, M_COMPASS] = compass_sample(hist[i, (head[i] - lc) % H], rng, i, Q)
     # --- gyro ---
-    gyr_due = _due(clk, i, K_NGYR, Q[Q_GYR_PER], ti)
+    gyr_due = _due(clk, i, V_NGYR, Q[Q_GYR_PER], ti)
     flags[i, F_GYRO] = gyr_due
     if gyr_due:
-        d = hist[i, (head[i] - ly) % H]
-        dtb = max(0.0, ti - clk[i, K_TBIAS])
-        clk[i, K_TBIAS] = ti
-        qb = Q[Q_QB] * math.sqrt(dtb)
-        b1, b2 = normal_pair(rng, i)
-        b3, g1 = normal_pair(rng, i)
-        g2, g3 = normal_pair(rng, i)
-        bias[i, 0] += qb * b1
-        bias[i, 1] += qb * b2
-        bias[i, 2] += qb * b3
-        gyro[i, 0] = d[9] + bias[i, 0] + Q[Q_SG] * g1
-        gyro[i, 1] = d[10] + bias[i, 1] + Q[Q_SG] * g2
-        gyro[i, 2] = d[11] + bias[i, 2] + Q[Q_SG] * g3
+        dtb = max(0.0, ti - clk[i, V_TBIAS])
+        clk[i, V_TBIAS] = ti
+        gyro_sample(hist[i, (head[i] - ly) % H], bias[i], dtb, rng, i, Q, gyro[i])
 
 
 def _measure_impl(truth, t, hist, head, fresh, vs, rng, Q, out, flags):
@@ -221,12 +171,14 @@ class SensorSuite:
         self.rng = np.zeros(self.n, dtype=np.uint64)
         sigma = c.gps_sigma_m
         t_avg = max(1.0 / c.gyro_rate_hz, self.control_dt)
-        self.packed = np.array([
-            1.0 / c.gps_rate_hz, 1.0 / c.compass_rate_hz, 1.0 / c.gyro_rate_hz, c.gps_correlation_time_s,
-            sigma * math.sqrt(1.0 - c.gps_white_fraction), sigma * math.sqrt(c.gps_white_fraction),
-            c.gps_velocity_noise_m_s, c.compass_noise_rad, math.cos(c.magnetic_inclination_rad),
-            math.sin(c.magnetic_inclination_rad), c.gyro_noise_density_rad_s_sqrt_hz / math.sqrt(t_avg),
-            c.gyro_bias_random_walk_rad_s_sqrt_s, *self.latency_steps.astype(float)])
+        lg, lc, ly = self.latency_steps.astype(float)
+        self.packed = SUITE.pack(
+            GPS_PER=1.0 / c.gps_rate_hz, CMP_PER=1.0 / c.compass_rate_hz, GYR_PER=1.0 / c.gyro_rate_hz,
+            TAU=c.gps_correlation_time_s, SGM=sigma * math.sqrt(1.0 - c.gps_white_fraction),
+            SW=sigma * math.sqrt(c.gps_white_fraction), SV=c.gps_velocity_noise_m_s, SC=c.compass_noise_rad,
+            CI=math.cos(c.magnetic_inclination_rad), SI=math.sin(c.magnetic_inclination_rad),
+            SG=c.gyro_noise_density_rad_s_sqrt_hz / math.sqrt(t_avg), QB=c.gyro_bias_random_walk_rad_s_sqrt_s,
+            LG=lg, LC=lc, LY=ly)
 
     @property
     def gps_gm_sigma_m(self) -> float:
@@ -282,7 +234,7 @@ class SensorSuite:
         if self.config.perfect:
             ones = np.ones(self.n, dtype=np.bool_)
             x = x.copy()
-            return {"gps_position": x[:, 0:2].copy(), "sog_cog": _sog_cog(x), "gps_valid": ones,
+            return {"gps_position": x[:, 0:2].copy(), "sog_cog": true_sog_cog(x), "gps_valid": ones,
                     "new_fix": ones.copy(), "compass_heading": x[:, 5].copy(), "new_compass": ones.copy(),
                     "gyro_rate": x[:, 9:12].copy(), "new_gyro": ones.copy(), "time": t.copy(), "state": x}
         self._kernel(np.ascontiguousarray(x), np.ascontiguousarray(t), self.hist, self.head, self.fresh, self.vs,
@@ -309,11 +261,5 @@ def measurement_dict(out: np.ndarray, flags: np.ndarray, t: np.ndarray) -> dict[
             "time": t, "packed": out, "flags": flags}
 
 
-def _sog_cog(x: np.ndarray) -> np.ndarray:
-    """True [speed, course] over ground of states (N, 12): horizontal part of R_i^b v_b (eq. 2)."""
-    phi, th, psi = x[:, 3], x[:, 4], x[:, 5]
-    u, v, w = x[:, 6], x[:, 7], x[:, 8]
-    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th), np.cos(psi), np.sin(psi)
-    vn = ct * cp * u + (cp * st * sf - cf * sp) * v + (cp * st * cf + sf * sp) * w
-    ve = ct * sp * u + (sp * st * sf + cf * cp) * v + (sp * st * cf - sf * cp) * w
-    return np.stack([np.hypot(vn, ve), np.arctan2(ve, vn)], axis=1)
+
+__all__ = ["SensorSuite", "measure_vehicle", "measurement_dict"]

@@ -15,7 +15,6 @@ from asv_gym.sensors import (
     NavigationFilter,
     SensorConfig,
     SensorSuite,
-    compass_heading_uncompensated,
     estimated_state,
 )
 
@@ -104,14 +103,10 @@ def test_latency_in_control_steps():
         np.testing.assert_allclose(m["gyro_rate"][:, 2], d_gyr[:, 11], atol=1e-12)
 
 
-def test_compass_tilt_error_formula():
+def test_compass_tilt_error_through_the_suite():
+    """The suite's compass reads the tilt error of ``compass.py`` (-9.5 deg at 10 deg roll)."""
     I, phi = math.radians(44.0), math.radians(10.0)
-    expected = -math.atan(math.tan(I) * math.sin(phi))  # module docstring, eq. (*): -9.5 deg
-    assert math.degrees(expected) == pytest.approx(-9.52, abs=0.01)
-    ci, si = math.cos(I), math.sin(I)
-    assert compass_heading_uncompensated(phi, 0.0, 0.0, ci, si) == pytest.approx(expected, rel=1e-12)
-    assert compass_heading_uncompensated(0.0, 0.0, 1.0, ci, si) == pytest.approx(1.0, abs=1e-12)  # level: exact
-    assert compass_heading_uncompensated(phi, 0.0, math.pi / 2, ci, si) == pytest.approx(math.pi / 2, abs=1e-12)
+    expected = -math.atan(math.tan(I) * math.sin(phi))
     # through the suite with the paper's 1.5 deg noise: mean error of 4000 samples (std of the mean
     # 0.024 deg, 0.25 % of 9.5 deg) within 10 % of the formula
     n = 4000

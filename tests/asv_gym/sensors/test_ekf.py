@@ -128,7 +128,7 @@ def test_filter_estimates_the_gyro_bias(straight_run):
 
 def test_sparse_covariance_prediction_equals_dense():
     # _predict writes F P F^T out for the sparse F; check it against the dense product of the Jacobian
-    from asv_gym.sensors.filter import NX, _predict
+    from asv_gym.sensors.ekf import NX, _predict
     rng = np.random.default_rng(2)
     A = rng.normal(size=(NX, NX))
     P = A @ A.T

@@ -42,14 +42,40 @@ from numba import njit, prange
 from ..physics.kinematics import wrap_angle_rad
 from ..physics.simulator import PARALLEL_THRESHOLD, compile_twice
 from .config import SensorConfig, get_sensor_config
-from .models import F_CMP, F_FIX, F_GYRO, F_VALID, M_COG, M_COMPASS, M_GPS, M_GYRO, M_SOG, N_F, N_M
-
-NX = 7
-X_X, X_Y, X_PSI, X_U, X_V, X_R, X_B = range(NX)
-C_DT, C_RGPS, C_RVEL, C_RCMP, C_RGYR, C_LGPS, C_LCMP, C_Q = range(8)
-C_P0 = C_Q + NX
-N_C = C_P0 + NX
-E_BIAS, E_PSTD, N_E = 12, 13, 14  # estimate buffer: 12 state columns, gyro bias, position std
+from .layout import (
+    C_DT,
+    C_LCMP,
+    C_LGPS,
+    C_P0,
+    C_Q,
+    C_RCMP,
+    C_RGPS,
+    C_RGYR,
+    C_RVEL,
+    E_BIAS,
+    E_PSTD,
+    F_CMP,
+    F_FIX,
+    F_GYRO,
+    F_VALID,
+    M_COG,
+    M_COMPASS,
+    M_GPS,
+    M_GYRO,
+    M_SOG,
+    N_C,
+    N_E,
+    N_F,
+    N_M,
+    NX,
+    X_B,
+    X_PSI,
+    X_R,
+    X_U,
+    X_V,
+    X_X,
+    X_Y,
+)
 
 
 @njit(cache=True, error_model="numpy")
