@@ -2,9 +2,10 @@
 
 ``advance_vehicle`` advances one vehicle by one control step. Once per control step it
 refreshes the wave excitation at the current heading and the mean drift (``sea/loads.py``)
-and steps the drift modulation; per physics sub-step it moves the steering actuator (angle
-and slew-rate limits) and the thrust lag exactly, evaluates the sea (spectral components at
-the sub-step's mid-time, or one exact step of eq. 10), its loads and the water velocity, and
+and steps the drift modulation, the current and the gusts; per physics sub-step it moves the
+steering servo (angle and slew-rate limits, faults) and the thrust lag exactly
+(``thruster.py``), evaluates the sea (spectral components at the sub-step's mid-time, or one
+exact step of eq. 10), its loads and the water velocity, the thrust and the wind loads, and
 integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the sub-step.
 The kernel ``_step_impl`` loops it over the batch. The same Python function is
 compiled twice, serial (small N: no thread start-up) and ``parallel=True`` over vehicles

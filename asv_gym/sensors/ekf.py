@@ -54,6 +54,7 @@ from .layout import (
     C_RVEL,
     E_BIAS,
     E_PSTD,
+    EKF_CONSTANTS,
     F_CMP,
     F_FIX,
     F_GYRO,
@@ -63,7 +64,6 @@ from .layout import (
     M_GPS,
     M_GYRO,
     M_SOG,
-    N_C,
     N_E,
     N_F,
     N_M,
@@ -270,15 +270,11 @@ class NavigationFilter:
         self.lat_cmp = round(c.compass_latency_s / self.dt) * self.dt
         self.q = np.array([t.position_psd, t.position_psd, 1e-6, t.surge_accel_psd, t.sway_accel_psd,
                            t.yaw_accel_psd, c.gyro_bias_random_walk_rad_s_sqrt_s ** 2 + 1e-12]) * self.dt
-        self.consts = np.zeros(N_C)
-        self.consts[C_DT], self.consts[C_RGPS], self.consts[C_RVEL] = self.dt, self.r_gps, self.r_vel
-        self.consts[C_RCMP], self.consts[C_RGYR] = self.r_cmp, self.r_gyr
-        self.consts[C_LGPS], self.consts[C_LCMP] = self.lat_gps, self.lat_cmp
-        self.consts[C_Q:C_Q + NX] = self.q
         self.p0 = np.array([gps_var, gps_var, self.r_cmp, t.initial_velocity_std_m_s ** 2,
                             t.initial_velocity_std_m_s ** 2, t.initial_rate_std_rad_s ** 2,
                             max(c.gyro_bias_rad_s, 1e-4) ** 2])
-        self.consts[C_P0:C_P0 + NX] = self.p0
+        self.consts = EKF_CONSTANTS.pack(DT=self.dt, RGPS=self.r_gps, RVEL=self.r_vel, RCMP=self.r_cmp,
+                                         RGYR=self.r_gyr, LGPS=self.lat_gps, LCMP=self.lat_cmp, Q=self.q, P0=self.p0)
 
     def reset(self, i: int, initial_estimate: np.ndarray) -> None:
         """Initialise vehicle i from a state (12,) in the simulator's layout (e.g. the known start pose,
