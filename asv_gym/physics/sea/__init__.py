@@ -10,7 +10,10 @@ Each physical effect has its own file, so a reader finds it by name:
 * ``loads.py``     first-order wave loads, elevation and water velocity at the hull, from the
                    hull's hydrodynamic database (``wave_model="spectral"`` and ``"filter"``)
 * ``drift.py``     second-order mean drift and its slow variation
-* ``layout.py``    the per-vehicle columns the kernel reads
+* ``current.py``   the ocean current and its slow variation
+* ``wind.py``      wind loads on the windage, gusts, the wind of a developed sea
+* ``layout.py``    the kernel's per-vehicle sea, wave, environment (current, wind, gust) and
+                   harmonic-component buffers
 
 The hull's side of the wave-body problem (geometry, hydrostatics, the BEM database) lives in
 ``physics/hull/``; the time stepping that joins them in ``physics/simulator.py``.
