@@ -4,11 +4,11 @@ numba's parallel kernels (the vector env above ``PARALLEL_THRESHOLD`` vehicles) 
 numba's OpenMP threading layer. libgomp's default lets idle worker threads spin; with a
 busy neighbour process (or torch's threads in the same training process) the spinning
 threads steal the cores the work needs, and the parallel kernel at N = 1024 fell to 4-15x
-below the serial one (issue 9). ``OMP_WAIT_POLICY=PASSIVE`` makes waiting threads sleep:
+below the serial one. ``OMP_WAIT_POLICY=PASSIVE`` makes waiting threads sleep:
 idle speed stays close to the spinning default and the loaded speed stays above the serial
 kernel. numba's ``workqueue`` layer also avoids spinning but aborts the process when two
 Python threads launch parallel kernels at once, so OpenMP with a passive wait policy is the
-default here (``README.md``, "Speed", has the measurements).
+default here (``docs/speed.md`` has the measurements).
 
 ``configure_numba_threading`` runs first thing in ``import asv_gym``; it only fills in
 variables the user has not set (``os.environ.setdefault``), and libgomp reads them when

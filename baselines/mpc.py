@@ -66,7 +66,7 @@ lyapunov on the line at 0.083) for 1.6x the steering activity, and was kept; 1.0
 0.032 / 0.134 / 0.056. Looser e_dot and psi_p_dot scales (0.5 m/s, 0.2 rad/s) gained another
 0.001-0.008 m for 2x the steering activity and were not taken: the plant's wave loads are
 about to grow (first-order sway and yaw), and a calmer rudder is the more robust choice.
-Timing: ``MPCController.timings`` (the eval report gives mean and p99); numbers in the README.
+Timing: ``MPCController.timings`` (the eval report gives mean and p99); numbers in ``docs/baselines.md``.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
     python -m tests.mutation eval/metrics.py asv_gym/physics/sea/drift.py ...   # run
     python -m tests.mutation --results                                         # survivors
-    python -m tests.mutation --named      # issue 15's eight one-line bugs, each must be killed
+    python -m tests.mutation --named      # eight named one-line bugs, each must be killed
     python -m tests.mutation --sample 300 --workers 2   # a seeded random sample over SCOPE
     python -m tests.mutation --sample-report            # its score, CI and survivors
 
@@ -16,7 +16,7 @@ accumulate in ``.mutmut-cache`` (ignored by git); ``mutmut show ID`` prints a mu
 Requires the ``mutation`` extra (``pip install mutmut==2.5.1``). Run it under ``nice``: the
 machine is shared.
 
-``--sample N`` estimates the score over the whole of ``SCOPE`` (issue 15's modules, about 7,300
+``--sample N`` estimates the score over the whole of ``SCOPE`` (the scoped modules, about 7,300
 mutants: hours per module on two cores, since a mutant of a numba kernel recompiles the
 simulator) from a simple random sample of N of mutmut's own mutants, drawn with a seeded
 generator. Each worker mutates its own copy of the tree, first checks that the module's tests
@@ -51,9 +51,10 @@ TESTS: dict[str, list[str]] = {
     "eval/metrics.py": ["tests/eval/test_metrics.py"],
     "asv_gym/tasks.py": ["tests/asv_gym/test_tasks.py"],
     "asv_gym/observation.py": ["tests/asv_gym/test_observation.py"],
-    "train/residual.py": ["tests/train/test_residual.py"],
+    "asv_gym/policy/residual.py": ["tests/train/test_residual.py", "tests/asv_gym/policy"],
     # the input checks first (fast), then the env's behaviour, vector env, conditions and sensors
-    "asv_gym/envs/core.py": ["tests/asv_gym/test_errors.py", "tests/asv_gym/test_reward.py",
+    "asv_gym/envs": ["tests/asv_gym/test_errors.py", "tests/asv_gym/test_reward.py", "tests/asv_gym/test_schema.py",
+                     "tests/asv_gym/test_episode.py",
                              "tests/asv_gym/test_env.py", "tests/asv_gym/test_observation.py",
                              "tests/asv_gym/test_trajectories.py", "tests/asv_gym/physics/test_current_wind.py",
                              "tests/asv_gym/test_vector_env.py", "tests/asv_gym/test_conditions.py",
@@ -75,10 +76,10 @@ TESTS: dict[str, list[str]] = {
 }
 
 
-# issue 15's eight one-line bugs (file, original text, mutated text, the tests that must kill it):
+# eight named one-line bugs (file, original text, mutated text, the tests that must kill it):
 # ``python -m tests.mutation --named`` applies each, runs its tests and restores the file
 NAMED: list[tuple[str, str, str, list[str]]] = [
-    ("asv_gym/envs/core.py", "- consts[K_WEFFORT] * an * an", "+ consts[K_WEFFORT] * an * an",
+    ("asv_gym/envs/reward.py", "-(w_effort * an * an)", "+(w_effort * an * an)",
      ["tests/asv_gym/test_reward.py"]),
     ("eval/metrics.py", "stats.trim_mean(_arr(x), 0.25, axis=axis)", "stats.trim_mean(_arr(x), 0.2, axis=axis)",
      ["tests/eval/test_metrics.py"]),
@@ -163,8 +164,8 @@ def mutate(path: str) -> int:
         clear_numba_cache()
 
 
-# issue 15's scope: the modules whose mutation score the README reports
-SCOPE = ("asv_gym/physics", "asv_gym/envs/core.py", "eval/metrics.py", "baselines")
+# the modules whose mutation score docs/testing.md reports
+SCOPE = ("asv_gym/physics", "asv_gym/envs", "eval/metrics.py", "baselines")
 RESULTS = ROOT / ".mutation-results"
 TIMEOUT_FACTOR = 3.0
 
@@ -400,8 +401,8 @@ EQUIVALENT: dict[tuple[str, str], str] = {
     ("baselines/mpc.py", "-    RHO = 0.1  # OSQP's initial ADMM step size (its default)\n"
                          "+    RHO = 1.1  # OSQP's initial ADMM step size (its default)\n"):
         "OSQP's initial ADMM step changes the iterations, not the solution (within eps = 1e-6)",
-    ("asv_gym/physics/sea/current.py", "-    d = sea[S_CUR_DIR] + wave[W_CUR_DA]\n"
-                                       "+    d = sea[S_CUR_DIR] - wave[W_CUR_DA]\n"):
+    ("asv_gym/physics/sea/current.py", "-    d = env[ENV_CUR_DIR] + env[ENV_CUR_DA]\n"
+                                       "+    d = env[ENV_CUR_DIR] - env[ENV_CUR_DA]\n"):
         "equivalent in distribution: the direction wander is a zero-mean Gauss-Markov process, symmetric "
         "about 0, so its sign flipped gives the same statistics of currents (only a golden-value test would see it)",
     ("asv_gym/physics/sea/loads.py",
@@ -559,7 +560,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tests.mutation", description=__doc__.split("\n\n")[0])
     ap.add_argument("paths", nargs="*", help=f"modules to mutate (prefixes of {sorted(TESTS)})")
     ap.add_argument("--results", action="store_true", help="print mutmut's results (survivors) and exit")
-    ap.add_argument("--named", action="store_true", help="check that the tests kill issue 15's eight mutations")
+    ap.add_argument("--named", action="store_true", help="check that the tests kill the eight named mutations")
     ap.add_argument("--sample", type=int, metavar="N", help="run a seeded random sample of N mutants of SCOPE")
     ap.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     ap.add_argument("--workers", type=int, default=1, help="parallel workers for --sample (default 1)")

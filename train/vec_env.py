@@ -39,8 +39,8 @@ class ASVSB3VecEnv(VecEnv):
         env_kwargs.pop("autoreset_mode", None)
         self.venv = ASVTrackingVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
-        # residual learning (train.residual): the agent's action is a correction of a classical law's
-        from .residual import check_residual
+        # residual learning (asv_gym.policy.residual): the agent's action is a correction of a classical law's
+        from asv_gym.policy.residual import check_residual
 
         self.residual = residual = check_residual(residual)
         self._base = None
@@ -80,7 +80,7 @@ class ASVSB3VecEnv(VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
         if self._base is not None:
-            from .residual import compose
+            from asv_gym.policy.residual import compose
 
             base, self._base_state = self._base.predict(self._last_obs, self._base_state, self._episode_start)
             self._actions = compose(base, self._actions, self.residual["scale"])

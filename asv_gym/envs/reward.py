@@ -23,7 +23,7 @@ class RewardWeights:
     [0, precision + distance]; with the default weights the whole reward stays positive while
     e < ~43 m (the penalties are at most 0.07), so ending an episode early does not pay there.
     Chosen (0.3.0) so that returns rank the classical controllers as their RMS errors do
-    (``tests/asv_gym/test_reward_ranking.py``; the numbers are in the README).
+    (``tests/asv_gym/test_reward_ranking.py``; the numbers are in ``docs/tasks.md``, "Reward ranking").
     """
 
     precision: float = 0.5

@@ -18,11 +18,11 @@ class ASVTrackingEnv(gym.Env):
     """
     ## Description
 
-    A 4 m kayak with one vectored electric thruster (the ASV of Elkaim-style kayak
-    platforms in *Trajectory Controller for Autonomous Surface Vehicle Under Sea Waves*)
-    must track a time-parameterised reference trajectory in seeded sea waves. The physics
-    is a 6-DOF marine model (the paper's eqs. 1-9 plus added mass, radiation and viscous
-    damping and hydrostatic restoring from the hull's BEM hydrodynamic database) in a seeded
+    A 4 m kayak with one vectored electric thruster (the ASV of the Laboratory of Autonomous
+    Robotics, Ben-Gurion University of the Negev, in *Trajectory Controller for Autonomous
+    Surface Vehicle Under Sea Waves*) must track a time-parameterised reference trajectory
+    in seeded sea waves. The physics is a 6-DOF marine model (the paper's eqs. 1-9 plus added
+    mass, radiation and viscous damping and hydrostatic restoring from the hull's BEM hydrodynamic database) in a seeded
     directional spectral sea whose first-order loads act on all six degrees of freedom
     (``wave_model="spectral"``, default) or in the paper's second-order wave model (eq. 10,
     ``wave_model="filter"``), compiled with numba and shared with the native vector env

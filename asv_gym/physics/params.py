@@ -4,8 +4,8 @@ Every value names its source. "estimate" marks a number derived by the method
 named beside it rather than measured on the paper's platform (the paper gives no
 parameters). Sources:
 
-* [P]   the paper, ``shared/seeds/000_74f09cfe39d7908d.txt`` (section II: a 4 m Ocean
-        Kayak with a Torqeedo vectored thruster).
+* [P]   the paper, *Trajectory Controller for Autonomous Surface Vehicle Under Sea Waves*
+        (section II: a 4 m Ocean Kayak with a Torqeedo vectored thruster).
 * [PHY] ``docs/sources.md`` section 2 (hull and thruster specs, hydrostatic
         estimates "the Otter way").
 * [F21] Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.

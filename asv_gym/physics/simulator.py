@@ -10,7 +10,7 @@ integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the
 The kernel ``_step_impl`` loops it over the batch. The same Python function is
 compiled twice, serial (small N: no thread start-up) and ``parallel=True`` over vehicles
 (large N), so N = 1 and N = 4096 run the same code; the env's fused step kernel
-(``asv_gym.envs.core``) calls ``advance_vehicle`` too.
+(``asv_gym.envs.kernel``) calls ``advance_vehicle`` too.
 
 RK4 at h = 0.05 s: the stiffest mode is heave/pitch at ~13 rad/s (h w = 0.65, inside RK4's
 stability region of ~2.8) and a 0.5 Hz wave gets 40 samples per period.
