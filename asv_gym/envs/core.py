@@ -115,6 +115,12 @@ class TrackingCore:
             self.nav = NavigationFilter(self.n, self.suite.config, config.control_dt)
             self._shadow = np.zeros_like(self.sim.buf)
             self._shadow_terminated = np.zeros(self.n, dtype=np.bool_)
+            # the sensor infos of every vehicle, kept per row so that a reset row says its own episode's
+            # values (no sample yet: NaN; the filter's initial estimate) in the single and vector envs alike
+            self.sensor_values: dict[str, np.ndarray] = {
+                "gps_position": np.full((self.n, 2), np.nan), "compass_heading": np.full(self.n, np.nan),
+                "gyro_rate": np.full((self.n, 3), np.nan), "estimated_position": np.zeros((self.n, 2)),
+                "estimated_heading": np.zeros(self.n)}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # pickle (and deepcopy) turn every view into the simulator's buffer into an
@@ -166,6 +172,11 @@ class TrackingCore:
         if self.suite is not None:  # sensors draw last of all; the filter starts at the known pose
             self.suite.reset(i, rng)
             self.nav.reset(i, self.sim.state[i].copy())
+            v, start = self.sensor_values, self.nav.estimate()
+            for k in ("gps_position", "compass_heading", "gyro_rate"):
+                v[k][i] = np.nan  # no sample of this episode yet
+            v["estimated_position"][i] = start["position"][i]
+            v["estimated_heading"][i] = start["heading"][i]
         self.trajectory_names[i] = ep.trajectory
         if self._integral:  # the memory starts empty (observe() keeps the last entry as it is)
             self.obs[i, -1] = 0.0
@@ -209,6 +220,11 @@ class TrackingCore:
         truth from the fused kernel. The reference point is the true state's (hull timing)."""
         self.measurements = self.suite.measure(self.sim.state, self.t)
         self.estimate = self.nav.update(self.measurements)
+        v, m, e = self.sensor_values, self.measurements, self.estimate
+        for k in ("gps_position", "compass_heading", "gyro_rate"):
+            v[k][:] = m[k]
+        v["estimated_position"][:] = e["position"]
+        v["estimated_heading"][:] = e["heading"]
         sh = self._shadow
         sh[:] = self.sim.buf
         sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
@@ -247,22 +263,21 @@ class TrackingCore:
         fields; with sensors the measurements and the estimate too)."""
         f = self.info[i].copy()
         out = row_info(f, f.tolist())
-        if self.measurements is not None:
+        if self.suite is not None:
             out.update(self._sensor_info(i))
         return out
 
     def _sensor_info(self, i: int | slice) -> dict[str, Any]:
-        m, e = self.measurements, self.estimate
-        return {"gps_position": m["gps_position"][i].copy(), "compass_heading": np.copy(m["compass_heading"][i]),
-                "gyro_rate": m["gyro_rate"][i].copy(), "estimated_position": e["position"][i].copy(),
-                "estimated_heading": np.copy(e["heading"][i])}
+        """The sensor infos of vehicle(s) ``i`` (copies): the last measurements (NaN before the first of
+        an episode) and the navigation estimate (at reset: the filter's initial estimate)."""
+        return {k: np.copy(v[i]) for k, v in self.sensor_values.items()}
 
     def batch_info(self) -> dict[str, Any]:
         """Every vehicle's info, one array per key (``status`` int64), as ``step_info``."""
         f = self.info.copy()
         out = {k: (f[:, lo] if kind is float else f[:, lo].astype(np.int64)) if kind else f[:, lo:hi]
                for k, lo, hi, kind in self._info_fields}
-        if self.measurements is not None:
+        if self.suite is not None:
             out.update(self._sensor_info(slice(None)))
         return out
 
