@@ -192,6 +192,20 @@ def canonical_sea_state(sea_state: Any) -> int | str:
     return int(sea_state)
 
 
+def check_choice(name: str, v: Any, valid: tuple, quote: bool = True) -> Any:
+    """``v`` if it is one of ``valid`` (strings, and None where valid holds it; a numpy string is
+    returned as a plain ``str``). A numpy array or another non-string raises TypeError, an
+    unknown string ValueError, each naming the value and the valid ones."""
+    shown = ", ".join(map(repr, valid)) if quote else ", ".join(map(str, valid))
+    if v is None and None in valid:
+        return None
+    if not isinstance(v, str):
+        raise TypeError(f"{name} = {v!r} must be one of {shown}, not {type(v).__name__}")
+    if v not in valid:
+        raise ValueError(f"unknown {name} {v!r}; valid: {shown}")
+    return str(v)
+
+
 def make_config(**kwargs: Any) -> TrackingConfig:
     """Validate the env's keyword arguments (``ARGUMENTS``; the unnamed take their defaults):
     a bad value raises ValueError naming it, a wrong type (a bool or string for a number, a dict
@@ -216,12 +230,9 @@ def make_config(**kwargs: Any) -> TrackingConfig:
                                                         a["params"], a["reward"])
     observation_memory, conditions, wave_model = a["observation_memory"], a["conditions"], a["wave_model"]
     n_wave_components, wave_spreading_s = a["n_wave_components"], a["wave_spreading_s"]
-    if observation_memory not in OBSERVATION_MEMORIES:
-        raise ValueError(f"unknown observation_memory {observation_memory!r}; valid: "
-                         f"{', '.join(map(repr, OBSERVATION_MEMORIES))}")
+    observation_memory = check_choice("observation_memory", observation_memory, OBSERVATION_MEMORIES)
     if conditions is not None:
-        if not isinstance(conditions, str) or conditions not in CONDITIONS:
-            raise ValueError(f"unknown conditions {conditions!r}; valid: {', '.join(map(repr, CONDITIONS))}")
+        conditions = check_choice("conditions", conditions, tuple(CONDITIONS))
         preset = CONDITIONS[conditions]
         if isinstance(sensors, str) and sensors == "ideal":
             sensors = preset.get("sensors", sensors)
@@ -240,8 +251,7 @@ def make_config(**kwargs: Any) -> TrackingConfig:
         if not isinstance(t, str):
             raise TypeError(f"trajectory {t!r} must be a name (str), not {type(t).__name__}")
         check_trajectory_name(t)
-    if action_mode not in ACTION_MODES:
-        raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
+    action_mode = check_choice("action_mode", action_mode, ACTION_MODES, quote=False)
     for name, lo, hi in (("control_dt", 1e-3, 1.0), ("episode_s", 1.0, 3600.0), ("cruise_thrust", 0.05, 1.0),
                          ("max_distance_m", 1.0, 1e3), ("preview_dt_s", 0.1, 30.0)):
         check_range(name, a[name], lo, hi)
@@ -260,10 +270,8 @@ def make_config(**kwargs: Any) -> TrackingConfig:
     reference_timing = a["reference_timing"]
     if reference_timing is None:
         reference_timing = "hull" if action_mode == "rudder" else "clock"
-    if reference_timing not in REFERENCE_TIMINGS:
-        raise ValueError(f"unknown reference_timing {reference_timing!r}; valid: {', '.join(REFERENCE_TIMINGS)}")
-    if wave_model not in WAVE_MODELS:
-        raise ValueError(f"unknown wave_model {wave_model!r}; valid: {', '.join(map(repr, WAVE_MODELS))}")
+    reference_timing = check_choice("reference_timing", reference_timing, REFERENCE_TIMINGS, quote=False)
+    wave_model = check_choice("wave_model", wave_model, WAVE_MODELS)
     if isinstance(n_wave_components, (bool, np.bool_)) or not isinstance(n_wave_components, (int, np.integer)) \
             or not 1 <= n_wave_components <= 512:
         raise ValueError(f"n_wave_components = {n_wave_components!r} must be an integer in [1, 512]")

@@ -53,6 +53,9 @@ class EpisodeSampler:
     def draw(self, rng: np.random.Generator, options: dict | None = None) -> Episode:
         """Episode from ``rng`` and the ``reset`` options (validated here)."""
         cfg = self.cfg
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"reset options = {options!r} must be a dict with keys of {', '.join(RESET_OPTIONS)} "
+                            f"or None, not {type(options).__name__}")
         options = dict(options or {})
         unknown = set(options) - set(RESET_OPTIONS)
         if unknown:

@@ -117,6 +117,9 @@ class ASVTrackingVectorEnv(VectorEnv):
         """Reset every sub-env (or those in ``options["reset_mask"]``); seed s -> s + i."""
         from gymnasium.utils import seeding
 
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"reset options = {options!r} must be a dict (the env's reset options and "
+                            f"'reset_mask') or None, not {type(options).__name__}")
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         mask = np.ones(self.num_envs, dtype=np.bool_) if mask is None else np.asarray(mask, dtype=np.bool_)
