@@ -118,11 +118,11 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
     if iface["action_mode"] not in ACTION_MODES:
         raise PolicyError(f"policy {str(path)!r}: unknown action_mode {iface['action_mode']!r} in policy.json; "
                           f"valid: {', '.join(ACTION_MODES)}")
-    try:  # the spaces must match the env it will run in
+    try:  # the spaces must match the env it will run in; a bad value or type in policy.json is the file's fault
         env = ASVTrackingVectorEnv(1, **iface)
         policy.check_env(env)
         env.close()
-    except ValueError as e:
+    except (ValueError, TypeError) as e:
         raise PolicyError(f"policy {str(path)!r} does not fit ASVTracking-v1 with {iface}: {e}") from None
     ignored = {k: v for k, v in trained.items() if k not in INTERFACE_KEYS and k not in EVAL_OWNED_KEYS}
     from asv_gym.policy.residual import check_residual

@@ -1,4 +1,4 @@
-"""A residual export must say so, and agree with its training config (a tampered ``policy.json``
+"""Tampered exports: a residual export must agree with its training config (a tampered ``policy.json``
 with ``"residual": null`` or without the key ran the bare correction as the whole policy)."""
 
 from __future__ import annotations
@@ -64,3 +64,18 @@ def test_a_direct_agent_may_leave_residual_null(tmp_path: Path) -> None:
     _edit(dst, lambda m: m.__setitem__("residual", {"base": "los_pid", "scale": 0.25}))
     with pytest.raises(PolicyFileError, match="trained with training.config.residual = None"):
         load_policy(dst)
+
+
+@pytest.mark.parametrize("key, value, needle", [("n_preview", "5", "n_preview = '5' must be an integer"),
+                                                ("preview_dt_s", True, "preview_dt_s = True must be a real number")])
+def test_a_bad_interface_value_in_policy_json_exits_2_naming_it(tmp_path: Path, capsys, key, value, needle) -> None:
+    """Before: eval exited 1 with a TypeError traceback."""
+    import eval.__main__ as M
+
+    dst = tmp_path / "ppo_direct"
+    shutil.copytree(PRETRAINED / "ppo_direct", dst)
+    _edit(dst, lambda m: m["env_kwargs"].__setitem__(key, value))
+    code = M.main(["--policies", str(dst), "--sea-states", "3", "--episodes", "1", "--episode-s", "5",
+                   "--no-progress", "--out", str(tmp_path / "r")])
+    err = capsys.readouterr().err
+    assert code == 2 and needle in err and "Traceback" not in err
