@@ -87,14 +87,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not 1 <= args.episodes <= 10_000:
+        parser.error(f"--episodes {args.episodes} must be in [1, 10000]")
     sea: Any = int(args.sea_state) if args.sea_state.isdigit() else args.sea_state
-    policy = load_policy(args.policy)
-    trained = policy.meta.get("env_kwargs") or {}
-    iface = {k: trained[k] for k in INTERFACE_KEYS if k in trained}
-    for traj in args.trajectory:
-        print(json.dumps(evaluate_policy_rms(policy, sea, traj, args.episodes, split=args.split,
-                                             residual=policy.meta.get("residual"), **iface)))
+    try:  # a missing or bad policy folder, sea state, trajectory or count: exit 2 with the reason
+        policy = load_policy(args.policy)
+        trained = policy.meta.get("env_kwargs") or {}
+        iface = {k: trained[k] for k in INTERFACE_KEYS if k in trained}
+        for traj in args.trajectory:
+            print(json.dumps(evaluate_policy_rms(policy, sea, traj, args.episodes, split=args.split,
+                                                 residual=policy.meta.get("residual"), **iface)))
+    except (ValueError, TypeError) as e:  # PolicyFileError is a ValueError
+        parser.error(str(e))
     return 0
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from train import load_policy
 from train.check_policy import evaluate_policy_rms
 
@@ -17,3 +19,17 @@ def test_evaluate_exported_policy_on_held_out_seeds(trained_runs: dict[str, Path
     assert val["seeds"].startswith("validation 500010000")
 
 
+
+
+@pytest.mark.parametrize("args, needle", [(["{tmp}"], "policy.json is missing"),
+                                          (["{ppo}", "--episodes", "0"], "--episodes 0 must be in [1, 10000]"),
+                                          (["{ppo}", "--sea-state", "9"], "unknown sea state 9")])
+def test_bad_arguments_exit_2_without_a_traceback(tmp_path, capsys, args, needle) -> None:
+    """Before: a folder without policy.json ended in a PolicyFileError traceback (exit 1)."""
+    from train.check_policy import main
+
+    ppo = Path(__file__).resolve().parents[2] / "train" / "pretrained" / "ppo"
+    argv = [a.replace("{tmp}", str(tmp_path)).replace("{ppo}", str(ppo)) for a in args]
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2 and needle in capsys.readouterr().err
