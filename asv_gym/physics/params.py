@@ -41,6 +41,7 @@ GRAVITY_M_S2 = 9.81
 
 
 N_GZ = 91  # roll righting-arm table in the kernel: 0..180 deg in 2 deg steps
+MAX_FACTOR_OVER_DEFAULT = 1000.0  # KayakParams' sanity bound on every number
 MASS_TOLERANCE = 0.01  # relative mismatch allowed between mass_kg and the database's displacement
 
 
@@ -113,10 +114,18 @@ class KayakParams:
                 continue
             if f.name == "max_roll_rad" and v is None:
                 continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise TypeError(f"KayakParams.{f.name} = {v!r} must be a number")
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise TypeError(f"KayakParams.{f.name} = {v!r} must be a number, not {type(v).__name__}")
+            if isinstance(v, (np.integer, np.floating)):  # numpy scalars are stored as Python numbers
+                v = v.item()
+                object.__setattr__(self, f.name, v)
             if not math.isfinite(v):
                 raise ValueError(f"KayakParams.{f.name} = {v!r} must be finite")
+            # a sanity bound, not physics: no parameter of a kayak is 1000x the documented one
+            limit = MAX_FACTOR_OVER_DEFAULT * max(abs(f.default) if isinstance(f.default, (int, float)) else 0.0, 1.0)
+            if abs(v) > limit:
+                raise ValueError(f"KayakParams.{f.name} = {v!r} must be in [-{limit:g}, {limit:g}] "
+                                 f"({MAX_FACTOR_OVER_DEFAULT:g} x the default {f.default!r}, or 1)")
         positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database",
                                                                    "windage_centre_x_m")
                     and getattr(self, f.name) is not None]

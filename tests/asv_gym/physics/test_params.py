@@ -111,3 +111,15 @@ def test_capsize_angle_is_the_gz_curves_vanishing_angle(params):
     assert db.gz_heel_rad[after - 1] <= params.capsize_roll_rad <= db.gz_heel_rad[after]
     assert math.radians(60) < params.capsize_roll_rad < math.radians(100)
     assert KayakParams(max_roll_rad=1.0).capsize_roll_rad == 1.0
+
+
+def test_numpy_scalars_are_accepted_as_python_numbers_and_absurd_values_refused():
+    """Hardening round 2: np.float32 was refused as 'not a number'; added_mass_scale=1e300 loaded."""
+    import numpy as np
+
+    p = KayakParams(mass_kg=np.float32(52.0), added_mass_scale=np.float64(0.5))
+    assert type(p.mass_kg) is float and p.mass_kg == 52.0 and type(p.added_mass_scale) is float
+    with pytest.raises(ValueError, match=r"KayakParams.added_mass_scale = 1e\+300 must be in \[-1000, 1000\]"):
+        KayakParams(added_mass_scale=1e300)
+    with pytest.raises(TypeError, match="KayakParams.mass_kg = array.* must be a number, not ndarray"):
+        KayakParams(mass_kg=np.array([52.0]))
