@@ -22,6 +22,20 @@ def current_umask() -> int:
     return mask
 
 
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (ours, or another user's); the current process counts as alive.
+    Tells a killed run's leftovers from those of one still running."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def atomic_write(path: str | Path, write: Callable[[Path], Any], suffix: str = "") -> Path:
     """Call ``write(tmp_path)`` then move ``tmp_path`` onto ``path`` (same folder, so same filesystem).
 

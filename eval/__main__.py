@@ -214,18 +214,6 @@ def publish(tmp: Path, out: Path, exchange: bool = True) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
-def _pid_alive(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def recover_interrupted(out: Path) -> list[str]:
     """Undo what a killed ``python -m eval`` left next to ``out``; returns what was done.
 
@@ -233,6 +221,8 @@ def recover_interrupted(out: Path) -> list[str]:
     else deleted; ``.NAME.tmp-PID-*`` of a dead PID is an unfinished report: deleted. Folders
     of live processes (another evaluation now running) are left alone.
     """
+    from asv_gym.io import pid_alive
+
     done: list[str] = []
     parent = out.parent
     if not parent.is_dir():
@@ -240,7 +230,7 @@ def recover_interrupted(out: Path) -> list[str]:
     pat = re.compile(rf"^\.{re.escape(out.name)}\.(old|tmp)-(\d+)(-.*)?$")
     for p in sorted(parent.iterdir()):
         m = pat.match(p.name)
-        if not m or not p.is_dir() or p.is_symlink() or _pid_alive(int(m.group(2))):
+        if not m or not p.is_dir() or p.is_symlink() or pid_alive(int(m.group(2))):
             continue
         if m.group(1) == "old" and not out.exists() and not out.is_symlink():
             os.replace(p, out)

@@ -258,16 +258,6 @@ def record_ray_session(out: Path) -> None:
         atomic_write_json(out / RAY_SESSION_FILE, {"driver_pid": os.getpid(), "session_dir": session})
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def processes_of_session(session_dir: str) -> list[int]:
     """Pids (Linux ``/proc``) whose command line names ``session_dir``'s session (``session_<date>_<pid>``)."""
     name = os.path.basename(session_dir.rstrip("/"))
@@ -293,7 +283,9 @@ def cleanup_killed_session(out: Path) -> list[str]:
         pid, session = int(rec["driver_pid"]), str(rec["session_dir"])
     except (OSError, ValueError, KeyError, TypeError):
         return []
-    if _pid_alive(pid):
+    from asv_gym.io import pid_alive
+
+    if pid_alive(pid):
         return []
     done = []
     for p in processes_of_session(session):

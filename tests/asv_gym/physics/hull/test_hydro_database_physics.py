@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import resource
 import subprocess
 import sys
 import zipfile
@@ -77,14 +76,16 @@ def test_a_forged_header_is_refused_before_its_data_is_read(db, tmp_path):
         load_database(forged)
 
 
-_PEAK = """
-import resource, sys
+# VmHWM: this process's peak RSS in kB (ru_maxrss would carry the forking parent's peak across exec)
+_HWM = "next(ln.split()[1] for ln in open('/proc/self/status') if ln.startswith('VmHWM'))"
+_PEAK = f"""
+import sys
 from asv_gym.physics.hull.database import load_database
 try:
     load_database(sys.argv[1])
 except ValueError as e:
     print("refused", str(e).split(": ", 1)[1])
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+print({_HWM})
 """
 
 
@@ -94,15 +95,13 @@ def test_a_compressed_bomb_member_stays_within_twice_a_valid_database(db, tmp_pa
     arrays["added_mass"] = np.zeros((46 * 6000, 6, 6))  # 0.8 GB of zeros, a few MB compressed
     bomb = tmp_path / "bomb.npz"
     np.savez_compressed(bomb, **arrays)
-    base = subprocess.run([sys.executable, "-c", "import resource, asv_gym.physics.hull.database\n"
-                           "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+    base = subprocess.run([sys.executable, "-c", f"import asv_gym.physics.hull.database\nprint({_HWM})"],
                           capture_output=True, text=True, check=True)
     out = subprocess.run([sys.executable, "-c", _PEAK, str(bomb)], capture_output=True, text=True, check=True)
     assert "refused" in out.stdout and "added_mass declares" in out.stdout
     grown_kb = int(out.stdout.split()[-1]) - int(base.stdout.split()[-1])
     valid_kb = sum(a.nbytes for a in _arrays(db).values()) / 1024
     assert grown_kb < 2 * valid_kb + 20_000, (grown_kb, valid_kb)  # + the zip module's own buffers
-    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss > 0
 
 
 @pytest.mark.parametrize("meta", ["[" * 100_000 + "]" * 100_000, '{"mass_kg": ' + "9" * 100_000 + "}"])
