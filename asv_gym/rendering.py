@@ -88,3 +88,55 @@ class TopViewRenderer:
         error = core.info_field("tracking_error")[i]
         d.text((70, 8), f"t = {core.t[i]:5.1f} s   error = {error:5.2f} m", fill=(255, 255, 255))
         return np.asarray(img)
+
+
+def import_pygame():
+    """pygame, or an ImportError saying which extra installs it."""
+    try:
+        import pygame
+    except ImportError as e:
+        raise ImportError("render_mode='human' needs pygame: pip install 'asv-gym[human]' "
+                          "(or pip install pygame)") from e
+    return pygame
+
+
+class HumanWindow(TopViewRenderer):
+    """The top view in a pygame window, refreshed at every reset and step and paced at ``fps``
+    (gymnasium's classic-control convention: ``render_mode="human"`` draws from ``step``)."""
+
+    def __init__(self, fps: int, size: int = SIZE, view_m: float = VIEW_M, caption: str = "asv-gym") -> None:
+        super().__init__(size, view_m)
+        self.pygame = import_pygame()
+        self.fps = fps
+        self.caption = caption
+        self.window = None
+        self.clock = None
+
+    def record(self, core: TrackingCore, i: int) -> None:  # reset() records too: both refresh the window
+        super().record(core, i)
+        self.show(core, i)
+
+    def show(self, core: TrackingCore, i: int) -> None:
+        pg = self.pygame
+        if self.window is None:
+            pg.display.init()
+            pg.display.set_caption(self.caption)
+            self.window = pg.display.set_mode((self.size, self.size))
+            self.clock = pg.time.Clock()
+        frame = self.draw(core, i)
+        # pygame surfaces are indexed (x, y): transpose the (rows, cols) image
+        self.window.blit(pg.surfarray.make_surface(frame.transpose(1, 0, 2)), (0, 0))
+        pg.event.pump()  # keeps the window responsive (the OS marks it hung otherwise)
+        pg.display.flip()
+        self.clock.tick(self.fps)
+
+    def screenshot(self) -> np.ndarray | None:
+        """What the window shows now, read back from the display surface (rows, cols, 3)."""
+        if self.window is None:
+            return None
+        return self.pygame.surfarray.array3d(self.pygame.display.get_surface()).transpose(1, 0, 2).copy()
+
+    def close(self) -> None:
+        if self.window is not None:
+            self.pygame.display.quit()
+            self.window = None

@@ -150,12 +150,12 @@ class ASVTrackingEnv(gym.Env):
     * v0: Initial version (eq. 10 waves with heave, roll and pitch loads only).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
     def __init__(self, *, render_mode: str | None = None, **kwargs: Any) -> None:
         self.config = make_config(**kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array', 'human'")
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_dt))}
         self.core = TrackingCore(1, self.config)
@@ -163,7 +163,7 @@ class ASVTrackingEnv(gym.Env):
         self.observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
         self._act_shape = self.action_space.shape
         self._episode_steps = self.config.episode_steps
-        self._renderer = None
+        self._renderer = self._human_window() if render_mode == "human" else None
         self._needs_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -199,14 +199,29 @@ class ASVTrackingEnv(gym.Env):
         return core.obs[0].copy(), core.reward[0].item(), terminated, truncated, core.step_info(0)
 
     def render(self):
+        """``rgb_array``: the top view as a (400, 400, 3) uint8 frame. ``human``: the window is
+        refreshed by every reset and step (the renderer's record hook) at ``render_fps``; render()
+        returns None, as in gymnasium's classic-control envs."""
         if self.render_mode is None:
             gym.logger.warn("render() called with render_mode=None; pass render_mode='rgb_array'")
+            return None
+        if self.render_mode == "human":
             return None
         from ..rendering import TopViewRenderer
         if self._renderer is None:
             self._renderer = TopViewRenderer()
             self._renderer.reset(self.core, 0)
         return self._renderer.draw(self.core, 0)
+
+    def _human_window(self):
+        # built eagerly: step() refreshes the window through the renderer's record hook
+        from ..rendering import HumanWindow
+        return HumanWindow(fps=self.metadata["render_fps"], caption="asv-gym: ASVTracking-v1")
+
+    def close(self) -> None:
+        if self._renderer is not None and hasattr(self._renderer, "close"):
+            self._renderer.close()
+        super().close()
 
     @property
     def reference_speed_m_s(self) -> float:
@@ -222,7 +237,8 @@ class ASVTrackingEnv(gym.Env):
 
 
 # the env's own argument beside the schema's
-RENDER_MODE = Argument("render_mode", "str | None", None, "frame rendering", "None, 'rgb_array' (top view)")
+RENDER_MODE = Argument("render_mode", "str | None", None, "frame rendering",
+                       "None, 'rgb_array' (top view), 'human' (pygame window)")
 ASVTrackingEnv.__init__.__signature__ = inspect.Signature([
     inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD), *signature_parameters(),
     inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None, annotation=RENDER_MODE.type)],
