@@ -95,8 +95,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the validation seeds instead of the held-out test seeds, to choose between trained "
                         "agents without looking at the test episodes (default: test seeds)")
     p.add_argument("--video", action="store_true",
-                   help="also render one episode per policy, side by side on the same seed, as episode.gif "
-                        "(embedded in report.html; default: no video)")
+                   help="also render one episode per policy, side by side on the same seed, as episode.mp4 "
+                        "(embedded in report.html; needs imageio-ffmpeg) and episode.gif (in report.md) "
+                        "(default: no video)")
+    p.add_argument("--video-speed", type=float, default=10.0, metavar="X",
+                   help="playback speed-up of the video, in [1, 100]; 1 = real time, every control step a frame "
+                        "(default 10)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
     p.add_argument("--log-hist", action="store_true",
                    help="logarithmic count axis on the error histograms, so the tail is visible (default: linear)")
@@ -390,6 +394,15 @@ def main(argv: list[str] | None = None) -> int:
             problem = check_video_support()
             if problem:
                 raise UsageError(f"--video: {problem}")
+        if args.video_speed != 10.0:
+            from .video import check_speedup
+
+            if not args.video:
+                raise UsageError("--video-speed needs --video")
+            try:
+                check_speedup(args.video_speed)
+            except ValueError as e:
+                raise UsageError(f"--video-speed: {e}") from None
     except UsageError as e:
         print(f"python -m eval: error: {e}", file=sys.stderr)
         return 2
@@ -415,12 +428,13 @@ def main(argv: list[str] | None = None) -> int:
         for (name, ev), r in zip(evaluations, runs, strict=True):
             folder = tmp / name if multi else tmp
             folder.mkdir(exist_ok=True)
-            video = None
+            video = video_mp4 = None
             if args.video:
                 from .video import write_episode_video
 
-                video = write_episode_video(ev, specs, folder / "episode.gif", r["task"])
-            write_report(ev, folder, command, log_hist=args.log_hist, video=video)
+                video, video_mp4 = write_episode_video(ev, specs, folder / "episode.gif", r["task"],
+                                                       speedup=args.video_speed)
+            write_report(ev, folder, command, log_hist=args.log_hist, video=video, video_mp4=video_mp4)
         if multi:
             write_index(evaluations, tmp, command)
         from asv_gym import __version__

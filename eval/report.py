@@ -24,7 +24,9 @@ import numpy as np  # noqa: E402
 
 from .evaluate import LEADERBOARD_METRICS, REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
 
-Block = tuple  # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
+# ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
+# | ("video", gif, mp4 or None, caption)
+Block = tuple
 
 
 # ---------------------------------------------------------------------- formatting
@@ -343,8 +345,12 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
     if ev.leaderboard:
         b += leaderboard_blocks(ev)
     if figures.get("video"):
-        b.append(("img", figures["video"], f"One episode per policy, side by side, on the same seed "
-                                           f"({ev.config.get('video_seed')}): {', '.join(names)} (left to right)."))
+        v = ev.config.get("video", {})
+        speed = v.get("playback_speedup", 10.0)
+        caption = (f"One episode per policy, side by side, on the same seed ({ev.config.get('video_seed')}): "
+                   f"{', '.join(names)} (left to right); " + ("real time." if speed == 1 else f"{speed:g}x real time."))
+        # report.html plays the mp4; report.md shows the GIF and links the mp4
+        b.append(("video", figures["video"], figures.get("video_mp4"), caption))
     b.append(("h2", "Method"))
     b += [("p", t) for t in METHOD_TEXT]
     b.append(("h2", "Summary"))
@@ -421,6 +427,9 @@ def render_markdown(blocks: Sequence[Block]) -> str:
             out.append("\n".join(lines))
         elif kind == "img":
             out.append(f"![{blk[1]}]({blk[1]})\n\n*{blk[2]}*")
+        elif kind == "video":
+            link = f" Video: [{blk[2]}]({blk[2]})." if blk[2] else ""
+            out.append(f"![{blk[1]}]({blk[1]})\n\n*{blk[3]}*{link}")
     return "\n\n".join(out) + "\n"
 
 
@@ -461,6 +470,13 @@ def render_html(blocks: Sequence[Block], folder: Path) -> str:
             mime = "image/gif" if blk[1].endswith(".gif") else "image/png"
             out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:{mime};base64,{data}\">"
                        f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
+        elif kind == "video" and blk[2] is None:  # no ffmpeg: the GIF
+            out.append(render_html([("img", blk[1], blk[3])], folder).split("<body>")[1].split("</body>")[0])
+        elif kind == "video":
+            data = base64.b64encode((folder / blk[2]).read_bytes()).decode("ascii")
+            out.append(f"<figure><video controls muted loop autoplay playsinline style=\"max-width:100%\" "
+                       f"src=\"data:video/mp4;base64,{data}\"></video>"
+                       f"<figcaption>{_inline_html(blk[3])}</figcaption></figure>")
     out.append("</body></html>")
     return "\n".join(out) + "\n"
 
@@ -471,17 +487,20 @@ def results_json(ev: Evaluation) -> str:
 
 
 def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m eval",
-                 log_hist: bool = False, video: str | Path | None = None) -> dict[str, Path]:
+                 log_hist: bool = False, video: str | Path | None = None,
+                 video_mp4: str | Path | None = None) -> dict[str, Path]:
     """Write results.json, the PNG figures, report.md and report.html into ``folder`` (must exist).
 
     ``log_hist``: the histograms get a logarithmic count axis (``python -m eval --log-hist``).
-    ``video``: an animation already written into ``folder`` (``eval.video``), embedded in the report.
+    ``video``: an animation already written into ``folder`` (``eval.video``), embedded in the report;
+    ``video_mp4``: its mp4, played in report.html (report.md shows the GIF and links the mp4).
     """
     folder = Path(folder)
     (folder / "results.json").write_text(results_json(ev), encoding="utf-8")
     figures: dict[Any, str] = {"rms": "rms_vs_sea_state.png", "episode": "episode.png"}
     if video is not None:
         figures["video"] = Path(video).name
+        figures["video_mp4"] = Path(video_mp4).name if video_mp4 is not None else None
     fig_rms_vs_sea(ev, folder / figures["rms"])
     fig_episode(ev, folder / figures["episode"])
     for traj in ev.config["trajectories"]:

@@ -3,6 +3,7 @@ task they are, and a policy whose action mode a task does not use is left out wi
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -101,9 +102,43 @@ def test_video_is_written_and_embedded(tmp_path: Path) -> None:
     assert frames.shape[2] == 2 * frames.shape[1]  # two square panels side by side
     assert not (frames[:, :, : frames.shape[1]] == frames[:, :, frames.shape[1]:]).all()  # two policies differ
     html = (out / "report.html").read_text()
-    assert "data:image/gif;base64," in html
     res = json.loads((out / "results.json").read_text())
     assert res["config"]["video"]["seed"] == res["config"]["seeds"][0]
+    if importlib.util.find_spec("imageio_ffmpeg") is None:
+        assert "data:image/gif;base64," in html
+        return
+    # the mp4: same episode, same panels, played in report.html; the GIF stays in report.md
+    mp4 = iio.imread(out / "episode.mp4", index=None, plugin="FFMPEG")
+    assert mp4.shape[1:] == frames.shape[1:3] + (3,) and len(mp4) == 7
+    assert iio.immeta(out / "episode.mp4", plugin="FFMPEG")["fps"] == 10  # 10x: a simulated second per frame
+    assert "<video" in html and "data:video/mp4;base64," in html and "data:image/gif" not in html
+    md = (out / "report.md").read_text()
+    assert "![episode.gif](episode.gif)" in md and "(episode.mp4)" in md
+
+
+def test_real_time_video_has_a_frame_per_control_step(tmp_path: Path) -> None:
+    pytest.importorskip("imageio_ffmpeg")
+    import imageio.v3 as iio
+
+    out = tmp_path / "rt"
+    assert main(["--tasks", "line", "--policies", "los_pid", "--episodes", "1", "--episode-s", "3",
+                 "--video", "--video-speed", "1", "--out", str(out), "--no-progress"]) == 0
+    assert len(iio.imread(out / "episode.mp4", index=None, plugin="FFMPEG")) == 31  # every 0.1 s step and t = 0
+    assert iio.immeta(out / "episode.mp4", plugin="FFMPEG")["fps"] == 10
+    assert iio.imread(out / "episode.gif", index=None).shape[0] == 4  # the GIF: t = 0, 1, 2, 3 s
+    assert "real time." in (out / "report.md").read_text()
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--video", "--video-speed", "0.5"], "video speed-up 0.5 must be a number in [1, 100]"),
+    (["--video", "--video-speed", "nan"], "video speed-up nan must be a number in [1, 100]"),
+    (["--video-speed", "2"], "--video-speed needs --video"),
+])
+def test_bad_video_speed_exits_2(argv, message, tmp_path: Path, capsys) -> None:
+    out = tmp_path / "bad"
+    assert main(["--tasks", "line", "--episodes", "1", *argv, "--out", str(out), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_validation_split_uses_the_validation_seeds(tmp_path: Path) -> None:
