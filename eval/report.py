@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .evaluate import LEADERBOARD_METRICS, REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
+from .figures import fig_histogram  # noqa: E402  (re-exported: the Fig. 6 analogue lives in eval/figures.py)
 
 # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
 # | ("video", gif, mp4 or None, caption)
@@ -120,36 +121,6 @@ def fig_rms_vs_sea(ev: Evaluation, path: Path | None) -> Any:
             ax.set_title(f"{title}, trajectory {traj!r}")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-    return _save(fig, path)
-
-
-def fig_histogram(ev: Evaluation, sea: Any, traj: str, path: Path | None, log_count: bool = False) -> Any:
-    """Fig. 6 analogue: overlaid histograms of the per-step tracking error (left) and |cross-track
-    error| (right), one colour per policy; ``log_count``: logarithmic count axis (shows the tail)."""
-    names = [p["name"] for p in ev.config["policies"]]
-    col = _colours(names)
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
-    for ax, source, what in ((axes[0], ev.errors, "tracking error |e|"),
-                             (axes[1], ev.cross_errors, "cross-track error |e_y|")):
-        data = {n: source[(n, sea, traj)] for n in names}
-        allv = np.concatenate([d for d in data.values()])
-        upper = max(float(np.percentile(allv, 99)) if allv.size else 1.0, 1.0)
-        bins = np.linspace(0.0, upper, 61)
-        for n in names:
-            d = np.clip(data[n], 0.0, upper)
-            if not d.size:
-                continue
-            w = np.full(d.size, 1.0 / d.size)
-            ax.hist(d, bins=bins, weights=w, histtype="stepfilled", alpha=0.25, color=col[n])
-            ax.hist(d, bins=bins, weights=w, histtype="step", lw=1.4, color=col[n], label=n)
-        ax.axvline(0.5, color="k", ls=":", lw=1)
-        ax.set_xlabel(f"{what} (m); last bin: all samples >= {upper:.1f} m")
-        if log_count:
-            ax.set_yscale("log")
-        ax.set_ylabel("fraction of samples" + (" (log scale)" if log_count else ""))
-        ax.set_title(f"{what}, sea state {sea_label(sea)}, trajectory {traj!r}")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
     return _save(fig, path)
 
 
@@ -397,9 +368,12 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
             b.append(("table", ["policy"] + [c[0] for c in CONTROL_COLS] + ["converged (< 1 m)", "terminated"],
                       rows))
             b.append(("img", figures[("hist", s, traj)],
-                      "Fig. 6 analogue: histograms of the per-step tracking error (left) and cross-track error "
-                      f"(right), sea state {sea_label(s)}, trajectory '{traj}', all episodes pooled; dotted line: "
-                      "0.5 m" + ("; logarithmic count axis." if log_hist else ".")))
+                      "Fig. 6 analogue: per-step tracking error (top) and cross-track error (bottom), sea state "
+                      f"{sea_label(s)}, trajectory '{traj}', all episodes pooled: one histogram per policy on "
+                      f"shared axes (thin black outline: {REFERENCE_POLICY}, the paper's law) and, right, every "
+                      "policy as one line of the " + ("CCDF (logarithmic axes)" if log_hist else "ECDF")
+                      + " (Okabe-Ito colours); dotted line: 0.5 m"
+                      + ("; logarithmic count axis." if log_hist else ".")))
     return b
 
 

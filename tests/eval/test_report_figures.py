@@ -46,7 +46,52 @@ def test_histogram_log_count_option(small_report, log_count):
     ev, _ = small_report
     fig = fig_histogram(ev, 3, "line", None, log_count=log_count)
     try:
-        assert [ax.get_yscale() for ax in fig.axes] == ["log" if log_count else "linear"] * 2
+        assert len(fig.axes) == 2 * (3 + 1)  # per quantity: 3 policy panels and the (E|CC)DF panel
+        assert [ax.get_yscale() for ax in fig.axes] == ["log" if log_count else "linear"] * 8
+    finally:
+        plt.close(fig)
+
+
+def _axes(fig) -> dict[str, object]:
+    return {ax.get_gid(): ax for ax in fig.axes}
+
+
+@pytest.mark.parametrize("log_count", [False, True])
+def test_histogram_small_multiples_and_distribution_lines(small_report, log_count):
+    """One panel per policy, each with the Lyapunov law's thin black outline; every policy as an
+    (E|CC)DF line in an Okabe-Ito colour, and the 0.5 m line everywhere."""
+    from matplotlib.colors import to_hex
+
+    from eval.figures import OKABE_ITO
+
+    ev, _ = small_report
+    names = [p["name"] for p in ev.config["policies"]]
+    fig = fig_histogram(ev, 3, "line", None, log_count=log_count)
+    try:
+        axes = _axes(fig)
+        for key, source in (("tracking", ev.errors), ("cross", ev.cross_errors)):
+            ref = np.abs(source[("lyapunov", 3, "line")])
+            for n in names:
+                ax = axes[f"hist:{key}:{n}"]
+                fills = [p for p in ax.patches if p.get_fill()]
+                outlines = [p for p in ax.patches if not p.get_fill()]
+                assert len(fills) == 1 and len(outlines) == 1  # the policy, filled; the reference, outlined
+                assert to_hex(outlines[0].get_edgecolor()) == "#000000" and outlines[0].get_linewidth() < 1
+                colour = to_hex(fills[0].get_facecolor(), keep_alpha=False)
+                assert colour == ("#000000" if n == "lyapunov" else OKABE_ITO[names.index(n) - 1])
+                assert any(ln.get_xdata()[0] == 0.5 for ln in ax.lines)  # the 0.5 m line
+                d = np.abs(source[(n, 3, "line")])
+                assert f"{100 * np.mean(d < 0.5):.0f} % < 0.5 m" in [t.get_text() for t in ax.texts]
+            # shared axes: one x range for all panels
+            assert len({axes[f"hist:{key}:{n}"].get_xlim() for n in names}) == 1
+            cdf = axes[f"cdf:{key}"]
+            steps = [ln for ln in cdf.lines if ln.get_label() in names]
+            assert [ln.get_label() for ln in steps] == names
+            assert [to_hex(ln.get_color()) for ln in steps] == ["#000000", *OKABE_ITO[:2]]
+            x, y = steps[0].get_xdata(), steps[0].get_ydata()
+            np.testing.assert_array_equal(x, np.sort(ref))
+            expected = 1.0 - np.arange(ref.size) / ref.size if log_count else np.arange(1, ref.size + 1) / ref.size
+            np.testing.assert_allclose(y, expected)
     finally:
         plt.close(fig)
 
