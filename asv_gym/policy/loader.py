@@ -39,6 +39,8 @@ from .format import (
     PolicyFileError,
 )
 
+# "bc" (baselines/bc.py, behaviour cloning): the same MLP and clipped linear head as "ppo"; "sac": tanh-scaled head
+ALGOS = ("ppo", "sac", "bc")
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
                                            "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
 
@@ -250,8 +252,8 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
                               "exported policies never contain code")
     if meta.get("format_version") != FORMAT_VERSION:
         raise PolicyFileError(f"{meta_path}: format_version {meta.get('format_version')!r} is not {FORMAT_VERSION}")
-    if meta.get("algo") not in ("ppo", "sac"):
-        raise PolicyFileError(f"{meta_path}: algo {meta.get('algo')!r} is not 'ppo' or 'sac'")
+    if meta.get("algo") not in ALGOS:
+        raise PolicyFileError(f"{meta_path}: algo {meta.get('algo')!r} is not one of {', '.join(map(repr, ALGOS))}")
     arch = meta.get("architecture")
     if not (isinstance(arch, dict) and isinstance(arch.get("layer_sizes"), list) and len(arch["layer_sizes"]) >= 2
             and all(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 65536 for n in arch["layer_sizes"])
