@@ -20,7 +20,7 @@ import hashlib
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -43,7 +43,8 @@ class BCConfig:
 
 
 @contextmanager
-def _data_path(path: str | Path):
+def minari_path(path: str | Path) -> Iterator[None]:
+    """Point Minari's data path (``MINARI_DATASETS_PATH``) at ``path`` for the block, then restore it."""
     old = os.environ.get("MINARI_DATASETS_PATH")
     os.environ["MINARI_DATASETS_PATH"] = str(path)
     try:
@@ -60,7 +61,7 @@ def load_transitions(data: str | Path, dataset_ids: Sequence[str]) -> tuple[np.n
     import minari
 
     obs, act, sets = [], [], []
-    with _data_path(data):
+    with minari_path(data):
         for did in dataset_ids:
             ds = minari.load_dataset(did)
             sets.append(ds)
@@ -190,4 +191,4 @@ if __name__ == "__main__":
     sys.exit(main())
 
 
-__all__ = ["BCConfig", "load_transitions", "train_bc", "export_bc", "main"]
+__all__ = ["BCConfig", "minari_path", "load_transitions", "train_bc", "export_bc", "main"]

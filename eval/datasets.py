@@ -23,7 +23,6 @@ asv_gym version, noise, seeds and the build command.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import os
@@ -33,11 +32,13 @@ import shutil
 import sys
 import tempfile
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from baselines.bc import minari_path  # shared with the BC trainer (baselines cannot import eval)
 
 NAMESPACE = "asv_gym"
 DATASET_VERSION = 0
@@ -55,20 +56,6 @@ def dataset_id(task: str, policy: str) -> str:
     """``asv_gym/<task>-<policy>-v0``; a policy folder is named by its last component."""
     name = re.sub(r"[^A-Za-z0-9_]+", "_", Path(policy).name or str(policy)).strip("_") or "policy"
     return f"{NAMESPACE}/{task}-{name}-v{DATASET_VERSION}"
-
-
-@contextlib.contextmanager
-def minari_path(path: str | Path) -> Iterator[None]:
-    """Point Minari's data path (``MINARI_DATASETS_PATH``) at ``path`` for the block, then restore it."""
-    old = os.environ.get("MINARI_DATASETS_PATH")
-    os.environ["MINARI_DATASETS_PATH"] = str(path)
-    try:
-        yield
-    finally:
-        if old is None:
-            os.environ.pop("MINARI_DATASETS_PATH", None)
-        else:
-            os.environ["MINARI_DATASETS_PATH"] = old
 
 
 def check_arguments(task: str, policies: Sequence[str], episodes: int, noise: float, seed: int,
