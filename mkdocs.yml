@@ -58,6 +58,7 @@ nav:
       - Baselines: baselines.md
       - Training: training.md
       - Evaluation: evaluation.md
+      - Ecosystem: ecosystem.md
   - Model:
       - The physics model: model.md
       - Validation against BEM: validation.md
