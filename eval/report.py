@@ -439,13 +439,11 @@ def render_html(blocks: Sequence[Block], folder: Path) -> str:
             rows += ["<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in row) + "</tr>" for row in blk[2]]
             cls = " class=\"left\"" if len(blk) > 3 and blk[3] == "left" else ""
             out.append(f"<div class=\"scroll\"><table{cls}>" + "".join(rows) + "</table></div>")
-        elif kind == "img":
+        elif kind == "img" or (kind == "video" and blk[2] is None):  # a video without its mp4 (no ffmpeg): the GIF
             data = base64.b64encode((folder / blk[1]).read_bytes()).decode("ascii")
             mime = "image/gif" if blk[1].endswith(".gif") else "image/png"
             out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:{mime};base64,{data}\">"
-                       f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
-        elif kind == "video" and blk[2] is None:  # no ffmpeg: the GIF
-            out.append(render_html([("img", blk[1], blk[3])], folder).split("<body>")[1].split("</body>")[0])
+                       f"<figcaption>{_inline_html(blk[-1])}</figcaption></figure>")
         elif kind == "video":
             data = base64.b64encode((folder / blk[2]).read_bytes()).decode("ascii")
             out.append(f"<figure><video controls muted loop autoplay playsinline style=\"max-width:100%\" "

@@ -153,3 +153,27 @@ def test_html_tables_never_split_a_value_from_its_ci(small_report):
     page = (out / "report.html").read_text()
     assert "td{white-space:nowrap}" in page
     assert page.count("<table") == page.count('<div class="scroll"><table')
+
+
+@pytest.mark.parametrize("with_mp4", [False, True])
+def test_video_block_plays_the_mp4_or_falls_back_to_the_gif(small_report, tmp_path, with_mp4):
+    iio = pytest.importorskip("imageio.v3")
+    if with_mp4:
+        pytest.importorskip("imageio_ffmpeg")
+    from eval.video import write_mp4
+
+    ev, _ = small_report
+    frames = np.zeros((3, 32, 64, 3), np.uint8)
+    frames[1:, :, :32] = 200
+    iio.imwrite(tmp_path / "episode.gif", frames, extension=".gif", duration=100)
+    mp4 = None
+    if with_mp4:
+        mp4 = tmp_path / "episode.mp4"
+        write_mp4(mp4, list(frames), 10)
+        assert len(iio.imread(mp4, index=None, plugin="FFMPEG")) == 3
+    write_report(ev, tmp_path, video=tmp_path / "episode.gif", video_mp4=mp4)
+    html = (tmp_path / "report.html").read_text()
+    md = (tmp_path / "report.md").read_text()
+    assert ("<video" in html and "data:video/mp4;base64," in html) == with_mp4
+    assert ("data:image/gif;base64," in html) != with_mp4
+    assert "![episode.gif](episode.gif)" in md and ("(episode.mp4)" in md) == with_mp4
