@@ -43,7 +43,8 @@ def xvfb(monkeypatch):
     if shutil.which("Xvfb") is None or shutil.which("xwd") is None:
         pytest.skip("needs Xvfb and xwd (apt-get install xvfb x11-apps)")
     r, w = os.pipe()
-    proc = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "640x480x24", "-nolisten", "tcp"],
+    proc = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "640x480x24", "-nolisten", "tcp",
+                             "-noreset"],  # no server reset when the window (the last client) closes
                             pass_fds=(w,), stderr=subprocess.DEVNULL)
     os.close(w)
     with os.fdopen(r) as f:
