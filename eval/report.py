@@ -23,8 +23,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .evaluate import LEADERBOARD_METRICS, REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
+from .figures import fig_histogram  # noqa: E402  (re-exported: the Fig. 6 analogue lives in eval/figures.py)
 
-Block = tuple  # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
+# ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
+# | ("video", gif, mp4 or None, caption)
+Block = tuple
 
 
 # ---------------------------------------------------------------------- formatting
@@ -118,36 +121,6 @@ def fig_rms_vs_sea(ev: Evaluation, path: Path | None) -> Any:
             ax.set_title(f"{title}, trajectory {traj!r}")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-    return _save(fig, path)
-
-
-def fig_histogram(ev: Evaluation, sea: Any, traj: str, path: Path | None, log_count: bool = False) -> Any:
-    """Fig. 6 analogue: overlaid histograms of the per-step tracking error (left) and |cross-track
-    error| (right), one colour per policy; ``log_count``: logarithmic count axis (shows the tail)."""
-    names = [p["name"] for p in ev.config["policies"]]
-    col = _colours(names)
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.2))
-    for ax, source, what in ((axes[0], ev.errors, "tracking error |e|"),
-                             (axes[1], ev.cross_errors, "cross-track error |e_y|")):
-        data = {n: source[(n, sea, traj)] for n in names}
-        allv = np.concatenate([d for d in data.values()])
-        upper = max(float(np.percentile(allv, 99)) if allv.size else 1.0, 1.0)
-        bins = np.linspace(0.0, upper, 61)
-        for n in names:
-            d = np.clip(data[n], 0.0, upper)
-            if not d.size:
-                continue
-            w = np.full(d.size, 1.0 / d.size)
-            ax.hist(d, bins=bins, weights=w, histtype="stepfilled", alpha=0.25, color=col[n])
-            ax.hist(d, bins=bins, weights=w, histtype="step", lw=1.4, color=col[n], label=n)
-        ax.axvline(0.5, color="k", ls=":", lw=1)
-        ax.set_xlabel(f"{what} (m); last bin: all samples >= {upper:.1f} m")
-        if log_count:
-            ax.set_yscale("log")
-        ax.set_ylabel("fraction of samples" + (" (log scale)" if log_count else ""))
-        ax.set_title(f"{what}, sea state {sea_label(sea)}, trajectory {traj!r}")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
     return _save(fig, path)
 
 
@@ -343,8 +316,12 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
     if ev.leaderboard:
         b += leaderboard_blocks(ev)
     if figures.get("video"):
-        b.append(("img", figures["video"], f"One episode per policy, side by side, on the same seed "
-                                           f"({ev.config.get('video_seed')}): {', '.join(names)} (left to right)."))
+        v = ev.config.get("video", {})
+        speed = v.get("playback_speedup", 10.0)
+        caption = (f"One episode per policy, side by side, on the same seed ({ev.config.get('video_seed')}): "
+                   f"{', '.join(names)} (left to right); " + ("real time." if speed == 1 else f"{speed:g}x real time."))
+        # report.html plays the mp4; report.md shows the GIF and links the mp4
+        b.append(("video", figures["video"], figures.get("video_mp4"), caption))
     b.append(("h2", "Method"))
     b += [("p", t) for t in METHOD_TEXT]
     b.append(("h2", "Summary"))
@@ -391,9 +368,12 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
             b.append(("table", ["policy"] + [c[0] for c in CONTROL_COLS] + ["converged (< 1 m)", "terminated"],
                       rows))
             b.append(("img", figures[("hist", s, traj)],
-                      "Fig. 6 analogue: histograms of the per-step tracking error (left) and cross-track error "
-                      f"(right), sea state {sea_label(s)}, trajectory '{traj}', all episodes pooled; dotted line: "
-                      "0.5 m" + ("; logarithmic count axis." if log_hist else ".")))
+                      "Fig. 6 analogue: per-step tracking error (top) and cross-track error (bottom), sea state "
+                      f"{sea_label(s)}, trajectory '{traj}', all episodes pooled: one histogram per policy on "
+                      f"shared axes (thin black outline: {REFERENCE_POLICY}, the paper's law) and, right, every "
+                      "policy as one line of the " + ("CCDF (logarithmic axes)" if log_hist else "ECDF")
+                      + " (Okabe-Ito colours); dotted line: 0.5 m"
+                      + ("; logarithmic count axis." if log_hist else ".")))
     return b
 
 
@@ -421,6 +401,9 @@ def render_markdown(blocks: Sequence[Block]) -> str:
             out.append("\n".join(lines))
         elif kind == "img":
             out.append(f"![{blk[1]}]({blk[1]})\n\n*{blk[2]}*")
+        elif kind == "video":
+            link = f" Video: [{blk[2]}]({blk[2]})." if blk[2] else ""
+            out.append(f"![{blk[1]}]({blk[1]})\n\n*{blk[3]}*{link}")
     return "\n\n".join(out) + "\n"
 
 
@@ -456,11 +439,16 @@ def render_html(blocks: Sequence[Block], folder: Path) -> str:
             rows += ["<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in row) + "</tr>" for row in blk[2]]
             cls = " class=\"left\"" if len(blk) > 3 and blk[3] == "left" else ""
             out.append(f"<div class=\"scroll\"><table{cls}>" + "".join(rows) + "</table></div>")
-        elif kind == "img":
+        elif kind == "img" or (kind == "video" and blk[2] is None):  # a video without its mp4 (no ffmpeg): the GIF
             data = base64.b64encode((folder / blk[1]).read_bytes()).decode("ascii")
             mime = "image/gif" if blk[1].endswith(".gif") else "image/png"
             out.append(f"<figure><img alt=\"{html.escape(blk[1])}\" src=\"data:{mime};base64,{data}\">"
-                       f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
+                       f"<figcaption>{_inline_html(blk[-1])}</figcaption></figure>")
+        elif kind == "video":
+            data = base64.b64encode((folder / blk[2]).read_bytes()).decode("ascii")
+            out.append(f"<figure><video controls muted loop autoplay playsinline style=\"max-width:100%\" "
+                       f"src=\"data:video/mp4;base64,{data}\"></video>"
+                       f"<figcaption>{_inline_html(blk[3])}</figcaption></figure>")
     out.append("</body></html>")
     return "\n".join(out) + "\n"
 
@@ -471,17 +459,20 @@ def results_json(ev: Evaluation) -> str:
 
 
 def write_report(ev: Evaluation, folder: str | Path, command: str = "python -m eval",
-                 log_hist: bool = False, video: str | Path | None = None) -> dict[str, Path]:
+                 log_hist: bool = False, video: str | Path | None = None,
+                 video_mp4: str | Path | None = None) -> dict[str, Path]:
     """Write results.json, the PNG figures, report.md and report.html into ``folder`` (must exist).
 
     ``log_hist``: the histograms get a logarithmic count axis (``python -m eval --log-hist``).
-    ``video``: an animation already written into ``folder`` (``eval.video``), embedded in the report.
+    ``video``: an animation already written into ``folder`` (``eval.video``), embedded in the report;
+    ``video_mp4``: its mp4, played in report.html (report.md shows the GIF and links the mp4).
     """
     folder = Path(folder)
     (folder / "results.json").write_text(results_json(ev), encoding="utf-8")
     figures: dict[Any, str] = {"rms": "rms_vs_sea_state.png", "episode": "episode.png"}
     if video is not None:
         figures["video"] = Path(video).name
+        figures["video_mp4"] = Path(video_mp4).name if video_mp4 is not None else None
     fig_rms_vs_sea(ev, folder / figures["rms"])
     fig_episode(ev, folder / figures["episode"])
     for traj in ev.config["trajectories"]:

@@ -46,7 +46,52 @@ def test_histogram_log_count_option(small_report, log_count):
     ev, _ = small_report
     fig = fig_histogram(ev, 3, "line", None, log_count=log_count)
     try:
-        assert [ax.get_yscale() for ax in fig.axes] == ["log" if log_count else "linear"] * 2
+        assert len(fig.axes) == 2 * (3 + 1)  # per quantity: 3 policy panels and the (E|CC)DF panel
+        assert [ax.get_yscale() for ax in fig.axes] == ["log" if log_count else "linear"] * 8
+    finally:
+        plt.close(fig)
+
+
+def _axes(fig) -> dict[str, object]:
+    return {ax.get_gid(): ax for ax in fig.axes}
+
+
+@pytest.mark.parametrize("log_count", [False, True])
+def test_histogram_small_multiples_and_distribution_lines(small_report, log_count):
+    """One panel per policy, each with the Lyapunov law's thin black outline; every policy as an
+    (E|CC)DF line in an Okabe-Ito colour, and the 0.5 m line everywhere."""
+    from matplotlib.colors import to_hex
+
+    from eval.figures import OKABE_ITO
+
+    ev, _ = small_report
+    names = [p["name"] for p in ev.config["policies"]]
+    fig = fig_histogram(ev, 3, "line", None, log_count=log_count)
+    try:
+        axes = _axes(fig)
+        for key, source in (("tracking", ev.errors), ("cross", ev.cross_errors)):
+            ref = np.abs(source[("lyapunov", 3, "line")])
+            for n in names:
+                ax = axes[f"hist:{key}:{n}"]
+                fills = [p for p in ax.patches if p.get_fill()]
+                outlines = [p for p in ax.patches if not p.get_fill()]
+                assert len(fills) == 1 and len(outlines) == 1  # the policy, filled; the reference, outlined
+                assert to_hex(outlines[0].get_edgecolor()) == "#000000" and outlines[0].get_linewidth() < 1
+                colour = to_hex(fills[0].get_facecolor(), keep_alpha=False)
+                assert colour == ("#000000" if n == "lyapunov" else OKABE_ITO[names.index(n) - 1])
+                assert any(ln.get_xdata()[0] == 0.5 for ln in ax.lines)  # the 0.5 m line
+                d = np.abs(source[(n, 3, "line")])
+                assert f"{100 * np.mean(d < 0.5):.0f} % < 0.5 m" in [t.get_text() for t in ax.texts]
+            # shared axes: one x range for all panels
+            assert len({axes[f"hist:{key}:{n}"].get_xlim() for n in names}) == 1
+            cdf = axes[f"cdf:{key}"]
+            steps = [ln for ln in cdf.lines if ln.get_label() in names]
+            assert [ln.get_label() for ln in steps] == names
+            assert [to_hex(ln.get_color()) for ln in steps] == ["#000000", *OKABE_ITO[:2]]
+            x, y = steps[0].get_xdata(), steps[0].get_ydata()
+            np.testing.assert_array_equal(x, np.sort(ref))
+            expected = 1.0 - np.arange(ref.size) / ref.size if log_count else np.arange(1, ref.size + 1) / ref.size
+            np.testing.assert_allclose(y, expected)
     finally:
         plt.close(fig)
 
@@ -108,3 +153,27 @@ def test_html_tables_never_split_a_value_from_its_ci(small_report):
     page = (out / "report.html").read_text()
     assert "td{white-space:nowrap}" in page
     assert page.count("<table") == page.count('<div class="scroll"><table')
+
+
+@pytest.mark.parametrize("with_mp4", [False, True])
+def test_video_block_plays_the_mp4_or_falls_back_to_the_gif(small_report, tmp_path, with_mp4):
+    iio = pytest.importorskip("imageio.v3")
+    if with_mp4:
+        pytest.importorskip("imageio_ffmpeg")
+    from eval.video import write_mp4
+
+    ev, _ = small_report
+    frames = np.zeros((3, 32, 64, 3), np.uint8)
+    frames[1:, :, :32] = 200
+    iio.imwrite(tmp_path / "episode.gif", frames, extension=".gif", duration=100)
+    mp4 = None
+    if with_mp4:
+        mp4 = tmp_path / "episode.mp4"
+        write_mp4(mp4, list(frames), 10)
+        assert len(iio.imread(mp4, index=None, plugin="FFMPEG")) == 3
+    write_report(ev, tmp_path, video=tmp_path / "episode.gif", video_mp4=mp4)
+    html = (tmp_path / "report.html").read_text()
+    md = (tmp_path / "report.md").read_text()
+    assert ("<video" in html and "data:video/mp4;base64," in html) == with_mp4
+    assert ("data:image/gif;base64," in html) != with_mp4
+    assert "![episode.gif](episode.gif)" in md and ("(episode.mp4)" in md) == with_mp4
