@@ -74,6 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"report folder (default {DEFAULT_OUT})")
     p.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), metavar="NAME_OR_PATH",
                    help="lyapunov, los_pid, mpc, ppo, ppo_direct, sac, ppo_hover (train/pretrained/<name>), "
+                        "oracle (clairvoyant MPPI: the bound; slow) and mppi (its realisable variant), "
                         "exported policy folders or "
                         "training run folders (their export_best/ or export/); names win over same-named "
                         f"folders, write ./NAME (default: {' '.join(DEFAULT_POLICIES)})")

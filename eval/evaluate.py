@@ -25,7 +25,8 @@ from .rollout import Rollout, make_env, run_episodes
 
 # recorded in results.json's config.versions, in this order (torch left out where not installed)
 EVAL_PACKAGES = ("asv_gym", "numpy", "scipy", "gymnasium", "torch")
-REFERENCE_POLICY = "lyapunov"  # p_beats_lyapunov is against this one
+REFERENCE_POLICY = "lyapunov"  # p_beats_lyapunov is against this one; 0 of the normalised score
+BOUND_POLICY = "oracle"  # clairvoyant MPPI (baselines/oracle.py): its headline is the bound, 1 of the normalised score
 CLASSICAL = ("lyapunov", "los_pid", "mpc")  # p_beats[...] is against each of these that ran
 WITHIN_M = 0.5
 CONVERGED_M = 1.0
@@ -200,7 +201,7 @@ def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
     if task is None:
         return dict(spec.env_kwargs)
     kw = task.kwargs()
-    if spec.info.get("kind") == "baseline":
+    if spec.info.get("kind") in ("baseline", "planner"):  # they read the env's config: any task
         return {**spec.env_kwargs, **kw}
     if spec.env_kwargs.get("action_mode", "rudder") != task.action_mode:
         return None
@@ -399,7 +400,35 @@ def leaderboard(ev: Evaluation) -> dict[str, Any]:
         if vals and m != "propulsive_energy_kj":
             pick = max if m in HIGHER_IS_BETTER else min
             best[m] = pick(vals, key=vals.get)
-    return {"headline_metric": headline, "metrics": metrics, "rows": rows, "best": best}
+    out = {"headline_metric": headline, "metrics": metrics, "rows": rows, "best": best}
+    if BOUND_POLICY in names and REFERENCE_POLICY in names:  # only then: runs without the oracle stay as they were
+        out["bound"] = bound_and_scores(ev, names, headline, rows)
+    return out
+
+
+def bound_and_scores(ev: Evaluation, names: list[str], headline: str, rows: dict[str, Any]) -> dict[str, Any]:
+    """The bound (the oracle's mean headline) and per policy the normalised score
+    (lyapunov - x) / (lyapunov - oracle) of the mean headlines (``metrics.normalised_score``; 0 = the
+    paper's Lyapunov law, 1 = the bound), written into ``rows[name]["normalised_score"]``. CI: paired
+    stratified bootstrap (strata = the (sea, trajectory) combinations; one episode draw for all
+    policies, so the three means of a resample come from the same episodes)."""
+    combos = list(dict.fromkeys((r["sea_state"], r["trajectory"]) for r in ev.records))
+    by = {(r["policy"], r["sea_state"], r["trajectory"]): r for r in ev.records}
+    strata = [np.array([[np.nan if v is None else v for v in by[(n, *c)]["per_episode"][headline]] for n in names],
+                       dtype=float) for c in combos]
+    z, o = names.index(REFERENCE_POLICY), names.index(BOUND_POLICY)
+
+    def scores(x: np.ndarray) -> np.ndarray:
+        m = _nanmean_last(x)  # (..., P)
+        return np.asarray(M.normalised_score(m, m[..., z:z + 1], m[..., o:o + 1]))
+
+    value, lo, hi = M.paired_stratified_bootstrap(strata, scores)
+    for k, n in enumerate(names):
+        rows[n]["normalised_score"] = {"mean": _f(value[k]), "ci95": _ci((lo[k], hi[k]))}
+    return {"policy": BOUND_POLICY, "metric": headline, "mean": rows[BOUND_POLICY][headline]["mean"],
+            "ci95": rows[BOUND_POLICY][headline]["ci95"], "zero": REFERENCE_POLICY,
+            "score": f"({REFERENCE_POLICY} - x) / ({REFERENCE_POLICY} - {BOUND_POLICY}) of the mean {headline}",
+            "clairvoyant": True}
 
 
 def _nanmean_last(x: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -421,5 +450,6 @@ def aggregate_iqm(ev: Evaluation, trajectory: str) -> dict[str, tuple[float, flo
 
 
 __all__ = ["evaluate", "Evaluation", "episode_metrics", "summarize", "aggregate_iqm", "EPISODE_METRICS",
-           "REFERENCE_POLICY", "CLASSICAL", "HEADLINE_METRIC", "leaderboard", "LEADERBOARD_METRICS",
+           "REFERENCE_POLICY", "BOUND_POLICY", "CLASSICAL", "bound_and_scores", "HEADLINE_METRIC", "leaderboard",
+           "LEADERBOARD_METRICS",
            "task_env_kwargs"]

@@ -154,6 +154,47 @@ def stratified_bootstrap_ci(groups: Sequence[ArrayLike], statistic: Callable[...
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
+def paired_stratified_bootstrap(strata: Sequence[np.ndarray], statistic: Callable[[np.ndarray], np.ndarray],
+                                confidence: float = 0.95, n_resamples: int = 9999,
+                                seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(value, CI low, CI high) of ``statistic`` of paired samples, resampling within each stratum.
+
+    ``strata[k]`` is a (P, n_k) array: P quantities (e.g. policies) measured on the same n_k
+    episodes. Episodes are drawn with replacement within each stratum and every quantity keeps its
+    own value of a drawn episode (paired: one draw, all policies), the strata concatenated.
+    ``statistic`` maps (..., P, n) to (..., Q) along the last axis. Strata with < 2 episodes are
+    kept fixed. Percentile interval, seeded generator (deterministic).
+    """
+    mats = [np.atleast_2d(_arr(m)) for m in strata]
+    if not mats or len({m.shape[0] for m in mats}) != 1:
+        raise ValueError(f"strata of shapes {[m.shape for m in mats]}: need one row count (quantities)")
+    value = np.asarray(statistic(np.concatenate(mats, axis=-1)), dtype=np.float64)
+    if not any(m.shape[1] >= 2 for m in mats):
+        return value, np.full_like(value, np.nan), np.full_like(value, np.nan)
+    rng = np.random.default_rng(seed)
+    parts = []
+    for m in mats:
+        if m.shape[1] < 2:
+            parts.append(np.broadcast_to(m, (n_resamples, *m.shape)))
+        else:
+            idx = rng.integers(0, m.shape[1], size=(n_resamples, m.shape[1]))
+            parts.append(m[:, idx].transpose(1, 0, 2))  # (R, P, n_k)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        dist = np.asarray(statistic(np.concatenate(parts, axis=-1)), dtype=np.float64)
+        alpha = 100.0 * (1.0 - confidence) / 2.0
+        lo, hi = np.nanpercentile(dist, [alpha, 100.0 - alpha], axis=0)
+    return value, lo, hi
+
+
+def normalised_score(x: ArrayLike, zero: ArrayLike, one: ArrayLike) -> float | np.ndarray:
+    """(zero - x) / (zero - one): 0 at ``zero``, 1 at ``one`` (for errors, lower is better), as
+    Atari's human-normalised score; NaN where zero == one (no room between them)."""
+    z, o = _arr(zero), _arr(one)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return _out(np.where(z != o, (z - _arr(x)) / (z - o), np.nan))
+
+
 def after(x: ArrayLike, t: ArrayLike, t0_s: float) -> np.ndarray:
     """The samples at times >= ``t0_s`` (the steady-state window), axis 0."""
     a, tt = _arr(x), _arr(t)
@@ -198,4 +239,5 @@ def propulsive_energy_j(thrust_n: ArrayLike, speed_m_s: ArrayLike, dt_s: float) 
 
 __all__ = ["after", "split_frequencies", "propulsive_energy_j", "rms", "mean_abs", "percentile_abs", "max_abs",
            "fraction_within", "convergence_time",
-           "total_variation", "win_indicator", "p_beats", "iqm", "bootstrap_ci", "stratified_bootstrap_ci"]
+           "total_variation", "win_indicator", "p_beats", "iqm", "bootstrap_ci", "stratified_bootstrap_ci",
+           "paired_stratified_bootstrap", "normalised_score"]

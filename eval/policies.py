@@ -20,7 +20,11 @@ BASELINE_POLICIES = ("lyapunov", "los_pid", "mpc")
 # shipped agents (train/pretrained/<name>; train/pretrained/README.md): ppo = residual PPO on LOS-PID,
 # ppo_direct = PPO steering on its own, sac, ppo_hover = residual PPO for the hover task (rudder + thrust)
 AGENT_POLICIES = ("ppo", "ppo_direct", "sac", "ppo_hover")
-POLICY_NAMES = BASELINE_POLICIES + AGENT_POLICIES
+# sampling planners on the env's own simulator (baselines/oracle.py): they read the env's state, so a
+# rollout must call them with the observation of the env they were built with. ``oracle`` is
+# clairvoyant (the bound of a task), ``mppi`` its realisable variant; neither is a default policy
+PLANNER_POLICIES = ("oracle", "mppi")
+POLICY_NAMES = BASELINE_POLICIES + AGENT_POLICIES + PLANNER_POLICIES
 # env kwargs that define the policy's interface (action and observation spaces); the task
 # itself (sea, trajectory, dynamics, episode length) is the benchmark's, equal for all
 INTERFACE_KEYS = ("action_mode", "n_preview", "preview_dt_s", "reference_timing", "observation_memory")
@@ -72,6 +76,13 @@ def make_baseline(name: str, env: Any) -> Policy:
 def baseline_spec(name: str) -> PolicySpec:
     return PolicySpec(name, lambda env: make_baseline(name, env), {"action_mode": "rudder"}, source=name,
                       info={"kind": "baseline"})
+
+
+def planner_spec(name: str) -> PolicySpec:
+    """``oracle`` / ``mppi``: adapt to any task like a baseline (``kind`` "planner"); ``clairvoyant``
+    says whether it knows the episode's future (the report marks such a policy as a bound)."""
+    return PolicySpec(name, lambda env: make_baseline(name, env), {"action_mode": "rudder"}, source=name,
+                      info={"kind": "planner", "clairvoyant": name == "oracle"})
 
 
 def _missing_agent_message(name: str, where: Path) -> str:
@@ -165,6 +176,8 @@ def resolve_policy(arg: str) -> PolicySpec:
     """A policy name (``lyapunov``, ``los_pid``, ``mpc``, ``ppo``, ``sac``) or an exported policy folder."""
     if arg in BASELINE_POLICIES:
         return baseline_spec(arg)
+    if arg in PLANNER_POLICIES:
+        return planner_spec(arg)
     if arg in AGENT_POLICIES:
         where = pretrained_dir(arg)
         if not (where / "policy.json").is_file():
@@ -182,4 +195,5 @@ def resolve_policy(arg: str) -> PolicySpec:
 
 
 __all__ = ["PolicySpec", "PolicyError", "Policy", "resolve_policy", "baseline_spec", "exported_spec",
-           "make_baseline", "residual_policy", "POLICY_NAMES", "BASELINE_POLICIES", "AGENT_POLICIES", "INTERFACE_KEYS"]
+           "make_baseline", "residual_policy", "planner_spec", "POLICY_NAMES", "BASELINE_POLICIES", "AGENT_POLICIES",
+           "PLANNER_POLICIES", "INTERFACE_KEYS"]
