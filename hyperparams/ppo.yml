@@ -4,7 +4,7 @@
 # The same settings as train/configs/ppo.yaml with the env kwargs of the shipped v1 PPO
 # (train/pretrained/README.md); the zoo steps 16 single envs (DummyVecEnv), slower than
 # `python -m train`, which uses the native vector env.
-ASVTracking-v1:
+ASVTracking-v1: &asv
   n_envs: 16
   n_timesteps: !!float 5e6
   policy: 'MlpPolicy'
@@ -27,3 +27,10 @@ ASVTracking-v1:
     current_m_s: [0.0, 0.3]
     wind_m_s: sea
     actuator_faults: {steering_offset_rad: [-0.05, 0.05]}
+# a benchmark task by its env id (asv_gym.tasks): the task fixes sea states, trajectories and conditions;
+# only the agent's interface is set here. The same env as python -m train --task realistic:
+#   python -m rl_zoo3.train --algo ppo --env asv_gym/Realistic-v1 --gym-packages asv_gym -conf hyperparams/ppo.yml
+asv_gym/Realistic-v1:
+  <<: *asv
+  env_kwargs:
+    observation_memory: integral

@@ -1,7 +1,7 @@
 # rl-baselines3-zoo hyperparameters for asv-gym (rl_zoo3 2.9 format):
 #   python -m rl_zoo3.train --algo sac --env ASVTracking-v1 --gym-packages asv_gym -conf hyperparams/sac.yml
 # The settings of train/configs/sac.yaml with the env kwargs of the v1 agents (train/pretrained/README.md).
-ASVTracking-v1:
+ASVTracking-v1: &asv
   n_envs: 8
   n_timesteps: !!float 4e5
   policy: 'MlpPolicy'
@@ -23,3 +23,10 @@ ASVTracking-v1:
     current_m_s: [0.0, 0.3]
     wind_m_s: sea
     actuator_faults: {steering_offset_rad: [-0.05, 0.05]}
+# a benchmark task by its env id (asv_gym.tasks): the task fixes sea states, trajectories and conditions;
+# only the agent's interface is set here. The same env as python -m train --task realistic:
+#   python -m rl_zoo3.train --algo sac --env asv_gym/Realistic-v1 --gym-packages asv_gym -conf hyperparams/sac.yml
+asv_gym/Realistic-v1:
+  <<: *asv
+  env_kwargs:
+    observation_memory: integral

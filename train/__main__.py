@@ -14,6 +14,7 @@ checked before training starts; a bad one exits with status 2.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -68,6 +69,25 @@ def _both(d: dict[str, dict[str, Any]], key: str, sub: str | None = None) -> str
     return str(a) if a == b else f"PPO {a}, SAC {b}"
 
 
+# env kwargs of a config that a task keeps: the agent's interface, not the benchmark's conditions
+TASK_KEEPS = ("n_preview", "preview_dt_s", "observation_memory")
+
+
+def task_config(cfg: dict[str, Any], task: str) -> dict[str, Any]:
+    """``cfg`` with the env kwargs of ``task`` (``asv_gym.tasks.task_make_kwargs``: the env of
+    ``asv_gym/<Task>-v1``); of the config's own env kwargs only the interface ones (``TASK_KEEPS``)
+    stay, so that the run trains on the very env the task id and ``python -m eval --tasks`` build."""
+    from asv_gym.tasks import task_make_kwargs
+
+    own = cfg.get("env_kwargs") or {}
+    dropped = sorted(k for k in own if k not in TASK_KEEPS and k not in ("sea_state", "trajectory", "action_mode"))
+    if dropped:
+        print(f"warning: --task {task} replaces the config's env_kwargs {dropped}", file=sys.stderr)
+    kept = {k: v for k, v in own.items() if k in TASK_KEEPS}
+    plain = json.loads(json.dumps(task_make_kwargs(task)))  # tuples as lists: config.yaml holds plain YAML
+    return {**cfg, "env_kwargs": {**plain, **kept}}
+
+
 def build_parser() -> argparse.ArgumentParser:
     d = _config_defaults()
     p = argparse.ArgumentParser(prog=prog_name("train", "asv-train"), description="Train PPO/SAC on ASVTracking-v1.",
@@ -90,6 +110,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trajectories", nargs="+", metavar="TRAJ",
                    help="trajectories drawn per episode (default: env_kwargs.trajectory of the config: "
                         f"{_both(d, 'env_kwargs', 'trajectory')})")
+    p.add_argument("--task", metavar="TASK",
+                   help="a named benchmark task (asv_gym.tasks: line, curves, realistic, paper_platform, hover): "
+                        "its env kwargs and its training mix (every sea state and trajectory, drawn per episode), "
+                        "the env of asv_gym/<Task>-v1; the config's interface kwargs (observation_memory, preview) "
+                        "stay (default: none, the config's env_kwargs)")
     p.add_argument("--out", metavar="DIR", help="run folder (default: runs/<algo>_s<seed>_<time>)")
     p.add_argument("--resume", metavar="DIR",
                    help="continue the run in DIR from its newest loadable checkpoint (default: a new run)")
@@ -128,6 +153,20 @@ def main(argv: list[str] | None = None) -> int:
     if env_over:
         overrides["env_kwargs"] = env_over
 
+    if args.task is not None:
+        from asv_gym.tasks import get_task
+
+        try:
+            task = get_task(args.task)
+        except ValueError as e:
+            parser.error(f"--task: {e}")
+        if args.sea_states or args.trajectories or args.resume:
+            parser.error("--task fixes the sea states and trajectories (and a resumed run keeps its config); "
+                         "drop --sea-states / --trajectories / --resume")
+        if task.reset_options:  # the training vector env applies no reset options
+            parser.error(f"--task {task.name}: its reset options {dict(task.reset_options)} are not applied in "
+                         "training; train on task 'line' (its sea states hold the paper's) instead")
+
     try:
         if args.out is not None:
             from asv_gym.io import folder_problem
@@ -157,6 +196,8 @@ def main(argv: list[str] | None = None) -> int:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", C.ConfigWarning)
                 cfg = C.resolve(args.algo, args.config, overrides, args.param)
+            if args.task is not None:
+                cfg = C.validate(task_config(cfg, args.task))
             for w in caught:
                 if issubclass(w.category, C.ConfigWarning):
                     print(f"warning: {w.message}", file=sys.stderr)

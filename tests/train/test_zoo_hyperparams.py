@@ -22,12 +22,20 @@ HYPERPARAMS = Path(__file__).resolve().parents[2] / "hyperparams"
 ZOO_KEYS = ("n_envs", "n_timesteps", "normalize", "env_kwargs", "policy")
 
 
+TASK_ID = "asv_gym/Realistic-v1"
+
+
+@pytest.mark.parametrize("env_id", [asv_gym.ENV_ID, TASK_ID])
 @pytest.mark.parametrize("algo, cls", [("ppo", PPO), ("sac", SAC)])
-def test_zoo_hyperparams_build_and_train(algo, cls):
+def test_zoo_hyperparams_build_and_train(algo, cls, env_id):
     spec = yaml.safe_load((HYPERPARAMS / f"{algo}.yml").read_text())
-    assert list(spec) == [asv_gym.ENV_ID]
-    hp = dict(spec[asv_gym.ENV_ID])
+    assert list(spec) == [asv_gym.ENV_ID, TASK_ID]
+    hp = dict(spec[env_id])
     assert hp["n_timesteps"] >= 4e5 and hp["env_kwargs"]["observation_memory"] == "integral"
+    if env_id == TASK_ID:  # the task's conditions are the env id's; the same hyper-parameters otherwise
+        assert hp["env_kwargs"] == {"observation_memory": "integral"}
+        assert {k: v for k, v in hp.items() if k != "env_kwargs"} == {
+            k: v for k, v in spec[asv_gym.ENV_ID].items() if k != "env_kwargs"}
     zoo = {k: hp.pop(k) for k in ZOO_KEYS}
     hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"nn": nn, "dict": dict})  # as rl_zoo3 does
     lr = hp["learning_rate"]
@@ -35,7 +43,7 @@ def test_zoo_hyperparams_build_and_train(algo, cls):
     lr0 = float(lr.split("_")[1])
     hp["learning_rate"] = lambda progress: progress * lr0
     norm = eval(zoo["normalize"])
-    venv = make_vec_env(lambda: gym.make(asv_gym.ENV_ID, episode_s=5.0, **zoo["env_kwargs"]), n_envs=2)
+    venv = make_vec_env(lambda: gym.make(env_id, episode_s=5.0, **zoo["env_kwargs"]), n_envs=2)
     venv = VecNormalize(venv, **norm)
     assert venv.observation_space.shape == (26,)  # 25 + the cross-track integral
     small = {"ppo": {"n_steps": 32, "batch_size": 64}, "sac": {"learning_starts": 50, "buffer_size": 1000}}[algo]
