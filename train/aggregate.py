@@ -16,6 +16,9 @@ held-out seeds).
 * **Probability of improvement** P(X < Y): per task, the Mann-Whitney statistic of the two
   sets of per-run scores (share of (x run, y run) pairs where X has the lower score, ties
   count half), averaged over tasks; CI by resampling the runs of X and of Y within each task.
+* **Performance profile** (rliable's score distribution): at each threshold tau, the share of
+  runs whose score is better than tau (score > tau; for an error, lower is better: score < tau),
+  averaged over tasks; CI by resampling runs within each task.
 * **Learning curves**: median across seeds at each evaluation step, with a bootstrap CI of
   that median (resampling seeds).
 """
@@ -139,6 +142,44 @@ def probability_of_improvement_ci(x: Sequence[ArrayLike], y: Sequence[ArrayLike]
     return _bootstrap(tuple(np.arange(groups[k].size) for k in free), stat, confidence, n_resamples, seed)
 
 
+def _profile_task(scores: np.ndarray, taus: np.ndarray, lower_is_better: bool) -> np.ndarray:
+    # scores: (..., n_runs) -> (..., n_taus): share of runs better than each tau
+    s = scores[..., None, :]
+    t = taus[:, None]
+    return ((s < t) if lower_is_better else (s > t)).mean(axis=-1)
+
+
+def performance_profile(runs: Sequence[ArrayLike], taus: ArrayLike, lower_is_better: bool = False) -> np.ndarray:
+    """(n_taus,) share of runs with a score better than tau, averaged over tasks; ``runs[k]``: the
+    per-run scores of task k (``run_scores``). rliable's ``score_distributions`` (equal run counts)."""
+    t = np.asarray(taus, dtype=np.float64).ravel()
+    xs = [np.asarray(r, dtype=np.float64).ravel() for r in runs]
+    if not xs or any(x.size == 0 for x in xs):
+        raise ValueError("a performance profile needs at least one run per task")
+    return np.mean([_profile_task(x, t, lower_is_better) for x in xs], axis=0)
+
+
+def performance_profile_ci(runs: Sequence[ArrayLike], taus: ArrayLike, lower_is_better: bool = False,
+                           confidence: float = CONFIDENCE, n_resamples: int = N_RESAMPLES,
+                           seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Pointwise percentile CI of ``performance_profile``: runs resampled within each task (NaN where
+    no task has two runs)."""
+    t = np.asarray(taus, dtype=np.float64).ravel()
+    xs = [np.asarray(r, dtype=np.float64).ravel() for r in runs]
+    free = [k for k, x in enumerate(xs) if x.size >= 2]
+    if not free:
+        return np.full(t.size, np.nan), np.full(t.size, np.nan)
+    rng = np.random.default_rng(seed)
+    dist = np.zeros((n_resamples, t.size))
+    for k, x in enumerate(xs):
+        draws = x[rng.integers(0, x.size, size=(n_resamples, x.size))] if k in free else x[None]
+        dist += _profile_task(draws, t, lower_is_better)
+    dist /= len(xs)
+    alpha = 100.0 * (1.0 - confidence) / 2.0
+    lo, hi = np.percentile(dist, [alpha, 100.0 - alpha], axis=0)
+    return lo, hi
+
+
 def align_curves(curves: Sequence[tuple[ArrayLike, ArrayLike]]) -> tuple[np.ndarray, np.ndarray]:
     """Put per-seed curves ``(timesteps, values)`` on one grid: (grid (T,), values (n_seeds, T)).
 
@@ -172,4 +213,5 @@ def curve_band(values: np.ndarray, confidence: float = CONFIDENCE, n_resamples: 
 
 
 __all__ = ["iqm", "mean", "pooled", "stratified_run_ci", "run_scores", "probability_of_improvement",
-           "probability_of_improvement_ci", "align_curves", "curve_band", "stack_runs"]
+           "probability_of_improvement_ci", "performance_profile", "performance_profile_ci",
+           "align_curves", "curve_band", "stack_runs"]

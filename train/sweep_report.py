@@ -8,7 +8,11 @@ Reads ``trials/*/result.json`` (written by ``train.sweep.run_trial``) and comput
 * per algo: held-out RMS tracking error (per episode) over every task, seed and episode:
   IQM and mean, 95 % stratified-bootstrap CIs across runs (strata = tasks);
 * probability of improvement between every ordered pair of algos (lower RMS is better);
-* per task: a leaderboard ordered by IQM.
+* per task: a leaderboard ordered by IQM;
+* the classical baselines (``CLASSICAL_BASELINES``, deterministic: one run each) on each task's
+  held-out seeds, under the agents' evaluation conditions: the probability that an algo's run beats
+  each of them, and a performance profile (share of runs with a held-out RMS below tau, averaged
+  over tasks; figure ``profile.png``), baselines included (Agarwal et al. 2021).
 
 Every file is written atomically (``asv_gym.io``); the Markdown/HTML rendering is eval's
 (``eval.report.render_markdown`` / ``render_html``). ``python -m train.sweep_report DIR``
@@ -30,6 +34,8 @@ from asv_gym.io import atomic_write, atomic_write_text
 from . import aggregate as A
 
 METRIC = "rms_error_m"
+CLASSICAL_BASELINES = ("lyapunov", "los_pid")  # mpc left out by default: slow (write_sweep_report(classical=...))
+PROFILE_POINTS = 41
 
 
 def _f(x: Any) -> float | None:
@@ -52,8 +58,63 @@ def load_results(sweep_dir: Path, trial_ids: list[str] | None = None) -> tuple[l
     return results, missing
 
 
-def summarize(results: list[dict[str, Any]], n_resamples: int = A.N_RESAMPLES) -> dict[str, Any]:
-    """All numbers of the report (JSON-ready)."""
+def classical_heldout(results: list[dict[str, Any]], names: tuple[str, ...] = CLASSICAL_BASELINES) -> dict[str, Any]:
+    """Per task and classical baseline: the per-episode held-out RMS on the seeds and conditions the
+    task's agents were evaluated on (``train.sweep.heldout_evaluation``: the sea states, trajectories,
+    episode length and seeds of its ``heldout``), in the same episode order."""
+    from eval.evaluate import evaluate
+    from eval.policies import baseline_spec
+
+    out: dict[str, Any] = {}
+    for r in results:
+        t = r["task"]
+        if t in out or not names:
+            continue
+        h = r["heldout"]
+        ev = evaluate([baseline_spec(n) for n in names], h["sea_states"], h["trajectories"], h["episodes"],
+                      h["seed_offset"], float(r["env_kwargs"].get("episode_s", 120.0)), progress=False)
+        if ev.config["seeds"] != h["seeds"]:
+            raise RuntimeError(f"task {t}: baseline seeds {ev.config['seeds']} differ from the agents' {h['seeds']}")
+        out[t] = {n: [v for rec in ev.records if rec["policy"] == n for v in rec["per_episode"][METRIC]]
+                  for n in names}
+    return out
+
+
+def _classical_stats(agents: list[str], tasks: list[str], strata: Any, classical: dict[str, Any],
+                     n_resamples: int) -> dict[str, Any]:
+    """P(algo run beats baseline) per (algo, baseline) and the performance profiles of algos and baselines."""
+    bases = list(dict.fromkeys(b for t in classical.values() for b in t))
+    poi = []
+    for x in agents:
+        for b in bases:
+            common = [t for t in tasks if t in classical and b in classical[t] and strata(x, [t])]
+            if not common:
+                continue
+            sx = A.run_scores(strata(x, common))
+            sy = [np.array([np.mean(classical[t][b])]) for t in common]  # one deterministic run per task
+            poi.append({"x": x, "y": b, "tasks": common, "p": _f(A.probability_of_improvement(sx, sy)),
+                        "ci95": [_f(v) for v in A.probability_of_improvement_ci(sx, sy, n_resamples=n_resamples)]})
+    runs = {a: A.run_scores(strata(a, tasks)) for a in agents}
+    runs.update({b: [np.array([np.mean(classical[t][b])]) for t in tasks if t in classical and b in classical[t]]
+                 for b in bases})
+    runs = {k: v for k, v in runs.items() if v}
+    every = np.concatenate([np.concatenate(v) for v in runs.values()])
+    lo, hi = float(every.min()), float(every.max())
+    taus = np.linspace(0.9 * lo, 1.1 * hi, PROFILE_POINTS)
+    profiles = {}
+    for k, v in runs.items():
+        prof = A.performance_profile(v, taus, lower_is_better=True)
+        plo, phi = A.performance_profile_ci(v, taus, lower_is_better=True, n_resamples=min(n_resamples, 2000))
+        profiles[k] = {"profile": [_f(x) for x in prof], "ci95_low": [_f(x) for x in plo],
+                       "ci95_high": [_f(x) for x in phi], "classical": k in bases}
+    return {"classical": classical, "probability_of_improvement_over_classical": poi,
+            "performance_profile": {"taus_m": [_f(x) for x in taus], "profiles": profiles,
+                                    "definition": "share of runs with mean held-out RMS < tau, mean over tasks"}}
+
+
+def summarize(results: list[dict[str, Any]], n_resamples: int = A.N_RESAMPLES,
+              classical: dict[str, Any] | None = None) -> dict[str, Any]:
+    """All numbers of the report (JSON-ready); ``classical``: ``classical_heldout``'s scores (optional)."""
     agents = list(dict.fromkeys(r["agent"] for r in results))
     tasks = list(dict.fromkeys(r["task"] for r in results))
     by: dict[tuple[str, str], list[dict[str, Any]]] = {}
@@ -122,11 +183,15 @@ def summarize(results: list[dict[str, Any]], n_resamples: int = A.N_RESAMPLES) -
                "heldout_mean": _f(np.mean(r["heldout"][METRIC])), "heldout_iqm": _f(A.iqm(r["heldout"][METRIC])),
                "heldout_episodes": len(r["heldout"][METRIC]),
                "heldout_seeds": [r["heldout"]["seeds"][0], r["heldout"]["seeds"][-1]]} for r in results]
-    return {"metric": "held-out RMS tracking error per episode (m), lower is better",
-            "bootstrap": {"method": "percentile, runs resampled within each task", "confidence": A.CONFIDENCE,
-                          "n_resamples": n_resamples, "seed": 0},
-            "agents": agents, "tasks": tasks, "aggregate": aggregate, "probability_of_improvement": poi,
-            "leaderboard": leaderboard, "learning_curves": curves, "trials": trials}
+    out = {"metric": "held-out RMS tracking error per episode (m), lower is better",
+           "bootstrap": {"method": "percentile, runs resampled within each task", "confidence": A.CONFIDENCE,
+                         "n_resamples": n_resamples, "seed": 0},
+           "agents": agents, "tasks": tasks, "aggregate": aggregate, "probability_of_improvement": poi,
+           "leaderboard": leaderboard, "learning_curves": curves, "trials": trials}
+    if classical:
+        out.update(_classical_stats(agents, tasks, lambda a, only: strata(a, [t for t in only if (a, t) in by]),
+                                    classical, n_resamples))
+    return out
 
 
 def _ci(v: float | None, ci: list[float | None], d: int = 3) -> str:
@@ -155,6 +220,32 @@ def fig_curves(curves: dict[str, Any], task: str, path: Path) -> None:
     ax.set_xlabel("timesteps")
     ax.set_ylabel("validation RMS tracking error (m)")
     ax.set_title(f"learning curves, task {task}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    atomic_write(path, lambda p: fig.savefig(p, format="png"), suffix=".png")
+    plt.close(fig)
+
+
+def fig_profile(pp: dict[str, Any], path: Path) -> None:
+    """Performance profiles: algos with their 95 % band, classical baselines dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    taus = np.array(pp["taus_m"], dtype=float)
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    for k, (name, p) in enumerate(pp["profiles"].items()):
+        y = np.array(p["profile"], dtype=float)
+        ax.step(taus, y, f"C{k}" + ("--" if p["classical"] else "-"), where="post", label=name)
+        lo = np.array([np.nan if v is None else v for v in p["ci95_low"]], dtype=float)
+        hi = np.array([np.nan if v is None else v for v in p["ci95_high"]], dtype=float)
+        if np.isfinite(lo).any():
+            ax.fill_between(taus, lo, hi, step="post", color=f"C{k}", alpha=0.2)
+    ax.set_xlabel("tau: held-out RMS tracking error (m)")
+    ax.set_ylabel("fraction of runs with RMS < tau")
+    ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -192,6 +283,17 @@ def build_blocks(s: dict[str, Any], figures: dict[str, str], command: str, missi
         b.append(("table", ["X", "Y", "tasks", "P(X better than Y) [95 % CI]"],
                   [[p["x"], p["y"], str(len(p["tasks"])), _ci(p["p"], p["ci95"], 2)]
                    for p in s["probability_of_improvement"]]))
+    if s.get("probability_of_improvement_over_classical"):
+        b.append(("h2", "Against the classical baselines"))
+        b.append(("p", "The classical baselines are deterministic: one run each, on every task's held-out seeds "
+                       "and conditions. P(X better than baseline): per task, the share of X's runs with a lower mean "
+                       "held-out RMS, averaged over tasks; CI by resampling X's runs within each task."))
+        b.append(("table", ["X", "baseline", "tasks", "P(X better than baseline) [95 % CI]"],
+                  [[p["x"], p["y"], str(len(p["tasks"])), _ci(p["p"], p["ci95"], 2)]
+                   for p in s["probability_of_improvement_over_classical"]]))
+    if "profile" in figures:
+        b.append(("img", figures["profile"], "Performance profiles: " + s["performance_profile"]["definition"]
+                  + " (algos solid, 95 % band resampling runs within each task; classical baselines dashed)."))
     for t in s["tasks"]:
         b.append(("h2", f"Task {t}"))
         b.append(("table", ["rank", "algo", "seeds", "IQM RMS (m) [95 % CI]", "mean RMS (m) [95 % CI]",
@@ -211,15 +313,17 @@ def build_blocks(s: dict[str, Any], figures: dict[str, str], command: str, missi
 
 
 def write_sweep_report(sweep_dir: str | Path, trial_ids: list[str] | None = None, command: str = "",
-                       timing: dict[str, Any] | None = None, n_resamples: int = A.N_RESAMPLES) -> dict[str, Path]:
-    """Write ``report/`` of a sweep folder (figures, summary.json, report.md, report.html; each atomically)."""
+                       timing: dict[str, Any] | None = None, n_resamples: int = A.N_RESAMPLES,
+                       classical: tuple[str, ...] = CLASSICAL_BASELINES) -> dict[str, Path]:
+    """Write ``report/`` of a sweep folder (figures, summary.json, report.md, report.html; each atomically);
+    ``classical``: the baselines evaluated on the tasks' held-out seeds (() for none)."""
     from eval.report import render_html, render_markdown
 
     sweep_dir = Path(sweep_dir)
     results, missing = load_results(sweep_dir, trial_ids)
     folder = sweep_dir / "report"
     folder.mkdir(parents=True, exist_ok=True)
-    s = summarize(results, n_resamples) if results else {
+    s = summarize(results, n_resamples, classical_heldout(results, classical)) if results else {
         "agents": [], "tasks": [], "aggregate": {}, "probability_of_improvement": [], "leaderboard": {},
         "learning_curves": {}, "trials": [], "metric": "", "bootstrap": {"n_resamples": n_resamples}}
     s["missing"] = missing
@@ -229,6 +333,9 @@ def write_sweep_report(sweep_dir: str | Path, trial_ids: list[str] | None = None
         if c:
             figures[t] = f"curves_{k}.png"
             fig_curves(c, t, folder / figures[t])
+    if s.get("performance_profile"):
+        figures["profile"] = "profile.png"
+        fig_profile(s["performance_profile"], folder / figures["profile"])
     blocks = build_blocks(s, figures, command, missing, timing)
     paths = {"summary": folder / "summary.json", "markdown": folder / "report.md", "html": folder / "report.html"}
     atomic_write_text(paths["summary"], json.dumps(s, indent=1, allow_nan=False) + "\n")

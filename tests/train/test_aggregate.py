@@ -93,3 +93,49 @@ def test_learning_curve_median_and_band() -> None:
     assert np.all(lo >= vals.min(axis=0)) and np.all(hi <= vals.max(axis=0))
     med1, lo1, _ = A.curve_band(vals[:1])
     assert med1.tolist() == [3, 2, 1] and np.isnan(lo1).all()
+
+
+def test_performance_profile_hand_built() -> None:
+    # task 1 runs 1, 2, 3; task 2 runs 10, 20: share above tau = 1.5 -> (2/3 + 1) / 2
+    runs = [[1.0, 2.0, 3.0], [10.0, 20.0]]
+    np.testing.assert_allclose(A.performance_profile(runs, [0.0, 1.5, 15.0, 25.0]), [1.0, 5 / 6, 0.25, 0.0])
+    # lower is better (an error): share of runs below tau
+    np.testing.assert_allclose(A.performance_profile(runs, [1.5, 15.0], lower_is_better=True), [1 / 6, 0.75])
+    lo, hi = A.performance_profile_ci(runs, [1.5, 25.0], n_resamples=400)
+    assert lo[0] < 5 / 6 < hi[0] and lo[1] == hi[1] == 0.0  # nothing above 25 in any resample
+    lo, hi = A.performance_profile_ci([[1.0], [2.0]], [1.5])  # single runs: nothing to resample
+    assert np.isnan(lo).all() and np.isnan(hi).all()
+    with pytest.raises(ValueError, match="at least one run"):
+        A.performance_profile([[]], [1.0])
+
+
+def _scores(seed: int = 7, runs: int = 6, tasks: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return rng.lognormal(0.0, 0.5, (runs, tasks)), rng.lognormal(0.2, 0.5, (runs, tasks))
+
+
+def test_estimators_agree_with_rliable() -> None:
+    """The project's estimators against rliable 1.2.0 (the reference implementation of Agarwal et al.
+    2021) on per-run scores (runs x tasks): IQM, the performance profile, P(improvement) exactly; the
+    stratified-bootstrap CIs (other generator) within a few percent."""
+    pytest.importorskip("rliable")
+    from rliable import library as rly
+    from rliable import metrics as rm
+
+    x, y = _scores()
+    strata = [[[v] for v in x[:, t]] for t in range(x.shape[1])]  # one episode per run
+    assert A.pooled(strata, "iqm") == pytest.approx(rm.aggregate_iqm(x), rel=1e-12)
+    taus = np.linspace(0.3, 3.0, 12)
+    ours = A.performance_profile([x[:, t] for t in range(x.shape[1])], taus)
+    profiles, cis = rly.create_performance_profile({"x": x}, taus, reps=4000)
+    np.testing.assert_allclose(ours, profiles["x"], atol=1e-12)
+    lo, hi = A.performance_profile_ci([x[:, t] for t in range(x.shape[1])], taus, n_resamples=4000)
+    np.testing.assert_allclose(lo, cis["x"][0], atol=0.06)
+    np.testing.assert_allclose(hi, cis["x"][1], atol=0.06)
+    # rliable's P(X > Y) (higher is better) is ours P(X < Y) of the negated scores
+    cols = lambda m: [m[:, t] for t in range(m.shape[1])]  # noqa: E731
+    assert A.probability_of_improvement(cols(-x), cols(-y)) == pytest.approx(
+        rm.probability_of_improvement(x, y), abs=1e-12)
+    est, ci = rly.get_interval_estimates({"x": x}, lambda s: np.array([rm.aggregate_iqm(s)]), reps=4000)
+    lo, hi = A.stratified_run_ci(strata, "iqm", n_resamples=4000)
+    assert lo == pytest.approx(ci["x"][0, 0], rel=0.05) and hi == pytest.approx(ci["x"][1, 0], rel=0.05)
