@@ -72,7 +72,7 @@ class OracleConfig:
     tracking-error RMS after 15 s) K = 32, 64, 128 gave the same RMS within 10 % at each H, while
     H = 20 gave ~0.43 m, H = 40 ~0.13 m, and H = 10 (1 s, shorter than the hull's inverse response
     to the rudder) lost the line. Hence K = 32, H = 40: the cost of K = 64, H = 20. The study is
-    ``python -m baselines.oracle_study`` (docs/results.md, "The bound"): at H = 40 doubling K changes
+    ``python -m eval.oracle_study`` (docs/results.md, "The bound"): at H = 40 doubling K changes
     the bound by < 3 %; H = 80 is 20-30 % worse than H = 40, so H = 40 is a minimum, not a plateau.
     """
 

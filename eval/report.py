@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .evaluate import LEADERBOARD_METRICS, REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
+from .report_bound import bound_blocks  # noqa: E402
 
 Block = tuple  # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
 
@@ -264,24 +265,6 @@ METHOD_TEXT = [
 LABELS = dict(LEADERBOARD_METRICS)
 
 
-def bound_blocks(lb: dict[str, Any], headline: str) -> list[Block]:
-    """The bound (the clairvoyant oracle's headline) and every policy's normalised score."""
-    bd = lb["bound"]
-    label = LABELS.get(headline, headline)
-    b: list[Block] = [("h3", "The bound and the normalised score")]
-    b.append(("p", f"Bound: {fmt_ci(bd, 'mean', 'ci95', 3)} ({label} of `{bd['policy']}`). `{bd['policy']}` is "
-                   "clairvoyant: its planner runs the env's own simulator with the episode's exact future (sea "
-                   "realisation, current, wind, faults, true state), so it is a reference for what tracking is "
-                   "achievable on this task, not a deployable controller. Normalised score = "
-                   f"{bd['score']}: 0 = the paper's Lyapunov law, 1 = the bound (as Atari's human-normalised "
-                   "score; above 1 beats the planner, below 0 is worse than Lyapunov). 95 % CI: paired stratified "
-                   "bootstrap over the same episodes (strata = the (sea state, trajectory) combinations)."))
-    b.append(("table", ["policy", f"{label} [95 % CI]", "normalised score [95 % CI]"],
-              [[n, fmt_ci(r[headline], "mean", "ci95", 3), fmt_ci(r["normalised_score"], "mean", "ci95", 2)]
-               for n, r in lb["rows"].items()]))
-    return b
-
-
 def leaderboard_blocks(ev: Evaluation) -> list[Block]:
     """The leaderboard: policy x metric over the whole evaluation (every sea state and trajectory),
     best value in bold, then the paired probability of beating each classical baseline."""
@@ -322,8 +305,7 @@ def leaderboard_blocks(ev: Evaluation) -> list[Block]:
         row.append(f"{lb['rows'][n]['terminated']} / {lb['rows'][n]['episodes']}")
         rows.append(row)
     b.append(("table", ["policy"] + [LABELS.get(m, m) for m in metrics] + ["terminated"], rows))
-    if lb.get("bound"):
-        b += bound_blocks(lb, headline)
+    b += bound_blocks(lb, headline) if lb.get("bound") else []  # only runs with the oracle and lyapunov
     bases = [x for x in ("lyapunov", "los_pid", "mpc") if x in names]
     if bases and len(names) > 1:
         b.append(("h3", f"P(beats baseline) on a paired episode, {LABELS.get(headline, headline)} [95 % CI]"))

@@ -1,4 +1,4 @@
-"""``python -m baselines.oracle_study``: the convergence criterion on hand-set values, and a tiny run."""
+"""``python -m eval.oracle_study``: the convergence criterion on hand-set values, and a tiny run."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from baselines.oracle_study import main, study
+from eval.oracle_study import main, study
 
 
 def test_the_cheapest_point_with_both_doublings_under_tol_is_chosen() -> None:

@@ -1,5 +1,5 @@
 """Convergence of the oracle's bound in its sample count K and horizon H:
-``python -m baselines.oracle_study``.
+``python -m eval.oracle_study``.
 
 The bound is only a bound if more planning would not lower it much. For every (K, H) of the grid
 the clairvoyant planner (``baselines/oracle.py``) runs the same held-out episodes of one task
@@ -26,8 +26,9 @@ def bound_rms(task: str, sea: Any, trajectory: str, samples: int, horizon: int, 
     import baselines
     from asv_gym.seeds import test_seeds
     from asv_gym.tasks import get_task
-    from eval import metrics as M
-    from eval.rollout import make_env, run_episodes
+
+    from . import metrics as M
+    from .rollout import make_env, run_episodes
 
     t = get_task(task)
     env = make_env(episodes, sea, trajectory, episode_s, **t.kwargs())
@@ -67,7 +68,7 @@ def markdown(res: dict[str, Any]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m baselines.oracle_study", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m eval.oracle_study", description=__doc__.splitlines()[0])
     p.add_argument("--task", default="line", help="asv_gym.tasks name (default line)")
     p.add_argument("--sea-state", default="3", help="one sea state of the task (default 3)")
     p.add_argument("--trajectory", default=None, help="one trajectory of the task (default: its first)")
