@@ -53,9 +53,11 @@ def test_billion_laughs_is_refused_in_small_memory(tmp_path: Path) -> None:
     """Before: a 586-byte file ran the machine out of memory in _task_name's json.dumps."""
     (tmp_path / "laughs.yaml").write_text(LAUGHS)
     assert len(LAUGHS) < 700
-    code = ("import resource, sys\nfrom train.sweep_spec import load_sweep, SweepError\n"
+    # VmHWM: the peak of the child's own address space. ru_maxrss would carry the parent's peak over
+    # fork + exec (Linux keeps it across execve), so a large pytest process failed this test by itself
+    code = ("import sys\nfrom train.sweep_spec import load_sweep, SweepError\n"
             "try:\n    load_sweep(sys.argv[1])\nexcept SweepError as e:\n    print('refused', e)\n"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+            "print(next(ln.split()[1] for ln in open('/proc/self/status') if ln.startswith('VmHWM:')))")
     r = subprocess.run([sys.executable, "-c", code, str(tmp_path / "laughs.yaml")], capture_output=True, text=True,
                        timeout=120, cwd=Path(__file__).resolve().parents[2])
     assert "refused" in r.stdout and "through aliases" in r.stdout, r.stderr[-500:]
