@@ -24,6 +24,7 @@ import numpy as np  # noqa: E402
 
 from .evaluate import LEADERBOARD_METRICS, REFERENCE_POLICY, Evaluation, aggregate_iqm  # noqa: E402
 from .figures import fig_histogram  # noqa: E402  (re-exported: the Fig. 6 analogue lives in eval/figures.py)
+from .report_bound import bound_blocks  # noqa: E402
 
 # ("h1"|"h2"|"h3"|"p", text) | ("table", header, rows) | ("img", file, caption) | ("pre", text)
 # | ("video", gif, mp4 or None, caption)
@@ -277,6 +278,7 @@ def leaderboard_blocks(ev: Evaluation) -> list[Block]:
         row.append(f"{lb['rows'][n]['terminated']} / {lb['rows'][n]['episodes']}")
         rows.append(row)
     b.append(("table", ["policy"] + [LABELS.get(m, m) for m in metrics] + ["terminated"], rows))
+    b += bound_blocks(lb, headline) if lb.get("bound") else []  # only runs with the oracle and lyapunov
     bases = [x for x in ("lyapunov", "los_pid", "mpc") if x in names]
     if bases and len(names) > 1:
         b.append(("h3", f"P(beats baseline) on a paired episode, {LABELS.get(headline, headline)} [95 % CI]"))
