@@ -109,8 +109,10 @@ class TrackingCore:
         self.estimate: dict[str, np.ndarray] | None = None
         if config.sensors is not None:
             from ..sensors import NavigationFilter, SensorSuite, estimated_state
+            from ..sensors.suite import measurement_dict
 
             self._estimated_state = estimated_state
+            self._measurement_dict = measurement_dict
             self.suite = SensorSuite(self.n, config.sensors, config.control_dt)
             self.nav = NavigationFilter(self.n, self.suite.config, config.control_dt)
             self._shadow = np.zeros_like(self.sim.buf)
@@ -184,11 +186,11 @@ class TrackingCore:
     # ------------------------------------------------------------------ step
     def set_actions(self, actions: np.ndarray) -> None:
         """Validated (N, act_dim) actions in [-1, 1] (clipped) -> actuator commands."""
-        a = np.clip(actions, -1.0, 1.0)
         cmd = self.sim.command
-        cmd[:, 0] = a[:, 0] * self._amax
+        # the same operations as clip-then-scale, column by column, without the (N, act_dim) temporaries
+        np.multiply(np.clip(actions[:, 0], -1.0, 1.0), self._amax, out=cmd[:, 0])
         if self.act_dim == 2:
-            cmd[:, 1] = 0.5 * (a[:, 1] + 1.0)
+            cmd[:, 1] = 0.5 * (np.clip(actions[:, 1], -1.0, 1.0) + 1.0)
 
     def set_action_row(self, i: int, a: list[float]) -> None:
         """One vehicle's validated action (a list of floats), clipped to [-1, 1]."""
@@ -218,8 +220,17 @@ class TrackingCore:
         """Sensor mode: the observation is rebuilt from the navigation filter's estimate, in the
         same layout (``decode_observation`` unchanged); info, reward and termination keep the
         truth from the fused kernel. The reference point is the true state's (hull timing)."""
-        self.measurements = self.suite.measure(self.sim.state, self.t)
-        self.estimate = self.nav.update(self.measurements)
+        suite, nav = self.suite, self.nav
+        if suite.config.perfect:
+            self.measurements = suite.measure(self.sim.state, self.t)
+            self.estimate = nav.update(self.measurements)
+            est_state = self._estimated_state(self.estimate)
+        else:  # the kernels on the packed buffers: the same values as measure / update, without their checks
+            t = self.t.copy()
+            suite.measure_packed(self.sim.state, t)
+            self.measurements = self._measurement_dict(suite.out.copy(), suite.flags.copy(), t)
+            self.estimate = nav.update(self.measurements)
+            est_state = nav.est[:, :12]  # = estimated_state(estimate): the estimate's columns in the state layout
         v, m, e = self.sensor_values, self.measurements, self.estimate
         for k in ("gps_position", "compass_heading", "gyro_rate"):
             v[k][:] = m[k]
@@ -227,7 +238,7 @@ class TrackingCore:
         v["estimated_heading"][:] = e["heading"]
         sh = self._shadow
         sh[:] = self.sim.buf
-        sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
+        sh[:, C_STATE:C_STATE + 12] = est_state
         self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
     def observe(self, rows: np.ndarray | None = None) -> None:
@@ -270,12 +281,12 @@ class TrackingCore:
     def _sensor_info(self, i: int | slice) -> dict[str, Any]:
         """The sensor infos of vehicle(s) ``i`` (copies): the last measurements (NaN before the first of
         an episode) and the navigation estimate (at reset: the filter's initial estimate)."""
-        return {k: np.copy(v[i]) for k, v in self.sensor_values.items()}
+        return {k: np.array(v[i]) for k, v in self.sensor_values.items()}  # np.copy's result, without its wrapper
 
     def batch_info(self) -> dict[str, Any]:
         """Every vehicle's info, one array per key (``status`` int64), as ``step_info``."""
-        f = self.info.copy()
-        out = {k: (f[:, lo] if kind is float else f[:, lo].astype(np.int64)) if kind else f[:, lo:hi]
+        f = self.info.T.copy()  # field-major: a scalar field is one contiguous row
+        out = {k: (f[lo] if kind is float else f[lo].astype(np.int64)) if kind else f[lo:hi].T
                for k, lo, hi, kind in self._info_fields}
         if self.suite is not None:
             out.update(self._sensor_info(slice(None)))

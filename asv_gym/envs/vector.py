@@ -14,6 +14,8 @@ from .config import ARGUMENTS, check_real, make_config, signature_parameters
 from .core import TrackingCore, validate_actions
 
 DEFAULTS = {a.name: a.default for a in ARGUMENTS}
+_NO_ROWS = np.empty(0, dtype=np.intp)  # read only, never written
+_NO_ROWS.flags.writeable = False
 
 
 def _check_count(name: str, v: Any) -> int:
@@ -44,6 +46,21 @@ def _seed_list(seed: Any, n: int) -> list[int | None]:
         if s is not None and s < 0:
             raise ValueError(f"seed {s!r} must be a non-negative int")
     return seeds
+
+
+def _with_masks(info: dict[str, Any], slots: list) -> dict[str, Any]:
+    """``info`` with a placeholder beside every key (nested dicts too) for its ``_key`` mask; ``slots``
+    collects (dict, mask key) for each (the keys keep gymnasium's order: ``k`` then ``_k``)."""
+    out: dict[str, Any] = {}
+    for k, v in info.items():
+        if k[0] == "_":
+            out[k] = v
+            continue
+        out[k] = _with_masks(v, slots) if isinstance(v, dict) else v
+        mk = "_" + k
+        out[mk] = None
+        slots.append((out, mk))
+    return out
 
 
 class ASVTrackingVectorEnv(VectorEnv):
@@ -150,7 +167,8 @@ class ASVTrackingVectorEnv(VectorEnv):
         if mode == AutoresetMode.DISABLED and self._autoreset.any():
             raise RuntimeError(f"sub-envs {np.flatnonzero(self._autoreset).tolist()} finished: reset them with "
                                "reset(options={'reset_mask': mask}) (autoreset_mode=DISABLED)")
-        reset_now = np.flatnonzero(self._autoreset) if mode == AutoresetMode.NEXT_STEP else np.empty(0, int)
+        reset_now = (np.flatnonzero(self._autoreset) if mode == AutoresetMode.NEXT_STEP and self._autoreset.any()
+                     else _NO_ROWS)
         core.set_actions(a)
         core.advance()
         obs = core.obs
@@ -197,14 +215,15 @@ class ASVTrackingVectorEnv(VectorEnv):
         return {k: v.copy() for k, v in self.core.sea_arrays.items()}
 
     def _masked(self, info: dict[str, Any], mask: np.ndarray | None = None) -> dict[str, Any]:
-        m = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
-        out: dict[str, Any] = {}
-        for k, v in info.items():
-            if k.startswith("_"):
-                out[k] = v
-                continue
-            out[k] = self._masked(v, m) if isinstance(v, dict) else v
-            out[f"_{k}"] = m.copy()
+        """``info`` with gymnasium's ``_key`` mask beside every key (nested dicts too): each mask its
+        own row of one freshly filled block (one allocation per step instead of one per key)."""
+        slots: list = []
+        out = _with_masks(info, slots)
+        block = np.ones((len(slots), self.num_envs), dtype=np.bool_)
+        if mask is not None:
+            block[:] = mask
+        for (d, k), row in zip(slots, block, strict=True):
+            d[k] = row
         return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:

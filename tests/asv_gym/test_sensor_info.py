@@ -65,3 +65,36 @@ def test_vector_sub_env_i_has_the_single_env_s_plus_i_sensor_infos_through_autor
                     else:
                         pending[i] = True
             _keys_equal(vinfo, sinfo[i], i)
+
+
+def test_sensor_step_equals_the_public_suite_and_filter_path() -> None:
+    """The env's packed sensor step (``measure_packed``, the filter's buffer as the state) gives what
+    ``SensorSuite.measure`` -> ``NavigationFilter.update`` -> ``estimated_state`` -> the observe kernel give."""
+    import copy
+
+    from asv_gym.envs import kernel
+    from asv_gym.envs.core import C_STATE
+    from asv_gym.sensors import estimated_state
+
+    env = ASVTrackingEnv(sensors="paper", sea_state=4)
+    env.reset(seed=3)
+    for _ in range(30):
+        env.step(np.array([0.3], dtype=np.float32))
+    core = env.core
+    twin = copy.deepcopy(core)
+    core.advance()
+    buf = twin.sim.buf
+    twin._step_kernel(*twin._step_args)
+    m = twin.suite.measure(twin.sim.state, twin.t)
+    e = twin.nav.update(m)
+    for k in m:
+        np.testing.assert_array_equal(core.measurements[k], m[k], err_msg=k)
+    for k in e:
+        np.testing.assert_array_equal(core.estimate[k], e[k], err_msg=k)
+    sh = buf.copy()
+    sh[:, C_STATE:C_STATE + 12] = estimated_state(e)
+    obs = np.zeros_like(twin.obs)
+    kernel._observe_serial(sh, twin.sim.status, np.zeros(1, dtype=np.bool_), obs, twin.ref, twin.consts)
+    np.testing.assert_array_equal(core.obs, obs)
+    np.testing.assert_array_equal(core.sensor_values["estimated_heading"], e["heading"])
+    np.testing.assert_array_equal(core.sensor_values["gps_position"], m["gps_position"])
