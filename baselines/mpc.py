@@ -78,8 +78,10 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from asv_gym.threads import parallel_kernel_useful
+
 from .common import BasePolicy
-from .mpc_model import NX, linearise_condense, observer_predict, pack_model
+from .mpc_model import NX, linearise_condense, linearise_condense_parallel, observer_predict, pack_model
 
 
 @dataclass(frozen=True)
@@ -157,6 +159,7 @@ class MPCController(BasePolicy):
         self.r_da = cfg.rate_weight / self.rate_step**2
         self.r_df = 1.0 / cfg.thrust_rate_scale**2
         self._problems: dict[int, Any] = {}
+        self._parallel = parallel_kernel_useful()
         # diagnostics, never read by the controller: per predict call (wall s, vehicles), OSQP
         # iterations and status (1 solved, 2 solved inaccurate, ...)
         self.timings: list[tuple[float, int]] = []
@@ -169,9 +172,12 @@ class MPCController(BasePolicy):
         H, x = self.H, np.zeros((1, NX))
         x[0, 2] = 1.0
         a, f = np.zeros((1, H + 1)), np.full((1, H), 0.5)
-        linearise_condense(x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 2)), np.ones(1),
-                           np.zeros((1, 3)), self.model, self.h, self.wg, 1.0, self.r_da, self.r_df, self.thrust_mode,
-                           self.blk, np.empty((1, self.nw, self.nw)), np.empty((1, self.nw)), np.empty((1, H + 1, NX)))
+        args = (x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 2)), np.ones(1), np.zeros((1, 3)),
+                self.model, self.h, self.wg, 1.0, self.r_da, self.r_df, self.thrust_mode, self.blk,
+                np.empty((1, self.nw, self.nw)), np.empty((1, self.nw)), np.empty((1, H + 1, NX)))
+        linearise_condense(*args)
+        if self._parallel:
+            linearise_condense_parallel(*args)
         observer_predict(x[0].copy(), 0.0, 0.0, 0.5, 0.0, 1.0, np.zeros(3), self.model, self.dt, np.empty(NX))
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
@@ -302,7 +308,9 @@ class MPCController(BasePolicy):
         hess = np.empty((n, self.nw, self.nw))
         grad = np.empty((n, self.nw))
         xnom = np.empty((n, H + 1, NX))
-        linearise_condense(np.ascontiguousarray(X), a_nom, f_nom, np.ascontiguousarray(fprev),
+        # vehicles are independent: threads split them (the same bits as the serial loop)
+        condense = linearise_condense_parallel if n > 1 and self._parallel else linearise_condense
+        condense(np.ascontiguousarray(X), a_nom, f_nom, np.ascontiguousarray(fprev),
                            np.ascontiguousarray(nodes_s), np.ascontiguousarray(nodes_k), uref, dist, self.model,
                            self.h, self.wg, float(cfg.terminal_weight), self.r_da, self.r_df, self.thrust_mode,
                            self.blk, hess, grad, xnom)

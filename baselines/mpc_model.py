@@ -37,9 +37,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from asv_gym.physics.dynamics import strip_crossflow_drag
+from asv_gym.physics.simulator import compile_twice
 from asv_gym.physics.thruster import propeller_thrust_n, thrust_lag_rate
 
 # packed model constants (``pack_model``)
@@ -147,21 +148,10 @@ def observer_predict(xprev, a0, a1, fcmd, kappa, uref, d, c, dt, out) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
-                       thrust_mode, blk, hess, grad, xnom):
-    """Linear time-varying condensed QP of every vehicle about its nominal plan.
-
-    ``X0`` (N, NX) measured states, ``abar`` (N, H+1) nominal steering angles (abar[:, 0] the
-    measured one), ``fbar`` (N, H) nominal thrust commands, ``fprev`` (N,) the last command.
-    Decision per vehicle: w = [d_alpha_1..d_alpha_H, (d_f_0..d_f_B-1)], deviations from the
-    nominal plan; a thrust deviation d_f_b holds over the ``blk`` steps b blk .. (b + 1) blk - 1
-    (move blocking: the thrust acts through the slow surge dynamics). Cost: sum_k ||W (g(X_k))||^2
-    (k = 1..H, terminal weight ``wterm``) + r_da sum (alpha_k+1 - alpha_k)^2 + r_df sum (f_k -
-    f_k-1)^2, with g linearised by finite
-    differences along the nominal rollout. Writes ``hess`` (N, nw, nw), ``grad`` (N, nw) and
-    the nominal states ``xnom`` (N, H+1, NX).
-    """
-    N, H = abar.shape[0], fbar.shape[1]
+def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
+                      thrust_mode, blk, hess, grad, xnom) -> None:
+    """Vehicle i's condensed QP (``linearise_condense``), with scratch of its own (threads run vehicles apart)."""
+    H = fbar.shape[1]
     nw = hess.shape[1]
     work = np.empty((6, NX))
     G = np.zeros((NX, nw))
@@ -177,113 +167,135 @@ def linearise_condense(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h
     J = np.zeros((NG, nw))
     act = np.zeros(nw, dtype=np.int64)
     eps = 1e-6
-    for i in range(N):
-        d = dist[i]
-        hs = hess[i]
-        gr = grad[i]
-        hs[:, :] = 0.0
-        gr[:] = 0.0
-        G[:, :] = 0.0
-        x = X0[i].copy()
-        xnom[i, 0] = x
-        s = x[6]  # arc of the closest point, from the reference point
-        for k in range(H):
-            kap = interp_kappa(s, nodes_s[i], nodes_k[i])
-            a0, a1, fc = abar[i, k], abar[i, k + 1], fbar[i, k]
-            step(x, a0, a1, fc, kap, uref[i], d, c, h, xn, work)
-            # finite-difference Jacobians of the step
-            for j in range(NX):
-                xq[:] = x
-                xq[j] += eps
-                step(xq, a0, a1, fc, kap, uref[i], d, c, h, xp, work)
-                for m in range(NX):
-                    A[m, j] = (xp[m] - xn[m]) / eps
-            step(x, a0 + eps, a1, fc, kap, uref[i], d, c, h, xp, work)
+    d = dist[i]
+    hs = hess[i]
+    gr = grad[i]
+    hs[:, :] = 0.0
+    gr[:] = 0.0
+    G[:, :] = 0.0
+    x = X0[i].copy()
+    xnom[i, 0] = x
+    s = x[6]  # arc of the closest point, from the reference point
+    for k in range(H):
+        kap = interp_kappa(s, nodes_s[i], nodes_k[i])
+        a0, a1, fc = abar[i, k], abar[i, k + 1], fbar[i, k]
+        step(x, a0, a1, fc, kap, uref[i], d, c, h, xn, work)
+        # finite-difference Jacobians of the step
+        for j in range(NX):
+            xq[:] = x
+            xq[j] += eps
+            step(xq, a0, a1, fc, kap, uref[i], d, c, h, xp, work)
             for m in range(NX):
-                B[m, 0] = (xp[m] - xn[m]) / eps
-            step(x, a0, a1 + eps, fc, kap, uref[i], d, c, h, xp, work)
-            for m in range(NX):
-                B[m, 1] = (xp[m] - xn[m]) / eps
-            step(x, a0, a1, fc + eps, kap, uref[i], d, c, h, xp, work)
-            for m in range(NX):
-                B[m, 2] = (xp[m] - xn[m]) / eps
-            # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
-            # step k (columns act[:na]) are non-zero
-            na = 0
-            for q in range(k + 1):
-                act[na] = q
-                na += 1
-            if thrust_mode:
-                for q in range(k // blk + 1):
-                    act[na] = H + q
-                    na += 1
-            for m in range(NX):
-                for t in range(na):
-                    q = act[t]
-                    acc = 0.0
-                    for j in range(NX):
-                        acc += A[m, j] * G[j, q]
-                    Gn[m, q] = acc
-                if k >= 1:
-                    Gn[m, k - 1] += B[m, 0]
-                Gn[m, k] += B[m, 1]
-                if thrust_mode:
-                    Gn[m, H + k // blk] += B[m, 2]
-            for m in range(NX):
-                for t in range(na):
-                    G[m, act[t]] = Gn[m, act[t]]
-            # advance the nominal arc (for the curvature lookup) by the mean s_dot
-            sd = (x[2] * math.cos(x[1]) - x[3] * math.sin(x[1])) / max(1.0 - kap * x[0], 0.2)
-            sdn = (xn[2] * math.cos(xn[1]) - xn[3] * math.sin(xn[1])) / max(1.0 - kap * xn[0], 0.2)
-            s += 0.5 * h * (sd + sdn)
-            x[:] = xn
-            xnom[i, k + 1] = x
-            # output cost at X_k+1
-            kap1 = interp_kappa(s, nodes_s[i], nodes_k[i])
-            outputs(x, kap1, uref[i], d, c, g0, work)
-            for j in range(NX):
-                xq[:] = x
-                xq[j] += eps
-                outputs(xq, kap1, uref[i], d, c, gp, work)
-                for m in range(NG):
-                    Cg[m, j] = (gp[m] - g0[m]) / eps
-            scale = wterm if k == H - 1 else 1.0
-            for m in range(NG):
-                wm = wg[m] * scale
-                if wm == 0.0:
-                    continue
-                for t in range(na):
-                    q = act[t]
-                    acc = 0.0
-                    for j in range(NX):
-                        acc += Cg[m, j] * G[j, q]
-                    J[m, q] = acc
-                for t in range(na):
-                    q = act[t]
-                    jq = wm * J[m, q]
-                    gr[q] += jq * g0[m]
-                    for t2 in range(t, na):
-                        hs[q, act[t2]] += jq * J[m, act[t2]]
-        # steering-increment cost: r_da sum_k (alpha_k+1 - alpha_k)^2, alpha_0 fixed
-        for k in range(H):
-            da = abar[i, k + 1] - abar[i, k]
-            hs[k, k] += r_da
-            gr[k] += r_da * da
-            if k >= 1:
-                hs[k - 1, k - 1] += r_da
-                hs[k - 1, k] -= r_da
-                gr[k - 1] -= r_da * da
+                A[m, j] = (xp[m] - xn[m]) / eps
+        step(x, a0 + eps, a1, fc, kap, uref[i], d, c, h, xp, work)
+        for m in range(NX):
+            B[m, 0] = (xp[m] - xn[m]) / eps
+        step(x, a0, a1 + eps, fc, kap, uref[i], d, c, h, xp, work)
+        for m in range(NX):
+            B[m, 1] = (xp[m] - xn[m]) / eps
+        step(x, a0, a1, fc + eps, kap, uref[i], d, c, h, xp, work)
+        for m in range(NX):
+            B[m, 2] = (xp[m] - xn[m]) / eps
+        # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
+        # step k (columns act[:na]) are non-zero
+        na = 0
+        for q in range(k + 1):
+            act[na] = q
+            na += 1
         if thrust_mode:
-            for k in range(H):
-                prev = fprev[i] if k == 0 else fbar[i, k - 1]
-                df = fbar[i, k] - prev
-                ck, cp = H + k // blk, H + (k - 1) // blk
-                if k >= 1 and ck == cp:
-                    continue  # inside a block the deviation cancels: f_k - f_k-1 is the nominal's
-                hs[ck, ck] += r_df
-                gr[ck] += r_df * df
-                if k >= 1:
-                    hs[cp, cp] += r_df
-                    hs[cp, ck] -= r_df
-                    gr[cp] -= r_df * df
-        # symmetric fill of the lower triangle is not needed: OSQP reads the upper one
+            for q in range(k // blk + 1):
+                act[na] = H + q
+                na += 1
+        for m in range(NX):
+            for t in range(na):
+                q = act[t]
+                acc = 0.0
+                for j in range(NX):
+                    acc += A[m, j] * G[j, q]
+                Gn[m, q] = acc
+            if k >= 1:
+                Gn[m, k - 1] += B[m, 0]
+            Gn[m, k] += B[m, 1]
+            if thrust_mode:
+                Gn[m, H + k // blk] += B[m, 2]
+        for m in range(NX):
+            for t in range(na):
+                G[m, act[t]] = Gn[m, act[t]]
+        # advance the nominal arc (for the curvature lookup) by the mean s_dot
+        sd = (x[2] * math.cos(x[1]) - x[3] * math.sin(x[1])) / max(1.0 - kap * x[0], 0.2)
+        sdn = (xn[2] * math.cos(xn[1]) - xn[3] * math.sin(xn[1])) / max(1.0 - kap * xn[0], 0.2)
+        s += 0.5 * h * (sd + sdn)
+        x[:] = xn
+        xnom[i, k + 1] = x
+        # output cost at X_k+1
+        kap1 = interp_kappa(s, nodes_s[i], nodes_k[i])
+        outputs(x, kap1, uref[i], d, c, g0, work)
+        for j in range(NX):
+            xq[:] = x
+            xq[j] += eps
+            outputs(xq, kap1, uref[i], d, c, gp, work)
+            for m in range(NG):
+                Cg[m, j] = (gp[m] - g0[m]) / eps
+        scale = wterm if k == H - 1 else 1.0
+        for m in range(NG):
+            wm = wg[m] * scale
+            if wm == 0.0:
+                continue
+            for t in range(na):
+                q = act[t]
+                acc = 0.0
+                for j in range(NX):
+                    acc += Cg[m, j] * G[j, q]
+                J[m, q] = acc
+            for t in range(na):
+                q = act[t]
+                jq = wm * J[m, q]
+                gr[q] += jq * g0[m]
+                for t2 in range(t, na):
+                    hs[q, act[t2]] += jq * J[m, act[t2]]
+    # steering-increment cost: r_da sum_k (alpha_k+1 - alpha_k)^2, alpha_0 fixed
+    for k in range(H):
+        da = abar[i, k + 1] - abar[i, k]
+        hs[k, k] += r_da
+        gr[k] += r_da * da
+        if k >= 1:
+            hs[k - 1, k - 1] += r_da
+            hs[k - 1, k] -= r_da
+            gr[k - 1] -= r_da * da
+    if thrust_mode:
+        for k in range(H):
+            prev = fprev[i] if k == 0 else fbar[i, k - 1]
+            df = fbar[i, k] - prev
+            ck, cp = H + k // blk, H + (k - 1) // blk
+            if k >= 1 and ck == cp:
+                continue  # inside a block the deviation cancels: f_k - f_k-1 is the nominal's
+            hs[ck, ck] += r_df
+            gr[ck] += r_df * df
+            if k >= 1:
+                hs[cp, cp] += r_df
+                hs[cp, ck] -= r_df
+                gr[cp] -= r_df * df
+    # symmetric fill of the lower triangle is not needed: OSQP reads the upper one
+
+
+def _linearise_condense_impl(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
+                       thrust_mode, blk, hess, grad, xnom):
+    """Linear time-varying condensed QP of every vehicle about its nominal plan.
+
+    ``X0`` (N, NX) measured states, ``abar`` (N, H+1) nominal steering angles (abar[:, 0] the
+    measured one), ``fbar`` (N, H) nominal thrust commands, ``fprev`` (N,) the last command.
+    Decision per vehicle: w = [d_alpha_1..d_alpha_H, (d_f_0..d_f_B-1)], deviations from the
+    nominal plan; a thrust deviation d_f_b holds over the ``blk`` steps b blk .. (b + 1) blk - 1
+    (move blocking: the thrust acts through the slow surge dynamics). Cost: sum_k ||W (g(X_k))||^2
+    (k = 1..H, terminal weight ``wterm``) + r_da sum (alpha_k+1 - alpha_k)^2 + r_df sum (f_k -
+    f_k-1)^2, with g linearised by finite
+    differences along the nominal rollout. Writes ``hess`` (N, nw, nw), ``grad`` (N, nw) and
+    the nominal states ``xnom`` (N, H+1, NX).
+    """
+    for i in prange(abar.shape[0]):
+        _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
+                          thrust_mode, blk, hess, grad, xnom)
+
+
+# serial (one vehicle: no thread start-up) and parallel over vehicles; the same bits either way
+linearise_condense, linearise_condense_parallel = compile_twice(_linearise_condense_impl)

@@ -411,8 +411,8 @@ EQUIVALENT: dict[tuple[str, str], str] = {
         "equivalent in distribution: the phases are uniform on [0, 2 pi), and so are their negatives",
     # from the validation sample (seed 1)
     ('baselines/mpc.py',
-     '-        linearise_condense(x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 2)), np.ones(1),\n'  # noqa: E501
-     '+        linearise_condense(x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 3)), np.ones(1),\n'):  # noqa: E501
+     '-        args = (x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 2)), np.ones(1), np.zeros((1, 3)),\n'  # noqa: E501
+     '+        args = (x, a, f, np.full(1, 0.5), np.zeros((1, 2)) + [0.0, 1.0], np.zeros((1, 3)), np.ones(1), np.zeros((1, 3)),\n'):  # noqa: E501
         "the compile warm-up's inputs: its output is discarded and the arrays keep their dtype and rank, so numba compiles the same signature",  # noqa: E501
     ('baselines/mpc.py',
      '-        a, f = np.zeros((1, H + 1)), np.full((1, H), 0.5)\n'

@@ -363,3 +363,36 @@ def test_prediction_model_kinetics_are_the_plants_in_the_horizontal_plane(seed):
     derivative(x, 0.0, f, kappa, uref, np.zeros(3), c, der)  # outputs use zero steering, thrust held
     outputs(x, kappa, uref, np.zeros(3), c, g, np.zeros((6, NX)))
     np.testing.assert_allclose(g, [e, der[0], der[1], arc, der[6]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("thrust_mode", [False, True])
+def test_parallel_condensing_equals_the_serial_one_bit_for_bit(thrust_mode):
+    """The threads split the vehicles, each with scratch of its own: every vehicle's QP is the serial
+    kernel's, exactly (a scratch array shared between threads, or a vehicle skipped, would show)."""
+    from baselines.mpc_model import NG, linearise_condense, linearise_condense_parallel, pack_model
+
+    n, H, blk = 9, 8, 2
+    nw = H + (H // blk if thrust_mode else 0)
+    rng = np.random.default_rng(11)
+    x0 = rng.normal(0.0, 0.3, (n, NX))
+    x0[:, 2] += 1.5
+    abar = rng.normal(0.0, 0.2, (n, H + 1))
+    fbar = rng.uniform(0.3, 0.9, (n, H))
+    nodes_s = np.cumsum(rng.uniform(0.5, 2.0, (n, 4)), axis=1)
+    nodes_k = rng.normal(0.0, 0.05, (n, 4))
+    args = (x0, abar, fbar, rng.uniform(0.3, 0.9, n), nodes_s, nodes_k, rng.uniform(1.0, 2.0, n),
+            rng.normal(0.0, 1.0, (n, 3)), pack_model(KayakParams()), 0.2, rng.uniform(0.5, 2.0, NG), 3.0, 2.0, 5.0,
+            thrust_mode, blk)
+    outs = []
+    for f in (linearise_condense, linearise_condense_parallel):
+        bufs = (np.full((n, nw, nw), np.nan), np.full((n, nw), np.nan), np.full((n, H + 1, NX), np.nan))
+        f(*args, *bufs)
+        outs.append(bufs)
+    for a, b in zip(*outs, strict=True):
+        assert np.isfinite(a[:, 0]).all()
+        np.testing.assert_array_equal(a, b)
+    # and each vehicle's QP is the one it gets alone
+    one = (np.empty((1, nw, nw)), np.empty((1, nw)), np.empty((1, H + 1, NX)))
+    i = 5
+    linearise_condense(*(a[i:i + 1] if isinstance(a, np.ndarray) and a.shape[:1] == (n,) else a for a in args), *one)
+    np.testing.assert_array_equal(one[1][0], outs[1][1][i])
