@@ -105,6 +105,7 @@ class TrackingCore:
             for k, t in _SEA_ARRAY_TYPES.items()}
         self.trajectory_names: list[str] = [""] * self.n
         self.suite = self.nav = None
+        self._sensor_args: tuple | None = None
         self.measurements: dict[str, np.ndarray] | None = None
         self.estimate: dict[str, np.ndarray] | None = None
         if config.sensors is not None:
@@ -123,6 +124,10 @@ class TrackingCore:
                 "gps_position": np.full((self.n, 2), np.nan), "compass_heading": np.full(self.n, np.nan),
                 "gyro_rate": np.full((self.n, 3), np.nan), "estimated_position": np.zeros((self.n, 2)),
                 "estimated_heading": np.zeros(self.n)}
+            if not self.suite.config.perfect and not parallel:  # small N: one fused call (``kernel.env_sensor_step``)
+                self._sensor_truth = np.zeros((self.n, 12))
+                self._sensor_time = np.zeros(self.n)
+                self._bind_sensor_args()
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # pickle (and deepcopy) turn every view into the simulator's buffer into an
@@ -131,6 +136,8 @@ class TrackingCore:
         # (the simulator rebinds its own views in BatchSimulator.__setstate__)
         self.__dict__.update(state)
         self._bind_views()
+        if self._sensor_args is not None:
+            self._bind_sensor_args()
 
     def _bind_views(self) -> None:
         sim = self.sim
@@ -143,6 +150,12 @@ class TrackingCore:
         self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
         self._step_args = (buf, sim.comp, sim.hx, sim.rng, sim.status, self.steps, self.terminated, self.obs,
                            self.ref, sim.work, self.consts)
+
+    def _bind_sensor_args(self) -> None:
+        su, nv = self.suite, self.nav
+        self._sensor_args = (self._sensor_truth, self._sensor_time, su.hist, su.head, su.fresh, su.vs, su.rng,
+                             su.packed, su.out, su.flags, nv.x, nv.P, nv.work, nv.consts, nv.est, self._shadow,
+                             self._shadow_terminated)
 
     def info_field(self, name: str) -> np.ndarray:
         """Info field ``name`` of every vehicle, a view: (N,) or (N, width) (``layout.INFO_KEYS``)."""
@@ -202,9 +215,13 @@ class TrackingCore:
     def advance(self) -> None:
         """One control step of every vehicle in one compiled call (plus, in sensor mode, the
         measurements, the navigation filter and the observation from its estimate)."""
-        self._step_kernel(*self._step_args)
-        if self.suite is not None:
-            self._observe_estimate()
+        if self._sensor_args is not None:
+            kernel.env_sensor_step(*self._step_args, *self._sensor_args)
+            self._sensor_results()
+        else:
+            self._step_kernel(*self._step_args)
+            if self.suite is not None:
+                self._observe_estimate()
         if self._integral:
             self._integrate_cross_track()
 
@@ -217,29 +234,32 @@ class TrackingCore:
                 out=o[:, -1])
 
     def _observe_estimate(self) -> None:
-        """Sensor mode: the observation is rebuilt from the navigation filter's estimate, in the
-        same layout (``decode_observation`` unchanged); info, reward and termination keep the
-        truth from the fused kernel. The reference point is the true state's (hull timing)."""
-        suite, nav = self.suite, self.nav
-        if suite.config.perfect:
-            self.measurements = suite.measure(self.sim.state, self.t)
-            self.estimate = nav.update(self.measurements)
-            est_state = self._estimated_state(self.estimate)
-        else:  # the kernels on the packed buffers: the same values as measure / update, without their checks
-            t = self.t.copy()
-            suite.measure_packed(self.sim.state, t)
-            self.measurements = self._measurement_dict(suite.out.copy(), suite.flags.copy(), t)
-            self.estimate = nav.update(self.measurements)
-            est_state = nav.est[:, :12]  # = estimated_state(estimate): the estimate's columns in the state layout
+        """Sensor mode with the parallel kernels or the perfect sensors (else ``kernel.env_sensor_step``): the
+        observation is rebuilt from the navigation filter's estimate, in the same layout
+        (``decode_observation`` unchanged); info, reward and termination keep the truth from the fused
+        kernel. The reference point is the true state's (hull timing)."""
+        self.measurements = self.suite.measure(self.sim.state, self.t)
+        self.estimate = self.nav.update(self.measurements)
+        self._record_sensor_values()
+        sh = self._shadow
+        sh[:] = self.sim.buf
+        sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
+        self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
+
+    def _sensor_results(self) -> None:
+        """After the fused sensor step: the measurement and estimate dicts (as ``SensorSuite.measure`` and
+        ``NavigationFilter.update`` return them) and the sensor infos, from the kernels' buffers."""
+        su = self.suite
+        self.measurements = self._measurement_dict(su.out.copy(), su.flags.copy(), self._sensor_time.copy())
+        self.estimate = self.nav.estimate()
+        self._record_sensor_values()
+
+    def _record_sensor_values(self) -> None:
         v, m, e = self.sensor_values, self.measurements, self.estimate
         for k in ("gps_position", "compass_heading", "gyro_rate"):
             v[k][:] = m[k]
         v["estimated_position"][:] = e["position"]
         v["estimated_heading"][:] = e["heading"]
-        sh = self._shadow
-        sh[:] = self.sim.buf
-        sh[:, C_STATE:C_STATE + 12] = est_state
-        self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
     def observe(self, rows: np.ndarray | None = None) -> None:
         """Observation, info, reward and termination from the current state (after a reset).

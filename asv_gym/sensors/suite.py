@@ -237,15 +237,9 @@ class SensorSuite:
             return {"gps_position": x[:, 0:2].copy(), "sog_cog": true_sog_cog(x), "gps_valid": ones,
                     "new_fix": ones.copy(), "compass_heading": x[:, 5].copy(), "new_compass": ones.copy(),
                     "gyro_rate": x[:, 9:12].copy(), "new_gyro": ones.copy(), "time": t.copy(), "state": x}
-        self.measure_packed(x, t)
+        self._kernel(np.ascontiguousarray(x), np.ascontiguousarray(t), self.hist, self.head, self.fresh, self.vs,
+                     self.rng, self.packed, self.out, self.flags)
         return measurement_dict(self.out.copy(), self.flags.copy(), t.copy())
-
-    def measure_packed(self, true_state: np.ndarray, time_s: np.ndarray) -> None:
-        """``measure`` without its checks and dict, for a caller that passes valid (N, 12) and (N,) float64
-        arrays (the env's step): the samples go to ``out`` (N, 8) and ``flags`` (N, 4) in place. Not for the
-        perfect config (it has no buffers to fill)."""
-        self._kernel(np.ascontiguousarray(true_state), np.ascontiguousarray(time_s), self.hist, self.head, self.fresh,
-                     self.vs, self.rng, self.packed, self.out, self.flags)
 
     @property
     def bias(self) -> np.ndarray:

@@ -68,8 +68,9 @@ def test_vector_sub_env_i_has_the_single_env_s_plus_i_sensor_infos_through_autor
 
 
 def test_sensor_step_equals_the_public_suite_and_filter_path() -> None:
-    """The env's packed sensor step (``measure_packed``, the filter's buffer as the state) gives what
-    ``SensorSuite.measure`` -> ``NavigationFilter.update`` -> ``estimated_state`` -> the observe kernel give."""
+    """The fused sensor step kernel (``kernel.env_sensor_step``) gives what the
+    step kernel -> ``SensorSuite.measure`` -> ``NavigationFilter.update`` -> ``estimated_state`` -> the
+    observe kernel give, and the env's measurement, estimate and sensor-info values are theirs."""
     import copy
 
     from asv_gym.envs import kernel
@@ -82,6 +83,7 @@ def test_sensor_step_equals_the_public_suite_and_filter_path() -> None:
         env.step(np.array([0.3], dtype=np.float32))
     core = env.core
     twin = copy.deepcopy(core)
+    assert core._sensor_args is not None  # N = 1 takes the fused kernel
     core.advance()
     buf = twin.sim.buf
     twin._step_kernel(*twin._step_args)
