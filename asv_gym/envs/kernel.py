@@ -198,43 +198,36 @@ def advance_reference(i, buf, ref, consts) -> None:
     row[E_ARC] = s
 
 
+@njit(cache=True, error_model="numpy")
+def step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
+    """One control step of vehicle i: physics, clock, reference, observation, reward, termination."""
+    buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
+    advance_vehicle(i, buf, comp, hx, rng, status, consts[:N_PARAMS], consts[K_H], int(consts[K_N_SUB]), work)
+    steps[i] += 1
+    buf[i, E_TIME] = steps[i] * consts[K_DT]
+    advance_reference(i, buf, ref, consts)
+    observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+
+
 def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
-    """One control step of every vehicle: physics, clock, observation, reward, termination."""
-    h = consts[K_H]
-    n_sub = int(consts[K_N_SUB])
-    dt = consts[K_DT]
-    P = consts[:N_PARAMS]
+    """One control step of every vehicle (``step_vehicle``)."""
     for i in prange(buf.shape[0]):
-        buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
-        advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work)
-        steps[i] += 1
-        buf[i, E_TIME] = steps[i] * dt
-        advance_reference(i, buf, ref, consts)
-        observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+        step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
 
 
 @njit(cache=True, error_model="numpy")
 def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts,
-                          truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est, shadow,
-                          shadow_terminated):
-    """Sensor mode's control step of every vehicle in one call: ``_env_step_impl``'s step (info, reward
+                    truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est, shadow,
+                    shadow_terminated):
+    """Sensor mode's control step of every vehicle in one call: ``step_vehicle`` (info, reward
     and termination from the truth), then the measurements (``sensors.suite.measure_vehicle``), the
     navigation filter (``sensors.ekf.ekf_vehicle``) and the observation rebuilt from the estimate on a
     shadow row (the filter's 12 state columns in place of the truth): vehicle by vehicle what the
     separate kernels did for the whole batch in turn, so the same bits. Serial: it is the small-N path
     (one call instead of three plus their Python glue); at N >= 256 the separate parallel kernels
     measured 6-13 % faster than a fused parallel loop (each sweeps a smaller working set)."""
-    h = consts[K_H]
-    n_sub = int(consts[K_N_SUB])
-    dt = consts[K_DT]
-    P = consts[:N_PARAMS]
     for i in range(buf.shape[0]):
-        buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
-        advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work)
-        steps[i] += 1
-        buf[i, E_TIME] = steps[i] * dt
-        advance_reference(i, buf, ref, consts)
-        observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+        step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
         truth[i] = buf[i, C_STATE:C_STATE + 12]
         t[i] = buf[i, E_TIME]
         measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
