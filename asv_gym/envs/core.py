@@ -105,12 +105,15 @@ class TrackingCore:
             for k, t in _SEA_ARRAY_TYPES.items()}
         self.trajectory_names: list[str] = [""] * self.n
         self.suite = self.nav = None
+        self._sensor_args: tuple | None = None
         self.measurements: dict[str, np.ndarray] | None = None
         self.estimate: dict[str, np.ndarray] | None = None
         if config.sensors is not None:
             from ..sensors import NavigationFilter, SensorSuite, estimated_state
+            from ..sensors.suite import measurement_dict
 
             self._estimated_state = estimated_state
+            self._measurement_dict = measurement_dict
             self.suite = SensorSuite(self.n, config.sensors, config.control_dt)
             self.nav = NavigationFilter(self.n, self.suite.config, config.control_dt)
             self._shadow = np.zeros_like(self.sim.buf)
@@ -121,6 +124,10 @@ class TrackingCore:
                 "gps_position": np.full((self.n, 2), np.nan), "compass_heading": np.full(self.n, np.nan),
                 "gyro_rate": np.full((self.n, 3), np.nan), "estimated_position": np.zeros((self.n, 2)),
                 "estimated_heading": np.zeros(self.n)}
+            if not self.suite.config.perfect and not parallel:  # small N: one fused call (``kernel.env_sensor_step``)
+                self._sensor_truth = np.zeros((self.n, 12))
+                self._sensor_time = np.zeros(self.n)
+                self._bind_sensor_args()
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # pickle (and deepcopy) turn every view into the simulator's buffer into an
@@ -129,6 +136,8 @@ class TrackingCore:
         # (the simulator rebinds its own views in BatchSimulator.__setstate__)
         self.__dict__.update(state)
         self._bind_views()
+        if self._sensor_args is not None:
+            self._bind_sensor_args()
 
     def _bind_views(self) -> None:
         sim = self.sim
@@ -141,6 +150,12 @@ class TrackingCore:
         self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
         self._step_args = (buf, sim.comp, sim.hx, sim.rng, sim.status, self.steps, self.terminated, self.obs,
                            self.ref, sim.work, self.consts)
+
+    def _bind_sensor_args(self) -> None:
+        su, nv = self.suite, self.nav
+        self._sensor_args = (self._sensor_truth, self._sensor_time, su.hist, su.head, su.fresh, su.vs, su.rng,
+                             su.packed, su.out, su.flags, nv.x, nv.P, nv.work, nv.consts, nv.est, self._shadow,
+                             self._shadow_terminated)
 
     def info_field(self, name: str) -> np.ndarray:
         """Info field ``name`` of every vehicle, a view: (N,) or (N, width) (``layout.INFO_KEYS``)."""
@@ -184,11 +199,11 @@ class TrackingCore:
     # ------------------------------------------------------------------ step
     def set_actions(self, actions: np.ndarray) -> None:
         """Validated (N, act_dim) actions in [-1, 1] (clipped) -> actuator commands."""
-        a = np.clip(actions, -1.0, 1.0)
         cmd = self.sim.command
-        cmd[:, 0] = a[:, 0] * self._amax
+        # the same operations as clip-then-scale, column by column, without the (N, act_dim) temporaries
+        np.multiply(np.clip(actions[:, 0], -1.0, 1.0), self._amax, out=cmd[:, 0])
         if self.act_dim == 2:
-            cmd[:, 1] = 0.5 * (a[:, 1] + 1.0)
+            cmd[:, 1] = 0.5 * (np.clip(actions[:, 1], -1.0, 1.0) + 1.0)
 
     def set_action_row(self, i: int, a: list[float]) -> None:
         """One vehicle's validated action (a list of floats), clipped to [-1, 1]."""
@@ -200,9 +215,13 @@ class TrackingCore:
     def advance(self) -> None:
         """One control step of every vehicle in one compiled call (plus, in sensor mode, the
         measurements, the navigation filter and the observation from its estimate)."""
-        self._step_kernel(*self._step_args)
-        if self.suite is not None:
-            self._observe_estimate()
+        if self._sensor_args is not None:
+            kernel.env_sensor_step(*self._step_args, *self._sensor_args)
+            self._sensor_results()
+        else:
+            self._step_kernel(*self._step_args)
+            if self.suite is not None:
+                self._observe_estimate()
         if self._integral:
             self._integrate_cross_track()
 
@@ -215,20 +234,32 @@ class TrackingCore:
                 out=o[:, -1])
 
     def _observe_estimate(self) -> None:
-        """Sensor mode: the observation is rebuilt from the navigation filter's estimate, in the
-        same layout (``decode_observation`` unchanged); info, reward and termination keep the
-        truth from the fused kernel. The reference point is the true state's (hull timing)."""
+        """Sensor mode with the parallel kernels or the perfect sensors (else ``kernel.env_sensor_step``): the
+        observation is rebuilt from the navigation filter's estimate, in the same layout
+        (``decode_observation`` unchanged); info, reward and termination keep the truth from the fused
+        kernel. The reference point is the true state's (hull timing)."""
         self.measurements = self.suite.measure(self.sim.state, self.t)
         self.estimate = self.nav.update(self.measurements)
+        self._record_sensor_values()
+        sh = self._shadow
+        sh[:] = self.sim.buf
+        sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
+        self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
+
+    def _sensor_results(self) -> None:
+        """After the fused sensor step: the measurement and estimate dicts (as ``SensorSuite.measure`` and
+        ``NavigationFilter.update`` return them) and the sensor infos, from the kernels' buffers."""
+        su = self.suite
+        self.measurements = self._measurement_dict(su.out.copy(), su.flags.copy(), self._sensor_time.copy())
+        self.estimate = self.nav.estimate()
+        self._record_sensor_values()
+
+    def _record_sensor_values(self) -> None:
         v, m, e = self.sensor_values, self.measurements, self.estimate
         for k in ("gps_position", "compass_heading", "gyro_rate"):
             v[k][:] = m[k]
         v["estimated_position"][:] = e["position"]
         v["estimated_heading"][:] = e["heading"]
-        sh = self._shadow
-        sh[:] = self.sim.buf
-        sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
-        self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
     def observe(self, rows: np.ndarray | None = None) -> None:
         """Observation, info, reward and termination from the current state (after a reset).
@@ -270,12 +301,12 @@ class TrackingCore:
     def _sensor_info(self, i: int | slice) -> dict[str, Any]:
         """The sensor infos of vehicle(s) ``i`` (copies): the last measurements (NaN before the first of
         an episode) and the navigation estimate (at reset: the filter's initial estimate)."""
-        return {k: np.copy(v[i]) for k, v in self.sensor_values.items()}
+        return {k: np.array(v[i]) for k, v in self.sensor_values.items()}  # np.copy's result, without its wrapper
 
     def batch_info(self) -> dict[str, Any]:
         """Every vehicle's info, one array per key (``status`` int64), as ``step_info``."""
-        f = self.info.copy()
-        out = {k: (f[:, lo] if kind is float else f[:, lo].astype(np.int64)) if kind else f[:, lo:hi]
+        f = self.info.T.copy()  # field-major: a scalar field is one contiguous row
+        out = {k: (f[lo] if kind is float else f[lo].astype(np.int64)) if kind else f[lo:hi].T
                for k, lo, hi, kind in self._info_fields}
         if self.suite is not None:
             out.update(self._sensor_info(slice(None)))
