@@ -135,13 +135,19 @@ def get_task(name: str) -> Task:
 
 
 # ---------------------------------------------------------------------------- tasks as env ids
-ENV_VERSION = 1  # the dynamics of ASVTracking-v1: a task id carries the env's version
+ENV_VERSION = 1  # the default version of a task id (ASVTracking-v1's dynamics, which eval and training use)
+# every version registered: asv_gym/<Task>-v1 and -v2 (asv_gym/versions.py)
+from .versions import ENV_VERSIONS  # noqa: E402
+
 NAMESPACE = "asv_gym"
 
 
-def task_env_id(name: str) -> str:
-    """``"realistic"`` -> ``"asv_gym/Realistic-v1"``, ``"paper_platform"`` -> ``"asv_gym/PaperPlatform-v1"``."""
-    return f"{NAMESPACE}/{''.join(w.capitalize() for w in get_task(name).name.split('_'))}-v{ENV_VERSION}"
+def task_env_id(name: str, version: int = ENV_VERSION) -> str:
+    """``"realistic"`` -> ``"asv_gym/Realistic-v1"``, ``"paper_platform"`` -> ``"asv_gym/PaperPlatform-v1"``;
+    ``version=2`` -> ``"asv_gym/Realistic-v2"``."""
+    if version not in ENV_VERSIONS:
+        raise ValueError(f"unknown env version {version!r}; known: {ENV_VERSIONS}")
+    return f"{NAMESPACE}/{''.join(w.capitalize() for w in get_task(name).name.split('_'))}-v{version}"
 
 
 def task_make_kwargs(name: str, **overrides: Any) -> dict[str, Any]:
@@ -183,39 +189,43 @@ class TaskResetOptionsVector(VectorWrapper):
         return self.env.reset(seed=seed, options=_merged(self.defaults, options))
 
 
-def make_task_env(task: str, **overrides: Any) -> gym.Env:
+def make_task_env(task: str, version: int = ENV_VERSION, **overrides: Any) -> gym.Env:
     """Entry point of the task env ids (``gym.make("asv_gym/Line-v1")``): an ``ASVTrackingEnv``
     built from ``task_make_kwargs``; a task with reset options (``paper``) applies them at every
     reset, under the options a caller passes."""
     from .envs import ASVTrackingEnv
+    from .versions import versioned_kwargs
 
-    env = ASVTrackingEnv(**task_make_kwargs(task, **overrides))
+    env = ASVTrackingEnv(**versioned_kwargs(version, task_make_kwargs(task, **overrides)))
     options = dict(get_task(task).reset_options)
     return TaskResetOptions(env, options) if options else env
 
 
-def make_task_vector_env(task: str, num_envs: int = 1, **overrides: Any) -> Any:
+def make_task_vector_env(task: str, num_envs: int = 1, version: int = ENV_VERSION, **overrides: Any) -> Any:
     """Vector entry point of the task env ids (``gym.make_vec("asv_gym/Line-v1", num_envs=16)``):
     the native ``ASVTrackingVectorEnv`` with the task's kwargs and reset options."""
     from .envs import ASVTrackingVectorEnv
+    from .versions import versioned_kwargs
 
-    env = ASVTrackingVectorEnv(num_envs=num_envs, **task_make_kwargs(task, **overrides))
+    env = ASVTrackingVectorEnv(num_envs=num_envs, **versioned_kwargs(version, task_make_kwargs(task, **overrides)))
     options = dict(get_task(task).reset_options)
     return TaskResetOptionsVector(env, options) if options else env
 
 
 def register_task_envs() -> None:
-    """Register ``asv_gym/<Task>-v1`` for every task (``import asv_gym`` calls it)."""
+    """Register ``asv_gym/<Task>-v<N>`` for every task and version (``import asv_gym`` calls it)."""
     from gymnasium.envs.registration import register, registry
 
-    for name in TASK_NAMES:
-        env_id = task_env_id(name)
-        if env_id not in registry:
-            # the env truncates itself at the task's episode length (no TimeLimit: see asv_gym/__init__.py)
-            register(id=env_id, entry_point="asv_gym.tasks:make_task_env",
-                     vector_entry_point="asv_gym.tasks:make_task_vector_env", kwargs={"task": name},
-                     max_episode_steps=None)
+    for version in ENV_VERSIONS:
+        for name in TASK_NAMES:
+            env_id = task_env_id(name, version)
+            if env_id not in registry:
+                # the env truncates itself at the task's episode length (no TimeLimit: see asv_gym/__init__.py)
+                register(id=env_id, entry_point="asv_gym.tasks:make_task_env",
+                         vector_entry_point="asv_gym.tasks:make_task_vector_env",
+                         kwargs={"task": name, "version": version}, max_episode_steps=None)
 
 
 __all__ = ["Task", "TASKS", "TASK_NAMES", "get_task", "STEADY_STATE_AFTER_S", "ERRORS", "ENV_VERSION",
-           "task_env_id", "task_make_kwargs", "make_task_env", "make_task_vector_env", "register_task_envs"]
+           "ENV_VERSIONS", "task_env_id", "task_make_kwargs", "make_task_env", "make_task_vector_env",
+           "register_task_envs"]

@@ -132,6 +132,16 @@ class ASVTrackingEnv(gym.Env):
 
     ## Version History
 
+    * v2 (``ASVTracking-v2``, ``asv_gym/<Task>-v2``): the hull answers waves as its BEM database
+      says (``docs/validation.md``): (1) the rigid-body Coriolis term takes the manoeuvring yaw
+      rate (0, 0, r) as its rotation, so the wave-frequency roll and pitch rates no longer give a
+      mean yaw moment (the beam-sea yaw walk); (2) the mass matrix holds the database's full 6x6
+      A(inf) (sway-roll-yaw and surge-heave-pitch couplings); (3) radiation is the Cummins
+      equation's memory, state-space fits of K(s) to B(w) and A(w) for 16 DOF pairs, in place of
+      constant added mass and damping taken at the natural frequencies; (4) heave viscous damping
+      acts on the hull's own heave velocity, not on the velocity relative to the water at the CG.
+      Calm-water manoeuvring is unchanged within a few per cent. The classes built directly keep
+      v1 physics (``asv_gym/versions.py``: why); ``params=params_for_env_version(2)`` selects v2.
     * v1 (asv-gym 0.3.0): the reward is redesigned (an exponential precision term plus a linear
       distance term, ``RewardWeights``; it ranks controllers as the RMS metrics do) and the
       optional ``observation_memory="integral"`` entry is added. Dynamics, observations (by

@@ -10,6 +10,8 @@ constants ``C_<NAME>``:
     FAULT       the episode's actuator faults (``FAULT_*`` below; ``thruster.py``)
     ENV         current, wind and gust (``sea/layout.py``, ``ENV_*``)
     CMD (2)     the command: steering angle (rad), thrust fraction (-)
+    RAD         the radiation memory's states (``params.N_RADIATION_STATES``; zero unless
+                ``KayakParams.radiation_model = "memory"``, ``dynamics.radiation_memory``)
 
 Faults, constants ``FAULT_<NAME>`` (zero: a healthy actuator):
 
@@ -21,16 +23,19 @@ Faults, constants ``FAULT_<NAME>`` (zero: a healthy actuator):
 from __future__ import annotations
 
 from .layout import Layout
+from .params import N_RADIATION_STATES
 from .sea.layout import N_ENV, N_SEA, N_WAVE
 
 N_STATE = 12
+N_XSTATE = N_STATE + N_RADIATION_STATES  # what RK4 integrates: the hull's state and the radiation memory
 ACTUATOR = Layout("A_", (("ALPHA", 1), ("THRUST", 1)), "N_ACT")
 ACTUATOR.export(globals())
 FAULTS = Layout("FAULT_", (("STEER_OFFSET", 1), ("DEADBAND", 1), ("THRUST_LOSS", 1)), "N_FAULT")
 FAULTS.export(globals())
 COLUMNS = Layout("C_", (("STATE", N_STATE), ("ACT", ACTUATOR.size), ("WAVE", N_WAVE), ("SEA", N_SEA),
-                        ("FAULT", FAULTS.size), ("ENV", N_ENV), ("CMD", 2)), "SIM_COLUMNS")
+                        ("FAULT", FAULTS.size), ("ENV", N_ENV), ("CMD", 2),
+                        ("RAD", N_RADIATION_STATES)), "SIM_COLUMNS")
 COLUMNS.export(globals())
 
-__all__ = ["N_STATE", "ACTUATOR", "FAULTS", "COLUMNS",
+__all__ = ["N_STATE", "N_XSTATE", "ACTUATOR", "FAULTS", "COLUMNS",
            *ACTUATOR.constants(), *FAULTS.constants(), *COLUMNS.constants()]

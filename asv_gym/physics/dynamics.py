@@ -44,6 +44,7 @@ from numba import njit
 from .kinematics import euler_rate_from_trig, rotation_from_trig
 from .params import (
     N_GZ,
+    N_RADIATION_PAIRS,
     P_A11,
     P_A22,
     P_A66,
@@ -51,11 +52,13 @@ from .params import (
     P_B44,
     P_B55,
     P_CDT,
+    P_CORIOLIS_LF,
     P_G33,
     P_G35,
     P_G44,
     P_G55,
     P_GZ,
+    P_HEAVE_BODY,
     P_IXX,
     P_IYY,
     P_IZZ,
@@ -67,18 +70,27 @@ from .params import (
     P_M44,
     P_M55,
     P_M66,
+    P_MEMORY,
+    P_MINV,
     P_MQ,
     P_MRB,
     P_NR,
     P_NRR,
+    P_RAD_A,
+    P_RAD_C,
+    P_RAD_I,
+    P_RAD_J,
+    P_RAD_N,
     P_RHOGV,
     P_XU,
     P_XUU,
     P_YV,
     P_ZW,
+    RADIATION_MAX_ORDER,
 )
 
 N_STRIPS = 8  # strips for the cross-flow drag integral
+N_BODY_STATE = 12  # eta, nu; the radiation memory follows in x[12:]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -122,11 +134,38 @@ def righting_moment(phi: float, P) -> float:
     return P[P_RHOGV] * (gz if phi >= 0.0 else -gz)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def radiation_memory(x, P, out) -> None:
+    """The Cummins convolution mu = int_0^t K(t - s) nu(s) ds (Fossen 2021 eq. 5.43) as the fitted
+    state-space models of ``hull/radiation.py`` (Perez & Fossen 2009): for each pair (i, j), in
+    controllable canonical form, x_m' = x_{m+1} (m < n - 1), x_{n-1}' = nu_j - sum_m a_m x_m and
+    mu_i += sum_m c_m x_m. Writes the memory states' derivatives into ``out[12:]`` and
+    accumulates mu (N, N m) into ``out[6:12]``."""
+    for i in range(6):
+        out[6 + i] = 0.0
+    for k in range(N_RADIATION_PAIRS):
+        n = int(P[P_RAD_N + k])
+        o = N_BODY_STATE + k * RADIATION_MAX_ORDER
+        a = P_RAD_A + k * RADIATION_MAX_ORDER
+        c = P_RAD_C + k * RADIATION_MAX_ORDER
+        y = 0.0
+        top = x[6 + int(P[P_RAD_J + k])]
+        for m in range(n):
+            y += P[c + m] * x[o + m]
+            top -= P[a + m] * x[o + m]
+        for m in range(n - 1):
+            out[o + m] = x[o + m + 1]
+        out[o + n - 1] = top
+        for m in range(n, RADIATION_MAX_ORDER):
+            out[o + m] = 0.0
+        out[6 + int(P[P_RAD_I + k])] += y
+
+
 @njit(cache=True, error_model="numpy")
 def state_derivative(x, tau, water, P, out) -> None:
     """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above.
 
-    ``x`` (12,) state, ``tau`` (6,) external body loads (thrust + waves, N and N m),
+    ``x`` (12 + memory,) state, ``tau`` (6,) external body loads (thrust + waves, N and N m),
     ``water`` (4,): the water particle velocity at the hull, NED (m/s), and the waves'
     Froude-Krylov roll moment K_FK (N m; the roll righting moment acts about phi_w = K_FK / C44,
     ``sea/loads.py``), ``P`` the packed parameters; writes ``out`` (12,) = [eta_dot, nu_dot].
@@ -151,22 +190,40 @@ def state_derivative(x, tau, water, P, out) -> None:
     # rigid body on nu (eq. 1's omega x terms); added mass on nu_r with the manoeuvring added
     # masses A11, A22, A66 only (module docstring)
     m = P[P_MRB]
-    px, py, pz = m * u, m * v, m * w
-    hx, hy, hz = P[P_IXX] * p, P[P_IYY] * q, P[P_IZZ] * r
     ax, ay = P[P_A11] * ur, P[P_A22] * vr
     bz = P[P_A66] * r
-    c0 = q * pz - r * (py + ay)
-    c1 = r * (px + ax) - p * pz
-    c2 = p * (py + ay) - q * (px + ax)
-    c3 = q * (hz + bz) - r * hy - wr * ay
-    c4 = r * hx - p * (hz + bz) + wr * ax
-    c5 = p * hy - q * hx + ur * ay - vr * ax
+    if P[P_CORIOLIS_LF] > 0.0:
+        # C_RB(nu) nu with omega_LF = (0, 0, r), the manoeuvring yaw rate, as its rotation: the
+        # linear-velocity-independent form [m S(omega_LF), 0; 0, -S(I omega_LF)] (Fossen 2021
+        # sec. 3.3, r_g = 0). Left out with p and q: the products of two wave-frequency rates
+        # (p q, q w, p w), second-order wave loads the linear seakeeping model does not carry
+        # (Fossen 2021 sec. 6.5: wave-frequency motion superposed on the manoeuvring model);
+        # alone, (Iyy - Ixx) <p q> is a mean yaw moment without the rest of its order (Faltinsen
+        # 1990 ch. 5), the beam-sea yaw walk.
+        hz = P[P_IZZ] * r + bz
+        c0 = -r * (m * v + ay)
+        c1 = r * (m * u + ax)
+        c2 = p * ay - q * ax
+        c3 = q * hz - wr * ay
+        c4 = -p * hz + wr * ax
+        c5 = ur * ay - vr * ax
+    else:
+        px, py, pz = m * u, m * v, m * w
+        hx, hy, hz = P[P_IXX] * p, P[P_IYY] * q, P[P_IZZ] * r
+        c0 = q * pz - r * (py + ay)
+        c1 = r * (px + ax) - p * pz
+        c2 = p * (py + ay) - q * (px + ax)
+        c3 = q * (hz + bz) - r * hy - wr * ay
+        c4 = r * hx - p * (hz + bz) + wr * ax
+        c5 = p * hy - q * hx + ur * ay - vr * ax
 
     # damping: viscous on nu_r, radiation on nu
     ycf, ncf = crossflow_drag(vr, r, P)
     d0 = P[P_XU] * ur + P[P_XUU] * abs(ur) * ur
     d1 = P[P_YV] * vr - ycf
-    d2 = P[P_ZW] * wr + P[P_B33] * w
+    # heave viscous damping on the hull's own w (seakeeping D_V nu, Fossen 2021 eq. 5.63): on w - w_water
+    # at the CG it forces the hull with the orbital velocity where the hull no longer follows it
+    d2 = P[P_ZW] * (w if P[P_HEAVE_BODY] > 0.0 else wr) + P[P_B33] * w
     d3 = (P[P_KP] + P[P_B44]) * p
     d4 = (P[P_MQ] + P[P_B55]) * q
     d5 = P[P_NR] * (1.0 + P[P_NRR] * abs(r)) * r - ncf
@@ -177,12 +234,27 @@ def state_derivative(x, tau, water, P, out) -> None:
     g3 = righting_moment(phi - phi_w, P) * ct
     g4 = P[P_G55] * st + P[P_G35] * x[2]
 
+    if P[P_MEMORY] > 0.0:
+        radiation_memory(x, P, out)
+        f0 = tau[0] - c0 - d0 - out[6]
+        f1 = tau[1] - c1 - d1 - out[7]
+        f2 = tau[2] - c2 - d2 - g2 - out[8]
+        f3 = tau[3] - c3 - d3 - g3 - out[9]
+        f4 = tau[4] - c4 - d4 - g4 - out[10]
+        f5 = tau[5] - c5 - d5 - out[11]
+        for i in range(6):  # (M_RB + A(inf)) nu_dot = f, the inverse packed
+            o = P_MINV + 6 * i
+            out[6 + i] = (P[o] * f0 + P[o + 1] * f1 + P[o + 2] * f2 + P[o + 3] * f3 + P[o + 4] * f4
+                          + P[o + 5] * f5)
+        return
     out[6] = (tau[0] - c0 - d0) / P[P_M11]
     out[7] = (tau[1] - c1 - d1) / P[P_M22]
     out[8] = (tau[2] - c2 - d2 - g2) / P[P_M33]
     out[9] = (tau[3] - c3 - d3 - g3) / P[P_M44]
     out[10] = (tau[4] - c4 - d4 - g4) / P[P_M55]
     out[11] = (tau[5] - c5 - d5) / P[P_M66]
+    for i in range(N_BODY_STATE, out.shape[0]):
+        out[i] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -208,5 +280,5 @@ def rk4_step(x, tau, water, P, h, work) -> None:
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-__all__ = ["strip_crossflow_drag", "crossflow_drag", "righting_moment",
+__all__ = ["strip_crossflow_drag", "crossflow_drag", "righting_moment", "radiation_memory",
            "state_derivative", "rk4_step"]

@@ -10,6 +10,9 @@ parameters). Sources:
         estimates "the Otter way").
 * [F21] Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed.
         2021, and its PythonVehicleSimulator ``otter.py`` (damping time constants).
+* [F90] Faltinsen, *Sea Loads on Ships and Offshore Structures*, 1990.
+* [PF09] Perez & Fossen, "A Matlab toolbox for parametric identification of radiation-force models of
+        ships and offshore structures", Modeling, Identification and Control 30(1), 2009.
 * [HDB] the hull's hydrodynamic database (``asv_gym/physics/hull``): a parametric mesh of the
         Prowler 13 hull, its hydrostatics integrated from the geometry, and added mass,
         radiation damping and wave excitation computed with the BEM solver capytaine. Added
@@ -44,6 +47,13 @@ N_GZ = 91  # roll righting-arm table in the kernel: 0..180 deg in 2 deg steps
 MASS_TOLERANCE = 0.01  # relative mismatch allowed between mass_kg and the database's displacement
 
 
+RADIATION_MAX_ORDER = 4  # slots per radiation transfer function in the kernel (hull/radiation.py)
+N_RADIATION_PAIRS = 16  # len(hull.radiation.RADIATION_PAIRS)
+N_RADIATION_STATES = N_RADIATION_PAIRS * RADIATION_MAX_ORDER
+_CHOICES = {"coriolis_rotation": ("body", "yaw"), "radiation_model": ("natural", "memory"),
+            "heave_viscous_velocity": ("relative", "body")}
+
+
 @lru_cache(maxsize=8)
 def _load_hydro(path: str | None) -> HydroDatabase:
     from .hull.database import default_database, load_database
@@ -75,6 +85,19 @@ class KayakParams:
     roll_viscous_damping_ratio: float = 0.10  # eddy making of a round-bilged hull without keels, estimate
     pitch_viscous_damping_ratio: float = 0.05  # estimate
 
+    # --- model version (``ENV_VERSION_PARAMS``: v1 = these defaults, bit for bit; v2 = the BEM-consistent hull) ---
+    # C_RB's rotation: "body" = the full omega = (p, q, r) (v1); "yaw" = omega_LF = (0, 0, r), the
+    # manoeuvring rate: the products of wave-frequency rates are second-order loads [F21 sec. 6.5, F90 ch. 5]
+    coriolis_rotation: str = "body"
+    # radiation: "natural" = diagonal M_A and B at the natural frequencies (v1); "memory" = the 6x6
+    # A(inf) in M plus the Cummins convolution as fitted state-space models ([F21 sec. 5.4], [PF09], hull/radiation.py)
+    radiation_model: str = "natural"
+    radiation_max_order: int = 4  # highest order tried for each K_ij(s) ("memory"); the lowest that fits is used
+    radiation_fit_tolerance: float = 0.05  # relative RMS error of K_ij(jw) on the database grid that ends the search
+    # heave viscous damping on: "relative" = w - w_water at the CG (v1); "body" = the hull's own w, as the
+    # seakeeping model's linear viscous damping D_V nu [F21 sec. 5.4, eq. 5.63; F90 sec. 7]
+    heave_viscous_velocity: str = "relative"
+
     # --- thruster: Torqeedo Ultralight 403 class, vectored (paper eqs. 8-9) ---
     max_thrust_n: float = 150.0  # static thrust, unverified [PHY]
     zero_thrust_speed_m_s: float = 4.69  # T(u) = T0 (1 - u/u0): fits 150 N static, ~80 N at 2.19 m/s [PHY]
@@ -105,8 +128,17 @@ class KayakParams:
     max_pitch_rad: float = 1.2  # keeps away from the theta = pi/2 Euler singularity (eq. 4)
 
     def __post_init__(self) -> None:
+        for name, allowed in _CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be one of {allowed}")
+        if isinstance(self.radiation_max_order, bool) or not isinstance(self.radiation_max_order, int) or not (
+                2 <= self.radiation_max_order <= RADIATION_MAX_ORDER):
+            raise ValueError(f"KayakParams.radiation_max_order = {self.radiation_max_order!r} must be an integer "
+                             f"in [2, {RADIATION_MAX_ORDER}]")
         for f in fields(self):
             v = getattr(self, f.name)
+            if f.name in _CHOICES:
+                continue
             if f.name == "hydro_database":
                 if v is not None and not isinstance(v, str):
                     raise TypeError(f"KayakParams.hydro_database = {v!r} must be a path (str) or None")
@@ -119,7 +151,7 @@ class KayakParams:
                 raise ValueError(f"KayakParams.{f.name} = {v!r} must be finite")
         positive = [f.name for f in fields(self) if f.name not in ("thruster_x_m", "hydro_database",
                                                                    "windage_centre_x_m")
-                    and getattr(self, f.name) is not None]
+                    and f.name not in _CHOICES and getattr(self, f.name) is not None]
         for name in positive:
             if getattr(self, name) < 0:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be >= 0")
@@ -276,6 +308,21 @@ class KayakParams:
         b = xu + t0 / self.zero_thrust_speed_m_s
         return (-b + math.sqrt(b * b + 4 * a * t0)) / (2 * a)
 
+    @cached_property
+    def radiation_fit(self):
+        """The Cummins memory fitted to the database (``hull/radiation.py``; ``radiation_model="memory"``)."""
+        from .hull.radiation import RADIATION_PAIRS, fit_radiation
+        assert len(RADIATION_PAIRS) == N_RADIATION_PAIRS
+        return fit_radiation(self.hydro, self.radiation_max_order, self.radiation_fit_tolerance)
+
+    @property
+    def memory_mass_matrix(self) -> np.ndarray:
+        """M = M_RB + A(inf) (6 x 6, symmetrised, scaled by ``added_mass_scale``): the mass matrix of the
+        Cummins equation (Fossen 2021 eq. 5.43)."""
+        m = self.mass_kg
+        a = self.added_mass_scale * 0.5 * (self.hydro.added_mass_inf + self.hydro.added_mass_inf.T)
+        return np.diag([m, m, m, *self.inertia_kg_m2]) + a
+
     def to_dict(self) -> dict[str, float | str | None]:
         return asdict(self)
 
@@ -295,18 +342,39 @@ PACKED = Layout("P_", (
     *scalars("CUR_TC CUR_USTD CUR_ASTD"),  # current's slow variation
     *scalars("WIND_AF WIND_AL WIND_CX WIND_CY WIND_XW GUST_STD GUST_TC"),  # wind
     ("GZ", N_GZ),  # righting-arm table
+    *scalars("CORIOLIS_LF MEMORY HEAVE_BODY"),  # model switches (1.0 = on): v2's physics
+    ("MINV", 36),  # (M_RB + A(inf))^-1, row-major ("memory")
+    ("RAD_N", N_RADIATION_PAIRS), ("RAD_I", N_RADIATION_PAIRS), ("RAD_J", N_RADIATION_PAIRS),  # order, i, j
+    ("RAD_A", N_RADIATION_STATES), ("RAD_C", N_RADIATION_STATES),  # companion denominators, numerators
 ), "N_PARAMS")
 PACKED.export(globals())
 
 
 def pack_params(p: KayakParams) -> np.ndarray:
     """Flatten ``p`` into the float64 vector the numba kernels read (``PACKED``, constants P_*)."""
-    M = p.mass_matrix_diag
+    M = p.mass_matrix_diag  # also sets the viscous damping (time constants, damping ratios) in every version
     A = p.added_mass_diag
     B = p.radiation_damping_diag
     ixx, iyy, izz = p.inertia_kg_m2
     g33, g44, g55 = p.restoring_n
+    memory = p.radiation_model == "memory"
+    rad_n, rad_i, rad_j = np.ones(N_RADIATION_PAIRS), np.zeros(N_RADIATION_PAIRS), np.zeros(N_RADIATION_PAIRS)
+    rad_a, rad_c = np.zeros(N_RADIATION_STATES), np.zeros(N_RADIATION_STATES)
+    minv = np.zeros(36)
+    if memory:
+        fit = p.radiation_fit
+        scale = p.added_mass_scale
+        for k, (i, j) in enumerate(fit.pairs):
+            n, a, c = fit.companion(k, RADIATION_MAX_ORDER)
+            rad_n[k], rad_i[k], rad_j[k] = n, i, j
+            rad_a[k * RADIATION_MAX_ORDER:(k + 1) * RADIATION_MAX_ORDER] = a
+            rad_c[k * RADIATION_MAX_ORDER:(k + 1) * RADIATION_MAX_ORDER] = scale * c
+        minv = np.linalg.inv(p.memory_mass_matrix).ravel()
+        B = np.zeros(6)  # the memory radiates
     return PACKED.pack(
+        CORIOLIS_LF=float(p.coriolis_rotation == "yaw"), MEMORY=float(memory),
+        HEAVE_BODY=float(p.heave_viscous_velocity == "body"), MINV=minv,
+        RAD_N=rad_n, RAD_I=rad_i, RAD_J=rad_j, RAD_A=rad_a, RAD_C=rad_c,
         M11=M[0], M22=M[1], M33=M[2], M44=M[3], M55=M[4], M66=M[5],
         MRB=p.mass_kg, IXX=ixx, IYY=iyy, IZZ=izz,
         A11=A[0], A22=A[1], A33=A[2], A44=A[3], A55=A[4], A66=A[5],
@@ -330,3 +398,18 @@ def pack_params(p: KayakParams) -> np.ndarray:
         WIND_CY=p.wind_coefficient_y, WIND_XW=p.windage_centre_x_m,
         GUST_STD=p.gust_relative_std, GUST_TC=p.gust_time_constant_s,
         GZ=p.gz_table_m)
+
+
+
+# The parameters of each env version (``gym.make("ASVTracking-v<N>")``): v1 the defaults above, bit for bit.
+ENV_VERSION_PARAMS: dict[int, dict[str, str]] = {
+    1: {},
+    2: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body"},
+}
+
+
+def params_for_env_version(version: int, **overrides) -> KayakParams:
+    """``KayakParams`` of env version ``version`` (``ENV_VERSION_PARAMS``), ``overrides`` on top."""
+    if version not in ENV_VERSION_PARAMS:
+        raise ValueError(f"unknown env version {version!r}; known: {sorted(ENV_VERSION_PARAMS)}")
+    return KayakParams(**{**ENV_VERSION_PARAMS[version], **overrides})

@@ -42,6 +42,7 @@ from .columns import (
     C_CMD,
     C_ENV,
     C_FAULT,
+    C_RAD,
     C_SEA,
     C_STATE,
     C_WAVE,
@@ -52,6 +53,7 @@ from .columns import (
     N_ACT,
     N_FAULT,
     N_STATE,
+    N_XSTATE,
     SIM_COLUMNS,
 )
 from .dynamics import rk4_step
@@ -141,7 +143,7 @@ from .thruster import (
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3
 STATUS_NAMES = {STATUS_OK: "ok", STATUS_NONFINITE: "non-finite state",
                 STATUS_CAPSIZE: "capsized (roll limit)", STATUS_PITCH: "pitch limit (Euler singularity)"}
-N_WORK = 7  # scratch rows per vehicle: state, 5 RK4 rows, loads
+N_WORK = 7  # scratch rows per vehicle: state (with the radiation memory), 5 RK4 rows, loads
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -178,8 +180,9 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     env = row[C_ENV:C_ENV + N_ENV]
     cv = comp[i]
     w = work[i]
-    xi = w[0]
-    xi[:] = row[C_STATE:C_STATE + N_STATE]
+    xi = w[0]  # the hull's state and, after it, the radiation memory's (integrated together)
+    xi[:N_STATE] = row[C_STATE:C_STATE + N_STATE]
+    xi[N_STATE:] = row[C_RAD:C_RAD + N_XSTATE - N_STATE]
     tau = w[6]
     dmax = P[P_ARATE] * h
     a_thr = thrust_lag_gain(h, P[P_TTHR])
@@ -241,7 +244,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     if s1 == STATUS_NONFINITE:
         return
     xi[5] = wrap_angle_rad(xi[5])  # heading in (-pi, pi]
-    row[C_STATE:C_STATE + N_STATE] = xi
+    row[C_STATE:C_STATE + N_STATE] = xi[:N_STATE]
+    row[C_RAD:C_RAD + N_XSTATE - N_STATE] = xi[N_STATE:]
 
 
 def compile_twice(py_func):
@@ -339,7 +343,7 @@ class BatchSimulator:
         self._bind_views()
         self.rng = np.zeros(self.n, dtype=np.uint64)
         self.status = np.zeros(self.n, dtype=np.int8)
-        self.work = np.zeros((self.n, N_WORK, N_STATE))
+        self.work = np.zeros((self.n, N_WORK, N_XSTATE))
         self.parallel = self.n >= PARALLEL_THRESHOLD
         self._kernel = _step_parallel if self.parallel else _step_serial
 
@@ -352,6 +356,7 @@ class BatchSimulator:
         self.faults = COLUMNS.view(sim, "FAULT")
         self.environment = COLUMNS.view(sim, "ENV")
         self.command = COLUMNS.view(sim, "CMD")
+        self.radiation_memory = COLUMNS.view(sim, "RAD")
 
     def __setstate__(self, state: dict) -> None:
         # pickle and deepcopy turn the views into independent copies: rebind them to buf
@@ -410,6 +415,7 @@ class BatchSimulator:
         6 m sea the hull would start metres off the surface.
         """
         self.state[i] = 0.0 if state is None else state
+        self.radiation_memory[i] = 0.0  # the hull starts with no past motion
         self.actuator[i] = (steering_rad, thrust_fraction)
         self.command[i] = (steering_rad, thrust_fraction)
         self.status[i] = STATUS_OK

@@ -55,6 +55,25 @@ def test_import_registers_both_entry_points():
     assert spec.max_episode_steps is None  # the env truncates itself (episode_s)
 
 
+def test_v1_and_v2_ids_build_their_versions_hull_model():
+    """``ASVTracking-v1``: today's KayakParams() (the classes' default, bit for bit); ``ASVTracking-v2``:
+    the v2 preset, scalar and vector; a caller's ``params`` wins."""
+    import gymnasium as gym
+
+    import asv_gym
+    from asv_gym.physics.params import KayakParams, params_for_env_version
+
+    assert gym.spec(asv_gym.ENV_ID_V2).max_episode_steps is None
+    assert gym.make("ASVTracking-v1").unwrapped.config.params == KayakParams()
+    assert asv_gym.ASVTrackingEnv().config.params == KayakParams()
+    v2 = params_for_env_version(2)
+    assert v2 != KayakParams() and v2.radiation_model == "memory" and v2.coriolis_rotation == "yaw"
+    assert gym.make("ASVTracking-v2").unwrapped.config.params == v2
+    assert gym.make_vec("ASVTracking-v2", num_envs=2).unwrapped.config.params == v2
+    own = KayakParams(max_thrust_n=120.0)
+    assert gym.make("ASVTracking-v2", params=own).unwrapped.config.params == own
+
+
 @pytest.mark.parametrize("kwargs, steps", [({"episode_s": 240.0}, 2400), ({"control_dt": 0.05}, 2400),
                                            ({}, 1200), ({"episode_s": 12.0, "control_dt": 0.05}, 240)])
 def test_make_and_make_vec_keep_the_envs_own_episode_length(kwargs, steps):

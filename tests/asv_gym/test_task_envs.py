@@ -17,6 +17,26 @@ def test_every_task_has_a_versioned_id():
         "asv_gym/PaperPlatform-v1", "asv_gym/Hover-v1"]
     assert all(task_env_id(n) in gym.registry for n in TASK_NAMES)
     assert asv_gym.ENV_ID.endswith(f"-v{asv_gym.tasks.ENV_VERSION}")
+    assert [task_env_id(n, 2) for n in TASK_NAMES] == [
+        "asv_gym/Paper-v2", "asv_gym/Line-v2", "asv_gym/Curves-v2", "asv_gym/Realistic-v2",
+        "asv_gym/PaperPlatform-v2", "asv_gym/Hover-v2"]
+    assert all(task_env_id(n, 2) in gym.registry for n in TASK_NAMES)
+    with pytest.raises(ValueError, match="unknown env version"):
+        task_env_id("line", 3)
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_a_task_id_carries_its_versions_hull_model(version):
+    """``asv_gym/<Task>-v<N>`` (scalar and vector) builds the env with version N's KayakParams; a
+    caller's own ``params`` wins."""
+    from asv_gym.physics.params import KayakParams, params_for_env_version
+
+    env = gym.make(task_env_id("line", version))
+    assert env.unwrapped.config.params == params_for_env_version(version)
+    venv = gym.make_vec(task_env_id("hover", version), num_envs=2)
+    assert venv.unwrapped.config.params == params_for_env_version(version)
+    own = KayakParams(max_thrust_n=120.0)
+    assert gym.make(task_env_id("line", version), params=own).unwrapped.config.params == own
 
 
 @pytest.mark.parametrize("name", TASK_NAMES)

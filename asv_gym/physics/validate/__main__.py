@@ -55,6 +55,8 @@ def _list_in(name: str, lo: float, hi: float, hi_open: bool = False):
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m asv_gym.physics.validate",
                                 description="Validation of the time-domain hull model against its BEM database.")
+    p.add_argument("--env-version", type=int, choices=(1, 2), default=1,
+                   help="the hull model of ASVTracking-v<N> (params.ENV_VERSION_PARAMS)")
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("rao", help="regular-wave RAOs: time domain against the frequency-domain BEM RAO")
     r.add_argument("--amplitude-m", type=_number_in("--amplitude-m", *AMPLITUDE_RANGE_M), default=0.05,
@@ -113,9 +115,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     _check_output(parser, "--json", args.json, ".json")
-    from ..params import KayakParams
+    from ..params import params_for_env_version
 
-    params = KayakParams(drift_reflection_coefficient=0.0)  # mean drift off: first-order response only
+    # mean drift off: first-order response only
+    params = params_for_env_version(args.env_version, drift_reflection_coefficient=0.0)
     if args.cmd == "rao":
         _check_output(parser, "--figure", args.figure, ".png")
         from .rao import compare_rao, markdown_table, plot_rao, to_json_dict

@@ -43,3 +43,16 @@ def test_table_normalises_by_the_smallest_amplitude(small_waves):
     rel = float(rows[1].split("|")[5])
     assert rel == pytest.approx((small_waves.yaw_amplitude_deg[1] / 0.02) / (small_waves.yaw_amplitude_deg[0] / 0.01),
                                 abs=0.006)
+
+
+def test_v2_yaw_amplitude_scales_with_a_up_to_five_centimetres():
+    """v2 (C_RB on omega_LF = (0, 0, r)): at a = 0.01, 0.02 and 0.05 m in beam seas at 4.5 rad/s the
+    steady yaw amplitude per a is the same within 20 % (measured: within 1 %), and the heading stays
+    within 1 deg (v1 at 0.05 m: the hull yaws by 57 deg). One line back (omega = (p, q, r)) fails it."""
+    from asv_gym.physics.params import params_for_env_version
+
+    w = yaw_walk(params_for_env_version(2, drift_reflection_coefficient=0.0), [0.01, 0.02, 0.05], seconds=40.0)
+    assert np.all(w.status == 0)
+    per_a = w.yaw_amplitude_deg / w.amplitudes_m
+    np.testing.assert_allclose(per_a, per_a[0], rtol=0.2)
+    assert np.all(w.yaw_peak_to_peak_deg < 1.0)

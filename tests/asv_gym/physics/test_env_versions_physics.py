@@ -1,0 +1,105 @@
+"""The v2 hull model (``params.ENV_VERSION_PARAMS[2]``) against v1: calm-water manoeuvres unchanged
+within 5 % (the manoeuvring limit of the Cummins model: the memory passes no steady force and adds
+A(0) - A(inf) at low frequency), and the v2 terms one by one on ``state_derivative``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from asv_gym.physics import BatchSimulator, sample_sea
+from asv_gym.physics.columns import N_XSTATE
+from asv_gym.physics.dynamics import state_derivative
+from asv_gym.physics.params import P_ZW, pack_params, params_for_env_version
+
+MANOEUVRE_TOLERANCE = 0.05
+
+
+def _manoeuvres(params) -> dict[str, float]:
+    """Top speed (full thrust, 60 s), turning diameter (thrust 0.5, full steering, 200 s) and the
+    first overshoot of a 20/20 zig-zag at thrust 0.5 (deg), from rest in calm water."""
+    calm = sample_sea(0, np.random.default_rng(0), params)
+    amax = params.max_steering_angle_rad
+    zz = math.radians(20.0)
+    sim = BatchSimulator(3, params)
+    for i in range(3):
+        sim.reset_vehicle(i, calm)
+    cmd = np.array([[0.0, 1.0], [amax, 0.5], [zz, 0.5]])
+    psi = np.empty(2000)
+    xy = np.empty((2000, 2))
+    for k in range(2000):
+        # zig-zag: reverse the rudder when the heading change passes 20 deg
+        h = -sim.state[2, 5]  # positive steering turns to port (psi decreases)
+        if cmd[2, 0] > 0 and h > zz:
+            cmd[2, 0] = -zz
+        elif cmd[2, 0] < 0 and h < -zz:
+            cmd[2, 0] = zz
+        sim.step(cmd)
+        psi[k] = -sim.state[2, 5]
+        xy[k] = sim.state[1, 0:2]
+    assert np.all(sim.status == 0)
+    top = float(np.hypot(*sim.state[0, 6:8]))
+    lap = xy[-1000:]
+    centre = 0.5 * (lap.max(0) + lap.min(0))
+    diameter = float(2 * np.hypot(*(lap - centre).T).mean())
+    overshoot = math.degrees(float(psi.max()) - zz)
+    return {"top_speed_m_s": top, "turning_diameter_m": diameter, "zigzag_overshoot_deg": overshoot}
+
+
+@pytest.fixture(scope="module")
+def manoeuvres():
+    return {v: _manoeuvres(params_for_env_version(v)) for v in (1, 2)}
+
+
+@pytest.mark.parametrize("key", ["top_speed_m_s", "turning_diameter_m", "zigzag_overshoot_deg"])
+def test_v2_keeps_the_calm_water_manoeuvres(manoeuvres, key):
+    v1, v2 = manoeuvres[1][key], manoeuvres[2][key]
+    print(f"\n{key}: v1 {v1:.4f}, v2 {v2:.4f} ({v2 / v1 - 1:+.2%})")
+    assert v2 == pytest.approx(v1, rel=MANOEUVRE_TOLERANCE)
+
+
+def _x(**kw) -> np.ndarray:
+    x = np.zeros(N_XSTATE)
+    for k, v in kw.items():
+        x["x y z phi theta psi u v w p q r".split().index(k)] = v
+    return x
+
+
+def test_v2_coriolis_gives_no_yaw_moment_from_roll_and_pitch_rates():
+    """v1: (Iyy - Ixx) p q drives yaw (the yaw walk); v2 (omega_LF = (0, 0, r)): no yaw
+    acceleration from p and q alone."""
+    out = np.zeros(N_XSTATE)
+    x = _x(p=0.5, q=0.3)
+    for v in (1, 2):
+        p = params_for_env_version(v, added_mass_scale=0.0)
+        state_derivative(x, np.zeros(6), np.zeros(4), pack_params(p), out)
+        ixx, iyy, izz = p.inertia_kg_m2
+        expected = 0.0 if v == 2 else -(iyy - ixx) * 0.5 * 0.3 / izz
+        assert out[11] == pytest.approx(expected, abs=1e-12)
+
+
+def test_v2_heave_viscous_damping_acts_on_the_hull_velocity():
+    """A hull at rest in water rising at 1 m/s: v1's viscous heave force Z_w (w - w_water) pulls
+    it up; v2's Z_w w does not (the excitation alone moves it)."""
+    out = np.zeros(N_XSTATE)
+    water = np.array([0.0, 0.0, -1.0, 0.0])
+    for v in (1, 2):
+        p = params_for_env_version(v)
+        P = pack_params(p)
+        state_derivative(_x(), np.zeros(6), water, P, out)
+        M = np.linalg.inv(p.memory_mass_matrix) if v == 2 else np.diag(1.0 / p.mass_matrix_diag)
+        expected = -M[2, 2] * P[P_ZW] * 1.0 if v == 1 else 0.0
+        assert out[8] == pytest.approx(expected, abs=1e-12)
+
+
+def test_v2_mass_matrix_holds_the_couplings_of_a_inf():
+    """A unit sway force on v2's hull at rest also accelerates roll and yaw, through A24 and A26
+    of A(inf) (v1: diagonal, no roll)."""
+    out = np.zeros(N_XSTATE)
+    p = params_for_env_version(2)
+    state_derivative(_x(), np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(4), pack_params(p), out)
+    expected = np.linalg.solve(p.memory_mass_matrix, np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]))
+    np.testing.assert_allclose(out[6:12], expected, rtol=1e-12, atol=1e-15)
+    assert abs(out[9]) > 1e-3 * abs(out[7])
