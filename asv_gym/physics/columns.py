@@ -10,6 +10,8 @@ constants ``C_<NAME>``:
     FAULT       the episode's actuator faults (``FAULT_*`` below; ``thruster.py``)
     ENV         current, wind and gust (``sea/layout.py``, ``ENV_*``)
     CMD (2)     the command: steering angle (rad), thrust fraction (-)
+    MEAN (4)    the hull's mean position and velocity ``M_X, M_Y`` (m, NED), ``M_VX, M_VY`` (m/s), where
+                the waves' phase is taken (``KayakParams.wave_phase_position = "mean"``)
     RAD         the radiation memory's states (``params.N_RADIATION_STATES``; zero unless
                 ``KayakParams.radiation_model = "memory"``, ``dynamics.radiation_memory``)
 
@@ -32,10 +34,12 @@ ACTUATOR = Layout("A_", (("ALPHA", 1), ("THRUST", 1)), "N_ACT")
 ACTUATOR.export(globals())
 FAULTS = Layout("FAULT_", (("STEER_OFFSET", 1), ("DEADBAND", 1), ("THRUST_LOSS", 1)), "N_FAULT")
 FAULTS.export(globals())
+MEAN = Layout("M_", (("X", 1), ("Y", 1), ("VX", 1), ("VY", 1)), "N_MEAN")
+MEAN.export(globals())
 COLUMNS = Layout("C_", (("STATE", N_STATE), ("ACT", ACTUATOR.size), ("WAVE", N_WAVE), ("SEA", N_SEA),
                         ("FAULT", FAULTS.size), ("ENV", N_ENV), ("CMD", 2),
-                        ("RAD", N_RADIATION_STATES)), "SIM_COLUMNS")
+                        ("MEAN", MEAN.size), ("RAD", N_RADIATION_STATES)), "SIM_COLUMNS")
 COLUMNS.export(globals())
 
-__all__ = ["N_STATE", "N_XSTATE", "ACTUATOR", "FAULTS", "COLUMNS",
-           *ACTUATOR.constants(), *FAULTS.constants(), *COLUMNS.constants()]
+__all__ = ["N_STATE", "N_XSTATE", "ACTUATOR", "FAULTS", "MEAN", "COLUMNS",
+           *ACTUATOR.constants(), *FAULTS.constants(), *MEAN.constants(), *COLUMNS.constants()]

@@ -51,7 +51,7 @@ RADIATION_MAX_ORDER = 4  # slots per radiation transfer function in the kernel (
 N_RADIATION_PAIRS = 16  # len(hull.radiation.RADIATION_PAIRS)
 N_RADIATION_STATES = N_RADIATION_PAIRS * RADIATION_MAX_ORDER
 _CHOICES = {"coriolis_rotation": ("body", "yaw"), "radiation_model": ("natural", "memory"),
-            "heave_viscous_velocity": ("relative", "body")}
+            "heave_viscous_velocity": ("relative", "body"), "wave_phase_position": ("hull", "mean")}
 
 
 @lru_cache(maxsize=8)
@@ -97,6 +97,11 @@ class KayakParams:
     # heave viscous damping on: "relative" = w - w_water at the CG (v1); "body" = the hull's own w, as the
     # seakeeping model's linear viscous damping D_V nu [F21 sec. 5.4, eq. 5.63; F90 sec. 7]
     heave_viscous_velocity: str = "relative"
+    # where the waves' phase is taken: "hull" = the CG's instantaneous position (v1); "mean" = its mean position
+    # (the seakeeping frame moving with the average velocity [F21 sec. 5.1]): the first-order loads refer to it, and
+    # the hull's own wave-frequency excursion in the phase is a second-order (mean yaw) load kept alone
+    wave_phase_position: str = "hull"
+    mean_position_time_constant_s: float = 5.0  # low-pass of the mean position's velocity and pull-back, estimate
 
     # --- thruster: Torqeedo Ultralight 403 class, vectored (paper eqs. 8-9) ---
     max_thrust_n: float = 150.0  # static thrust, unverified [PHY]
@@ -157,7 +162,8 @@ class KayakParams:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be >= 0")
         for name in ("mass_kg", "waterline_length_m", "waterline_beam_m", "max_thrust_n",
                      "zero_thrust_speed_m_s", "thrust_time_constant_s", "max_steering_angle_rad",
-                     "max_steering_rate_rad_s", "current_time_constant_s", "gust_time_constant_s"):
+                     "max_steering_rate_rad_s", "current_time_constant_s", "gust_time_constant_s",
+                     "mean_position_time_constant_s"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"KayakParams.{name} = {getattr(self, name)!r} must be > 0")
         if not self.max_steering_angle_rad < math.pi / 2:
@@ -342,7 +348,8 @@ PACKED = Layout("P_", (
     *scalars("CUR_TC CUR_USTD CUR_ASTD"),  # current's slow variation
     *scalars("WIND_AF WIND_AL WIND_CX WIND_CY WIND_XW GUST_STD GUST_TC"),  # wind
     ("GZ", N_GZ),  # righting-arm table
-    *scalars("CORIOLIS_LF MEMORY HEAVE_BODY"),  # model switches (1.0 = on): v2's physics
+    *scalars("CORIOLIS_LF MEMORY HEAVE_BODY MEAN_POS"),  # model switches (1.0 = on): v2's physics
+    *scalars("MEAN_POS_TC"),  # the mean position's time constant
     ("MINV", 36),  # (M_RB + A(inf))^-1, row-major ("memory")
     ("RAD_N", N_RADIATION_PAIRS), ("RAD_I", N_RADIATION_PAIRS), ("RAD_J", N_RADIATION_PAIRS),  # order, i, j
     ("RAD_A", N_RADIATION_STATES), ("RAD_C", N_RADIATION_STATES),  # companion denominators, numerators
@@ -373,7 +380,8 @@ def pack_params(p: KayakParams) -> np.ndarray:
         B = np.zeros(6)  # the memory radiates
     return PACKED.pack(
         CORIOLIS_LF=float(p.coriolis_rotation == "yaw"), MEMORY=float(memory),
-        HEAVE_BODY=float(p.heave_viscous_velocity == "body"), MINV=minv,
+        HEAVE_BODY=float(p.heave_viscous_velocity == "body"), MEAN_POS=float(p.wave_phase_position == "mean"),
+        MEAN_POS_TC=p.mean_position_time_constant_s, MINV=minv,
         RAD_N=rad_n, RAD_I=rad_i, RAD_J=rad_j, RAD_A=rad_a, RAD_C=rad_c,
         M11=M[0], M22=M[1], M33=M[2], M44=M[3], M55=M[4], M66=M[5],
         MRB=p.mass_kg, IXX=ixx, IYY=iyy, IZZ=izz,
@@ -404,7 +412,8 @@ def pack_params(p: KayakParams) -> np.ndarray:
 # The parameters of each env version (``gym.make("ASVTracking-v<N>")``): v1 the defaults above, bit for bit.
 ENV_VERSION_PARAMS: dict[int, dict[str, str]] = {
     1: {},
-    2: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body"},
+    2: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
+        "wave_phase_position": "mean"},
 }
 
 

@@ -42,6 +42,7 @@ from .columns import (
     C_CMD,
     C_ENV,
     C_FAULT,
+    C_MEAN,
     C_RAD,
     C_SEA,
     C_STATE,
@@ -50,8 +51,13 @@ from .columns import (
     FAULT_DEADBAND,
     FAULT_STEER_OFFSET,
     FAULT_THRUST_LOSS,
+    M_VX,
+    M_VY,
+    M_X,
+    M_Y,
     N_ACT,
     N_FAULT,
+    N_MEAN,
     N_STATE,
     N_XSTATE,
     SIM_COLUMNS,
@@ -68,6 +74,8 @@ from .params import (
     P_G55,
     P_MAXPITCH,
     P_MAXROLL,
+    P_MEAN_POS,
+    P_MEAN_POS_TC,
     P_TMAX,
     P_TTHR,
     P_U0,
@@ -159,6 +167,23 @@ def _domain_status(x, P) -> int:
     return STATUS_OK
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def mean_position_step(mean, x0: float, y0: float, x1: float, y1: float, h: float, tc: float) -> None:
+    """Advance the hull's mean position by one sub-step of h s, the hull having moved (x0, y0) -> (x1, y1).
+
+    The seakeeping frame moves with the hull's average velocity (Fossen 2021 sec. 5.1): its velocity
+    is the hull's NED velocity low-passed with time constant ``tc`` (exact first-order step), then a
+    pull-back of (x - x_mean) with the same time constant keeps it on the hull over a manoeuvre; the wave-frequency
+    excursion at w is left attenuated by about 1 / (w tc)."""
+    g = 1.0 - math.exp(-h / tc)
+    mean[M_VX] += g * ((x1 - x0) / h - mean[M_VX])
+    mean[M_VY] += g * ((y1 - y0) / h - mean[M_VY])
+    mean[M_X] += h * mean[M_VX]
+    mean[M_Y] += h * mean[M_VY]
+    mean[M_X] += g * (x1 - mean[M_X])
+    mean[M_Y] += g * (y1 - mean[M_Y])
+
+
 @njit(cache=True, error_model="numpy")
 def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     """Advance vehicle i (row i of ``buf``, components ``comp[i]``) by one control step of
@@ -178,6 +203,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     sea = row[C_SEA:C_SEA + N_SEA]
     fault = row[C_FAULT:C_FAULT + N_FAULT]
     env = row[C_ENV:C_ENV + N_ENV]
+    mean = row[C_MEAN:C_MEAN + N_MEAN]
+    mean_pos = P[P_MEAN_POS] > 0.0
     cv = comp[i]
     w = work[i]
     xi = w[0]  # the hull's state and, after it, the radiation memory's (integrated together)
@@ -218,7 +245,10 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         act[A_THRUST] = thrust_lag_step(act[A_THRUST], f_cmd, a_thr)
         tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = dfx, dfy, 0.0, 0.0, 0.0, 0.0
         if model == WAVE_SPECTRAL:
-            spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
+            if mean_pos:  # the waves' phase at the hull's mean position (``mean_position_step``)
+                spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, mean[M_X], mean[M_Y], tau)
+            else:
+                spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
         elif model == WAVE_FILTER:
             wave_filter_advance(wave, rng, i, coef)
             filter_sample(cv, wave, sea, a_lp, r_lp, tau)
@@ -237,7 +267,10 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         tau[1] += fy
         tau[5] += mz
         wind_loads(xi, env, P, tau)
+        x0, y0 = xi[0], xi[1]
         rk4_step(xi, tau, water, P, h, w[1:6])
+        if mean_pos:
+            mean_position_step(mean, x0, y0, xi[0], xi[1], h, P[P_MEAN_POS_TC])
         wave[W_TIME] += h
     s1 = _domain_status(xi, P)
     status[i] = s1
@@ -357,6 +390,7 @@ class BatchSimulator:
         self.environment = COLUMNS.view(sim, "ENV")
         self.command = COLUMNS.view(sim, "CMD")
         self.radiation_memory = COLUMNS.view(sim, "RAD")
+        self.mean_position = COLUMNS.view(sim, "MEAN")
 
     def __setstate__(self, state: dict) -> None:
         # pickle and deepcopy turn the views into independent copies: rebind them to buf
@@ -416,6 +450,7 @@ class BatchSimulator:
         """
         self.state[i] = 0.0 if state is None else state
         self.radiation_memory[i] = 0.0  # the hull starts with no past motion
+        self._start_mean_position(i)
         self.actuator[i] = (steering_rad, thrust_fraction)
         self.command[i] = (steering_rad, thrust_fraction)
         self.status[i] = STATUS_OK
@@ -455,6 +490,15 @@ class BatchSimulator:
         # ride with the water: its orbital velocity in body axes, R^T v_water (eq. 2 transposed)
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         x[6:9] += R.T @ self.wave[i, W_UN:W_WD + 1]
+        self._start_mean_position(i)
+
+    def _start_mean_position(self, i: int) -> None:
+        """The mean position at the hull, moving with its horizontal NED velocity (wave orbital part included:
+        the low-pass takes it out within a few time constants)."""
+        x = self.state[i]
+        R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
+        v = R @ x[6:9]
+        self.mean_position[i] = (x[0], x[1], v[0], v[1])
 
     def set_current_and_wind(self, i: int, current_m_s: float = 0.0, current_direction_rad: float = 0.0,
                              wind_m_s: float = 0.0, wind_from_rad: float = 0.0) -> None:
@@ -469,6 +513,7 @@ class BatchSimulator:
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         c = current_m_s * np.array([math.cos(current_direction_rad), math.sin(current_direction_rad), 0.0])
         x[6:9] += R.T @ c
+        self._start_mean_position(i)
 
     def set_actuator_faults(self, i: int, steering_offset_rad: float = 0.0, deadband_rad: float = 0.0,
                             thrust_loss: float = 0.0) -> None:

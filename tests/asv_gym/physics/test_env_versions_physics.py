@@ -103,3 +103,39 @@ def test_v2_mass_matrix_holds_the_couplings_of_a_inf():
     expected = np.linalg.solve(p.memory_mass_matrix, np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]))
     np.testing.assert_allclose(out[6:12], expected, rtol=1e-12, atol=1e-15)
     assert abs(out[9]) > 1e-3 * abs(out[7])
+
+
+def test_mean_position_follows_the_manoeuvre_not_the_wave_frequency_excursion():
+    """x(t) = U t + A sin(w t) (a hull at 2 m/s heaving its surge 0.1 m at 4 rad/s): the mean
+    position catches up with U t (no lag left) and keeps under 15 % of the excursion at w."""
+    from asv_gym.physics.columns import N_MEAN
+    from asv_gym.physics.simulator import mean_position_step
+
+    U, A, w, h, tc = 2.0, 0.1, 4.0, 0.05, 5.0
+    mean = np.zeros(N_MEAN)
+    err = []
+    for n in range(2000):
+        t0, t1 = n * h, (n + 1) * h
+        x0, x1 = U * t0 + A * math.sin(w * t0), U * t1 + A * math.sin(w * t1)
+        mean_position_step(mean, x0, 0.0, x1, 0.0, h, tc)
+        err.append(mean[0] - U * t1)
+    tail = np.array(err[-400:])
+    assert abs(tail.mean()) < 0.01 * A
+    assert np.max(np.abs(tail)) < 0.15 * A
+
+
+def test_v2_wave_phase_is_taken_at_the_mean_position():
+    """Beam sea at 4 rad/s, a = 0.05 m, hull at rest, 60 s: with the phase at the instantaneous
+    position the hull's own sway excursion gives a mean yaw moment (v1's choice); v2's phase at the
+    mean position leaves the mean yaw rate ten times smaller in oblique seas (135 deg)."""
+    from asv_gym.physics.validate.rao import run_cases
+
+    cases = [(4.0, math.radians(135.0), 0.05)]
+    rates = {}
+    for pos in ("hull", "mean"):
+        p = params_for_env_version(2, wave_phase_position=pos, drift_reflection_coefficient=0.0)
+        t, eta, status = run_cases(p, cases, 60.0)
+        assert np.all(status == 0)
+        half = t > 30.0
+        rates[pos] = abs(np.polyfit(t[half], eta[half, 0, 5], 1)[0])
+    assert rates["mean"] < 0.5 * rates["hull"]

@@ -53,8 +53,10 @@ def test_known_offsets_the_env_and_its_tests_rely_on():
     """The env reads the elevation as C_WAVE + W_Z2 and its tests the water velocity at W_UN, W_UE."""
     assert (sea_layout.W_Z2, sea_layout.W_UN, sea_layout.W_UE, sea_layout.W_WD, sea_layout.W_KFK) == (1, 4, 5, 6, 7)
     assert columns.C_STATE == 0 and columns.N_STATE == 12
-    assert columns.SIM_COLUMNS == 12 + 2 + sea_layout.N_WAVE + sea_layout.N_SEA + columns.N_FAULT + sea_layout.N_ENV + 2
-    assert params.N_PARAMS == params.P_GZ + params.N_GZ  # the GZ table is last
+    # v2's columns (the mean position, the radiation memory) come after the command
+    assert columns.C_CMD + 2 == 12 + 2 + sea_layout.N_WAVE + sea_layout.N_SEA + columns.N_FAULT + sea_layout.N_ENV + 2
+    assert columns.SIM_COLUMNS == columns.C_CMD + 2 + columns.N_MEAN + params.N_RADIATION_STATES
+    assert params.P_CORIOLIS_LF == params.P_GZ + params.N_GZ  # the GZ table is followed by v2's fields
 
 
 def test_pack_puts_each_value_at_its_field_and_needs_every_field():
@@ -80,7 +82,7 @@ def test_pack_params_puts_each_parameter_at_its_constant():
     assert v[params.P_TMAX] == p.max_thrust_n and v[params.P_U0] == p.zero_thrust_speed_m_s
     assert v[params.P_XP] == p.thruster_x_m and v[params.P_GUST_TC] == p.gust_time_constant_s
     np.testing.assert_array_equal(v[params.P_M11:params.P_M66 + 1], p.mass_matrix_diag)
-    np.testing.assert_array_equal(v[params.P_GZ:], p.gz_table_m)
+    np.testing.assert_array_equal(v[params.P_GZ:params.P_GZ + params.N_GZ], p.gz_table_m)
 
 
 def test_simulator_views_are_the_columns_of_buf_they_are_named_for():
@@ -91,7 +93,9 @@ def test_simulator_views_are_the_columns_of_buf_they_are_named_for():
     c = columns
     for view, col, width in ((sim.state, c.C_STATE, 12), (sim.actuator, c.C_ACT, 2), (sim.wave, c.C_WAVE,
                              sea_layout.N_WAVE), (sim.sea, c.C_SEA, sea_layout.N_SEA), (sim.faults, c.C_FAULT, 3),
-                             (sim.environment, c.C_ENV, sea_layout.N_ENV), (sim.command, c.C_CMD, 2)):
+                             (sim.environment, c.C_ENV, sea_layout.N_ENV), (sim.command, c.C_CMD, 2),
+                             (sim.mean_position, c.C_MEAN, c.N_MEAN),
+                             (sim.radiation_memory, c.C_RAD, params.N_RADIATION_STATES)):
         assert np.shares_memory(view, sim.buf)
         np.testing.assert_array_equal(view, sim.buf[:, col:col + width])
     np.testing.assert_array_equal(sim.faults[1], [0.05, 0.01, 0.2])

@@ -8,7 +8,7 @@ from dataclasses import fields
 import pytest
 
 from asv_gym.physics import KayakParams
-from asv_gym.physics.params import GRAVITY_M_S2, N_PARAMS, RHO_WATER_KG_M3, pack_params
+from asv_gym.physics.params import GRAVITY_M_S2, N_PARAMS, RHO_WATER_KG_M3, pack_params, params_for_env_version
 
 
 @pytest.mark.parametrize("name,value", [("mass_kg", -52.0), ("roll_viscous_damping_ratio", -0.1),
@@ -43,8 +43,23 @@ def test_thruster_lever_arm_may_be_negative_and_defaults_are_valid():
     assert set(d) == {f.name for f in fields(KayakParams)}
     assert d.pop("hydro_database") is None  # the shipped database
     assert d.pop("max_roll_rad") is None  # capsize at the GZ curve's vanishing angle
+    # the model switches: v1's choices by default (params.ENV_VERSION_PARAMS)
+    assert {k: d.pop(k) for k in ("coriolis_rotation", "radiation_model", "heave_viscous_velocity",
+                                  "wave_phase_position")} == {
+        "coriolis_rotation": "body", "radiation_model": "natural", "heave_viscous_velocity": "relative",
+        "wave_phase_position": "hull"}
     assert all(math.isfinite(v) for v in d.values())
     assert pack_params(KayakParams()).shape == (N_PARAMS,)
+
+
+def test_model_switches_are_checked():
+    for name in ("coriolis_rotation", "radiation_model", "heave_viscous_velocity", "wave_phase_position"):
+        with pytest.raises(ValueError, match=name):
+            KayakParams(**{name: "other"})
+    with pytest.raises(ValueError, match="radiation_max_order"):
+        KayakParams(radiation_max_order=9)
+    with pytest.raises(ValueError, match="unknown env version"):
+        params_for_env_version(7)
 
 
 def test_hydrostatics_come_from_the_database(params):
