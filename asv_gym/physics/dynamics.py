@@ -253,18 +253,16 @@ def state_derivative(x, tau, water, P, out) -> None:
     out[9] = (tau[3] - c3 - d3 - g3) / P[P_M44]
     out[10] = (tau[4] - c4 - d4 - g4) / P[P_M55]
     out[11] = (tau[5] - c5 - d5) / P[P_M66]
-    for i in range(N_BODY_STATE, out.shape[0]):
-        out[i] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def rk4_step(x, tau, water, P, h, work) -> None:
-    """Classical fixed-step RK4 over ``h`` seconds, loads and water velocity held constant
-    (zero-order hold).
+def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE) -> None:
+    """Classical fixed-step RK4 over ``h`` seconds of the first ``n`` states of ``x``, loads and water
+    velocity held constant (zero-order hold): n = 12, the hull; 12 + the radiation memory's states
+    with ``radiation_model="memory"`` (their derivatives are written only then).
 
-    ``work`` (5, 12) is scratch space (stage derivatives and the stage state).
+    ``work`` (5, >= n) is scratch space (stage derivatives and the stage state).
     """
-    n = x.shape[0]
     k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     state_derivative(x, tau, water, P, k1)
     for i in range(n):

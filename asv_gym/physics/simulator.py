@@ -76,6 +76,7 @@ from .params import (
     P_MAXROLL,
     P_MEAN_POS,
     P_MEAN_POS_TC,
+    P_MEMORY,
     P_TMAX,
     P_TTHR,
     P_U0,
@@ -207,9 +208,13 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     mean_pos = P[P_MEAN_POS] > 0.0
     cv = comp[i]
     w = work[i]
-    xi = w[0]  # the hull's state and, after it, the radiation memory's (integrated together)
+    # the hull's state and, after it, the radiation memory's, integrated together; without a memory
+    # RK4 runs over the 12 hull states alone
+    nx = N_XSTATE if P[P_MEMORY] > 0.0 else N_STATE
+    xi = w[0]
     xi[:N_STATE] = row[C_STATE:C_STATE + N_STATE]
-    xi[N_STATE:] = row[C_RAD:C_RAD + N_XSTATE - N_STATE]
+    if nx > N_STATE:
+        xi[N_STATE:] = row[C_RAD:C_RAD + nx - N_STATE]
     tau = w[6]
     dmax = P[P_ARATE] * h
     a_thr = thrust_lag_gain(h, P[P_TTHR])
@@ -268,7 +273,7 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         tau[5] += mz
         wind_loads(xi, env, P, tau)
         x0, y0 = xi[0], xi[1]
-        rk4_step(xi, tau, water, P, h, w[1:6])
+        rk4_step(xi, tau, water, P, h, w[1:6], nx)
         if mean_pos:
             mean_position_step(mean, x0, y0, xi[0], xi[1], h, P[P_MEAN_POS_TC])
         wave[W_TIME] += h
@@ -278,7 +283,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         return
     xi[5] = wrap_angle_rad(xi[5])  # heading in (-pi, pi]
     row[C_STATE:C_STATE + N_STATE] = xi[:N_STATE]
-    row[C_RAD:C_RAD + N_XSTATE - N_STATE] = xi[N_STATE:]
+    if nx > N_STATE:  # the memory columns: written back only when integrated
+        row[C_RAD:C_RAD + nx - N_STATE] = xi[N_STATE:]
 
 
 def compile_twice(py_func):
