@@ -139,9 +139,12 @@ class ASVTrackingEnv(gym.Env):
       A(inf) (sway-roll-yaw and surge-heave-pitch couplings); (3) radiation is the Cummins
       equation's memory, state-space fits of K(s) to B(w) and A(w) for 16 DOF pairs, in place of
       constant added mass and damping taken at the natural frequencies; (4) heave viscous damping
-      acts on the hull's own heave velocity, not on the velocity relative to the water at the CG.
-      Calm-water manoeuvring is unchanged within a few per cent. The classes built directly keep
-      v1 physics (``asv_gym/versions.py``: why); ``params=params_for_env_version(2)`` selects v2.
+      acts on the hull's own heave velocity, not on the velocity relative to the water at the CG;
+      (5) the waves' phase is taken at the hull's mean position (the seakeeping frame), not at its
+      wave-frequency excursion, which gave a mean yaw moment in oblique seas. Calm-water
+      manoeuvres are v1's within 1.1 % (top speed, turning circle, 20/20 zig-zag overshoot). The
+      classes built directly keep v1 physics (``asv_gym/versions.py``: why);
+      ``params=params_for_env_version(2)`` selects v2.
     * v1 (asv-gym 0.3.0): the reward is redesigned (an exponential precision term plus a linear
       distance term, ``RewardWeights``; it ranks controllers as the RMS metrics do) and the
       optional ``observation_memory="integral"`` entry is added. Dynamics, observations (by

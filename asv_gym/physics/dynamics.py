@@ -28,6 +28,16 @@ of eqs. 8-9 is ``thruster.py``'s).
   about the wave's effective slope phi_w (``sea/loads.py``), which falls to zero past the deck
   edge, so a capsize is the hull's, not a limit's.
 
+v2 (``ASVTracking-v2``; the ``KayakParams`` switches of ``params.ENV_VERSION_PARAMS``, each a
+branch below, v1's arithmetic untouched by them):
+
+* ``coriolis_rotation="yaw"``: C_RB(nu) nu with omega_LF = (0, 0, r) as its rotation.
+* ``radiation_model="memory"``: the Cummins equation (Fossen 2021 eq. 5.43),
+  (M_RB + A(inf)) nu_dot + mu + ... = tau, mu = int K(t - s) nu(s) ds, the full 6x6 A(inf) and
+  mu from the state-space fits of ``hull/radiation.py`` (``radiation_memory``); B_rad = 0.
+* ``heave_viscous_velocity="body"``: the linear viscous heave damping on w (D_V nu,
+  Fossen 2021 eq. 5.63), not on w - w_water.
+
 Setting M_A = 0 (``added_mass_scale=0``), D = 0 and g = 0 gives back the paper's eq. 1
 exactly: m v_dot + omega x m v = F, J omega_dot + omega x J omega = M.
 

@@ -199,3 +199,21 @@ def test_command_line_writes_table_json_and_figure(tmp_path, capsys):
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary left behind
     assert main(["yaw-walk", "--amplitudes-m", "0.01", "--seconds", "20"]) == 0
     assert "| 0.01 |" in capsys.readouterr().out
+
+
+def test_v2_answers_head_and_beam_seas_as_the_bem_says():
+    """v2 at a = 0.01 m, 60 s: head-sea heave and pitch at 3 and 4.5 rad/s and beam-sea sway and roll at
+    2 and 4.5 rad/s within 10 % of the BEM RAO (docs/validation.md: 0.94-1.01); v1 has heave 0.80 and
+    1.61, pitch 0.79 and 0.73, roll 1.17 and 1.12, sway 0.86 at 4.5 rad/s there (constant A and B at
+    the natural frequencies)."""
+    from asv_gym.physics.params import params_for_env_version
+    from asv_gym.physics.validate.rao import compare_rao
+
+    p = params_for_env_version(2, drift_reflection_coefficient=0.0)
+    cmp = compare_rao(p, [2.0, 3.0, 4.5], [90.0, 180.0], 0.01, 60.0)
+    assert np.all(cmp.status == 0)
+    r = cmp.ratio
+    np.testing.assert_allclose(r[1:, 1, 2], 1.0, atol=0.1)  # heave, head seas
+    np.testing.assert_allclose(r[1:, 1, 4], 1.0, atol=0.1)  # pitch
+    np.testing.assert_allclose(r[[0, 2], 0, 1], 1.0, atol=0.1)  # sway, beam seas
+    np.testing.assert_allclose(r[[0, 2], 0, 3], 1.0, atol=0.1)  # roll
