@@ -51,8 +51,6 @@ from .columns import (
     FAULT_DEADBAND,
     FAULT_STEER_OFFSET,
     FAULT_THRUST_LOSS,
-    M_VX,
-    M_VY,
     M_X,
     M_Y,
     N_ACT,
@@ -62,6 +60,7 @@ from .columns import (
     N_XSTATE,
     SIM_COLUMNS,
 )
+from .compile import compile_twice
 from .dynamics import rk4_step
 from .kinematics import rotation_body_to_ned, wrap_angle_rad
 from .params import (
@@ -139,6 +138,7 @@ from .sea.layout import (
 from .sea.loads import filter_sample, refresh_components, spectral_sample
 from .sea.states import SeaRealisation
 from .sea.wind import gust_advance, wind_loads, wind_to_direction
+from .seakeeping_frame import mean_position_step, start_mean_position
 from .thruster import (
     propeller_thrust_n,
     servo_slew_rad,
@@ -168,23 +168,6 @@ def _domain_status(x, P) -> int:
     return STATUS_OK
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def mean_position_step(mean, x0: float, y0: float, x1: float, y1: float, h: float, tc: float) -> None:
-    """Advance the hull's mean position by one sub-step of h s, the hull having moved (x0, y0) -> (x1, y1).
-
-    The seakeeping frame moves with the hull's average velocity (Fossen 2021 sec. 5.1): its velocity
-    is the hull's NED velocity low-passed with time constant ``tc`` (exact first-order step), then a
-    pull-back of (x - x_mean) with the same time constant keeps it on the hull over a manoeuvre; the wave-frequency
-    excursion at w is left attenuated by about 1 / (w tc)."""
-    g = 1.0 - math.exp(-h / tc)
-    mean[M_VX] += g * ((x1 - x0) / h - mean[M_VX])
-    mean[M_VY] += g * ((y1 - y0) / h - mean[M_VY])
-    mean[M_X] += h * mean[M_VX]
-    mean[M_Y] += h * mean[M_VY]
-    mean[M_X] += g * (x1 - mean[M_X])
-    mean[M_Y] += g * (y1 - mean[M_Y])
-
-
 @njit(cache=True, error_model="numpy")
 def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     """Advance vehicle i (row i of ``buf``, components ``comp[i]``) by one control step of
@@ -204,17 +187,13 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     sea = row[C_SEA:C_SEA + N_SEA]
     fault = row[C_FAULT:C_FAULT + N_FAULT]
     env = row[C_ENV:C_ENV + N_ENV]
-    mean = row[C_MEAN:C_MEAN + N_MEAN]
-    mean_pos = P[P_MEAN_POS] > 0.0
+    mean, mean_pos = row[C_MEAN:C_MEAN + N_MEAN], P[P_MEAN_POS] > 0.0  # the seakeeping frame (v2)
     cv = comp[i]
     w = work[i]
-    # the hull's state and, after it, the radiation memory's, integrated together; without a memory
-    # RK4 runs over the 12 hull states alone
-    nx = N_XSTATE if P[P_MEMORY] > 0.0 else N_STATE
+    nx = N_XSTATE if P[P_MEMORY] > 0.0 else N_STATE  # RK4 over the hull's states and the radiation memory's
     xi = w[0]
     xi[:N_STATE] = row[C_STATE:C_STATE + N_STATE]
-    if nx > N_STATE:
-        xi[N_STATE:] = row[C_RAD:C_RAD + nx - N_STATE]
+    xi[N_STATE:nx] = row[C_RAD:C_RAD + nx - N_STATE]  # nothing without a memory
     tau = w[6]
     dmax = P[P_ARATE] * h
     a_thr = thrust_lag_gain(h, P[P_TTHR])
@@ -250,10 +229,9 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         act[A_THRUST] = thrust_lag_step(act[A_THRUST], f_cmd, a_thr)
         tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = dfx, dfy, 0.0, 0.0, 0.0, 0.0
         if model == WAVE_SPECTRAL:
-            if mean_pos:  # the waves' phase at the hull's mean position (``mean_position_step``)
-                spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, mean[M_X], mean[M_Y], tau)
-            else:
-                spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
+            # the waves' phase at the hull's mean position (``seakeeping_frame.py``) or at the hull
+            px, py = (mean[M_X], mean[M_Y]) if mean_pos else (xi[0], xi[1])
+            spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, px, py, tau)
         elif model == WAVE_FILTER:
             wave_filter_advance(wave, rng, i, coef)
             filter_sample(cv, wave, sea, a_lp, r_lp, tau)
@@ -283,23 +261,7 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         return
     xi[5] = wrap_angle_rad(xi[5])  # heading in (-pi, pi]
     row[C_STATE:C_STATE + N_STATE] = xi[:N_STATE]
-    if nx > N_STATE:  # the memory columns: written back only when integrated
-        row[C_RAD:C_RAD + nx - N_STATE] = xi[N_STATE:]
-
-
-def compile_twice(py_func):
-    """(serial, parallel) numba compilations of one Python function.
-
-    Each gets its own ``__qualname__``: numba's on-disk cache is keyed by it, and two
-    dispatchers of one function would otherwise load each other's machine code.
-    """
-    out = []
-    for parallel in (False, True):
-        f = type(py_func)(py_func.__code__, py_func.__globals__, py_func.__name__, py_func.__defaults__,
-                          py_func.__closure__)
-        f.__qualname__ = f"{py_func.__qualname__}_{'parallel' if parallel else 'serial'}"
-        out.append(njit(cache=True, parallel=parallel, error_model="numpy")(f))
-    return tuple(out)
+    row[C_RAD:C_RAD + nx - N_STATE] = xi[N_STATE:nx]
 
 
 def _step_impl(buf, comp, hx, rng, status, P, h, n_sub, work):
@@ -456,7 +418,7 @@ class BatchSimulator:
         """
         self.state[i] = 0.0 if state is None else state
         self.radiation_memory[i] = 0.0  # the hull starts with no past motion
-        self._start_mean_position(i)
+        start_mean_position(self.state[i], self.mean_position[i])
         self.actuator[i] = (steering_rad, thrust_fraction)
         self.command[i] = (steering_rad, thrust_fraction)
         self.status[i] = STATUS_OK
@@ -496,15 +458,7 @@ class BatchSimulator:
         # ride with the water: its orbital velocity in body axes, R^T v_water (eq. 2 transposed)
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         x[6:9] += R.T @ self.wave[i, W_UN:W_WD + 1]
-        self._start_mean_position(i)
-
-    def _start_mean_position(self, i: int) -> None:
-        """The mean position at the hull, moving with its horizontal NED velocity (wave orbital part included:
-        the low-pass takes it out within a few time constants)."""
-        x = self.state[i]
-        R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
-        v = R @ x[6:9]
-        self.mean_position[i] = (x[0], x[1], v[0], v[1])
+        start_mean_position(self.state[i], self.mean_position[i])
 
     def set_current_and_wind(self, i: int, current_m_s: float = 0.0, current_direction_rad: float = 0.0,
                              wind_m_s: float = 0.0, wind_from_rad: float = 0.0) -> None:
@@ -519,7 +473,7 @@ class BatchSimulator:
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         c = current_m_s * np.array([math.cos(current_direction_rad), math.sin(current_direction_rad), 0.0])
         x[6:9] += R.T @ c
-        self._start_mean_position(i)
+        start_mean_position(self.state[i], self.mean_position[i])
 
     def set_actuator_faults(self, i: int, steering_offset_rad: float = 0.0, deadband_rad: float = 0.0,
                             thrust_loss: float = 0.0) -> None:
