@@ -139,3 +139,20 @@ def test_v2_wave_phase_is_taken_at_the_mean_position():
         half = t > 30.0
         rates[pos] = abs(np.polyfit(t[half], eta[half, 0, 5], 1)[0])
     assert rates["mean"] < 0.5 * rates["hull"]
+
+
+def test_v2_coriolis_centripetal_forces_do_no_work(strip_loads):
+    """v2's C_RB(omega_LF) and C_A stay skew-symmetric: with no damping, restoring, loads or memory
+    the kinetic energy 1/2 nu^T (M_RB + A(inf)) nu is conserved, nu^T M nu_dot = 0."""
+    p = params_for_env_version(2)
+    P = strip_loads(p)
+    M = p.memory_mass_matrix
+    rng = np.random.default_rng(4)
+    out = np.zeros(N_XSTATE)
+    for _ in range(50):
+        x = np.zeros(N_XSTATE)
+        x[3:5] = rng.uniform(-0.5, 0.5, 2)
+        x[6:12] = rng.normal(0.0, 0.8, 6)
+        state_derivative(x, np.zeros(6), np.zeros(4), P, out)
+        nu = x[6:12]
+        assert abs(nu @ (M @ out[6:12])) < 1e-10 * (nu @ M @ nu)
