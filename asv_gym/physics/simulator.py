@@ -42,6 +42,8 @@ from .columns import (
     C_CMD,
     C_ENV,
     C_FAULT,
+    C_MEAN,
+    C_RAD,
     C_SEA,
     C_STATE,
     C_WAVE,
@@ -49,11 +51,16 @@ from .columns import (
     FAULT_DEADBAND,
     FAULT_STEER_OFFSET,
     FAULT_THRUST_LOSS,
+    M_X,
+    M_Y,
     N_ACT,
     N_FAULT,
+    N_MEAN,
     N_STATE,
+    N_XSTATE,
     SIM_COLUMNS,
 )
+from .compile import compile_twice
 from .dynamics import rk4_step
 from .kinematics import rotation_body_to_ned, wrap_angle_rad
 from .params import (
@@ -66,6 +73,9 @@ from .params import (
     P_G55,
     P_MAXPITCH,
     P_MAXROLL,
+    P_MEAN_POS,
+    P_MEAN_POS_TC,
+    P_MEMORY,
     P_TMAX,
     P_TTHR,
     P_U0,
@@ -128,6 +138,7 @@ from .sea.layout import (
 from .sea.loads import filter_sample, refresh_components, spectral_sample
 from .sea.states import SeaRealisation
 from .sea.wind import gust_advance, wind_loads, wind_to_direction
+from .seakeeping_frame import mean_position_step, start_mean_position
 from .thruster import (
     propeller_thrust_n,
     servo_slew_rad,
@@ -141,7 +152,7 @@ from .thruster import (
 STATUS_OK, STATUS_NONFINITE, STATUS_CAPSIZE, STATUS_PITCH = 0, 1, 2, 3
 STATUS_NAMES = {STATUS_OK: "ok", STATUS_NONFINITE: "non-finite state",
                 STATUS_CAPSIZE: "capsized (roll limit)", STATUS_PITCH: "pitch limit (Euler singularity)"}
-N_WORK = 7  # scratch rows per vehicle: state, 5 RK4 rows, loads
+N_WORK = 7  # scratch rows per vehicle: state (with the radiation memory), 5 RK4 rows, loads
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -176,10 +187,13 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     sea = row[C_SEA:C_SEA + N_SEA]
     fault = row[C_FAULT:C_FAULT + N_FAULT]
     env = row[C_ENV:C_ENV + N_ENV]
+    mean, mean_pos = row[C_MEAN:C_MEAN + N_MEAN], P[P_MEAN_POS] > 0.0  # the seakeeping frame (v2)
     cv = comp[i]
     w = work[i]
+    nx = N_XSTATE if P[P_MEMORY] > 0.0 else N_STATE  # RK4 over the hull's states and the radiation memory's
     xi = w[0]
-    xi[:] = row[C_STATE:C_STATE + N_STATE]
+    xi[:N_STATE] = row[C_STATE:C_STATE + N_STATE]
+    xi[N_STATE:nx] = row[C_RAD:C_RAD + nx - N_STATE]  # nothing without a memory
     tau = w[6]
     dmax = P[P_ARATE] * h
     a_thr = thrust_lag_gain(h, P[P_TTHR])
@@ -215,7 +229,9 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         act[A_THRUST] = thrust_lag_step(act[A_THRUST], f_cmd, a_thr)
         tau[0], tau[1], tau[2], tau[3], tau[4], tau[5] = dfx, dfy, 0.0, 0.0, 0.0, 0.0
         if model == WAVE_SPECTRAL:
-            spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, xi[0], xi[1], tau)
+            # the waves' phase at the hull's mean position (``seakeeping_frame.py``) or at the hull
+            px, py = (mean[M_X], mean[M_Y]) if mean_pos else (xi[0], xi[1])
+            spectral_sample(cv, n_comp, wave, wave[W_TIME] + 0.5 * h, px, py, tau)
         elif model == WAVE_FILTER:
             wave_filter_advance(wave, rng, i, coef)
             filter_sample(cv, wave, sea, a_lp, r_lp, tau)
@@ -234,29 +250,18 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         tau[1] += fy
         tau[5] += mz
         wind_loads(xi, env, P, tau)
-        rk4_step(xi, tau, water, P, h, w[1:6])
+        x0, y0 = xi[0], xi[1]
+        rk4_step(xi, tau, water, P, h, w[1:6], nx)
+        if mean_pos:
+            mean_position_step(mean, x0, y0, xi[0], xi[1], h, P[P_MEAN_POS_TC])
         wave[W_TIME] += h
     s1 = _domain_status(xi, P)
     status[i] = s1
     if s1 == STATUS_NONFINITE:
         return
     xi[5] = wrap_angle_rad(xi[5])  # heading in (-pi, pi]
-    row[C_STATE:C_STATE + N_STATE] = xi
-
-
-def compile_twice(py_func):
-    """(serial, parallel) numba compilations of one Python function.
-
-    Each gets its own ``__qualname__``: numba's on-disk cache is keyed by it, and two
-    dispatchers of one function would otherwise load each other's machine code.
-    """
-    out = []
-    for parallel in (False, True):
-        f = type(py_func)(py_func.__code__, py_func.__globals__, py_func.__name__, py_func.__defaults__,
-                          py_func.__closure__)
-        f.__qualname__ = f"{py_func.__qualname__}_{'parallel' if parallel else 'serial'}"
-        out.append(njit(cache=True, parallel=parallel, error_model="numpy")(f))
-    return tuple(out)
+    row[C_STATE:C_STATE + N_STATE] = xi[:N_STATE]
+    row[C_RAD:C_RAD + nx - N_STATE] = xi[N_STATE:nx]
 
 
 def _step_impl(buf, comp, hx, rng, status, P, h, n_sub, work):
@@ -339,7 +344,7 @@ class BatchSimulator:
         self._bind_views()
         self.rng = np.zeros(self.n, dtype=np.uint64)
         self.status = np.zeros(self.n, dtype=np.int8)
-        self.work = np.zeros((self.n, N_WORK, N_STATE))
+        self.work = np.zeros((self.n, N_WORK, N_XSTATE))
         self.parallel = self.n >= PARALLEL_THRESHOLD
         self._kernel = _step_parallel if self.parallel else _step_serial
 
@@ -352,6 +357,8 @@ class BatchSimulator:
         self.faults = COLUMNS.view(sim, "FAULT")
         self.environment = COLUMNS.view(sim, "ENV")
         self.command = COLUMNS.view(sim, "CMD")
+        self.radiation_memory = COLUMNS.view(sim, "RAD")
+        self.mean_position = COLUMNS.view(sim, "MEAN")
 
     def __setstate__(self, state: dict) -> None:
         # pickle and deepcopy turn the views into independent copies: rebind them to buf
@@ -410,6 +417,8 @@ class BatchSimulator:
         6 m sea the hull would start metres off the surface.
         """
         self.state[i] = 0.0 if state is None else state
+        self.radiation_memory[i] = 0.0  # the hull starts with no past motion
+        start_mean_position(self.state[i], self.mean_position[i])
         self.actuator[i] = (steering_rad, thrust_fraction)
         self.command[i] = (steering_rad, thrust_fraction)
         self.status[i] = STATUS_OK
@@ -449,6 +458,7 @@ class BatchSimulator:
         # ride with the water: its orbital velocity in body axes, R^T v_water (eq. 2 transposed)
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         x[6:9] += R.T @ self.wave[i, W_UN:W_WD + 1]
+        start_mean_position(self.state[i], self.mean_position[i])
 
     def set_current_and_wind(self, i: int, current_m_s: float = 0.0, current_direction_rad: float = 0.0,
                              wind_m_s: float = 0.0, wind_from_rad: float = 0.0) -> None:
@@ -463,6 +473,7 @@ class BatchSimulator:
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
         c = current_m_s * np.array([math.cos(current_direction_rad), math.sin(current_direction_rad), 0.0])
         x[6:9] += R.T @ c
+        start_mean_position(self.state[i], self.mean_position[i])
 
     def set_actuator_faults(self, i: int, steering_offset_rad: float = 0.0, deadband_rad: float = 0.0,
                             thrust_loss: float = 0.0) -> None:
