@@ -1,4 +1,4 @@
-"""Step-rate benchmark: ``python -m asv_gym.benchmark [--json] [--seconds S] [--repeats R] [--load [N]] [--no-mpc]``.
+"""Step-rate benchmark: ``python -m asv_gym.benchmark [--json] [--seconds S] [--repeats R] [--load [N]]``.
 
 Measures, in one process and interleaved (so machine noise hits all alike), env-steps per
 second of gymnasium's Pendulum-v1 (reference), ``gym.make("asv_gym:ASVTracking-v1")`` and
@@ -11,10 +11,6 @@ N = 1024 and the kernel at N = 1024 with the paper's eq. 10 (``wave_model="filte
 navigation filter, current and wind on). Actions are zero (steering
 centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
 env by its NEXT_STEP autoreset), so reset costs are included.
-
-After the table, the MPC baseline's ``predict`` in ms per vehicle-step at N = 1 and 64
-(keys ``mpc_1_ms``, ``mpc_64_ms``; idle only, under ``"mpc"`` with ``--load --json``; skipped
-with ``--no-mpc`` or without ``baselines`` and OSQP).
 
 ``--load N`` (N = 1 if omitted) times the same table twice per repeat, idle and with N
 competing busy processes (pure-Python spin loops started and stopped by the benchmark, so
@@ -93,38 +89,6 @@ def _kernel_rate(n: int, seconds: float, wave_model: str = "spectral") -> float:
             return k / dt
 
 
-def _mpc_ms(n: int, seconds: float) -> float:
-    """Wall milliseconds per vehicle-control-step of the MPC baseline's ``predict`` (``baselines/mpc.py``) on
-    the vector env at N = n: the median over the calls of one timed run (env stepping excluded)."""
-    from baselines import make
-
-    env = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=n, vectorization_mode="vector_entry_point")
-    pol = make("mpc", env)
-    obs, _ = env.reset(seed=0)
-    state, start = None, np.ones(n, dtype=bool)
-    t0 = time.perf_counter()
-    k = 0
-    while k < 10 or time.perf_counter() - t0 < seconds:
-        if k == 5:  # the first calls build the OSQP problem
-            pol.timings.clear()
-        act, state = pol.predict(obs, state, start)
-        start[:] = False
-        obs, *_ = env.step(act)
-        k += 1
-    return 1e3 * statistics.median(t for t, _ in pol.timings) / n
-
-
-def mpc_available() -> bool:
-    """The MPC row needs the repository's ``baselines`` package and OSQP (the ``mpc`` extra)."""
-    try:
-        import osqp  # noqa: F401
-
-        import baselines  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 # a busy neighbour: spins until stopped, and also stops by itself once its parent is gone
 # (killed benchmark: the orphan is re-parented and sees a new parent pid)
 _SPIN = "import os\nparent = os.getppid()\nwhile os.getppid() == parent:\n    for _ in range(100000):\n        pass\n"
@@ -187,18 +151,6 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
     return {"idle": idle, "loaded": {k: statistics.median(v) for k, v in loaded.items()}}
 
 
-MPC_SIZES = (1, 64)
-
-
-def run_mpc(seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
-    """Median ms per vehicle-step of the MPC baseline at N = 1 and 64 (keys ``mpc_1_ms``, ``mpc_64_ms``)."""
-    out: dict[str, list[float]] = {f"mpc_{n}_ms": [] for n in MPC_SIZES}
-    for _ in range(repeats):
-        for n in MPC_SIZES:
-            out[f"mpc_{n}_ms"].append(_mpc_ms(n, seconds))
-    return {k: statistics.median(v) for k, v in out.items()}
-
-
 LABELS = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v1 (gym.make)",
           "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024",
           "single_filter": "eq. 10 filter: gym.make", "vector_1024_filter": "eq. 10 filter: vector 1024",
@@ -236,30 +188,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--load", type=int, nargs="?", const=1, default=0, metavar="N",
                     help="also time every configuration next to N busy processes (N = 1 if omitted; default: off); "
                          "--json then prints {\"idle\": {...}, \"loaded\": {...}}")
-    ap.add_argument("--no-mpc", dest="mpc", action="store_false",
-                    help="skip the MPC baseline's row (ms per vehicle-step of predict at N = 1 and 64; it needs the "
-                         "repository's baselines package and OSQP, and is skipped without them)")
     args = ap.parse_args(argv)
     if not args.seconds > 0 or args.repeats < 1:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
     if not 0 <= args.load <= 64:
         ap.error(f"--load {args.load} must be in [0, 64] busy processes")
     res = run(args.seconds, args.repeats, args.load)
-    mpc = run_mpc(args.seconds, args.repeats) if args.mpc and mpc_available() else {}
     if args.json:
-        ms = {k: round(v, 4) for k, v in mpc.items()}
-        if args.load:  # the MPC row is timed idle only: a part of its own
-            out = {part: {k: round(v, 1) for k, v in d.items()} for part, d in res.items()} | (
-                {"mpc": ms} if ms else {})
+        if args.load:
+            print(json.dumps({part: {k: round(v, 1) for k, v in d.items()} for part, d in res.items()}))
         else:
-            out = {k: round(v, 1) for k, v in res.items()} | ms
-        print(json.dumps(out))
+            print(json.dumps({k: round(v, 1) for k, v in res.items()}))
         return 0
     if args.load:
         lines = _table(res["idle"], res["loaded"], args.load)
     else:
         lines = _table(res, None, 0)
-    lines += [f"MPC baseline predict, N = {k.split('_')[1]}: {v:.4f} ms per vehicle-step" for k, v in mpc.items()]
     print("\n".join(lines))
     print(f"(threading: numba layer {_threading_layer()}, OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', '')!r}, "
           f"{os.cpu_count()} CPUs)")

@@ -12,13 +12,6 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 KEYS = {"pendulum_v1", "single", "vector_1", "vector_64", "vector_1024", "kernel_1", "kernel_1024",
         "single_filter", "vector_1024_filter", "kernel_1024_filter", "vector_1024_paper_platform"}
-MPC_KEYS = {"mpc_1_ms", "mpc_64_ms"}
-
-
-def _mpc_keys() -> set[str]:
-    from asv_gym.benchmark import mpc_available
-
-    return MPC_KEYS if mpc_available() else set()
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
@@ -33,7 +26,7 @@ def test_json_output_is_one_line_with_positive_rates():
     lines = [ln for ln in res.stdout.splitlines() if ln.strip()]
     assert len(lines) == 1, res.stdout
     data = json.loads(lines[0])
-    assert set(data) == KEYS | _mpc_keys()
+    assert set(data) == KEYS
     for k, v in data.items():
         assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)
 
@@ -65,17 +58,13 @@ def test_load_option_prints_idle_and_loaded_tables_and_stops_its_neighbours():
     res = _run("--json", "--seconds", "0.05", "--repeats", "1", "--load")
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout.strip().splitlines()[-1])
-    mpc = _mpc_keys()
-    assert set(data) == ({"idle", "loaded", "mpc"} if mpc else {"idle", "loaded"})
-    assert set(data["idle"]) == set(data["loaded"]) == KEYS and set(data.get("mpc", {})) == mpc
+    assert set(data) == {"idle", "loaded"} and set(data["idle"]) == set(data["loaded"]) == KEYS
     assert all(v > 0 for part in data.values() for v in part.values())
     res = _run("--seconds", "0.05", "--repeats", "1", "--load", "2")
     assert res.returncode == 0, res.stderr
     lines = res.stdout.splitlines()
     assert "with 2 busy" in lines[0] and max(map(len, lines)) <= 80
     assert any(ln.startswith("vector env N = 1024 / N = 64") and "x loaded" in ln for ln in lines)
-    assert sum(ln.startswith("MPC baseline predict, N = ") and ln.endswith(" ms per vehicle-step")
-               for ln in lines) == len(_mpc_keys())
     assert _spinners() == []
     bad = _run("--load", "-1")
     assert bad.returncode == 2 and "--load -1 must be in [0, 64]" in bad.stderr

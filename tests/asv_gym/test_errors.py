@@ -115,7 +115,7 @@ def test_step_before_reset_raises_runtime_error():
     ({"n_preview": 21}, r"n_preview = 21 must be an integer"),
     ({"preview_dt_s": 0.0}, r"preview_dt_s = 0.0 must be in"),
     ({"wave_direction_rad": math.nan}, r"wave_direction_rad = nan must be finite"),
-    ({"render_mode": "human"}, r"unknown render_mode 'human'"),
+    ({"render_mode": "humans"}, r"unknown render_mode 'humans'"),
 ])
 @pytest.mark.parametrize("cls", [ASVTrackingEnv, ASVTrackingVectorEnv])
 def test_bad_constructor_argument_raises_value_error_naming_it(cls, kwargs, pattern):
