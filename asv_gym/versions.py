@@ -15,12 +15,34 @@ ENV_VERSIONS = (1, 2)
 LATEST_ENV_VERSION = ENV_VERSIONS[-1]
 
 
-def versioned_kwargs(version: int, kwargs: dict[str, Any]) -> dict[str, Any]:
-    """``kwargs`` with ``params`` of env version ``version`` when the caller gave none."""
-    from .physics.params import params_for_env_version
+def params_version(params: Any) -> int | None:
+    """The env version whose hull-model switches ``params`` has (None: a mixture of its own)."""
+    from dataclasses import fields
 
-    if kwargs.get("params") is None:
-        kwargs = {**kwargs, "params": params_for_env_version(version)}
+    from .physics.params import ENV_VERSION_PARAMS
+
+    switches = {k for v in ENV_VERSION_PARAMS.values() for k in v}
+    defaults = {f.name: f.default for f in fields(params) if f.name in switches}
+    for version, values in ENV_VERSION_PARAMS.items():
+        if all(getattr(params, k) == values.get(k, defaults[k]) for k in switches):
+            return version
+    return None
+
+
+def versioned_kwargs(version: int, kwargs: dict[str, Any]) -> dict[str, Any]:
+    """``kwargs`` with ``params`` of env version ``version`` when the caller gave none. Given
+    ``params`` that are another version's hull model (e.g. a plain ``KayakParams(mass_kg=...)``,
+    which is v1's, on the v2 id) are refused: the id would silently run the other dynamics."""
+    from .physics.params import KayakParams, params_for_env_version
+
+    params = kwargs.get("params")
+    if params is None:
+        return {**kwargs, "params": params_for_env_version(version)}
+    other = params_version(params) if isinstance(params, KayakParams) else None
+    if other is not None and other != version:
+        raise ValueError(f"params hold the hull model of ASVTracking-v{other}, but the id is ASVTracking-v{version}; "
+                         f"build them with asv_gym.physics.params.params_for_env_version({version}, ...) "
+                         f"or make ASVTracking-v{other}")
     return kwargs
 
 
@@ -38,4 +60,4 @@ def make_vector_env(num_envs: int = 1, version: int = LATEST_ENV_VERSION, **kwar
     return ASVTrackingVectorEnv(num_envs=num_envs, **versioned_kwargs(version, kwargs))
 
 
-__all__ = ["ENV_VERSIONS", "LATEST_ENV_VERSION", "versioned_kwargs", "make_env", "make_vector_env"]
+__all__ = ["ENV_VERSIONS", "LATEST_ENV_VERSION", "params_version", "versioned_kwargs", "make_env", "make_vector_env"]

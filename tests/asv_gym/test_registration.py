@@ -57,7 +57,7 @@ def test_import_registers_both_entry_points():
 
 def test_v1_and_v2_ids_build_their_versions_hull_model():
     """``ASVTracking-v1``: today's KayakParams() (the classes' default, bit for bit); ``ASVTracking-v2``:
-    the v2 preset, scalar and vector; a caller's ``params`` wins."""
+    the v2 preset, scalar and vector; a caller's ``params`` of v2's hull model win."""
     import gymnasium as gym
 
     import asv_gym
@@ -70,7 +70,7 @@ def test_v1_and_v2_ids_build_their_versions_hull_model():
     assert v2 != KayakParams() and v2.radiation_model == "memory" and v2.coriolis_rotation == "yaw"
     assert gym.make("ASVTracking-v2").unwrapped.config.params == v2
     assert gym.make_vec("ASVTracking-v2", num_envs=2).unwrapped.config.params == v2
-    own = KayakParams(max_thrust_n=120.0)
+    own = params_for_env_version(2, max_thrust_n=120.0)
     assert gym.make("ASVTracking-v2", params=own).unwrapped.config.params == own
 
 

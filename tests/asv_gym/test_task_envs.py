@@ -28,15 +28,16 @@ def test_every_task_has_a_versioned_id():
 @pytest.mark.parametrize("version", [1, 2])
 def test_a_task_id_carries_its_versions_hull_model(version):
     """``asv_gym/<Task>-v<N>`` (scalar and vector) builds the env with version N's KayakParams; a
-    caller's own ``params`` wins."""
+    caller's own ``params`` of that version win."""
     from asv_gym.physics.params import KayakParams, params_for_env_version
 
     env = gym.make(task_env_id("line", version))
     assert env.unwrapped.config.params == params_for_env_version(version)
     venv = gym.make_vec(task_env_id("hover", version), num_envs=2)
     assert venv.unwrapped.config.params == params_for_env_version(version)
-    own = KayakParams(max_thrust_n=120.0)
+    own = params_for_env_version(version, max_thrust_n=120.0)
     assert gym.make(task_env_id("line", version), params=own).unwrapped.config.params == own
+    assert own != KayakParams() or version == 1
 
 
 @pytest.mark.parametrize("name", TASK_NAMES)
@@ -91,3 +92,23 @@ def test_task_make_kwargs_overrides_win_and_unknown_tasks_are_named():
     assert task_make_kwargs("line", episode_s=5.0)["episode_s"] == 5.0
     with pytest.raises(ValueError, match="unknown task 'lines'; valid: paper, line"):
         task_make_kwargs("lines")
+
+
+def test_the_v2_id_refuses_params_of_the_v1_hull_model_and_takes_its_own():
+    """A plain KayakParams(...) is v1's hull model: on the v2 id it would silently run the v1 dynamics."""
+    import warnings
+
+    from asv_gym import KayakParams
+    from asv_gym.physics.params import params_for_env_version
+    from asv_gym.versions import params_version
+
+    assert params_version(KayakParams()) == 1 and params_version(params_for_env_version(2)) == 2
+    assert params_version(KayakParams(coriolis_rotation="yaw")) is None  # a mixture of one's own
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        with pytest.raises(ValueError, match=r"params hold the hull model of ASVTracking-v1, but the id is "
+                                             r"ASVTracking-v2; build them with .*params_for_env_version\(2"):
+            gym.make("ASVTracking-v2", params=KayakParams(mass_kg=52.0))
+        env = gym.make("ASVTracking-v2", params=params_for_env_version(2, yaw_quadratic_factor=5.0))
+    assert env.unwrapped.config.params.radiation_model == "memory"
+    assert env.unwrapped.config.params.yaw_quadratic_factor == 5.0
