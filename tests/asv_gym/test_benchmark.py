@@ -54,7 +54,7 @@ def _spinners() -> list[int]:
 
 
 def test_load_option_prints_idle_and_loaded_tables_and_stops_its_neighbours():
-    """Issue 9 sec. 1 (failed before: no --load option, argparse exit 2)."""
+    """Hardening (failed before: no --load option, argparse exit 2)."""
     res = _run("--json", "--seconds", "0.05", "--repeats", "1", "--load")
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout.strip().splitlines()[-1])

@@ -1,4 +1,4 @@
-"""Sensor mode and named conditions in the env (issue 11 items 4 and 6): the observation comes
+"""Sensor mode and named conditions in the env: the observation comes
 from the navigation filter's estimate, info keeps the truth and adds the measurements."""
 
 from __future__ import annotations

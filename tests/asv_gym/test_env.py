@@ -367,7 +367,7 @@ def test_domain_randomisation_draws_from_the_lists():
 @pytest.mark.parametrize("along", [-2.0, -0.5, 1.5])
 @pytest.mark.parametrize("trajectory", ["line", "circle"])
 def test_hull_timing_absorbs_a_start_behind_or_ahead_of_the_origin(along, trajectory):
-    """Issue 9 sec. 6 (failed before for along < 0: the reference point stayed at the path's
+    """Hardening (failed before for along < 0: the reference point stayed at the path's
     origin, so the tracking error was hypot(along, cross), 3.67 against 3.20 m of cross-track
     error in README's snippet). The projection is exact for the straight backward extension;
     on the circle the Newton projection leaves O(1e-3) m (curvature 1/30 m^-1)."""

@@ -187,7 +187,7 @@ def test_a_users_database_file_is_used_and_a_missing_one_is_named(tmp_path):
     assert np.array_equal(np.array(runs[0]), np.array(runs[1]))
     with pytest.raises(ValueError, match="nope.npz"):
         KayakParams(hydro_database=str(tmp_path / "nope.npz"))
-# ---------------------------------------------------------------- issue 9 sec. 5
+# ---------------------------------------------------------------- hardening: constructor types and values
 # Each test below failed before the fix (the values were accepted, or raised a Python-internals
 # message); a few cases that already held (reward={}, a short seed list, sea_state=3.5) sit beside them.
 @pytest.mark.parametrize(("kwargs", "pattern"), [

@@ -77,7 +77,7 @@ def test_v1_and_v2_ids_build_their_versions_hull_model():
 @pytest.mark.parametrize("kwargs, steps", [({"episode_s": 240.0}, 2400), ({"control_dt": 0.05}, 2400),
                                            ({}, 1200), ({"episode_s": 12.0, "control_dt": 0.05}, 240)])
 def test_make_and_make_vec_keep_the_envs_own_episode_length(kwargs, steps):
-    """Issue 9 sec. 2 (failed before: the spec's max_episode_steps=1200 cut episode_s=240 and
+    """Hardening (failed before: the spec's max_episode_steps=1200 cut episode_s=240 and
     control_dt=0.05 at 1200 steps through gym.make's TimeLimit and make_vec's max_episode_steps)."""
     import gymnasium as gym
 

@@ -1,4 +1,4 @@
-"""Thread set-up of ``asv_gym.threads`` (issue 9 sec. 1): configuration logic, not timings.
+"""Thread set-up of ``asv_gym.threads``: configuration logic, not timings.
 
 Each check runs in a fresh interpreter, because the OpenMP runtime reads its variables once,
 when numba starts its thread pool. All of these failed before ``asv_gym/threads.py`` existed:

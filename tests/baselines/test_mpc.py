@@ -1,6 +1,6 @@
 """The ``mpc`` baseline: convergence and accuracy, hard constraints, offset-free tracking under
 a constant side force, batch/row equality, determinism, input checks, and the comparison with
-``lyapunov`` and ``los_pid`` it must win (issue 12)."""
+``lyapunov`` and ``los_pid`` it must win."""
 
 from __future__ import annotations
 
@@ -101,7 +101,7 @@ def test_constraints_hold_in_rough_sea(mode):
 
 
 def test_offset_free_in_a_constant_cross_current():
-    """Issue 12's test: a steady 0.3 m/s current across the line (calm water, no slow variation):
+    """A steady 0.3 m/s current across the line (calm water, no slow variation):
     the steady-state mean cross-track error stays below 0.1 m (measured 0.027 m); the disturbance
     observer is what removes it: without it 0.94 m (lyapunov, no integral action: 0.60 m)."""
     for config, bound in ((MPCConfig(), 0.1), (MPCConfig(disturbance_estimation=False), None)):

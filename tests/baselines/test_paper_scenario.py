@@ -84,7 +84,7 @@ def test_paper_cli_writes_figures(tmp_path, capsys):
 
 
 def test_paper_summary_fits_80_columns_and_help_shows_defaults(capsys):
-    """Issue 9 sec. 6 (failed before: 101-column lines, cut at 80 in a terminal; --help without defaults)."""
+    """Hardening (failed before: 101-column lines, cut at 80 in a terminal; --help without defaults)."""
     import pytest
 
     from baselines.paper import main, summary_lines

@@ -169,7 +169,7 @@ def test_existing_report_is_replaced_and_other_folders_are_refused(tmp_path: Pat
 
 
 def test_summary_tables_fit_the_terminal_without_cutting_names(capsys):
-    """Issue 9 sec. 6 (failed before: at 80 columns rich cut the cells, 'lyapu…', 'pape…')."""
+    """Hardening (failed before: at 80 columns rich cut the cells, 'lyapu…', 'pape…')."""
     from types import SimpleNamespace
 
     from eval.__main__ import print_summary

@@ -1,4 +1,4 @@
-"""Issue 9 sections 4 and 6 for ``python -m eval``: --out checked before any work, a publish swap that
+"""Hardening of ``python -m eval``: --out checked before any work, a publish swap that
 survives interruption, leftovers of killed evaluations, run folders as --policies, help defaults.
 
 Every test here failed on the code before the fix (the docstring of each says how).

@@ -224,7 +224,7 @@ def test_a_missing_value_loses_the_pair_and_two_missing_values_tie() -> None:
     assert M.p_beats(a, b) + M.p_beats(b, a) == pytest.approx(1.0)
 
 
-# ---------------------------------------------------------------------- defaults and edge branches (issue 15's mutants)
+# ------------------------------------------------------------------ defaults and edge branches (mutation testing)
 def test_bootstrap_defaults_are_the_documented_seed_level_and_resamples() -> None:
     # the reports' intervals are reproducible only with these defaults (seed 0, 95 %, 9999 resamples)
     x = np.random.default_rng(11).normal(0.0, 1.0, 25)

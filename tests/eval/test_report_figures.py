@@ -1,4 +1,4 @@
-"""Report figures (issue 9 sec. 6): the episode figure's steering trace and shared scales, the
+"""Report figures: the episode figure's steering trace and shared scales, the
 histograms' log-count option, and rms_vs_sea_state.png not joining named seas to WMO codes.
 
 Each test failed before the fix: the episode figure had two rows with per-policy scales,

@@ -1,4 +1,4 @@
-"""Issue 9 sections 3 and 6: YAML guards, range checks, bad --out / --config / device, warnings, help texts.
+"""Config hardening: YAML guards, range checks, bad --out / --config / device, warnings, help texts.
 
 Every test here failed on the code before the fix (the docstring of each says how).
 """

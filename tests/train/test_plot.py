@@ -1,4 +1,4 @@
-"""Issue 9 section 6 (learning curve, ``train.plot``); section 4 (the policy loader) is
+"""The learning curve (``train.plot``); the policy loader's hardening is
 tests/asv_gym/policy/test_policy_loader.py.
 
 Every test here failed on the code before the fix (the docstring of each says how).

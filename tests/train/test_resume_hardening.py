@@ -1,4 +1,4 @@
-"""Issue 9 section 3: resume fallbacks, run-folder lock, wall-time checkpoints, validation schedule, progress.
+"""Resume hardening: resume fallbacks, run-folder lock, wall-time checkpoints, validation schedule, progress.
 
 Every test here failed on the code before the fix (the docstring of each says how).
 """

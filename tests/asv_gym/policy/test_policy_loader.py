@@ -1,6 +1,6 @@
 """Loading an exported policy (``asv_gym.policy.loader``): what it refuses.
 
-The refusals (issue 9 section 4 and the export review) tamper with a real export of an untrained
+The refusals (hardening and the export review) tamper with a real export of an untrained
 agent (``conftest.exported``); nothing in a refused file is ever executed. The shipped agents'
 loading is tested with them, in tests/train/test_export.py.
 """

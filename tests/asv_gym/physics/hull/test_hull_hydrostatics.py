@@ -155,7 +155,7 @@ def test_gz_curve_shape_and_vanishing_angle(shape, sections, hs):
     assert 10.0 < math.degrees(heel[k]) < 50.0
     vanish = math.degrees(vanishing_angle_rad(heel, gz))
     assert 60.0 < vanish < 110.0
-    # the knee of the curve: the chine leaves the water near 9 deg (issue 10), here 8-12 deg
+    # the knee of the curve: the chine leaves the water near 9 deg, here 8-12 deg
     chine = math.degrees(chine_emergence_angle_rad(shape, sections, hs))
     assert 8.0 < chine < 12.0
 
