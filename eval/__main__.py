@@ -433,6 +433,11 @@ def main(argv: list[str] | None = None) -> int:
         from .report_folder import write_manifest
 
         write_manifest(tmp, __version__)  # last: it lists every file written above
+        try:  # again: the evaluation may have run for hours, and a user may have saved a file there meanwhile
+            check_target(out)
+        except UsageError as e:
+            print(f"python -m eval: error: {e}; the new report is left at {tmp}", file=sys.stderr)
+            return 2
         publish(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -85,7 +85,11 @@ def check_target(out: Path, cwd: Path | None = None) -> None:
         raise ReportFolderError(f"--out {str(out)!r} is a non-empty folder that python -m eval did not write "
                                 f"(no valid {MANIFEST} and results.json); refusing to replace it: "
                                 "choose a new or empty folder")
-    foreign = [f for f in report_files(out) if f not in listed]
+    present = report_files(out)
+    if len(present) > MAX_REPORT_FILES:
+        raise ReportFolderError(f"--out {str(out)!r} holds more than {MAX_REPORT_FILES} files; a report has far fewer: "
+                                "refusing to replace it")
+    foreign = [f for f in present if f not in listed]
     if foreign:
         shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
         raise ReportFolderError(f"--out {str(out)!r} is a report folder that also holds files the report did "

@@ -258,18 +258,28 @@ def record_ray_session(out: Path) -> None:
         atomic_write_json(out / RAY_SESSION_FILE, {"driver_pid": os.getpid(), "session_dir": session})
 
 
+# Ray's session folder name: session_<YYYY-MM-DD>_<HH-MM-SS>_<microseconds>_<pid>
+SESSION_NAME_RE = re.compile(r"^session_\d{4}-\d\d-\d\d_\d\d-\d\d-\d\d_\d+_\d+$")
+
+
 def processes_of_session(session_dir: str) -> list[int]:
-    """Pids (Linux ``/proc``) whose command line names ``session_dir``'s session (``session_<date>_<pid>``)."""
+    """Pids (Linux ``/proc``) of this user's Ray processes whose command line names the session
+    folder ``session_dir`` as a path component (``--session-dir=...``, ``--log-dir=.../logs``):
+    a well-formed session name only, a process that is Ray's (``ray`` in its command line), of
+    this uid; an editor showing the session's logs is not one of them."""
     name = os.path.basename(session_dir.rstrip("/"))
-    if not name.startswith("session_"):
+    if not SESSION_NAME_RE.match(name):
         return []
+    component = re.compile(rb"(^|[/=])" + re.escape(name.encode()) + rb"(/|$)")
     found = []
     for entry in Path("/proc").glob("[0-9]*"):
         try:
-            cmd = (entry / "cmdline").read_bytes()
+            args = (entry / "cmdline").read_bytes().split(b"\0")
+            uid = entry.stat().st_uid
         except OSError:
             continue
-        if name.encode() in cmd and int(entry.name) != os.getpid():
+        if (uid == os.getuid() and int(entry.name) != os.getpid() and any(b"ray" in a for a in args)
+                and any(component.search(a) for a in args)):
             found.append(int(entry.name))
     return sorted(found)
 

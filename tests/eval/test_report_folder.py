@@ -115,3 +115,33 @@ def test_a_report_is_replaced_by_the_next_run_and_a_user_file_stops_it(tmp_path:
     assert run_main(["--policies", "lyapunov", "--out", str(out), *SMALL_ARGS]) == 2
     assert (out / "mine.txt").read_text() == "keep me"
 
+
+
+def test_a_file_saved_into_the_report_folder_during_the_evaluation_is_kept(tmp_path: Path, monkeypatch,
+                                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """The folder is checked again just before the new report replaces it (an evaluation can run for hours)."""
+    import importlib
+
+    E = importlib.import_module("eval.evaluate")  # eval/__init__ re-exports the function under that name
+
+    out = tmp_path / "r"
+    assert run_main(["--policies", "lyapunov", "--out", str(out), *SMALL_ARGS]) == 0
+    real = E.evaluate
+
+    def evaluate_while_the_user_saves_a_file(*a, **k):
+        (out / "notes.txt").write_text("written during the run")
+        return real(*a, **k)
+
+    monkeypatch.setattr(E, "evaluate", evaluate_while_the_user_saves_a_file)
+    assert run_main(["--policies", "lyapunov", "--out", str(out), *SMALL_ARGS]) == 2
+    assert (out / "notes.txt").read_text() == "written during the run"
+    assert "the new report is left at" in capsys.readouterr().err
+
+
+def test_a_folder_with_more_files_than_any_report_is_refused(tmp_path: Path, monkeypatch) -> None:
+    import eval.report_folder as RF
+
+    out = _write_report(tmp_path / "r")
+    monkeypatch.setattr(RF, "MAX_REPORT_FILES", 2)  # the shipped limit is 10 000 files
+    with pytest.raises(ReportFolderError, match="holds more than 2 files"):
+        check_target(out, cwd=tmp_path)

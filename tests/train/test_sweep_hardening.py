@@ -96,13 +96,16 @@ def test_a_killed_drivers_session_processes_are_ended_at_the_next_start(tmp_path
     agent = subprocess.Popen([sys.executable, "-c", "import signal, time; signal.signal(signal.SIGTERM, "
                               "signal.SIG_IGN); time.sleep(120)", f"--session-dir={session}"])
     other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)", "--session-dir=/x/session_other"])
+    # the session's name, but not as a path component (a log viewer's argument): not Ray's, kept
+    viewer = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)", f"ray-{session.name}.log"])
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     try:
         (tmp_path / S.RAY_SESSION_FILE).write_text(f'{{"driver_pid": {dead.pid}, "session_dir": "{session}"}}')
         done = S.cleanup_killed_session(tmp_path)
         assert agent.wait(timeout=10) == -9 and any(str(agent.pid) in m for m in done)
-        assert other.poll() is None  # another session's process is not touched
+        assert other.poll() is None and viewer.poll() is None  # not this session's Ray processes
+        assert S.processes_of_session("/x/session_") == []  # a malformed name matches nothing
         assert not (tmp_path / S.RAY_SESSION_FILE).exists()
         # a live driver's session is left alone
         agent2 = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)", f"--session-dir={session}"])
@@ -110,6 +113,6 @@ def test_a_killed_drivers_session_processes_are_ended_at_the_next_start(tmp_path
         assert S.cleanup_killed_session(tmp_path) == [] and agent2.poll() is None
         agent2.kill()
     finally:
-        for p in (agent, other):
+        for p in (agent, other, viewer):
             if p.poll() is None:
                 p.kill()
