@@ -268,6 +268,9 @@ class MPPIPlanner(OraclePlanner):
                 sea = sample_sea(real.name, self.sea_rng, cfg.params, real.direction_rad, real.wave_model,
                                  cfg.n_wave_components, real.spreading_s)
                 x, act, cmd = sim.state[j].copy(), sim.actuator[j].copy(), sim.command[j].copy()
+                # the hull's own memory (v2: radiation states, the seakeeping frame) is the real vehicle's:
+                # a reset would zero it, so it is put back with the state
+                memory = sim.radiation_memory[j].copy(), sim.mean_position[j].copy()
                 sim.reset_vehicle(j, sea, x, float(act[0]), float(act[1]))
                 ep = {key: float(core.sea_arrays[key][i]) for key in (
                     "current_m_s", "current_direction_rad", "wind_m_s", "wind_direction_rad",
@@ -277,6 +280,7 @@ class MPPIPlanner(OraclePlanner):
                 sim.set_actuator_faults(j, ep["steering_offset_rad"], ep["deadband_rad"], ep["thrust_loss"])
                 # those resets move the hull onto the new sea's surface: keep the known state
                 sim.state[j], sim.actuator[j], sim.command[j] = x, act, cmd
+                sim.radiation_memory[j], sim.mean_position[j] = memory
                 planner.seas[j] = sea
             copy_vehicle(planner, j, np.arange(j + 1, j + k))
 

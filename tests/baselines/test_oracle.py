@@ -148,3 +148,30 @@ def test_the_oracle_planner_predicts_the_env_exactly_and_mppi_does_not(name):
         same.append(all(np.array_equal(mine[key][3 * i + j], info[key][i]) for key in ("position", "tracking_error")
                         for i in range(2) for j in range(3)))
     assert all(same) if name == "oracle" else not any(same)
+
+
+def test_mppi_keeps_the_real_hulls_radiation_memory_on_v2():
+    """The planner's redrawn sea resets its vehicles; the v2 hull's own memory (radiation states, the
+    seakeeping frame) must still be the real vehicle's, not zeros."""
+    import warnings
+
+    import gymnasium as gym
+    import numpy as np
+
+    import baselines
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        env = gym.make_vec("ASVTracking-v2", num_envs=1, vectorization_mode="vector_entry_point", sea_state=3)
+    pol = baselines.make("mppi", env, samples=4, horizon=3)
+    obs, _ = env.reset(seed=0)
+    for _ in range(10):
+        action, _ = pol.predict(obs)
+        obs, *_ = env.step(action)
+    real = env.unwrapped.core.sim
+    assert np.abs(real.radiation_memory[0]).max() > 0.0
+    planner = pol._planner_core()
+    pol._load(planner)  # what plan() does first: the real vehicle into the planner's, on a redrawn sea
+    for j in range(4):
+        np.testing.assert_array_equal(planner.sim.radiation_memory[j], real.radiation_memory[0])
+        np.testing.assert_array_equal(planner.sim.mean_position[j], real.mean_position[0])
