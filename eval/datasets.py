@@ -113,7 +113,7 @@ def _episode(env: Any, policy: Any, seed: int, noise: float, episode_id: int) ->
 
     act_shape = env.action_space.shape
     obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng([seed, 1])  # the noise's own stream: default_rng(seed) is the episode's draw
     observations, actions, rewards, terminations, truncations = [obs], [], [], [], []
     infos = [{**{k: v for k, v in info.items() if k not in RESET_ONLY_INFO},
               "expert_action": np.full(act_shape, np.nan, np.float32)}]
@@ -192,6 +192,11 @@ def build(task: str, policies: Sequence[str], out: str | Path, episodes: int = 2
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise DatasetError(f"--out {str(out)!r} exists and is not a folder")
+    from asv_gym.io import folder_problem
+
+    problem = folder_problem(out)
+    if problem:
+        raise DatasetError(f"--out {str(out)!r}: {problem}")
     ids = [dataset_id(task, p) for p in policies]
     for did in ids:
         if (out / did).exists():

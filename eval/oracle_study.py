@@ -15,6 +15,7 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -92,6 +93,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"task {task.name} has sea states {list(task.sea_states)} and trajectories {list(task.trajectories)}")
     if not 0 <= a.after_s < a.episode_s:
         p.error("--after-s must lie in [0, --episode-s)")
+    if not all(2 <= k <= 4096 for k in a.samples) or not all(1 <= h <= 400 for h in a.horizons):
+        p.error(f"--samples {a.samples} must be in [2, 4096] and --horizons {a.horizons} in [1, 400]")
+    if not 1 <= a.episodes <= 1000 or not 1.0 <= a.episode_s <= 3600.0 or not 0.0 < a.tol < 1.0:
+        p.error(f"--episodes {a.episodes} must be in [1, 1000], --episode-s {a.episode_s} in [1, 3600], "
+                f"--tol {a.tol} in (0, 1)")
+    if a.json:  # before hours of planning, not after
+        from asv_gym.io import folder_problem
+
+        problem = folder_problem(Path(a.json).parent)
+        if problem or Path(a.json).is_dir():
+            p.error(f"--json {a.json!r}: {problem or 'is a folder'}")
     rms, wall = {}, {}
     for k in sorted(set(a.samples)):
         for h in sorted(set(a.horizons)):

@@ -51,7 +51,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     a = p.parse_args(argv)
     if a.warm < 1 or a.steps < 1:
         p.error("--warm and --steps must be >= 1")
-    r = throughput(a.algo, a.task, a.warm, a.steps, a.param)
+    try:  # an unknown task or a bad override: exit 2 with the reason
+        r = throughput(a.algo, a.task, a.warm, a.steps, a.param)
+    except ValueError as e:  # ConfigError is a ValueError
+        p.error(str(e))
     print(f"{a.algo} on {a.task}: {r['n_envs']} envs, net {r['net_arch']}: {r['steps']} steps in "
           f"{r['seconds']:.1f} s = {r['steps_per_s']:.0f} env-steps/s")
     return 0

@@ -31,3 +31,15 @@ def test_tiny_cli_run_writes_the_table(tmp_path, capsys) -> None:
     assert "| K | H |" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         main(["--sea-state", "6"])  # not a sea state of task line
+
+
+@pytest.mark.parametrize("args, needle", [(["--samples", "0"], "--samples [0] must be in [2, 4096]"),
+                                          (["--episodes", "0"], "--episodes 0 must be in [1, 1000]"),
+                                          (["--json", "/proc/x/y.json"], "cannot create folders in /proc")])
+def test_bad_arguments_exit_2_before_any_planning(args, needle, capsys) -> None:
+    """Before: --samples 0 and --episodes 0 were ValueError tracebacks, a bad --json lost the whole study."""
+    from eval.oracle_study import main as study_main
+
+    with pytest.raises(SystemExit) as e:
+        study_main(args)
+    assert e.value.code == 2 and needle in capsys.readouterr().err

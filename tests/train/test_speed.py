@@ -22,3 +22,14 @@ def test_cli_prints_and_refuses_bad_counts(capsys) -> None:
     assert "sac on line: 2 envs" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         main(["--algo", "ppo", "--steps", "0"])
+
+
+@pytest.mark.parametrize("args, needle", [(["--algo", "ppo", "--task", "nope"], "unknown task 'nope'"),
+                                          (["--algo", "ppo", "-p", "nope=1"], "unknown config key(s) ['nope']")])
+def test_bad_task_or_override_exits_2(args, needle, capsys) -> None:
+    """Before: a ValueError / ConfigError traceback."""
+    from train.speed import main as speed_main
+
+    with pytest.raises(SystemExit) as e:
+        speed_main(args)
+    assert e.value.code == 2 and needle in capsys.readouterr().err
