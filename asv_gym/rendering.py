@@ -111,6 +111,7 @@ class HumanWindow(TopViewRenderer):
         self.caption = caption
         self.window = None
         self.clock = None
+        self.closed_by_user = False  # the window's close button: no window for the rest of this env
 
     def record(self, core: TrackingCore, i: int) -> None:  # reset() records too: both refresh the window
         super().record(core, i)
@@ -118,6 +119,8 @@ class HumanWindow(TopViewRenderer):
 
     def show(self, core: TrackingCore, i: int) -> None:
         pg = self.pygame
+        if self.closed_by_user:
+            return
         if self.window is None:
             pg.display.init()
             pg.display.set_caption(self.caption)
@@ -126,7 +129,11 @@ class HumanWindow(TopViewRenderer):
         frame = self.draw(core, i)
         # pygame surfaces are indexed (x, y): transpose the (rows, cols) image
         self.window.blit(pg.surfarray.make_surface(frame.transpose(1, 0, 2)), (0, 0))
-        pg.event.pump()  # keeps the window responsive (the OS marks it hung otherwise)
+        # reading the events keeps the window responsive (the OS marks it hung otherwise)
+        if any(ev.type == pg.QUIT for ev in pg.event.get()):
+            self.close()
+            self.closed_by_user = True
+            return
         pg.display.flip()
         self.clock.tick(self.fps)
 

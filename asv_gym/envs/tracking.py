@@ -185,6 +185,8 @@ class ASVTrackingEnv(gym.Env):
         self.core.observe()
         self._needs_reset = False
         if self._renderer is not None:
+            if self.spec is not None and hasattr(self._renderer, "caption"):  # gym.make sets spec after __init__
+                self._renderer.caption = f"asv-gym: {self.spec.id}"  # the id the user made (v1, v2, a task id)
             self._renderer.reset(self.core, 0)
         info = self.core.step_info(0)
         info["sea"] = self.core.sea_info(0)
@@ -229,7 +231,7 @@ class ASVTrackingEnv(gym.Env):
     def _human_window(self):
         # built eagerly: step() refreshes the window through the renderer's record hook
         from ..rendering import HumanWindow
-        return HumanWindow(fps=self.metadata["render_fps"], caption="asv-gym: ASVTracking-v1")
+        return HumanWindow(fps=self.metadata["render_fps"], caption="asv-gym: ASVTrackingEnv")
 
     def close(self) -> None:
         if self._renderer is not None and hasattr(self._renderer, "close"):
