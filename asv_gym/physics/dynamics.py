@@ -205,11 +205,15 @@ def state_derivative(x, tau, water, P, out) -> None:
     if P[P_CORIOLIS_LF] > 0.0:
         # C_RB(nu) nu with omega_LF = (0, 0, r), the manoeuvring yaw rate, as its rotation: the
         # linear-velocity-independent form [m S(omega_LF), 0; 0, -S(I omega_LF)] (Fossen 2021
-        # sec. 3.3, r_g = 0). Left out with p and q: the products of two wave-frequency rates
-        # (p q, q w, p w), second-order wave loads the linear seakeeping model does not carry
-        # (Fossen 2021 sec. 6.5: wave-frequency motion superposed on the manoeuvring model);
-        # alone, (Iyy - Ixx) <p q> is a mean yaw moment without the rest of its order (Faltinsen
-        # 1990 ch. 5), the beam-sea yaw walk.
+        # sec. 3.3, r_g = 0). Left out against the full C_RB(nu) nu: m q w (surge), -m p w (sway),
+        # m (p v - q u) (heave), -Iyy q r (roll), Ixx r p (pitch), (Iyy - Ixx) p q (yaw). The products
+        # of two wave-frequency rates (p q, q w, p w) are second-order wave loads the linear
+        # seakeeping model does not carry (Fossen 2021 sec. 6.5: wave-frequency motion superposed
+        # on the manoeuvring model); alone, (Iyy - Ixx) <p q> is a mean yaw moment without the rest
+        # of its order (Faltinsen 1990 ch. 5), the beam-sea yaw walk. The others are first order in
+        # a wave-frequency rate times a manoeuvring velocity: -m U q, the forward-speed heave-pitch
+        # coupling, is an approximation of this form at speed (its seakeeping counterpart is
+        # C_RB* = M_RB U L, Fossen 2021 sec. 5.3), kept out for the form's passivity.
         hz = P[P_IZZ] * r + bz
         c0 = -r * (m * v + ay)
         c1 = r * (m * u + ax)

@@ -28,7 +28,7 @@ def _bomb(levels: int, width: int = 8) -> str:
 
 def test_yaml_alias_bomb_is_refused_quickly_with_a_short_message(tmp_path: Path) -> None:
     """Before: safe_load shared the aliased lists and the env check printed the whole value (~1 MB here;
-    the issue's 456-byte file reached 2.7 GB RSS)."""
+    a 456-byte file reached 2.7 GB RSS before the bound)."""
     f = tmp_path / "bomb.yaml"
     f.write_text(_bomb(7))  # 8**6 = 262144 leaves in the last level, ~600 bytes of file
     assert f.stat().st_size < 700

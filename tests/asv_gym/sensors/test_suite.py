@@ -1,6 +1,6 @@
 """Statistics, clocks, latency, tilt error and determinism of SensorSuite.
 
-Tolerances: the brief's (CEP 10 %, correlation time 20 %, tilt 10 %); each sample size below is
+Tolerances: CEP 10 %, correlation time 20 %, tilt 10 %; each sample size below is
 chosen so that the statistical spread is several times smaller than the tolerance (stated per test).
 """
 

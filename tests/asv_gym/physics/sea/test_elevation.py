@@ -2,7 +2,7 @@
 
 Hulls at rest (thrust 0), many vehicles per batch, drift force off (a resting kayak drifts, which
 would Doppler-shift the short waves it samples; the elevation model does not depend on it).
-Tolerances: 4 std / Hs pooled over 32 vehicles within 5 % (the issue's target; measured
+Tolerances: 4 std / Hs pooled over 32 vehicles within 5 % (the target; measured
 0.97-1.02), the spectrum's peak within 5 % of w0, its tail up to 4 w0 within a factor 1.5 of
 the target (measured: printed with ``-s``).
 """
