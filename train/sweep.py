@@ -16,6 +16,8 @@ Sweep YAML (parsed and expanded into trials by ``train.sweep_spec``)::
     tasks:                           # env kwargs per task; name optional (default: from the kwargs)
       - {name: line3, env_kwargs: {sea_state: 3, trajectory: line}}
       - {env_kwargs: {sea_state: [2, 3, 4], trajectory: circle}}
+      - {task: realistic}            # a benchmark task (asv_gym.tasks): trains as python -m train --task,
+      - {task: line, name: line_int, env_kwargs: {observation_memory: integral}}  # evaluated on its protocol
     timesteps: 200000                # n_timesteps of every trial, or a mapping algo name -> int
     params: {n_envs: 8}              # config overrides for every trial (dotted keys for nested ones)
     cpus_per_trial: 1
@@ -24,8 +26,11 @@ Sweep YAML (parsed and expanded into trials by ``train.sweep_spec``)::
 A trial is one (algo, task, seed): the trainer (``train.trainer.train``) into
 ``OUT/trials/<id>/`` (the usual run folder), then the held-out evaluation (``eval.evaluate``
 on ``asv_gym.seeds.test_seeds``) of its best validation model, then ``result.json``, which is
-written last and marks the trial finished. When every trial has ended, ``OUT/report/`` gets
-``summary.json``, ``report.md`` and ``report.html`` (``train.sweep_report``).
+written last and marks the trial finished. A ``{task: NAME}`` trial is evaluated on the task's protocol
+(every sea state and trajectory, its env kwargs and reset options, ``eval.evaluate(..., task=)``) and
+records the task's headline metric per episode (``heldout.headline``), which the report aggregates.
+When every trial has ended, ``OUT/report/`` gets ``summary.json``, ``report.md`` and ``report.html``
+(``train.sweep_report``).
 
 Why plain Ray tasks and not Ray Tune trials: a trial here is a long, self-checkpointing
 process (the trainer already writes atomic checkpoints and resumes from them, and writes its
@@ -88,27 +93,53 @@ def _trained(folder: Path, n_timesteps: int) -> bool:
     return st.get("status") == "finished" and int(st.get("num_timesteps", -1)) >= n_timesteps
 
 
-def heldout_evaluation(folder: Path, cfg: dict[str, Any], episodes: int, seed_offset: int) -> dict[str, Any]:
+def heldout_evaluation(folder: Path, cfg: dict[str, Any], episodes: int, seed_offset: int,
+                       task: str | None = None) -> dict[str, Any]:
     """Export the run's best validation model and evaluate it on the held-out test seeds of its task."""
-    from eval.evaluate import evaluate
     from eval.policies import exported_spec
 
     from .export import export_run
 
     export_dir = export_run(folder, folder / "export_best", "best")
-    env = cfg["env_kwargs"]
-    seas = listify(env.get("sea_state", 3))
-    trajs = listify(env.get("trajectory", "line"))
-    ev = evaluate([exported_spec(export_dir, "agent")], seas, trajs, episodes, seed_offset,
-                  float(env.get("episode_s", 120.0)), progress=False)
+    return evaluate_heldout(exported_spec(export_dir, "agent"), cfg, episodes, seed_offset, task)
+
+
+def evaluate_heldout(spec: Any, cfg: dict[str, Any], episodes: int, seed_offset: int,
+                     task: str | None = None) -> dict[str, Any]:
+    """``spec`` (an ``eval.policies.PolicySpec``) on the held-out test seeds: with ``task`` (a benchmark
+    task name) on that task's protocol (every sea state and trajectory, its env kwargs, reset options,
+    episode length, steady-state window and headline error); else on the sea states, trajectories and
+    episode length of ``cfg``'s env kwargs."""
+    from eval.evaluate import evaluate
+
+    bench = None
+    if task is not None:
+        from asv_gym.tasks import get_task
+
+        bench = get_task(task)
+        seas, trajs, episode_s = list(bench.sea_states), list(bench.trajectories), bench.episode_s
+    else:
+        env = cfg["env_kwargs"]
+        seas = listify(env.get("sea_state", 3))
+        trajs = listify(env.get("trajectory", "line"))
+        episode_s = float(env.get("episode_s", 120.0))
+    ev = evaluate([spec], seas, trajs, episodes, seed_offset, episode_s, progress=False, task=bench)
+    headline = ev.config["headline_metric"]
     rms: list[float] = []
+    scores: list[float | None] = []
     combos = []
     for r in ev.records:  # fixed order: trajectories, then sea states (evaluate's loop order)
         rms += r["per_episode"]["rms_error_m"]
+        scores += r["per_episode"][headline]
         combos.append({"sea_state": r["sea_state"], "trajectory": r["trajectory"], "rms_error_m": r["rms_error_m"],
-                       "iqm_rms_error_m": r["iqm_rms_error_m"], "terminated": r["terminated"]})
-    return {"sea_states": seas, "trajectories": trajs, "episodes": episodes, "seed_offset": seed_offset,
-            "seeds": ev.config["seeds"], "rms_error_m": rms, "per_combination": combos, "notes": ev.notes}
+                       "iqm_rms_error_m": r["iqm_rms_error_m"], headline: r[headline],
+                       "terminated": r["terminated"]})
+    out = {"sea_states": seas, "trajectories": trajs, "episodes": episodes, "seed_offset": seed_offset,
+           "episode_s": episode_s, "seeds": ev.config["seeds"], "rms_error_m": rms, "per_combination": combos,
+           "notes": ev.notes, "env_kwargs": ev.config["policies"][0]["env_kwargs"]}
+    if bench is not None:  # the task's headline (steady-state RMS of its headline error) is what the report uses
+        out.update({"task": ev.config["task"], "headline_metric": headline, "headline": scores})
+    return json.loads(json.dumps(out, default=str))  # plain JSON (tuples as lists) for result.json
 
 
 def validation_curve(folder: Path) -> dict[str, list[float]]:
@@ -144,11 +175,13 @@ def run_trial(trial: dict[str, Any], sweep_dir: str, submitted_at: float | None 
               args={"sweep": str(sweep_dir), "trial": trial["id"]})
     train_s = time.perf_counter() - t0
     t1 = time.perf_counter()
-    heldout = heldout_evaluation(folder, cfg, trial["eval"]["episodes"], trial["eval"]["seed_offset"])
+    heldout = heldout_evaluation(folder, cfg, trial["eval"]["episodes"], trial["eval"]["seed_offset"],
+                                 trial.get("benchmark"))
     eval_s = time.perf_counter() - t1
     state = json.loads((folder / "run_state.json").read_text())
     result = {"id": trial["id"], "agent": trial["agent"], "algo": trial["algo"], "task": trial["task"],
-              "seed": trial["seed"], "n_timesteps": cfg["n_timesteps"], "num_timesteps": state.get("num_timesteps"),
+              "benchmark": trial.get("benchmark"), "seed": trial["seed"], "n_timesteps": cfg["n_timesteps"],
+              "num_timesteps": state.get("num_timesteps"),
               "generation": state.get("generation"), "resumed": resumed, "host": socket.gethostname(),
               "pid": os.getpid(), "submitted_at": submitted_at, "started_at": started,
               "train_s": train_s, "eval_s": eval_s, "finished_at": time.time(),

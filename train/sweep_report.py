@@ -5,7 +5,8 @@ Reads ``trials/*/result.json`` (written by ``train.sweep.run_trial``) and comput
 
 * per task and algo: learning curve of the validation RMS tracking error (median across
   seeds, 95 % bootstrap band of the median);
-* per algo: held-out RMS tracking error (per episode) over every task, seed and episode:
+* per algo: held-out RMS tracking error (per episode; for a ``{task: NAME}`` task its headline metric,
+  ``scores``) over every task, seed and episode:
   IQM and mean, 95 % stratified-bootstrap CIs across runs (strata = tasks);
 * probability of improvement between every ordered pair of algos (lower RMS is better);
 * per task: a leaderboard ordered by IQM;
@@ -58,10 +59,29 @@ def load_results(sweep_dir: Path, trial_ids: list[str] | None = None) -> tuple[l
     return results, missing
 
 
+def censored(values: list[float | None], env_kwargs: dict[str, Any]) -> list[float]:
+    """Per-episode headline scores with an episode that ended before the steady-state window (None:
+    it left the track, ``max_distance_m``) scored at that distance, a lower bound of its error: a
+    failure must count against a policy (the IQM and the profiles need finite scores), not drop out."""
+    from asv_gym.envs.config import ARGUMENTS
+
+    cap = float(env_kwargs.get("max_distance_m", next(a.default for a in ARGUMENTS if a.name == "max_distance_m")))
+    return [cap if v is None or not np.isfinite(v) else float(v) for v in values]
+
+
+def scores(r: dict[str, Any]) -> list[float]:
+    """A trial's per-episode held-out scores: the task's headline metric for a ``{task: NAME}`` trial
+    (steady-state RMS of its headline error, ``censored``), else the whole-episode RMS tracking error."""
+    h = r["heldout"]
+    return censored(h["headline"], h["env_kwargs"]) if "headline" in h else h[METRIC]
+
+
 def classical_heldout(results: list[dict[str, Any]], names: tuple[str, ...] = CLASSICAL_BASELINES) -> dict[str, Any]:
-    """Per task and classical baseline: the per-episode held-out RMS on the seeds and conditions the
-    task's agents were evaluated on (``train.sweep.heldout_evaluation``: the sea states, trajectories,
-    episode length and seeds of its ``heldout``), in the same episode order."""
+    """Per task and classical baseline: the per-episode held-out scores (``scores``) on the seeds and
+    conditions the task's agents were evaluated on (``train.sweep.heldout_evaluation``: the sea states,
+    trajectories, episode length and seeds of its ``heldout``; a benchmark task's whole protocol), in
+    the same episode order."""
+    from asv_gym.tasks import get_task
     from eval.evaluate import evaluate
     from eval.policies import baseline_spec
 
@@ -71,12 +91,17 @@ def classical_heldout(results: list[dict[str, Any]], names: tuple[str, ...] = CL
         if t in out or not names:
             continue
         h = r["heldout"]
+        bench = get_task(h["task"]["name"]) if h.get("task") else None
+        episode_s = h.get("episode_s", float(r["env_kwargs"].get("episode_s", 120.0)))
         ev = evaluate([baseline_spec(n) for n in names], h["sea_states"], h["trajectories"], h["episodes"],
-                      h["seed_offset"], float(r["env_kwargs"].get("episode_s", 120.0)), progress=False)
+                      h["seed_offset"], float(episode_s), progress=False, task=bench)
         if ev.config["seeds"] != h["seeds"]:
             raise RuntimeError(f"task {t}: baseline seeds {ev.config['seeds']} differ from the agents' {h['seeds']}")
-        out[t] = {n: [v for rec in ev.records if rec["policy"] == n for v in rec["per_episode"][METRIC]]
+        metric = h.get("headline_metric", METRIC)
+        out[t] = {n: [v for rec in ev.records if rec["policy"] == n for v in rec["per_episode"][metric]]
                   for n in names}
+        if "headline" in h:
+            out[t] = {n: censored(v, h["env_kwargs"]) for n, v in out[t].items()}
     return out
 
 
@@ -124,7 +149,7 @@ def summarize(results: list[dict[str, Any]], n_resamples: int = A.N_RESAMPLES,
         v.sort(key=lambda r: r["seed"])
 
     def strata(agent: str, only: list[str]) -> list[list[list[float]]]:
-        return [[r["heldout"][METRIC] for r in by[(agent, t)]] for t in only if (agent, t) in by]
+        return [[scores(r) for r in by[(agent, t)]] for t in only if (agent, t) in by]
 
     aggregate: dict[str, Any] = {}
     for a in agents:
@@ -163,7 +188,7 @@ def summarize(results: list[dict[str, Any]], n_resamples: int = A.N_RESAMPLES,
                          "iqm_ci95": [_f(v) for v in A.stratified_run_ci(s, "iqm", n_resamples=n_resamples)],
                          "mean": _f(A.pooled(s, "mean")),
                          "mean_ci95": [_f(v) for v in A.stratified_run_ci(s, "mean", n_resamples=n_resamples)],
-                         "per_seed_mean": [_f(np.mean(r["heldout"][METRIC])) for r in runs],
+                         "per_seed_mean": [_f(np.mean(scores(r))) for r in runs],
                          "num_timesteps": [r["num_timesteps"] for r in runs],
                          "train_s": [_f(r["train_s"]) for r in runs]})
             vc = [(r["validation"]["timesteps"], r["validation"][METRIC]) for r in runs
@@ -180,10 +205,15 @@ def summarize(results: list[dict[str, Any]], n_resamples: int = A.N_RESAMPLES,
     trials = [{"id": r["id"], "agent": r["agent"], "algo": r["algo"], "task": r["task"], "seed": r["seed"],
                "num_timesteps": r["num_timesteps"], "generation": r["generation"], "resumed": r["resumed"],
                "host": r["host"], "train_s": _f(r["train_s"]), "eval_s": _f(r["eval_s"]),
-               "heldout_mean": _f(np.mean(r["heldout"][METRIC])), "heldout_iqm": _f(A.iqm(r["heldout"][METRIC])),
-               "heldout_episodes": len(r["heldout"][METRIC]),
+               "heldout_mean": _f(np.mean(scores(r))), "heldout_iqm": _f(A.iqm(scores(r))),
+               "heldout_episodes": len(scores(r)),
                "heldout_seeds": [r["heldout"]["seeds"][0], r["heldout"]["seeds"][-1]]} for r in results]
-    out = {"metric": "held-out RMS tracking error per episode (m), lower is better",
+    headlines = sorted({r["heldout"]["headline_metric"] for r in results if "headline_metric" in r["heldout"]})
+    metric = "held-out RMS tracking error per episode (m), lower is better"
+    if headlines:
+        metric = (f"held-out score per episode (m), lower is better: a benchmark task's headline metric "
+                  f"({', '.join(headlines)}: steady-state RMS of its headline error), else the RMS tracking error")
+    out = {"metric": metric,
            "bootstrap": {"method": "percentile, runs resampled within each task", "confidence": A.CONFIDENCE,
                          "n_resamples": n_resamples, "seed": 0},
            "agents": agents, "tasks": tasks, "aggregate": aggregate, "probability_of_improvement": poi,
@@ -287,7 +317,8 @@ def build_blocks(s: dict[str, Any], figures: dict[str, str], command: str, missi
         b.append(("h2", "Against the classical baselines"))
         b.append(("p", "The classical baselines are deterministic: one run each, on every task's held-out seeds "
                        "and conditions. P(X better than baseline): per task, the share of X's runs with a lower mean "
-                       "held-out RMS, averaged over tasks; CI by resampling X's runs within each task."))
+                       "held-out score (the metric above), averaged over tasks; CI by resampling X's runs within "
+                       "each task."))
         b.append(("table", ["X", "baseline", "tasks", "P(X better than baseline) [95 % CI]"],
                   [[p["x"], p["y"], str(len(p["tasks"])), _ci(p["p"], p["ci95"], 2)]
                    for p in s["probability_of_improvement_over_classical"]]))

@@ -46,6 +46,28 @@ def _is_int(v: Any) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
+def check_benchmark_task(task: Any, env_kwargs: dict[str, Any], where: str) -> None:
+    """A ``{task: NAME}`` entry: a named task with a training mix, overrides of the agent's interface only."""
+    from asv_gym.tasks import TASK_NAMES, get_task
+
+    from .__main__ import TASK_KEEPS
+
+    try:
+        bench = get_task(task)
+    except ValueError:
+        raise SweepError(f"{where}.task = {task!r}: unknown task; valid: {', '.join(TASK_NAMES)}") from None
+    if bench.reset_options:  # as train --task: the training vector env applies no reset options
+        valid = [n for n in TASK_NAMES if not get_task(n).reset_options]
+        raise SweepError(f"{where}.task = {task!r}: its reset options {dict(bench.reset_options)} are not applied "
+                         f"in training, so it has no training mix; valid: {', '.join(valid)} ('line' holds the "
+                         "paper's sea states)")
+    bad = sorted(set(env_kwargs) - set(TASK_KEEPS))
+    if bad:
+        # the task fixes the conditions; env versions are not selectable here (training and eval build v1 physics)
+        raise SweepError(f"{where}.env_kwargs: {bad} cannot override task {task!r} (it fixes the conditions); "
+                         f"valid: {', '.join(TASK_KEEPS)} (the agent's interface)")
+
+
 def parse_sweep(data: Any, base_dir: Path | None = None) -> dict[str, Any]:
     """Check a sweep mapping and return it normalised (agents, seeds, tasks, eval filled in)."""
     from . import config as C
@@ -95,18 +117,24 @@ def parse_sweep(data: Any, base_dir: Path | None = None) -> dict[str, Any]:
     if not isinstance(tasks_in, list) or not tasks_in:
         raise SweepError(f"tasks = {tasks_in!r} must be a non-empty list of {{name, env_kwargs}} mappings")
     tasks: dict[str, dict[str, Any]] = {}
+    benchmarks: dict[str, str] = {}  # sweep task name -> asv_gym.tasks name, for {task: NAME} entries
     for k, t in enumerate(tasks_in):
-        if not isinstance(t, dict) or set(t) - {"name", "env_kwargs"}:
-            raise SweepError(f"tasks[{k}] = {t!r} must be a mapping with keys name (optional) and env_kwargs")
+        if not isinstance(t, dict) or set(t) - {"name", "env_kwargs", "task"}:
+            raise SweepError(f"tasks[{k}] = {t!r} must be a mapping with keys name (optional) and env_kwargs, "
+                             "or task (a benchmark task) with optional name and env_kwargs")
         env_kwargs = t.get("env_kwargs") or {}
         if not isinstance(env_kwargs, dict):
             raise SweepError(f"tasks[{k}].env_kwargs = {env_kwargs!r} must be a mapping")
-        name = t.get("name") or _task_name(env_kwargs)
+        if "task" in t:
+            check_benchmark_task(t["task"], env_kwargs, f"tasks[{k}]")
+        name = t.get("name") or t.get("task") or _task_name(env_kwargs)
         if not isinstance(name, str) or not TRIAL_ID_RE.match(name) or "__" in name:
             raise SweepError(f"tasks[{k}].name = {name!r} must use letters, digits, '_', '-', '.' (no '__')")
         if name in tasks:
             raise SweepError(f"tasks[{k}]: task name {name!r} given twice")
         tasks[name] = env_kwargs
+        if "task" in t:
+            benchmarks[name] = t["task"]
     ts = data.get("timesteps")
     if ts is not None and not _is_int(ts) and not isinstance(ts, dict):
         raise SweepError(f"timesteps = {ts!r} must be an integer or a mapping algo name -> integer")
@@ -141,7 +169,7 @@ def parse_sweep(data: Any, base_dir: Path | None = None) -> dict[str, Any]:
     if n_trials > MAX_TRIALS:
         raise SweepError(f"{len(agents)} algos x {len(tasks)} tasks x {len(seeds)} seeds = {n_trials} trials, more "
                          f"than {MAX_TRIALS}")
-    return {"name": name, "agents": agents, "seeds": seeds, "tasks": tasks,
+    return {"name": name, "agents": agents, "seeds": seeds, "tasks": tasks, "benchmarks": benchmarks,
             "timesteps": ts, "params": params, "cpus_per_trial": cpus, "eval": ev}
 
 
@@ -168,6 +196,7 @@ def _dotted(params: dict[str, Any]) -> list[str]:
 def build_trials(spec: dict[str, Any]) -> list[dict[str, Any]]:
     """Every (algo, task, seed) with its resolved, validated trainer config (``train.config.resolve``)."""
     from . import config as C
+    from .__main__ import task_config
     from .trainer import check_config_buildable
 
     trials = []
@@ -175,21 +204,24 @@ def build_trials(spec: dict[str, Any]) -> list[dict[str, Any]]:
     for agent, a in spec["agents"].items():
         ts = spec["timesteps"].get(agent) if isinstance(spec["timesteps"], dict) else spec["timesteps"]
         for task, env_kwargs in spec["tasks"].items():
+            bench = spec.get("benchmarks", {}).get(task)  # .get: a sweep.json written before {task: NAME}
             for seed in spec["seeds"]:
                 over: dict[str, Any] = {"seed": seed, "env_kwargs": copy.deepcopy(env_kwargs)}
                 if ts is not None:
                     over["n_timesteps"] = ts
                 try:
                     cfg = C.resolve(a["algo"], a["config"], over, _dotted(spec["params"]) + _dotted(a["params"]))
+                    if bench is not None:  # python -m train --task's own step: the task's env, interface kept
+                        cfg = C.validate(task_config(cfg, bench))
                     if (agent, task) not in checked:  # bad SB3 kwargs fail here, before anything is written
                         check_config_buildable(cfg)
                         checked.add((agent, task))
                 except C.ConfigError as e:
                     raise SweepError(f"algo {agent!r}, task {task!r}, seed {seed}: {e}") from None
                 trials.append({"id": trial_id(agent, task, seed), "agent": agent, "algo": a["algo"], "task": task,
-                               "seed": seed, "config": cfg, "eval": dict(spec["eval"])})
+                               "benchmark": bench, "seed": seed, "config": cfg, "eval": dict(spec["eval"])})
     return trials
 
 
-__all__ = ["SweepError", "SWEEP_KEYS", "EVAL_KEYS", "TRIAL_ID_RE", "parse_sweep", "load_sweep", "trial_id",
-           "build_trials", "listify"]
+__all__ = ["SweepError", "SWEEP_KEYS", "EVAL_KEYS", "TRIAL_ID_RE", "parse_sweep", "check_benchmark_task",
+           "load_sweep", "trial_id", "build_trials", "listify"]

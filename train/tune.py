@@ -312,11 +312,17 @@ def resolve_task(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         from .sweep_spec import SweepError, load_sweep
 
         try:
-            tasks = load_sweep(args.tasks)["tasks"]
+            spec = load_sweep(args.tasks)
         except SweepError as e:
             raise TuneError(str(e)) from None
+        tasks = spec["tasks"]
         if args.task not in tasks:
             raise TuneError(f"--task {args.task!r} is not in {args.tasks}; valid: {', '.join(tasks)}")
+        bench = spec["benchmarks"]
+        if args.task in bench:  # its env_kwargs are interface overrides only, not the task's env
+            raw = ", ".join(t for t in tasks if t not in bench) or "none in this file"
+            raise TuneError(f"--task {args.task!r} is a benchmark task entry ({{task: {bench[args.task]}}}), which "
+                            f"tune does not apply; valid: {raw} (env_kwargs entries)")
         env, name = copy.deepcopy(tasks[args.task]), args.task
     elif args.tasks:
         raise TuneError("--tasks FILE needs --task NAME")
