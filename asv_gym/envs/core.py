@@ -55,6 +55,10 @@ _SEA_ARRAY_TYPES: dict[str, Any] = {
 _DRAWN_KEYS = ("current_m_s", "current_direction_rad", "wind_m_s", "wind_direction_rad", *ACTUATOR_FAULTS)
 
 
+# the sensor infos taken from the measurements (the other two are the navigation estimate's)
+MEASURED_INFO_KEYS = ("gps_position", "compass_heading", "gyro_rate")
+
+
 class TrackingCore:
     """N vehicles with their seas, references and episode clocks.
 
@@ -188,7 +192,7 @@ class TrackingCore:
             self.suite.reset(i, rng)
             self.nav.reset(i, self.sim.state[i].copy())
             v, start = self.sensor_values, self.nav.estimate()
-            for k in ("gps_position", "compass_heading", "gyro_rate"):
+            for k in MEASURED_INFO_KEYS:
                 v[k][i] = np.nan  # no sample of this episode yet
             v["estimated_position"][i] = start["position"][i]
             v["estimated_heading"][i] = start["heading"][i]
@@ -256,7 +260,7 @@ class TrackingCore:
 
     def _record_sensor_values(self) -> None:
         v, m, e = self.sensor_values, self.measurements, self.estimate
-        for k in ("gps_position", "compass_heading", "gyro_rate"):
+        for k in MEASURED_INFO_KEYS:
             v[k][:] = m[k]
         v["estimated_position"][:] = e["position"]
         v["estimated_heading"][:] = e["heading"]

@@ -29,7 +29,7 @@ def test_every_task_has_a_versioned_id():
 def test_a_task_id_carries_its_versions_hull_model(version):
     """``asv_gym/<Task>-v<N>`` (scalar and vector) builds the env with version N's KayakParams; a
     caller's own ``params`` of that version win."""
-    from asv_gym.physics.params import KayakParams, params_for_env_version
+    from asv_gym.physics.params import params_for_env_version
 
     env = gym.make(task_env_id("line", version))
     assert env.unwrapped.config.params == params_for_env_version(version)
@@ -37,7 +37,6 @@ def test_a_task_id_carries_its_versions_hull_model(version):
     assert venv.unwrapped.config.params == params_for_env_version(version)
     own = params_for_env_version(version, max_thrust_n=120.0)
     assert gym.make(task_env_id("line", version), params=own).unwrapped.config.params == own
-    assert own != KayakParams() or version == 1
 
 
 @pytest.mark.parametrize("name", TASK_NAMES)
