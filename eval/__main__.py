@@ -69,6 +69,8 @@ def prog_name() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from asv_gym.versions import ENV_VERSIONS
+
     p = argparse.ArgumentParser(prog=prog_name(), description=__doc__.splitlines()[0], formatter_class=HelpFormatter,
                                 epilog="Report: report.md / report.html / results.json in --out.")
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"report folder (default {DEFAULT_OUT})")
@@ -95,6 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--validation", action="store_true",
                    help="run the validation seeds instead of the held-out test seeds, to choose between trained "
                         "agents without looking at the test episodes (default: test seeds)")
+    p.add_argument("--env-version", type=int, default=1, choices=ENV_VERSIONS, metavar="N",
+                   help="hull model: ASVTracking-v<N> (asv_gym.versions; 2 = the BEM-consistent one); agents "
+                        "trained on another version are left out with a note (default: 1)")
     p.add_argument("--video", action="store_true",
                    help="also render one episode per policy, side by side on the same seed, as episode.mp4 "
                         "(embedded in report.html; needs imageio-ffmpeg) and episode.gif (in report.md) "
@@ -340,7 +345,8 @@ def write_index(results: list[tuple[str, Any]], folder: Path, command: str) -> N
 
     from .report import leaderboard_blocks, render_html, render_markdown
 
-    blocks: list[Any] = [("h1", "ASVTracking-v1 benchmark: " + ", ".join(n for n, _ in results)),
+    env_id = results[0][1].config.get("env_id", "ASVTracking-v1") if results else "ASVTracking-v1"
+    blocks: list[Any] = [("h1", f"{env_id} benchmark: " + ", ".join(n for n, _ in results)),
                          ("p", f"Command: `{command}`"),
                          ("p", "One report per task in its folder ("
                           + ", ".join(f"`{n}/report.html`" for n, _ in results)
@@ -405,7 +411,8 @@ def main(argv: list[str] | None = None) -> int:
     evaluations = []
     for r in runs:
         ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
-                      progress=not args.no_progress, task=r["task"], split="validation" if args.validation else "test")
+                      progress=not args.no_progress, task=r["task"], split="validation" if args.validation else "test",
+                      env_version=args.env_version)
         evaluations.append((r["task"].name if r["task"] is not None else "", ev))
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -191,6 +191,16 @@ def seeds_of(split: str, n: int, offset: int = 0) -> list[int]:
     return [start + k for k in range(n)]
 
 
+def version_kwargs(env_version: int) -> dict[str, Any]:
+    """The env kwargs of version ``env_version``'s hull model: none for v1 (``KayakParams()`` is v1's, so a
+    v1 evaluation builds the very env it always built), ``params`` otherwise."""
+    if env_version == 1:
+        return {}
+    from asv_gym.physics.params import params_for_env_version
+
+    return {"params": params_for_env_version(env_version)}
+
+
 def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
     """The env kwargs of ``spec`` on ``task`` (None: the task is not for this policy).
 
@@ -213,7 +223,7 @@ def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
 def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectories: Sequence[str], episodes: int,
              seed_offset: int = 0, episode_s: float = 120.0, progress: bool = True,
              config_extra: dict[str, Any] | None = None, task: Any = None,
-             split: str = "test") -> Evaluation:
+             split: str = "test", env_version: int = 1) -> Evaluation:
     """Roll out every policy on ``test_seeds(episodes, seed_offset)`` in every (sea state, trajectory).
 
     ``task`` (an ``asv_gym.tasks.Task``, optional) adds its env kwargs, reset options,
@@ -221,6 +231,8 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     ``episode_s`` are still the caller's (``python -m eval --tasks`` passes the task's own).
     ``split="validation"`` runs the validation seeds instead of the held-out test seeds: for
     choosing between trained agents without touching the test episodes (``asv_gym.seeds``).
+    ``env_version`` picks the hull model (``ASVTracking-v<N>``); an agent trained on another
+    version is not evaluated (a note says so), the classical baselines and planners run on any.
     """
     from tqdm.auto import tqdm
 
@@ -234,9 +246,19 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     notes: list[str] = []
     if split == "validation":
         notes.append("Validation seeds (model selection), not the held-out test seeds: not a benchmark result.")
+    from asv_gym.versions import ENV_VERSIONS
+
+    if env_version not in ENV_VERSIONS:
+        raise ValueError(f"unknown env version {env_version!r}; valid: {', '.join(map(str, ENV_VERSIONS))}")
+    hull = version_kwargs(env_version)
     runnable = []
     for spec in specs:
         kw = task_env_kwargs(spec, task)
+        trained_on = spec.info.get("env_version")
+        if trained_on is not None and trained_on != env_version:
+            notes.append(f"{spec.name} was trained on ASVTracking-v{trained_on} and is not evaluated on "
+                         f"ASVTracking-v{env_version}'s hull model.")
+            continue
         if kw is None:
             clash = {k: v for k, v in spec.env_kwargs.items() if task.kwargs().get(k, v) != v}
             notes.append(f"{spec.name} (trained with {clash or spec.env_kwargs}) is not evaluated on task "
@@ -244,7 +266,8 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         else:
             runnable.append((spec, kw))
     if not runnable:
-        raise ValueError(f"no policy of {names} can run task {task.name!r} ({task.action_mode!r} actions)")
+        where = f"task {task.name!r} ({task.action_mode!r} actions)" if task is not None else "this env"
+        raise ValueError(f"no policy of {names} can run {where} on ASVTracking-v{env_version}")
     specs = [s for s, _ in runnable]
     names = [s.name for s in specs]
     reset_options = dict(task.reset_options) if task is not None and task.reset_options else None
@@ -267,7 +290,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
                     bar.set_postfix_str(f"{spec.name} sea={sea} {traj}")
                     key = tuple(sorted((k, repr(v)) for k, v in kw.items()))
                     if key not in envs:
-                        envs[key] = make_env(episodes, sea, traj, episode_s, **kw)
+                        envs[key] = make_env(episodes, sea, traj, episode_s, **kw, **hull)
                     env = envs[key]
                     policy = spec.build(env)
                     ro = run_episodes(env, policy, seeds, reset_options)
@@ -333,7 +356,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
         "bootstrap": {"method": "percentile", "n_resamples": 9999, "confidence": 0.95, "seed": 0},
         "steady_state_after_s": steady_after, "headline_metric": headline,
         "low_frequency_cutoff_hz": LOW_FREQUENCY_CUTOFF_HZ,
-        "task": task.to_dict() if task is not None else None,
+        "task": task.to_dict() if task is not None else None, "env_id": f"ASVTracking-v{env_version}",
         "versions": versions(EVAL_PACKAGES), **(config_extra or {}),
     }
     ev = Evaluation(config, records, errors, cross_errors, showcase, (show_sea, show_traj), show_ep)

@@ -142,7 +142,8 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
         residual = check_residual(meta.get("residual"))
     except ValueError as e:
         raise PolicyError(f"policy {str(path)!r}: {e} in policy.json") from None
-    info = {"kind": "exported", "algo": meta.get("algo"), "tensors_sha256": meta.get("tensors_sha256"),
+    info = {"kind": "exported", "algo": meta.get("algo"), "env_version": policy.env_version,
+            "tensors_sha256": meta.get("tensors_sha256"),
             "num_timesteps": (meta.get("training") or {}).get("num_timesteps"),
             "trained_env_kwargs": trained, "ignored_env_kwargs": ignored}
     if residual is not None:  # the agent corrects a classical law: rebuild the same composition

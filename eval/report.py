@@ -294,7 +294,7 @@ def build_blocks(ev: Evaluation, figures: dict[str, str], command: str, log_hist
     seas, trajs = cfg["sea_states"], cfg["trajectories"]
     seeds = cfg["seeds"]
     by = {(r["policy"], r["sea_state"], r["trajectory"]): r for r in ev.records}
-    b: list[Block] = [("h1", "ASVTracking-v1 evaluation report")]
+    b: list[Block] = [("h1", f"{cfg.get('env_id', 'ASVTracking-v1')} evaluation report")]
     b.append(("p", f"Command: `{command}`"))
     b.append(("p", f"{cfg['episodes']} episodes per (policy, sea state, trajectory), episode length "
                    f"{cfg['episode_s']:g} s, "

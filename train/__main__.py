@@ -115,6 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "its env kwargs and its training mix (every sea state and trajectory, drawn per episode), "
                         "the env of asv_gym/<Task>-v1; the config's interface kwargs (observation_memory, preview) "
                         "stay (default: none, the config's env_kwargs)")
+    p.add_argument("--env-version", type=int, metavar="N",
+                   help="hull model: ASVTracking-v<N> (asv_gym.versions; 2 = the BEM-consistent one); the export "
+                        f"records it (default: env_version of the config: {_both(d, 'env_version')})")
     p.add_argument("--out", metavar="DIR", help="run folder (default: runs/<algo>_s<seed>_<time>)")
     p.add_argument("--resume", metavar="DIR",
                    help="continue the run in DIR from its newest loadable checkpoint (default: a new run)")
@@ -145,6 +148,8 @@ def main(argv: list[str] | None = None) -> int:
         overrides["seed"] = args.seed
     if args.n_envs is not None:
         overrides["n_envs"] = args.n_envs
+    if args.env_version is not None:
+        overrides["env_version"] = args.env_version
     env_over: dict[str, Any] = {}
     if args.sea_states:
         env_over["sea_state"] = args.sea_states
@@ -178,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
             run = Path(args.resume)
             if not (run / "config.yaml").exists():
                 parser.error(f"--resume {run}: no config.yaml there (not a training run)")
-            changing = [f for f in ("config", "seed", "n_envs", "sea_states", "trajectories", "out")
+            changing = [f for f in ("config", "seed", "n_envs", "env_version", "sea_states", "trajectories", "out")
                         if getattr(args, f)] + (["-p"] if args.param else [])
             if changing:
                 parser.error(f"--resume continues a run with its saved config; drop {', '.join(changing)} "

@@ -20,7 +20,7 @@ def make_eval_env(cfg: dict[str, Any]) -> VecEnv:
     """Validation env: same env kwargs, fixed validation seeds on every evaluation, frozen statistics."""
     n = min(cfg["eval_envs"], cfg["eval_episodes"])
     env = ASVSB3VecEnv(n, fixed_seed=validation_seed(0, n), residual=cfg.get("residual"),
-                       **C.build_env_kwargs(cfg["env_kwargs"]))
+                       **C.env_kwargs_of(cfg))
     venv: VecEnv = VecMonitor(env, info_keywords=("rms_tracking_error",))
     norm = C.normalize_kwargs(cfg)
     if norm is not None:

@@ -36,6 +36,10 @@ FRAMEWORK_KEYS: dict[str, Any] = {
     "normalize": True, "env_kwargs": {}, "eval_freq": 25_000, "eval_episodes": 10, "eval_envs": 5,
     "save_freq": 50_000, "save_interval_s": 600.0, "seed": 0, "save_replay_buffer": False, "keep_checkpoints": 0,
     "device": "cpu", "verbose": 0, "progress_interval_s": 60.0, "residual": None,
+    # the hull model the run trains on (ASVTracking-v<N>, asv_gym.versions); 1 for configs that predate it
+    "env_version": 1,
+    # SAC only: CAPS smoothness terms {temporal, spatial, sigma} (train/caps.py); null: plain SAC
+    "caps": None,
 }
 # SB3 kwargs that need Python objects (not expressible in YAML) or that this package sets itself
 _EXCLUDED_ALGO_KWARGS = {"self", "policy", "env", "policy_kwargs", "seed", "tensorboard_log", "verbose", "device",
@@ -90,6 +94,15 @@ def _in_range(v: float, rng: tuple[float, float, bool, bool]) -> bool:
 def _range_text(rng: tuple[float, float, bool, bool]) -> str:
     lo, hi, lo_open, hi_open = rng
     return f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+
+def algo_class(cfg: dict[str, Any]) -> type:
+    """The SB3 class that trains ``cfg``: ``ALGOS[algo]``, or ``train.caps.CapsSAC`` with ``caps``."""
+    if cfg.get("caps") is not None:
+        from .caps import CapsSAC
+
+        return CapsSAC
+    return ALGOS[cfg["algo"]]
 
 
 def algo_kwarg_defaults(algo: str) -> dict[str, Any]:
@@ -178,8 +191,26 @@ def build_policy_kwargs(algo: str, pk: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def build_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """YAML env kwargs -> constructor kwargs (``reward`` / ``params`` mappings become dataclasses)."""
+def check_env_version(version: Any) -> int:
+    """``env_version`` must be one of ``asv_gym.versions.ENV_VERSIONS``."""
+    from asv_gym.versions import ENV_VERSIONS
+
+    if not (_is_int(version) and version in ENV_VERSIONS):
+        raise ConfigError(f"env_version = {short(version)}; valid: {', '.join(map(str, ENV_VERSIONS))} "
+                          "(the hull model of ASVTracking-v<N>)")
+    return int(version)
+
+
+def build_env_kwargs(env_kwargs: dict[str, Any], env_version: int = 1) -> dict[str, Any]:
+    """YAML env kwargs -> constructor kwargs (``reward`` / ``params`` mappings become dataclasses).
+
+    The hull model is ``ASVTracking-v<env_version>``'s: a ``params`` mapping overrides fields of
+    ``params_for_env_version(env_version)``; v1 leaves ``params`` out unless given (``KayakParams()``
+    is v1's, and a run built before ``env_version`` existed must build the same env)."""
+    from asv_gym.physics.params import params_for_env_version
+    from asv_gym.versions import versioned_kwargs
+
+    version = check_env_version(env_version)
     out = dict(env_kwargs)
     for key, cls in (("reward", RewardWeights), ("params", KayakParams)):
         if isinstance(out.get(key), dict):
@@ -187,11 +218,21 @@ def build_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
             bad = set(out[key]) - names
             if bad:
                 raise ConfigError(f"env_kwargs.{key}: unknown field(s) {sorted(bad)}; valid: {sorted(names)}")
-            out[key] = cls(**out[key])
+            out[key] = params_for_env_version(version, **out[key]) if key == "params" else cls(**out[key])
+    if version != 1 or "params" in out:
+        try:  # refuses params that are another version's hull model
+            out = versioned_kwargs(version, out)
+        except ValueError as e:
+            raise ConfigError(f"env_kwargs.params: {e}") from None
     return out
 
 
-def check_env_kwargs(env_kwargs: Any) -> None:
+def env_kwargs_of(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The constructor kwargs of ``cfg``'s env: its env kwargs on its ``env_version``'s hull model."""
+    return build_env_kwargs(cfg["env_kwargs"], cfg.get("env_version", 1))
+
+
+def check_env_kwargs(env_kwargs: Any, env_version: int = 1) -> None:
     if not isinstance(env_kwargs, dict):
         raise ConfigError(f"env_kwargs must be a mapping, got {short(env_kwargs)}")
     bad = set(env_kwargs) - set(ENV_KWARGS)
@@ -200,7 +241,7 @@ def check_env_kwargs(env_kwargs: Any) -> None:
     from asv_gym.envs.vector import ASVTrackingVectorEnv
 
     try:  # the env's own validation (sea states, trajectories, ranges)
-        ASVTrackingVectorEnv(1, **build_env_kwargs(env_kwargs)).close()
+        ASVTrackingVectorEnv(1, **build_env_kwargs(env_kwargs, env_version)).close()
     except (ValueError, TypeError, KeyError) as e:
         raise ConfigError(f"bad env_kwargs {short(env_kwargs)}: {clip_text(str(e))}") from None
 
@@ -246,6 +287,16 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         if not isinstance(cfg[key], bool):
             raise ConfigError(f"{key} = {short(cfg[key])} must be true or false")
     check_device(cfg["device"])
+    if cfg["caps"] is not None:
+        from .caps import check_caps
+
+        if algo != "sac":
+            raise ConfigError(f"caps = {short(cfg['caps'])} is for sac (the CAPS actor-smoothness terms); "
+                              f"drop it for {algo}")
+        try:
+            check_caps(cfg["caps"])
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
     try:
         check_residual(cfg["residual"])
     except ValueError as e:
@@ -274,7 +325,7 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
             raise ConfigError(f"SAC would never train: n_timesteps = {cfg['n_timesteps']} (run ends at {final} "
                               f"steps) <= learning_starts = {starts}; raise --timesteps above {starts} "
                               f"or lower -p learning_starts")
-    check_env_kwargs(cfg["env_kwargs"])
+    check_env_kwargs(cfg["env_kwargs"], check_env_version(cfg["env_version"]))
     return cfg
 
 

@@ -123,7 +123,9 @@ def evaluate_heldout(spec: Any, cfg: dict[str, Any], episodes: int, seed_offset:
         seas = listify(env.get("sea_state", 3))
         trajs = listify(env.get("trajectory", "line"))
         episode_s = float(env.get("episode_s", 120.0))
-    ev = evaluate([spec], seas, trajs, episodes, seed_offset, episode_s, progress=False, task=bench)
+    version = cfg.get("env_version", 1)
+    ev = evaluate([spec], seas, trajs, episodes, seed_offset, episode_s, progress=False, task=bench,
+                  env_version=version)
     headline = ev.config["headline_metric"]
     rms: list[float] = []
     scores: list[float | None] = []
@@ -136,7 +138,7 @@ def evaluate_heldout(spec: Any, cfg: dict[str, Any], episodes: int, seed_offset:
                        "terminated": r["terminated"]})
     out = {"sea_states": seas, "trajectories": trajs, "episodes": episodes, "seed_offset": seed_offset,
            "episode_s": episode_s, "seeds": ev.config["seeds"], "rms_error_m": rms, "per_combination": combos,
-           "notes": ev.notes, "env_kwargs": ev.config["policies"][0]["env_kwargs"]}
+           "notes": ev.notes, "env_kwargs": ev.config["policies"][0]["env_kwargs"], "env_version": version}
     if bench is not None:  # the task's headline (steady-state RMS of its headline error) is what the report uses
         out.update({"task": ev.config["task"], "headline_metric": headline, "headline": scores})
     return json.loads(json.dumps(out, default=str))  # plain JSON (tuples as lists) for result.json

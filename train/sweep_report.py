@@ -94,7 +94,8 @@ def classical_heldout(results: list[dict[str, Any]], names: tuple[str, ...] = CL
         bench = get_task(h["task"]["name"]) if h.get("task") else None
         episode_s = h.get("episode_s", float(r["env_kwargs"].get("episode_s", 120.0)))
         ev = evaluate([baseline_spec(n) for n in names], h["sea_states"], h["trajectories"], h["episodes"],
-                      h["seed_offset"], float(episode_s), progress=False, task=bench)
+                      h["seed_offset"], float(episode_s), progress=False, task=bench,
+                      env_version=h.get("env_version", 1))
         if ev.config["seeds"] != h["seeds"]:
             raise RuntimeError(f"task {t}: baseline seeds {ev.config['seeds']} differ from the agents' {h['seeds']}")
         metric = h.get("headline_metric", METRIC)
@@ -257,14 +258,16 @@ def fig_curves(curves: dict[str, Any], task: str, path: Path) -> None:
     plt.close(fig)
 
 
-def fig_profile(pp: dict[str, Any], path: Path) -> None:
-    """Performance profiles: algos with their 95 % band, classical baselines dashed."""
+def fig_profile(pp: dict[str, Any], path: Path, xlabel: str = "tau: held-out RMS tracking error (m)",
+                ylabel: str = "fraction of runs with RMS < tau", marks: tuple[float, ...] = ()) -> None:
+    """Performance profiles: algos with their 95 % band, classical baselines dashed; ``marks``: vertical
+    reference lines (the normalised score's 0 and 1)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    taus = np.array(pp["taus_m"], dtype=float)
+    taus = np.array(pp["taus_m"] if "taus_m" in pp else pp["taus"], dtype=float)
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
     for k, (name, p) in enumerate(pp["profiles"].items()):
         y = np.array(p["profile"], dtype=float)
@@ -273,8 +276,10 @@ def fig_profile(pp: dict[str, Any], path: Path) -> None:
         hi = np.array([np.nan if v is None else v for v in p["ci95_high"]], dtype=float)
         if np.isfinite(lo).any():
             ax.fill_between(taus, lo, hi, step="post", color=f"C{k}", alpha=0.2)
-    ax.set_xlabel("tau: held-out RMS tracking error (m)")
-    ax.set_ylabel("fraction of runs with RMS < tau")
+    for x in marks:
+        ax.axvline(x, color="0.6", lw=0.8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

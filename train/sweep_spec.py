@@ -63,7 +63,7 @@ def check_benchmark_task(task: Any, env_kwargs: dict[str, Any], where: str) -> N
                          "paper's sea states)")
     bad = sorted(set(env_kwargs) - set(TASK_KEEPS))
     if bad:
-        # the task fixes the conditions; env versions are not selectable here (training and eval build v1 physics)
+        # the task fixes the conditions; the hull model is the config's env_version (params: {env_version: 2})
         raise SweepError(f"{where}.env_kwargs: {bad} cannot override task {task!r} (it fixes the conditions); "
                          f"valid: {', '.join(TASK_KEEPS)} (the agent's interface)")
 

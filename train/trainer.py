@@ -67,7 +67,7 @@ def env_seed_base(seed: int, n_envs: int, generation: int) -> int:
 
 
 def make_train_env(cfg: dict[str, Any], monitor_file: str | Path | None, generation: int = 0) -> VecEnv:
-    env = ASVSB3VecEnv(cfg["n_envs"], residual=cfg.get("residual"), **C.build_env_kwargs(cfg["env_kwargs"]))
+    env = ASVSB3VecEnv(cfg["n_envs"], residual=cfg.get("residual"), **C.env_kwargs_of(cfg))
     env.seed(env_seed_base(cfg["seed"], cfg["n_envs"], generation))
     venv: VecEnv = VecMonitor(env, str(monitor_file) if monitor_file else None, info_keywords=("rms_tracking_error",))
     norm = C.normalize_kwargs(cfg)
@@ -77,11 +77,12 @@ def make_train_env(cfg: dict[str, Any], monitor_file: str | Path | None, generat
 
 
 def build_model(cfg: dict[str, Any], env: VecEnv, tb_dir: Path | None) -> BaseAlgorithm:
-    algo_cls = C.ALGOS[cfg["algo"]]
+    algo_cls = C.algo_class(cfg)
+    extra = {"caps": cfg["caps"]} if cfg.get("caps") is not None else {}
     try:
         return algo_cls(cfg["policy"], env, policy_kwargs=C.build_policy_kwargs(cfg["algo"], cfg["policy_kwargs"]),
                         seed=cfg["seed"], tensorboard_log=str(tb_dir) if tb_dir else None, verbose=cfg["verbose"],
-                        device=cfg["device"], **C.algo_kwargs(cfg))
+                        device=cfg["device"], **C.algo_kwargs(cfg), **extra)
     except (TypeError, ValueError, AssertionError, KeyError) as e:
         raise C.ConfigError(f"cannot build {cfg['algo']} from the config: {e}") from None
 
@@ -179,8 +180,8 @@ def _load_resume_point(cfg: dict[str, Any], out: Path, env: VecEnv) -> BaseAlgor
     failed: list[str] = []
     for label, model_path, vn_path, rb_path in pts:
         try:
-            model = C.ALGOS[cfg["algo"]].load(model_path, env=env, device=cfg["device"],
-                                              custom_objects=_custom_objects(cfg))
+            model = C.algo_class(cfg).load(model_path, env=env, device=cfg["device"],
+                                          custom_objects=_custom_objects(cfg))
             if isinstance(env, VecNormalize):
                 if vn_path is None:
                     raise FileNotFoundError("its VecNormalize statistics are missing")

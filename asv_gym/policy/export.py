@@ -93,7 +93,7 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
         "normalization": {"obs": norm_obs,
                           "clip_obs": float(vecnormalize.clip_obs) if norm_obs else None,
                           "epsilon": float(vecnormalize.epsilon) if norm_obs else None},
-        "env_id": "ASVTracking-v1", "env_kwargs": env_kwargs,
+        "env_id": f"ASVTracking-v{int(cfg.get('env_version', 1))}", "env_kwargs": env_kwargs,
         # a residual agent's actions are corrections of this classical law's (residual.py)
         "residual": check_residual(cfg.get("residual")),
         "training": {"seed": cfg.get("seed"), "num_timesteps": int(model.num_timesteps),

@@ -142,12 +142,26 @@ def _space(meta: dict[str, Any], key: str, where: Path) -> tuple[tuple[int, ...]
     return shape, low.reshape(shape), high.reshape(shape)
 
 
+def env_version_of(meta: dict[str, Any], where: Any = "policy.json") -> int:
+    """The env version (``ASVTracking-v<N>``'s hull model) an export was trained on, from its ``env_id``
+    (an export without one predates versions: v1)."""
+    from ..versions import ENV_VERSIONS
+
+    env_id = meta.get("env_id", "ASVTracking-v1")
+    for v in ENV_VERSIONS:
+        if env_id == f"ASVTracking-v{v}":
+            return v
+    raise PolicyFileError(f"{where}: env_id {env_id!r} is not one of "
+                          f"{', '.join(f'ASVTracking-v{v}' for v in ENV_VERSIONS)}")
+
+
 class ExportedPolicy:
     """Deterministic inference policy rebuilt from an export (pure torch; no SB3 needed)."""
 
     def __init__(self, meta: dict[str, Any], tensors: dict[str, np.ndarray], where: Path) -> None:
         self.meta = meta
         self.algo: str = meta["algo"]
+        self.env_version: int = env_version_of(meta, where)
         arch = meta["architecture"]
         sizes = [int(n) for n in arch["layer_sizes"]]
         act_cls = ACTIVATIONS[arch["activation"]]
@@ -254,6 +268,7 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
         raise PolicyFileError(f"{meta_path}: format_version {meta.get('format_version')!r} is not {FORMAT_VERSION}")
     if meta.get("algo") not in ALGOS:
         raise PolicyFileError(f"{meta_path}: algo {meta.get('algo')!r} is not one of {', '.join(map(repr, ALGOS))}")
+    env_version_of(meta, meta_path)
     arch = meta.get("architecture")
     if not (isinstance(arch, dict) and isinstance(arch.get("layer_sizes"), list) and len(arch["layer_sizes"]) >= 2
             and all(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 65536 for n in arch["layer_sizes"])

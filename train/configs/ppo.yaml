@@ -27,3 +27,4 @@ eval_episodes: 10
 eval_envs: 5
 save_freq: 500000          # timesteps between atomic checkpoints
 seed: 0
+env_version: 1             # hull model of ASVTracking-v1; 2: the BEM-consistent v2 (asv_gym/versions.py)

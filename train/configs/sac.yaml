@@ -25,3 +25,4 @@ eval_envs: 5
 save_freq: 100000
 save_replay_buffer: false  # true: resume with the buffer (~60 MB at 300k transitions)
 seed: 0
+env_version: 1             # hull model of ASVTracking-v1; 2: the BEM-consistent v2 (asv_gym/versions.py)
