@@ -6,7 +6,7 @@ run the bound (``oracle``) on the same tasks, then aggregate::
     python -m eval --tasks line curves realistic paper_platform --env-version 2 \\
         --policies lyapunov los_pid mpc runs/ppo_s1 ... runs/sac_s5 --out reports/study_v2
     python -m eval --tasks line curves realistic hover --env-version 2 \\
-        --policies oracle mppi lyapunov los_pid mpc --episodes 5 --out reports/bound_v2
+        --policies oracle mppi lyapunov los_pid mpc --episodes 5 --out reports/bound_v2   # or one run per task
     python -m train.study reports/study_v2 --bound reports/bound_v2 \\
         --algo 'ppo=runs/ppo_s*' --algo 'sac=runs/sac_s*' --out reports/study
 
@@ -55,20 +55,34 @@ class StudyError(ValueError):
 
 
 def load_tasks(folder: Path) -> dict[str, dict[str, Any]]:
-    """``{task: results.json}`` of an eval report folder (one sub-folder per task)."""
+    """``{task: results.json}`` of an eval report folder (one sub-folder per task, or one task's report)."""
     index = folder / "results.json"
     if not index.is_file():
         raise StudyError(f"{folder}: no results.json (not a python -m eval report)")
     try:
-        names = list(json.loads(index.read_text())["tasks"])
-    except (ValueError, KeyError, TypeError):
-        raise StudyError(f"{index}: not the index of a multi-task report (python -m eval --tasks ...)") from None
+        data = json.loads(index.read_text())
+        if "records" in data and (data["config"].get("task") or {}).get("name"):  # a one-task report
+            return {data["config"]["task"]["name"]: data}
+        names = list(data["tasks"])
+    except (ValueError, KeyError, TypeError, AttributeError):
+        raise StudyError(f"{index}: not the report of python -m eval --tasks ...") from None
     out = {}
     for t in names:
         try:
             out[t] = json.loads((folder / t / "results.json").read_text())
         except (OSError, ValueError) as e:
             raise StudyError(f"{folder / t / 'results.json'}: {e}") from None
+    return out
+
+
+def merged_tasks(folders: list[Path]) -> dict[str, dict[str, Any]]:
+    """``load_tasks`` of several reports (e.g. one bound run per task, run in parallel), merged."""
+    out: dict[str, dict[str, Any]] = {}
+    for f in folders:
+        for t, res in load_tasks(f).items():
+            if t in out:
+                raise StudyError(f"task {t} is in two of the reports {', '.join(map(str, folders))}")
+            out[t] = res
     return out
 
 
@@ -275,8 +289,9 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m train.study", description=__doc__.splitlines()[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("report", help="python -m eval --tasks ... report folder with every run and the baselines")
-    p.add_argument("--bound", metavar="DIR", help="eval report with oracle and lyapunov on the same test seeds "
-                                                   "(default: none, no normalised scores)")
+    p.add_argument("--bound", nargs="+", metavar="DIR",
+                   help="eval reports with oracle and lyapunov on the same test seeds, one or several (their tasks "
+                        "are merged; a task in two is refused) (default: none, no normalised scores)")
     p.add_argument("--algo", action="append", default=[], metavar="NAME=PATTERN[,PATTERN]", required=True,
                    help="an algorithm and the report's policies that are its runs (repeatable)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for study.json, study.md, profile.png")
@@ -292,7 +307,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--out {args.out}: {problem}")
     try:
         tasks = load_tasks(Path(args.report))
-        bound = load_tasks(Path(args.bound)) if args.bound else None
+        bound = merged_tasks([Path(d) for d in args.bound]) if args.bound else None
         policies = list(dict.fromkeys(r["policy"] for res in tasks.values() for r in res["records"]))
         study = summarize(tasks, groups(policies, args.algo), bound, args.resamples)
     except StudyError as e:

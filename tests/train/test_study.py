@@ -85,6 +85,21 @@ def test_reports_that_do_not_pair_are_refused(reports: tuple[Path, Path], tmp_pa
         S.summarize(S.load_tasks(study), {"ppo": ["runs/ppo_s1"]}, S.load_tasks(seeds))
 
 
+def test_bound_reports_of_separate_tasks_merge_and_a_task_twice_is_refused(reports: tuple[Path, Path],
+                                                                           tmp_path: Path) -> None:
+    _, bound = reports
+    extra = tmp_path / "extra"
+    _report(extra, "realistic", {"lyapunov": _const(2.0), "oracle": _const(1.0)})
+    assert set(S.merged_tasks([bound, extra])) == {"line", "curves", "realistic"}
+    single = json.loads((extra / "realistic" / "results.json").read_text())  # a one-task report: no index
+    single["config"]["task"]["name"] = "realistic"
+    (tmp_path / "one").mkdir()
+    (tmp_path / "one" / "results.json").write_text(json.dumps(single))
+    assert list(S.load_tasks(tmp_path / "one")) == ["realistic"]
+    with pytest.raises(S.StudyError, match="task line is in two"):
+        S.merged_tasks([bound, bound])
+
+
 def test_cli_writes_the_study_and_refuses_bad_input(reports: tuple[Path, Path], tmp_path: Path) -> None:
     study, bound = reports
     out = tmp_path / "out"
