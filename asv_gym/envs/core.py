@@ -43,6 +43,7 @@ from .config import (
     make_config,
 )
 from .episode import EpisodeSampler
+from .fused import OUT_SIZE
 from .layout import CONSTS, ENV, ENV_COLUMNS, INFO, INFO_KEYS, row_info
 from .reward import RewardWeights
 
@@ -154,6 +155,11 @@ class TrackingCore:
         self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
         self._step_args = (buf, sim.comp, sim.hx, sim.rng, sim.status, self.steps, self.terminated, self.obs,
                            self.ref, sim.work, self.consts)
+        # the single env's fused step (``fused.single_step``): its constants, a scratch array for the packed
+        # results, then the kernel's arguments; obs_row0 is vehicle 0's observation row (a view)
+        self.packed = np.zeros(OUT_SIZE)
+        self.single_args = (self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, *self._step_args)
+        self.obs_row0 = self.obs[0]
 
     def _bind_sensor_args(self) -> None:
         su, nv = self.suite, self.nav

@@ -12,6 +12,8 @@ from gymnasium import spaces
 
 from .config import Argument, argument_table, make_config, signature_parameters
 from .core import TrackingCore, validate_actions
+from .fused import OUT_REWARD, OUT_TERMINATED, OUT_TRUNCATED, single_step
+from .layout import row_info
 
 
 class ASVTrackingEnv(gym.Env):
@@ -176,6 +178,7 @@ class ASVTrackingEnv(gym.Env):
         self.observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
         self._act_shape = self.action_space.shape
         self._episode_steps = self.config.episode_steps
+        self._fused = self.core.suite is None  # sensor mode keeps the general path (core.advance)
         self._renderer = self._human_window() if render_mode == "human" else None
         self._needs_reset = True
 
@@ -201,10 +204,23 @@ class ASVTrackingEnv(gym.Env):
         # produces the precise errors
         if type(action) is np.ndarray and action.shape == self._act_shape and action.dtype.kind == "f":
             a = action.tolist()
-            if not all(map(math.isfinite, a)):
-                validate_actions(action, self._act_shape)
         else:
             a = validate_actions(action, self._act_shape).tolist()
+        if self._fused:
+            # one compiled call: action row, step, info row + reward + termination packed (fused.py)
+            if not single_step(a[0], a[-1], *core.single_args):
+                validate_actions(action, self._act_shape)  # a NaN or inf: raises
+            if core._integral:
+                core._integrate_cross_track()
+            f = core.packed.copy()
+            v = f.tolist()
+            terminated = v[OUT_TERMINATED] != 0.0
+            if self._renderer is not None:
+                self._renderer.record(core, 0)
+            return (core.obs_row0.copy(), v[OUT_REWARD], terminated, not terminated and v[OUT_TRUNCATED] != 0.0,
+                    row_info(f, v))
+        if not all(map(math.isfinite, a)):
+            validate_actions(action, self._act_shape)
         core.set_action_row(0, a)
         core.advance()
         terminated = bool(core.terminated[0])
