@@ -158,7 +158,8 @@ class TrackingCore:
         # the single env's fused step (``fused.single_step``): its constants, a scratch array for the packed
         # results, then the kernel's arguments; obs_row0 is vehicle 0's observation row (a view)
         self.packed = np.zeros(OUT_SIZE)
-        self.single_args = (self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, *self._step_args)
+        self.single_args = (self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, buf, self.steps,
+                            self.terminated, *self._step_args)
         self.obs_row0 = self.obs[0]
 
     def _bind_sensor_args(self) -> None:

@@ -10,12 +10,15 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from . import kernel
 from .config import ARGUMENTS, check_real, make_config, signature_parameters
 from .core import TrackingCore, validate_actions
+from .fused import vector_outputs, vector_step, write_actions
 
 DEFAULTS = {a.name: a.default for a in ARGUMENTS}
 _NO_ROWS = np.empty(0, dtype=np.intp)  # read only, never written
 _NO_ROWS.flags.writeable = False
+_F4, _F8 = np.dtype(np.float32), np.dtype(np.float64)  # the action dtypes the compiled fast path takes
 
 
 def _check_count(name: str, v: Any) -> int:
@@ -61,6 +64,32 @@ def _with_masks(info: dict[str, Any], slots: list) -> dict[str, Any]:
         out[mk] = None
         slots.append((out, mk))
     return out
+
+
+def _step_info_builder(core: TrackingCore) -> tuple[Any, int]:
+    """The step's info dict with its masks as one generated dict display (``_masked(batch_info() + sea)``
+    key for key, value for value, without the walk over the keys): ``build(f, st, sens, sea, m)`` from
+    the field-major info copy ``f``, the int64 ``status`` row ``st``, the sensor infos ``sens`` (or
+    None), the sea arrays ``sea`` (copies, ``sea_arrays`` order) and ``m``, the mask rows (all True);
+    returns (build, number of masks)."""
+    items: list[str] = []
+    j = 0
+    for name, lo, hi, kind in core._info_fields:  # batch_info's fields
+        value = f"f[{lo}]" if kind is float else "st" if kind else f"f[{lo}:{hi}].T"
+        items += [f"{name!r}: {value}", f"{'_' + name!r}: m[{j}]"]
+        j += 1
+    if core.suite is not None:
+        for k in core.sensor_values:
+            items += [f"{k!r}: sens[{k!r}]", f"{'_' + k!r}: m[{j}]"]
+            j += 1
+    sea: list[str] = []
+    for idx, k in enumerate(core.sea_arrays):
+        sea += [f"{k!r}: sea[{idx}]", f"{'_' + k!r}: m[{j}]"]
+        j += 1
+    items += ["'sea': {" + ", ".join(sea) + "}", f"'_sea': m[{j}]"]
+    namespace: dict[str, Any] = {}
+    exec(f"def build(f, st, sens, sea, m):\n    return {{{', '.join(items)}}}\n", namespace)  # noqa: S102 (our text)
+    return namespace["build"], j + 1
 
 
 class ASVTrackingVectorEnv(VectorEnv):
@@ -121,10 +150,34 @@ class ASVTrackingVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._act_shape = (self.num_envs, self.core.act_dim)
+        self._build_info, self._n_masks = _step_info_builder(self.core)
+        core = self.core
+        # the serial kernel without sensors or integral memory: vector_step's one call replaces core.advance
+        self._fused = core._step_kernel is kernel._env_step_serial and core.suite is None and not core._integral
+        self._episode_steps = self.config.episode_steps
+        self._bind_args()
+        self._status_row = next(lo for name, lo, _, kind in self.core._info_fields if kind is int)
         self._generators: list[np.random.Generator] = [np.random.default_rng() for _ in range(self.num_envs)]
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._any_done = False  # self._autoreset.any(), kept beside it
         self._needs_reset = True
         self._renderers: list | None = None
+
+    def _bind_args(self) -> None:
+        core = self.core
+        self._write_args = (core.sim.buf, core._amax, core.act_dim == 2)
+        self._step_args = (core.sim.buf, core.steps, core.terminated, *core._step_args)
+
+    def __getstate__(self) -> dict[str, Any]:
+        d = self.__dict__.copy()
+        del d["_build_info"]  # generated code: rebuilt
+        return d
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # the core rebinds its views (TrackingCore.__setstate__); rebind the arguments that hold them
+        self.__dict__.update(state)
+        self._build_info, _ = _step_info_builder(self.core)
+        self._bind_args()
 
     @property
     def np_random_seeds(self) -> list[np.random.Generator]:
@@ -152,6 +205,7 @@ class ASVTrackingVectorEnv(VectorEnv):
             self.core.reset_vehicle(int(i), self._generators[i], options)
         self.core.observe(idx)
         self._autoreset[idx] = False
+        self._any_done = bool(self._autoreset.any())
         self._needs_reset = False
         if self._renderers is not None:
             for i in idx:
@@ -164,20 +218,32 @@ class ASVTrackingVectorEnv(VectorEnv):
     def step(self, actions):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
-        a = validate_actions(actions, self._act_shape)
         core = self.core
         mode = self.autoreset_mode
-        if mode == AutoresetMode.DISABLED and self._autoreset.any():
+        if self._any_done and mode == AutoresetMode.DISABLED:
+            validate_actions(actions, self._act_shape)  # an invalid action's error comes first
             raise RuntimeError(f"sub-envs {np.flatnonzero(self._autoreset).tolist()} finished: reset them with "
                                "reset(options={'reset_mask': mask}) (autoreset_mode=DISABLED)")
-        reset_now = (np.flatnonzero(self._autoreset) if mode == AutoresetMode.NEXT_STEP and self._autoreset.any()
+        reset_now = (np.flatnonzero(self._autoreset) if self._any_done and mode == AutoresetMode.NEXT_STEP
                      else _NO_ROWS)
-        core.set_actions(a)
-        core.advance()
+        n = self.num_envs
+        rewards, terminated, truncated, done = np.empty(n), np.empty(n, np.bool_), np.empty(n, np.bool_), \
+            np.empty(n, np.bool_)
+        outputs = (rewards, terminated, truncated, done)
+        # fast path (a float32/float64 array of the right shape): the compiled calls check and write the
+        # commands (fused.write_actions, core.set_actions' bits); validate_actions gives the precise errors
+        fast = type(actions) is np.ndarray and actions.shape == self._act_shape and (actions.dtype is _F4
+                                                                                    or actions.dtype is _F8)
+        if self._fused and fast:  # one call: actions, step, outputs (fused.vector_step)
+            any_done = vector_step(actions, *self._write_args[1:], self._episode_steps, *outputs, *self._step_args)
+            if any_done < 0:
+                validate_actions(actions, self._act_shape)  # a NaN or inf: raises
+        else:
+            if not (fast and write_actions(actions, *self._write_args)):
+                write_actions(validate_actions(actions, self._act_shape), *self._write_args)
+            core.advance()
+            any_done = vector_outputs(core.sim.buf, core.steps, core.terminated, self._episode_steps, *outputs)
         obs = core.obs
-        rewards = core.reward.copy()
-        terminated = core.terminated.copy()
-        truncated = core.truncated & ~terminated
         if len(reset_now):
             for i in reset_now:
                 core.reset_vehicle(int(i), self._generators[i])
@@ -185,9 +251,11 @@ class ASVTrackingVectorEnv(VectorEnv):
             rewards[reset_now] = 0.0
             terminated[reset_now] = False
             truncated[reset_now] = False
-        done = terminated | truncated
-        info = core.batch_info()
-        if mode == AutoresetMode.SAME_STEP and done.any():
+            done = terminated | truncated
+            any_done = bool(done.any())
+        same_step = any_done and mode == AutoresetMode.SAME_STEP
+        if same_step:
+            info = core.batch_info()
             idx = np.flatnonzero(done)
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in idx:
@@ -202,6 +270,7 @@ class ASVTrackingVectorEnv(VectorEnv):
             info["final_info"] = final_info
             info["_final_info"] = done.copy()
         self._autoreset = done
+        self._any_done = any_done
         if self._renderers is not None:
             restarted = set(reset_now.tolist())
             if mode == AutoresetMode.SAME_STEP:
@@ -211,8 +280,15 @@ class ASVTrackingVectorEnv(VectorEnv):
                     r.reset(core, i)
                 else:
                     r.record(core, i)
-        info["sea"] = self._sea_info()
-        return core.obs.copy(), rewards, terminated, truncated, self._masked(info)
+        if same_step:
+            info["sea"] = self._sea_info()
+            return core.obs.copy(), rewards, terminated, truncated, self._masked(info)
+        f = core.info.T.copy()  # field-major: a scalar field is one contiguous row (as batch_info)
+        info = self._build_info(f, f[self._status_row].astype(np.int64),
+                                None if core.suite is None else core._sensor_info(slice(None)),
+                                [v.copy() for v in core.sea_arrays.values()],
+                                list(np.ones((self._n_masks, self.num_envs), dtype=np.bool_)))
+        return core.obs.copy(), rewards, terminated, truncated, info
 
     def _sea_info(self) -> dict[str, np.ndarray]:
         return {k: v.copy() for k, v in self.core.sea_arrays.items()}
