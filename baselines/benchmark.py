@@ -60,10 +60,6 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not args.seconds > 0 or not 1 <= args.repeats <= 1000:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} in [1, 1000]")
-    try:
-        import osqp  # noqa: F401
-    except ImportError:
-        ap.error("the MPC baseline needs OSQP: pip install 'asv-gym[mpc]'")
     res = run_mpc(args.seconds, args.repeats)
     if args.json:
         print(json.dumps({k: round(v, 4) for k, v in res.items()}))

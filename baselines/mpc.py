@@ -1,4 +1,4 @@
-"""Model-predictive tracking controller: linear time-varying MPC solved with OSQP.
+"""Model-predictive tracking controller: linear time-varying MPC solved by ADMM (OSQP's algorithm).
 
 Every control step, for every vehicle at once:
 
@@ -24,7 +24,10 @@ Every control step, for every vehicle at once:
    step) over H steps of h s with RK4 and finite-difference Jacobians, and **condense** it
    into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
    ``rudder_thrust`` mode, the thrust commands f_0..f_H-1) from that plan.
-4. **Solve** one block-diagonal QP for the whole batch with OSQP (warm-started from the plan):
+4. **Solve** every vehicle's QP (warm-started from the plan) with OSQP's ADMM, compiled, dense and
+   per vehicle (``MPCConfig.solver="admm"``, default; ``mpc_model.solve_qps``: each vehicle stops on
+   its own residual, one Cholesky factor per vehicle and step size), or as one block-diagonal OSQP
+   problem for the whole batch (``solver="osqp"``, the ``mpc`` extra):
    minimise sum_k W_e e_k^2 + W_ed e_dot_k^2 + W_r (psi_p_dot)_k^2 (+ W_l l_k^2 + W_ld l_dot_k^2
    with thrust) + R_a sum (alpha_k+1 - alpha_k)^2 (+ R_f sum (f_k - f_k-1)^2), the last stage
    weighted ``terminal_weight`` times, subject to |alpha_k| <= alpha_max, |alpha_k+1 -
@@ -43,9 +46,11 @@ measured model state (7), the previous thrust command, steering angle and curvat
 alpha_1..alpha_H, the plan f_0..f_H-1]; zero where ``episode_start`` is True (a zero row
 means "first step"). The warm start is that stored plan: the QP starts from it (x = 0, zero
 duals, the initial ADMM step), so an action depends on (obs, state) alone. The policy object keeps
-only the OSQP problem objects (one per batch size) and diagnostics (``timings``, ``iters``,
-``status``). A batch is one QP whose ADMM stops on the whole batch's residual, so a row of a
-batch and the same row alone agree to the solver tolerance (eps 1e-6), not bit for bit.
+only the OSQP problem objects (one per batch size, ``solver="osqp"``) and diagnostics (``timings``,
+``iters``: the batch's largest, ``status``). With ``"admm"`` a row of a batch and the same row alone
+give the same bits; with ``"osqp"`` a batch is one QP whose ADMM stops on the whole batch's residual,
+so they agree to the solver tolerance (eps 1e-6). The two solvers' actions agree to that tolerance
+(measured: at most 1.4e-6 at N = 1 and 8.9e-6 at N = 64 over 150 steps in sea state 4).
 
 Defaults (``MPCConfig``) and how they were chosen: h = 0.2 s (two control steps; the
 model's stiffest mode, the quadratic yaw damping at |r| = 0.5 rad/s, is ~11 rad/s and RK4
@@ -81,7 +86,15 @@ import scipy.sparse as sp
 from asv_gym.threads import parallel_kernel_useful
 
 from .common import BasePolicy
-from .mpc_model import NX, linearise_condense, linearise_condense_parallel, observer_predict, pack_model
+from .mpc_model import (
+    NX,
+    linearise_condense,
+    linearise_condense_parallel,
+    observer_predict,
+    pack_model,
+    solve_qps,
+    solve_qps_parallel,
+)
 
 
 @dataclass(frozen=True)
@@ -107,8 +120,9 @@ class MPCConfig:
     max_moment_nm: float = 30.0
     max_cross_m_s: float = 0.5
     disturbance_estimation: bool = True  # False: a plain (not offset-free) LTV MPC
-    eps: float = 1e-6  # OSQP eps_abs = eps_rel
+    eps: float = 1e-6  # eps_abs = eps_rel of the stopping test
     max_iter: int = 4000
+    solver: str = "admm"  # "admm": OSQP's ADMM per vehicle, compiled (mpc_model); "osqp": one OSQP problem
 
 
 def _circle_curvature(p0: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
@@ -127,16 +141,20 @@ class MPCController(BasePolicy):
     """
 
     RHO = 0.1  # OSQP's initial ADMM step size (its default)
+    FIRST_ADAPT = 25  # the ADMM solver's first step-size update (then every 25 iterations)
 
     def __init__(self, env: Any, config: MPCConfig | None = None) -> None:
         super().__init__(env)
-        try:
-            import osqp  # the ``mpc`` extra
-        except ImportError as e:
-            raise ImportError(f"baseline 'mpc' needs OSQP: pip install osqp (the 'mpc' extra): {e}") from None
-
-        self._osqp = osqp
         self.cfg = cfg = config or MPCConfig()
+        if cfg.solver not in ("admm", "osqp"):
+            raise ValueError(f"MPCConfig.solver = {cfg.solver!r}; valid: 'admm', 'osqp'")
+        if cfg.solver == "osqp":
+            try:
+                import osqp  # the ``mpc`` extra
+            except ImportError as e:
+                raise ImportError(f"MPCConfig(solver='osqp') needs OSQP: pip install osqp (the 'mpc' extra): {e}") \
+                    from None
+            self._osqp = osqp
         if cfg.horizon_steps < 2:
             raise ValueError(f"MPCConfig.horizon_steps = {cfg.horizon_steps} must be >= 2")
         self.n_h = max(1, int(round(cfg.step_s / self.dt)))
@@ -178,6 +196,12 @@ class MPCController(BasePolicy):
         linearise_condense(*args)
         if self._parallel:
             linearise_condense_parallel(*args)
+        m = 2 * H + self.nf
+        qp = (np.eye(self.nw)[None] * 10.0, np.ones((1, self.nw)), -np.ones((1, m)), np.ones((1, m)), H, self.RHO,
+              self.cfg.eps, 10, 5, np.empty((1, self.nw)), np.empty(1, np.int64), np.empty(1, np.bool_))
+        solve_qps(*qp)
+        if self._parallel:
+            solve_qps_parallel(*qp)
         observer_predict(x[0].copy(), 0.0, 0.0, 0.5, 0.0, 1.0, np.zeros(3), self.model, self.dt, np.empty(NX))
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
@@ -255,6 +279,33 @@ class MPCController(BasePolicy):
         self._problems[n] = (prob, pidx)
         return prob, pidx
 
+    def _solve_admm(self, hess: np.ndarray, grad: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Every vehicle's QP by its own ADMM (``mpc_model.solve_qps``): deviations (n, nw)."""
+        n = hess.shape[0]
+        z, iters, solved = np.empty((n, self.nw)), np.empty(n, np.int64), np.empty(n, np.bool_)
+        solve = solve_qps_parallel if n > 1 and self._parallel else solve_qps
+        solve(hess, grad, lo, hi, self.H, self.RHO, self.cfg.eps, self.cfg.max_iter, self.FIRST_ADAPT, z, iters, solved)
+        self.status.append(1 if solved.all() else -2)  # OSQP's codes: solved, stopped at max_iter
+        self.iters.append(int(iters.max()))
+        bad = ~np.isfinite(z).all(axis=1)
+        z[bad] = 0.0
+        return z
+
+    def _solve_osqp(self, n: int, hess: np.ndarray, grad: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The batch's QPs as one block-diagonal OSQP problem: deviations (n, nw)."""
+        prob, pidx = self._problem(n)
+        prob.update_settings(rho=self.RHO)
+        prob.update(Px=hess.ravel()[pidx], q=grad.ravel(), l=lo, u=hi)
+        # start from the nominal plan (x = 0) with zero duals: the solution depends on (obs, state) only
+        prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))
+        res = prob.solve(raise_error=False)
+        self.status.append(res.info.status_val)
+        self.iters.append(res.info.iter)
+        z = res.x
+        if z is None or not np.all(np.isfinite(z)):
+            z = np.zeros(n * self.nw)
+        return z.reshape(n, self.nw)
+
     def _act(self, d: dict[str, np.ndarray], state: np.ndarray | None) -> tuple[
             np.ndarray, np.ndarray | None, np.ndarray]:
         t0 = time.perf_counter()
@@ -327,17 +378,10 @@ class MPCController(BasePolicy):
             blocks_u.append(1.0 - pad.max(axis=2))
         lo = np.concatenate(blocks_l, axis=1).ravel()
         hi = np.concatenate(blocks_u, axis=1).ravel()
-        prob, pidx = self._problem(n)
-        prob.update_settings(rho=self.RHO)
-        prob.update(Px=hess.ravel()[pidx], q=grad.ravel(), l=lo, u=hi)
-        # start from the nominal plan (x = 0) with zero duals: the solution depends on (obs, state) only
-        prob.warm_start(x=np.zeros(n * self.nw), y=np.zeros(len(lo)))
-        res = prob.solve(raise_error=False)
-        self.status.append(res.info.status_val)
-        self.iters.append(res.info.iter)
-        z = res.x
-        if z is None or not np.all(np.isfinite(z)):
-            z = np.zeros(n * self.nw)
+        if cfg.solver == "admm":
+            z = self._solve_admm(hess, grad, lo.reshape(n, -1), hi.reshape(n, -1))
+        else:
+            z = self._solve_osqp(n, hess, grad, lo, hi)
         z = z.reshape(n, self.nw)
         alpha_plan = np.clip(a_nom[:, 1:] + z[:, :H], -amax, amax)
         # 5. the angle one control step along the first ramp, within the servo's reach in dt
