@@ -39,7 +39,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-DEFAULT_POLICIES = ("lyapunov", "los_pid", "ppo", "ppo_direct", "sac")
+DEFAULT_POLICIES = ("lyapunov", "los_pid", "mpc", "ppo", "ppo_direct", "sac")
 DEFAULT_SEA_STATES = ("0", "1", "2", "3", "4", "5", "paper", "paper_consistent")
 DEFAULT_TRAJECTORIES = ("line",)
 DEFAULT_OUT = "reports/latest"

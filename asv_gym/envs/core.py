@@ -43,7 +43,7 @@ from .config import (
     make_config,
 )
 from .episode import EpisodeSampler
-from .fused import OUT_SIZE
+from .fused import OUT_SIZE, c_single_step, single_table
 from .layout import CONSTS, ENV, ENV_COLUMNS, INFO, INFO_KEYS, row_info
 from .reward import RewardWeights
 
@@ -134,6 +134,11 @@ class TrackingCore:
                 self._sensor_time = np.zeros(self.n)
                 self._bind_sensor_args()
 
+    def __getstate__(self) -> dict[str, Any]:
+        d = self.__dict__.copy()
+        d["c_step"] = None  # a ctypes function (not picklable): rebound with the views
+        return d
+
     def __setstate__(self, state: dict[str, Any]) -> None:
         # pickle (and deepcopy) turn every view into the simulator's buffer into an
         # independent copy: rebind them, or the unpickled env would ignore its actions and
@@ -161,6 +166,11 @@ class TrackingCore:
         self.single_args = (self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, buf, self.steps,
                             self.terminated, *self._step_args)
         self.obs_row0 = self.obs[0]
+        # the same call through fused.c_single_step (no per-call unboxing) where the arrays match its table
+        self._single_par = np.array([float(self.act_dim == 2), self._amax, float(self.cfg.episode_steps)])
+        self._single_table = single_table((self.packed, self._single_par, *self._step_args)) if self.n == 1 else None
+        self.c_step = None if self._single_table is None else c_single_step()
+        self.c_table = 0 if self._single_table is None else self._single_table.ctypes.data
 
     def _bind_sensor_args(self) -> None:
         su, nv = self.suite, self.nav

@@ -11,9 +11,13 @@ delete the ``*.nb[ic]`` files after changing them.
 
 from __future__ import annotations
 
+import ctypes
 import math
+from typing import Any
 
-from numba import njit
+import numpy as np
+from numba import carray, cfunc, njit, types
+from numba.core.extending import intrinsic
 
 from ..physics.simulator import C_CMD
 from .kernel import step_vehicle
@@ -116,5 +120,77 @@ def vector_step(actions, amax, two, episode_steps, rewards, term, trunc, done, b
     return 1 if vector_outputs(buf, steps, terminated, episode_steps, rewards, term, trunc, done) else 0
 
 
-__all__ = ["single_step", "write_actions", "vector_outputs", "vector_step", "OUT_REWARD", "OUT_TERMINATED",
-           "OUT_TRUNCATED", "OUT_SIZE"]
+# --- the same step through a C entry point ------------------------------------------------------------
+# numba's dispatcher unboxes each of single_step's 14 arrays on every call (type check, a reference-counted
+# wrapper each): about half the cost of the compiled step itself. ``c_single_step()`` is single_step as a
+# C function of one table of raw addresses and shapes (``single_table``), called through ctypes with the
+# GIL held. The arrays must stay where they are (the table's owner keeps them, as it keeps the tuple of
+# arguments) and match ``SINGLE_SPEC``; ``single_table`` returns None otherwise (the caller keeps single_step).
+SINGLE_SPEC: tuple[tuple[Any, int], ...] = (
+    (np.float64, 1), (np.float64, 1),  # the packed results; (two, amax, episode_steps)
+    # kernel.step_vehicle's arrays: buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts
+    (np.float64, 2), (np.float64, 3), (np.float64, 3), (np.uint64, 1), (np.int8, 1), (np.int64, 1), (np.bool_, 1),
+    (np.float32, 2), (np.float64, 3), (np.float64, 3), (np.float64, 1))
+_SLOT = 4  # table entries per array: address, up to three extents
+
+
+@intrinsic
+def _pointer(typingctx, address, ty):
+    """An int64 address as a typed pointer (``ty``: the element type's class, e.g. ``types.float64``)."""
+    sig = types.CPointer(ty.dtype)(address, ty)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(ty.dtype)))
+
+    return sig, codegen
+
+
+def _single_step_c_impl(a0, a1, t):
+    out = carray(_pointer(t[0], types.float64), (t[1],))
+    par = carray(_pointer(t[4], types.float64), (t[5],))
+    buf = carray(_pointer(t[8], types.float64), (t[9], t[10]))
+    comp = carray(_pointer(t[12], types.float64), (t[13], t[14], t[15]))
+    hx = carray(_pointer(t[16], types.float64), (t[17], t[18], t[19]))
+    rng = carray(_pointer(t[20], types.uint64), (t[21],))
+    status = carray(_pointer(t[24], types.int8), (t[25],))
+    steps = carray(_pointer(t[28], types.int64), (t[29],))
+    terminated = carray(_pointer(t[32], types.boolean), (t[33],))
+    obs = carray(_pointer(t[36], types.float32), (t[37], t[38]))
+    ref = carray(_pointer(t[40], types.float64), (t[41], t[42], t[43]))
+    work = carray(_pointer(t[44], types.float64), (t[45], t[46], t[47]))
+    consts = carray(_pointer(t[48], types.float64), (t[49],))
+    return single_step(a0, a1, par[0] != 0.0, par[1], int(par[2]), out, buf, steps, terminated, buf, comp, hx, rng,
+                       status, steps, terminated, obs, ref, work, consts)
+
+
+_C_STEP: list[Any] = []
+
+
+def c_single_step() -> Any:
+    """``single_step`` as ``f(a0, a1, table_address) -> bool`` (ctypes, GIL held); compiled (or loaded
+    from numba's cache) on first use."""
+    if not _C_STEP:
+        sig = types.boolean(types.float64, types.float64, types.CPointer(types.int64))
+        cf = cfunc(sig, cache=True, error_model="numpy")(_single_step_c_impl)
+        _C_STEP.append(ctypes.PYFUNCTYPE(ctypes.c_bool, ctypes.c_double, ctypes.c_double, ctypes.c_void_p)(cf.address))
+        _C_STEP.append(cf)  # keeps the compiled code alive
+    return _C_STEP[0]
+
+
+def single_table(arrays: tuple[np.ndarray, ...]) -> np.ndarray | None:
+    """The address table of ``arrays`` (``SINGLE_SPEC``'s order), or None if one does not match it
+    (dtype, dimensions, C order, writeable, aligned)."""
+    if len(arrays) != len(SINGLE_SPEC):
+        return None
+    t = np.zeros(_SLOT * len(arrays), dtype=np.int64)
+    for k, (a, (dtype, ndim)) in enumerate(zip(arrays, SINGLE_SPEC, strict=True)):
+        if not (type(a) is np.ndarray and a.dtype == dtype and a.ndim == ndim and a.flags.c_contiguous
+                and a.flags.writeable and a.flags.aligned):
+            return None
+        t[_SLOT * k] = a.ctypes.data
+        t[_SLOT * k + 1:_SLOT * k + 1 + ndim] = a.shape
+    return t
+
+
+__all__ = ["single_step", "c_single_step", "single_table", "SINGLE_SPEC", "write_actions", "vector_outputs",
+           "vector_step", "OUT_REWARD", "OUT_TERMINATED", "OUT_TRUNCATED", "OUT_SIZE"]

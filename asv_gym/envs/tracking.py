@@ -208,7 +208,8 @@ class ASVTrackingEnv(gym.Env):
             a = validate_actions(action, self._act_shape).tolist()
         if self._fused:
             # one compiled call: action row, step, info row + reward + termination packed (fused.py)
-            if not single_step(a[0], a[-1], *core.single_args):
+            c = core.c_step
+            if not (c(a[0], a[-1], core.c_table) if c is not None else single_step(a[0], a[-1], *core.single_args)):
                 validate_actions(action, self._act_shape)  # a NaN or inf: raises
             if core._integral:
                 core._integrate_cross_track()
