@@ -72,9 +72,14 @@ def pack_model(params) -> np.ndarray:
 @njit(cache=True, error_model="numpy")
 def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     """Right-hand side of the prediction model (module docstring) into ``out`` (NX,)."""
+    derivative_trig(x, math.cos(alpha), math.sin(alpha), fcmd, kappa, uref, d, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def derivative_trig(x, ca, sa, fcmd, kappa, uref, d, c, out) -> None:
+    """``derivative`` with cos and sin of the steering angle given (the condensing reuses them)."""
     e, psi, u, v, r, f = x[0], x[1], x[2], x[3], x[4], x[5]
     thrust = propeller_thrust_n(f, u, c[M_TMAX], c[M_U0])
-    sa = math.sin(alpha)
     # strip-theory cross-flow drag (Fossen 2021 sec. 6.7): the plant's formula
     ycf, ncf = strip_crossflow_drag(v, r, c[M_LWL], c[M_CDT])
     m11, m22, m66 = c[M_M11], c[M_M22], c[M_M66]
@@ -82,7 +87,7 @@ def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     sdot = (u * cp - v * sp) / max(1.0 - kappa * e, 0.2)
     out[0] = u * sp + v * cp + d[2]
     out[1] = r - kappa * sdot
-    out[2] = (thrust * math.cos(alpha) - c[M_XU] * u - c[M_XUU] * abs(u) * u + m22 * v * r) / m11
+    out[2] = (thrust * ca - c[M_XU] * u - c[M_XUU] * abs(u) * u + m22 * v * r) / m11
     out[3] = (thrust * sa - m11 * u * r - c[M_YV] * v + ycf + d[0]) / m22
     out[4] = (c[M_XP] * thrust * sa - (m22 - m11) * u * v - c[M_NR] * (1.0 + c[M_NRR] * abs(r)) * r + ncf
               + d[1]) / m66
@@ -93,18 +98,25 @@ def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
 @njit(cache=True, error_model="numpy")
 def step(x, a0, a1, fcmd, kappa, uref, d, c, h, out, work) -> None:
     """RK4 over h s with the steering angle ramping a0 -> a1 (the servo), thrust command held."""
-    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     am = 0.5 * (a0 + a1)
-    derivative(x, a0, fcmd, kappa, uref, d, c, k1)
+    step_trig(x, math.cos(a0), math.sin(a0), math.cos(am), math.sin(am), math.cos(a1), math.sin(a1), fcmd, kappa,
+              uref, d, c, h, out, work)
+
+
+@njit(cache=True, error_model="numpy")
+def step_trig(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, work) -> None:
+    """``step`` with cos and sin of the three steering angles (a0, their mean, a1) given."""
+    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
+    derivative_trig(x, c0, s0, fcmd, kappa, uref, d, c, k1)
     for i in range(NX):
         xt[i] = x[i] + 0.5 * h * k1[i]
-    derivative(xt, am, fcmd, kappa, uref, d, c, k2)
+    derivative_trig(xt, cm, sm, fcmd, kappa, uref, d, c, k2)
     for i in range(NX):
         xt[i] = x[i] + 0.5 * h * k2[i]
-    derivative(xt, am, fcmd, kappa, uref, d, c, k3)
+    derivative_trig(xt, cm, sm, fcmd, kappa, uref, d, c, k3)
     for i in range(NX):
         xt[i] = x[i] + h * k3[i]
-    derivative(xt, a1, fcmd, kappa, uref, d, c, k4)
+    derivative_trig(xt, c1, s1, fcmd, kappa, uref, d, c, k4)
     for i in range(NX):
         out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
@@ -113,7 +125,7 @@ def step(x, a0, a1, fcmd, kappa, uref, d, c, h, out, work) -> None:
 def outputs(x, kappa, uref, d, c, out, work) -> None:
     """Cost outputs [e, e_dot, psi_p_dot, l, l_dot]: zero in steady tracking, crab angle or not."""
     der = work[5]
-    derivative(x, 0.0, x[5], kappa, uref, d, c, der)
+    derivative_trig(x, 1.0, 0.0, x[5], kappa, uref, d, c, der)  # alpha = 0: cos 1, sin 0 exactly
     out[0] = x[0]
     out[1] = der[0]
     out[2] = der[1]
@@ -179,7 +191,9 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
     for k in range(H):
         kap = interp_kappa(s, nodes_s[i], nodes_k[i])
         a0, a1, fc = abar[i, k], abar[i, k + 1], fbar[i, k]
-        step(x, a0, a1, fc, kap, uref[i], d, c, h, xn, work)
+        am = 0.5 * (a0 + a1)  # the nominal angles' cos and sin, shared by the state columns' steps
+        c0, s0, cm, sm, c1, s1 = math.cos(a0), math.sin(a0), math.cos(am), math.sin(am), math.cos(a1), math.sin(a1)
+        step_trig(x, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xn, work)
         # finite-difference Jacobians of the step. The model does not read l (x[6]): perturbing it leaves
         # the slopes the nominal step's (work[0:4]), so its column is that perturbed step's, written out
         k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
@@ -190,7 +204,7 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         for j in range(NX - 1):
             xq[:] = x
             xq[j] += eps
-            step(xq, a0, a1, fc, kap, uref[i], d, c, h, xp, work)
+            step_trig(xq, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xp, work)
             for m in range(NX):
                 A[m, j] = (xp[m] - xn[m]) / eps
         step(x, a0 + eps, a1, fc, kap, uref[i], d, c, h, xp, work)
@@ -199,7 +213,7 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         step(x, a0, a1 + eps, fc, kap, uref[i], d, c, h, xp, work)
         for m in range(NX):
             B[m, 1] = (xp[m] - xn[m]) / eps
-        step(x, a0, a1, fc + eps, kap, uref[i], d, c, h, xp, work)
+        step_trig(x, c0, s0, cm, sm, c1, s1, fc + eps, kap, uref[i], d, c, h, xp, work)
         for m in range(NX):
             B[m, 2] = (xp[m] - xn[m]) / eps
         # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
