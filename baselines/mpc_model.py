@@ -177,7 +177,6 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
     xn = np.zeros(NX)
     xq = np.zeros(NX)
     J = np.zeros((NG, nw))
-    act = np.zeros(nw, dtype=np.int64)
     eps = 1e-6
     d = dist[i]
     hs = hess[i]
@@ -218,29 +217,32 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
             B[m, 2] = (xp[m] - xn[m]) / eps
         # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
         # step k (columns act[:na]) are non-zero
-        na = 0
-        for q in range(k + 1):
-            act[na] = q
-            na += 1
-        if thrust_mode:
-            for q in range(k // blk + 1):
-                act[na] = H + q
-                na += 1
+        # the active columns: steering 0..k (n1 of them), thrust blocks lo2..hi2-1 (causality); the products
+        # below run column-contiguous, each entry's sum in the same order (j = 0..NX-1) as a dot product would
+        n1 = k + 1
+        lo2, hi2 = H, (H + k // blk + 1 if thrust_mode else H)
         for m in range(NX):
-            for t in range(na):
-                q = act[t]
-                acc = 0.0
-                for j in range(NX):
-                    acc += A[m, j] * G[j, q]
-                Gn[m, q] = acc
+            gm = Gn[m]
+            for q in range(n1):
+                gm[q] = 0.0
+            for q in range(lo2, hi2):
+                gm[q] = 0.0
+            for j in range(NX):
+                amj, gj = A[m, j], G[j]
+                for q in range(n1):
+                    gm[q] += amj * gj[q]
+                for q in range(lo2, hi2):
+                    gm[q] += amj * gj[q]
             if k >= 1:
-                Gn[m, k - 1] += B[m, 0]
-            Gn[m, k] += B[m, 1]
+                gm[k - 1] += B[m, 0]
+            gm[k] += B[m, 1]
             if thrust_mode:
-                Gn[m, H + k // blk] += B[m, 2]
+                gm[H + k // blk] += B[m, 2]
         for m in range(NX):
-            for t in range(na):
-                G[m, act[t]] = Gn[m, act[t]]
+            for q in range(n1):
+                G[m, q] = Gn[m, q]
+            for q in range(lo2, hi2):
+                G[m, q] = Gn[m, q]
         # advance the nominal arc (for the curvature lookup) by the mean s_dot
         sd = (x[2] * math.cos(x[1]) - x[3] * math.sin(x[1])) / max(1.0 - kap * x[0], 0.2)
         sdn = (xn[2] * math.cos(xn[1]) - xn[3] * math.sin(xn[1])) / max(1.0 - kap * xn[0], 0.2)
@@ -263,18 +265,32 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
             wm = wg[m] * scale
             if wm == 0.0:
                 continue
-            for t in range(na):
-                q = act[t]
-                acc = 0.0
-                for j in range(NX):
-                    acc += Cg[m, j] * G[j, q]
-                J[m, q] = acc
-            for t in range(na):
-                q = act[t]
-                jq = wm * J[m, q]
+            jm = J[m]
+            for q in range(n1):
+                jm[q] = 0.0
+            for q in range(lo2, hi2):
+                jm[q] = 0.0
+            for j in range(NX):
+                cmj, gj = Cg[m, j], G[j]
+                for q in range(n1):
+                    jm[q] += cmj * gj[q]
+                for q in range(lo2, hi2):
+                    jm[q] += cmj * gj[q]
+            # hess[q, q2] += w J_q J_q2 over the active q <= q2 (the upper triangle)
+            for q in range(n1):
+                jq = wm * jm[q]
                 gr[q] += jq * g0[m]
-                for t2 in range(t, na):
-                    hs[q, act[t2]] += jq * J[m, act[t2]]
+                hq = hs[q]
+                for q2 in range(q, n1):
+                    hq[q2] += jq * jm[q2]
+                for q2 in range(lo2, hi2):
+                    hq[q2] += jq * jm[q2]
+            for q in range(lo2, hi2):
+                jq = wm * jm[q]
+                gr[q] += jq * g0[m]
+                hq = hs[q]
+                for q2 in range(q, hi2):
+                    hq[q2] += jq * jm[q2]
     # steering-increment cost: r_da sum_k (alpha_k+1 - alpha_k)^2, alpha_0 fixed
     for k in range(H):
         da = abar[i, k + 1] - abar[i, k]
