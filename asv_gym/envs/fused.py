@@ -1,11 +1,15 @@
-"""The single env's step in one compiled call: action row, ``kernel.step_vehicle``, packed results.
+"""The envs' steps in one compiled call each: action rows, ``kernel.step_vehicle``, packed results.
 
-``ASVTrackingEnv.step`` (no sensors) calls ``single_step`` once per step: it checks the action is
-finite, writes vehicle 0's command row as ``TrackingCore.set_action_row`` did (clip to [-1, 1],
-then scale; the same operations, so the same bits), runs ``kernel.step_vehicle`` (what the serial
-env kernel runs for N = 1) and packs the info row, the reward, the termination and the truncation
-into one float64 array (``OUT_*``), so that the Python side converts all scalars with one
-``tolist()``. numba's disk cache of this file does not see edits to ``kernel.py`` or the physics:
+``ASVTrackingEnv.step`` (no sensors) calls ``single_step`` once per step, through its C entry point
+``c_single_step`` where the arrays allow (one table of addresses instead of 14 unboxed arguments): it
+checks the action is finite, writes vehicle 0's command row as ``TrackingCore.set_action_row`` did
+(clip to [-1, 1], then scale; the same operations, so the same bits), runs ``kernel.step_vehicle``
+(what the serial env kernel runs for N = 1) and packs the info row, the reward, the termination and
+the truncation into one float64 array (``OUT_*``), so that the Python side converts all scalars with
+one ``tolist()``. ``ASVTrackingVectorEnv.step`` calls ``vector_step`` (serial kernel, no sensors or
+integral memory; else ``write_actions``, ``core.advance`` and ``vector_outputs``): the commands as
+``TrackingCore.set_actions`` wrote them, the step, and rewards / terminated / truncated / done into
+fresh arrays. numba's disk cache of this file does not see edits to ``kernel.py`` or the physics:
 delete the ``*.nb[ic]`` files after changing them.
 """
 
