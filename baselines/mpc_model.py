@@ -72,9 +72,14 @@ def pack_model(params) -> np.ndarray:
 @njit(cache=True, error_model="numpy")
 def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     """Right-hand side of the prediction model (module docstring) into ``out`` (NX,)."""
+    derivative_trig(x, math.cos(alpha), math.sin(alpha), fcmd, kappa, uref, d, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def derivative_trig(x, ca, sa, fcmd, kappa, uref, d, c, out) -> None:
+    """``derivative`` with cos and sin of the steering angle given (the condensing reuses them)."""
     e, psi, u, v, r, f = x[0], x[1], x[2], x[3], x[4], x[5]
     thrust = propeller_thrust_n(f, u, c[M_TMAX], c[M_U0])
-    sa = math.sin(alpha)
     # strip-theory cross-flow drag (Fossen 2021 sec. 6.7): the plant's formula
     ycf, ncf = strip_crossflow_drag(v, r, c[M_LWL], c[M_CDT])
     m11, m22, m66 = c[M_M11], c[M_M22], c[M_M66]
@@ -82,7 +87,7 @@ def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
     sdot = (u * cp - v * sp) / max(1.0 - kappa * e, 0.2)
     out[0] = u * sp + v * cp + d[2]
     out[1] = r - kappa * sdot
-    out[2] = (thrust * math.cos(alpha) - c[M_XU] * u - c[M_XUU] * abs(u) * u + m22 * v * r) / m11
+    out[2] = (thrust * ca - c[M_XU] * u - c[M_XUU] * abs(u) * u + m22 * v * r) / m11
     out[3] = (thrust * sa - m11 * u * r - c[M_YV] * v + ycf + d[0]) / m22
     out[4] = (c[M_XP] * thrust * sa - (m22 - m11) * u * v - c[M_NR] * (1.0 + c[M_NRR] * abs(r)) * r + ncf
               + d[1]) / m66
@@ -93,18 +98,25 @@ def derivative(x, alpha, fcmd, kappa, uref, d, c, out) -> None:
 @njit(cache=True, error_model="numpy")
 def step(x, a0, a1, fcmd, kappa, uref, d, c, h, out, work) -> None:
     """RK4 over h s with the steering angle ramping a0 -> a1 (the servo), thrust command held."""
-    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     am = 0.5 * (a0 + a1)
-    derivative(x, a0, fcmd, kappa, uref, d, c, k1)
+    step_trig(x, math.cos(a0), math.sin(a0), math.cos(am), math.sin(am), math.cos(a1), math.sin(a1), fcmd, kappa,
+              uref, d, c, h, out, work)
+
+
+@njit(cache=True, error_model="numpy")
+def step_trig(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, work) -> None:
+    """``step`` with cos and sin of the three steering angles (a0, their mean, a1) given."""
+    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
+    derivative_trig(x, c0, s0, fcmd, kappa, uref, d, c, k1)
     for i in range(NX):
         xt[i] = x[i] + 0.5 * h * k1[i]
-    derivative(xt, am, fcmd, kappa, uref, d, c, k2)
+    derivative_trig(xt, cm, sm, fcmd, kappa, uref, d, c, k2)
     for i in range(NX):
         xt[i] = x[i] + 0.5 * h * k2[i]
-    derivative(xt, am, fcmd, kappa, uref, d, c, k3)
+    derivative_trig(xt, cm, sm, fcmd, kappa, uref, d, c, k3)
     for i in range(NX):
         xt[i] = x[i] + h * k3[i]
-    derivative(xt, a1, fcmd, kappa, uref, d, c, k4)
+    derivative_trig(xt, c1, s1, fcmd, kappa, uref, d, c, k4)
     for i in range(NX):
         out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
@@ -113,7 +125,7 @@ def step(x, a0, a1, fcmd, kappa, uref, d, c, h, out, work) -> None:
 def outputs(x, kappa, uref, d, c, out, work) -> None:
     """Cost outputs [e, e_dot, psi_p_dot, l, l_dot]: zero in steady tracking, crab angle or not."""
     der = work[5]
-    derivative(x, 0.0, x[5], kappa, uref, d, c, der)
+    derivative_trig(x, 1.0, 0.0, x[5], kappa, uref, d, c, der)  # alpha = 0: cos 1, sin 0 exactly
     out[0] = x[0]
     out[1] = der[0]
     out[2] = der[1]
@@ -165,7 +177,6 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
     xn = np.zeros(NX)
     xq = np.zeros(NX)
     J = np.zeros((NG, nw))
-    act = np.zeros(nw, dtype=np.int64)
     eps = 1e-6
     d = dist[i]
     hs = hess[i]
@@ -179,12 +190,20 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
     for k in range(H):
         kap = interp_kappa(s, nodes_s[i], nodes_k[i])
         a0, a1, fc = abar[i, k], abar[i, k + 1], fbar[i, k]
-        step(x, a0, a1, fc, kap, uref[i], d, c, h, xn, work)
-        # finite-difference Jacobians of the step
-        for j in range(NX):
+        am = 0.5 * (a0 + a1)  # the nominal angles' cos and sin, shared by the state columns' steps
+        c0, s0, cm, sm, c1, s1 = math.cos(a0), math.sin(a0), math.cos(am), math.sin(am), math.cos(a1), math.sin(a1)
+        step_trig(x, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xn, work)
+        # finite-difference Jacobians of the step. The model does not read l (x[6]): perturbing it leaves
+        # the slopes the nominal step's (work[0:4]), so its column is that perturbed step's, written out
+        k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
+        xp6 = (x[6] + eps) + h / 6.0 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6])
+        for m in range(NX - 1):
+            A[m, 6] = (xn[m] - xn[m]) / eps
+        A[6, 6] = (xp6 - xn[6]) / eps
+        for j in range(NX - 1):
             xq[:] = x
             xq[j] += eps
-            step(xq, a0, a1, fc, kap, uref[i], d, c, h, xp, work)
+            step_trig(xq, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xp, work)
             for m in range(NX):
                 A[m, j] = (xp[m] - xn[m]) / eps
         step(x, a0 + eps, a1, fc, kap, uref[i], d, c, h, xp, work)
@@ -193,34 +212,37 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         step(x, a0, a1 + eps, fc, kap, uref[i], d, c, h, xp, work)
         for m in range(NX):
             B[m, 1] = (xp[m] - xn[m]) / eps
-        step(x, a0, a1, fc + eps, kap, uref[i], d, c, h, xp, work)
+        step_trig(x, c0, s0, cm, sm, c1, s1, fc + eps, kap, uref[i], d, c, h, xp, work)
         for m in range(NX):
             B[m, 2] = (xp[m] - xn[m]) / eps
         # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
         # step k (columns act[:na]) are non-zero
-        na = 0
-        for q in range(k + 1):
-            act[na] = q
-            na += 1
-        if thrust_mode:
-            for q in range(k // blk + 1):
-                act[na] = H + q
-                na += 1
+        # the active columns: steering 0..k (n1 of them), thrust blocks lo2..hi2-1 (causality); the products
+        # below run column-contiguous, each entry's sum in the same order (j = 0..NX-1) as a dot product would
+        n1 = k + 1
+        lo2, hi2 = H, (H + k // blk + 1 if thrust_mode else H)
         for m in range(NX):
-            for t in range(na):
-                q = act[t]
-                acc = 0.0
-                for j in range(NX):
-                    acc += A[m, j] * G[j, q]
-                Gn[m, q] = acc
+            gm = Gn[m]
+            for q in range(n1):
+                gm[q] = 0.0
+            for q in range(lo2, hi2):
+                gm[q] = 0.0
+            for j in range(NX):
+                amj, gj = A[m, j], G[j]
+                for q in range(n1):
+                    gm[q] += amj * gj[q]
+                for q in range(lo2, hi2):
+                    gm[q] += amj * gj[q]
             if k >= 1:
-                Gn[m, k - 1] += B[m, 0]
-            Gn[m, k] += B[m, 1]
+                gm[k - 1] += B[m, 0]
+            gm[k] += B[m, 1]
             if thrust_mode:
-                Gn[m, H + k // blk] += B[m, 2]
+                gm[H + k // blk] += B[m, 2]
         for m in range(NX):
-            for t in range(na):
-                G[m, act[t]] = Gn[m, act[t]]
+            for q in range(n1):
+                G[m, q] = Gn[m, q]
+            for q in range(lo2, hi2):
+                G[m, q] = Gn[m, q]
         # advance the nominal arc (for the curvature lookup) by the mean s_dot
         sd = (x[2] * math.cos(x[1]) - x[3] * math.sin(x[1])) / max(1.0 - kap * x[0], 0.2)
         sdn = (xn[2] * math.cos(xn[1]) - xn[3] * math.sin(xn[1])) / max(1.0 - kap * xn[0], 0.2)
@@ -230,29 +252,45 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         # output cost at X_k+1
         kap1 = interp_kappa(s, nodes_s[i], nodes_k[i])
         outputs(x, kap1, uref[i], d, c, g0, work)
-        for j in range(NX):
+        for j in range(NX - 1):
             xq[:] = x
             xq[j] += eps
             outputs(xq, kap1, uref[i], d, c, gp, work)
             for m in range(NG):
                 Cg[m, j] = (gp[m] - g0[m]) / eps
+        for m in range(NG):  # l: only the output l itself moves (as for the step above)
+            Cg[m, 6] = ((x[6] + eps) - g0[m]) / eps if m == 3 else (g0[m] - g0[m]) / eps
         scale = wterm if k == H - 1 else 1.0
         for m in range(NG):
             wm = wg[m] * scale
             if wm == 0.0:
                 continue
-            for t in range(na):
-                q = act[t]
-                acc = 0.0
-                for j in range(NX):
-                    acc += Cg[m, j] * G[j, q]
-                J[m, q] = acc
-            for t in range(na):
-                q = act[t]
-                jq = wm * J[m, q]
+            jm = J[m]
+            for q in range(n1):
+                jm[q] = 0.0
+            for q in range(lo2, hi2):
+                jm[q] = 0.0
+            for j in range(NX):
+                cmj, gj = Cg[m, j], G[j]
+                for q in range(n1):
+                    jm[q] += cmj * gj[q]
+                for q in range(lo2, hi2):
+                    jm[q] += cmj * gj[q]
+            # hess[q, q2] += w J_q J_q2 over the active q <= q2 (the upper triangle)
+            for q in range(n1):
+                jq = wm * jm[q]
                 gr[q] += jq * g0[m]
-                for t2 in range(t, na):
-                    hs[q, act[t2]] += jq * J[m, act[t2]]
+                hq = hs[q]
+                for q2 in range(q, n1):
+                    hq[q2] += jq * jm[q2]
+                for q2 in range(lo2, hi2):
+                    hq[q2] += jq * jm[q2]
+            for q in range(lo2, hi2):
+                jq = wm * jm[q]
+                gr[q] += jq * g0[m]
+                hq = hs[q]
+                for q2 in range(q, hi2):
+                    hq[q2] += jq * jm[q2]
     # steering-increment cost: r_da sum_k (alpha_k+1 - alpha_k)^2, alpha_0 fixed
     for k in range(H):
         da = abar[i, k + 1] - abar[i, k]
@@ -299,3 +337,159 @@ def _linearise_condense_impl(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist
 
 # serial (one vehicle: no thread start-up) and parallel over vehicles; the same bits either way
 linearise_condense, linearise_condense_parallel = compile_twice(_linearise_condense_impl)
+
+
+# --- the QP solver: OSQP's ADMM (Stellato et al. 2020, Algorithm 1) per vehicle, dense ---------------
+# The condensed QP of one vehicle is small (nw = H (+ nf) variables) and its constraint matrix is fixed:
+# A = [I; D] on the steering deviations (D: alpha_k+1 - alpha_k, alpha_0 fixed) and I on the thrust
+# deviations. Each vehicle's ADMM runs on its own (its own step size and stopping test), so a row of a
+# batch gives the same bits as the row alone, and a batch takes as many iterations as its slowest row
+# needs, not as one stacked problem's residual needs.
+QP_SIGMA = 1e-6  # OSQP's defaults: regularisation, relaxation, adaptive step size bounds and tolerance
+QP_ALPHA = 1.6
+QP_RHO_MIN, QP_RHO_MAX, QP_RHO_TOL = 1e-6, 1e6, 5.0
+QP_CHECK = 5  # iterations between stopping tests
+QP_ADAPT = 25  # iterations between step-size updates (the OSQP setup's adaptive_rho_interval)
+
+
+@njit(cache=True, error_model="numpy")
+def _a_mul(x, H, z) -> None:
+    """z = A x (rows: alpha deviations, their increments, then the thrust deviations)."""
+    nw = x.shape[0]
+    for k in range(H):
+        z[k] = x[k]
+        z[H + k] = x[k] - x[k - 1] if k >= 1 else x[0]
+    for b in range(nw - H):
+        z[2 * H + b] = x[H + b]
+
+
+@njit(cache=True, error_model="numpy")
+def _at_mul(y, H, nw, out) -> None:
+    """out = A' y."""
+    for k in range(H):
+        v = y[k] + y[H + k]
+        if k + 1 < H:
+            v -= y[H + k + 1]
+        out[k] = v
+    for b in range(nw - H):
+        out[H + b] = y[2 * H + b]
+
+
+@njit(cache=True, error_model="numpy")
+def _factor(P, rho, H, L, LT) -> None:
+    """Cholesky factor L (lower; LT its transpose) of P + sigma I + rho A'A, P symmetric."""
+    nw = P.shape[0]
+    for a in range(nw):
+        for b in range(a + 1):
+            v = P[a, b]
+            if a == b:
+                v += QP_SIGMA + rho * ((2.0 if a < H - 1 else 1.0) + 1.0 if a < H else 1.0)
+            elif a < H and b == a - 1:
+                v -= rho
+            for j in range(b):
+                v -= L[a, j] * L[b, j]
+            L[a, b] = math.sqrt(v) if a == b else v / L[b, b]
+            LT[b, a] = L[a, b]
+
+
+@njit(cache=True, error_model="numpy")
+def _solve_factored(L, LT, r) -> None:
+    """r <- (L L')^-1 r, column by column (contiguous rows of LT, then of L)."""
+    n = L.shape[0]
+    for j in range(n):
+        rj = r[j] / LT[j, j]
+        r[j] = rj
+        row = LT[j]
+        for a in range(j + 1, n):
+            r[a] -= row[a] * rj
+    for j in range(n - 1, -1, -1):
+        rj = r[j] / L[j, j]
+        r[j] = rj
+        row = L[j]
+        for a in range(j):
+            r[a] -= row[a] * rj
+
+
+@njit(cache=True, error_model="numpy")
+def _inf_norm(v) -> float:
+    m = 0.0
+    for x in v:
+        m = max(m, abs(x))
+    return m
+
+
+@njit(cache=True, error_model="numpy")
+def _qp_vehicle(i, hess, grad, lo, hi, H, rho0, eps, max_iter, first_adapt, out, iters, solved) -> None:
+    """Vehicle i's QP min 1/2 w'Pw + q'w, lo <= A w <= hi, by ADMM from w = 0, y = 0 (OSQP's warm start)."""
+    Pu, q, l, u = hess[i], grad[i], lo[i], hi[i]
+    nw, m = q.shape[0], l.shape[0]
+    P = np.empty((nw, nw))  # symmetric, from the upper triangle
+    for a in range(nw):
+        for b in range(a, nw):
+            P[a, b] = Pu[a, b]
+            P[b, a] = Pu[a, b]
+    L, LT = np.zeros((nw, nw)), np.zeros((nw, nw))
+    x, rhs, atv, px = np.zeros(nw), np.empty(nw), np.empty(nw), np.empty(nw)
+    z, zt, y, ax = np.zeros(m), np.empty(m), np.zeros(m), np.empty(m)
+    rho = rho0
+    _factor(P, rho, H, L, LT)
+    done = False
+    it = 0
+    while it < max_iter:
+        it += 1
+        for j in range(m):
+            zt[j] = rho * z[j] - y[j]
+        _at_mul(zt, H, nw, atv)
+        for j in range(nw):
+            rhs[j] = QP_SIGMA * x[j] - q[j] + atv[j]
+        _solve_factored(L, LT, rhs)
+        _a_mul(rhs, H, zt)
+        for j in range(nw):
+            x[j] = QP_ALPHA * rhs[j] + (1.0 - QP_ALPHA) * x[j]
+        for j in range(m):
+            zr = QP_ALPHA * zt[j] + (1.0 - QP_ALPHA) * z[j]
+            zn = min(u[j], max(l[j], zr + y[j] / rho))
+            y[j] += rho * (zr - zn)
+            z[j] = zn
+        check = it % QP_CHECK == 0
+        adapt = it == first_adapt or it % QP_ADAPT == 0
+        if not (check or adapt or it == max_iter):
+            continue
+        # residuals (OSQP's stopping test on the unscaled problem)
+        _a_mul(x, H, ax)
+        px[:] = 0.0
+        for b in range(nw):
+            xb = x[b]
+            row = P[b]
+            for a in range(nw):
+                px[a] += row[a] * xb
+        _at_mul(y, H, nw, atv)
+        r_prim = 0.0
+        for j in range(m):
+            r_prim = max(r_prim, abs(ax[j] - z[j]))
+        r_dual = 0.0
+        for j in range(nw):
+            r_dual = max(r_dual, abs(px[j] + q[j] + atv[j]))
+        n_prim = max(_inf_norm(ax), _inf_norm(z))
+        n_dual = max(_inf_norm(px), _inf_norm(atv), _inf_norm(q))
+        if r_prim <= eps + eps * n_prim and r_dual <= eps + eps * n_dual:
+            done = True
+            break
+        if adapt:
+            ratio = (r_prim / (n_prim + 1e-30)) / (r_dual / (n_dual + 1e-30) + 1e-30)
+            rho_new = min(QP_RHO_MAX, max(QP_RHO_MIN, rho * math.sqrt(ratio)))
+            if rho_new > QP_RHO_TOL * rho or rho_new < rho / QP_RHO_TOL:
+                rho = rho_new
+                _factor(P, rho, H, L, LT)
+    out[i] = x
+    iters[i] = it
+    solved[i] = done
+
+
+def _solve_qps_impl(hess, grad, lo, hi, H, rho0, eps, max_iter, first_adapt, out, iters, solved):
+    """Every vehicle's condensed QP (``_qp_vehicle``) into ``out`` (N, nw); ``iters`` and ``solved`` per vehicle."""
+    for i in prange(hess.shape[0]):
+        _qp_vehicle(i, hess, grad, lo, hi, H, rho0, eps, max_iter, first_adapt, out, iters, solved)
+
+
+solve_qps, solve_qps_parallel = compile_twice(_solve_qps_impl)
