@@ -53,7 +53,9 @@ def _seed_list(seed: Any, n: int) -> list[int | None]:
 
 def _with_masks(info: dict[str, Any], slots: list) -> dict[str, Any]:
     """``info`` with a placeholder beside every key (nested dicts too) for its ``_key`` mask; ``slots``
-    collects (dict, mask key) for each (the keys keep gymnasium's order: ``k`` then ``_k``)."""
+    collects (dict, mask key) for each (the keys keep gymnasium's order: ``k`` then ``_k``). A key that
+    already carries its mask (``final_obs`` / ``final_info`` and the keys inside ``final_info``: the
+    done mask) keeps it."""
     out: dict[str, Any] = {}
     for k, v in info.items():
         if k[0] == "_":
@@ -62,7 +64,8 @@ def _with_masks(info: dict[str, Any], slots: list) -> dict[str, Any]:
         out[k] = _with_masks(v, slots) if isinstance(v, dict) else v
         mk = "_" + k
         out[mk] = None
-        slots.append((out, mk))
+        if mk not in info:
+            slots.append((out, mk))
     return out
 
 

@@ -131,6 +131,19 @@ def test_next_step_matches_sync_vector_env_and_ignores_the_action_on_the_reset_s
     assert n_reset_steps >= 3
 
 
+def test_same_step_final_masks_mark_only_the_finished_sub_envs():
+    # sub-envs 0, 1 and 3 start beyond the 3 m limit, sub-env 2 inside it: a partial done
+    env = ASVTrackingVectorEnv(4, autoreset_mode="SameStep", sea_state=0, max_distance_m=3.0)
+    env.reset(seed=1)
+    _, _, te, tr, info = env.step(np.zeros((4, 1)))
+    done = te | tr
+    assert done.any() and not done.all()
+    assert np.array_equal(info["_final_obs"], done) and np.array_equal(info["_final_info"], done)
+    for k in STEP_INFO_KEYS:
+        assert np.array_equal(info["final_info"][f"_{k}"], done), k
+    assert info["_tracking_error"].all()  # the reset step's own info: every sub-env has it
+
+
 def test_same_step_matches_sync_vector_env_with_final_obs_and_final_info():
     n = 6
     native = ASVTrackingVectorEnv(n, autoreset_mode="SameStep", **DR_KWARGS)
