@@ -1,4 +1,4 @@
-"""Golden check of the env's outputs, bit for bit: ``python tests/asv_gym/envs/golden_pyside.py record|check FILE``.
+"""Golden check of the env's outputs, bit for bit: ``python tests/asv_gym/envs/golden_outputs.py record|check FILE``.
 
 Steps several configurations (single env through ``gym.make`` and the vector env in both autoreset
 modes) with seeded random actions (some out of range, so clipping is exercised) and hashes every
