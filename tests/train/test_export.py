@@ -90,7 +90,7 @@ def test_export_files_are_small(trained_runs: dict[str, Path]) -> None:
         assert (run / "export" / "policy.json").stat().st_size < 5 << 20
 
 
-@pytest.mark.parametrize("name", ["ppo", "ppo_direct", "sac", "ppo_hover"])
+@pytest.mark.parametrize("name", ["ppo", "ppo_direct", "sac", "ppo_hover", "ppo_v2", "sac_v2"])
 def test_shipped_pretrained_agent_loads_and_fits_the_env(name: str) -> None:
     folder = Path(__file__).resolve().parents[2] / "train" / "pretrained" / name
     algo = name.split("_")[0]
@@ -108,4 +108,5 @@ def test_shipped_pretrained_agent_loads_and_fits_the_env(name: str) -> None:
     assert iface["observation_memory"] == "integral"  # every 0.3.0 agent has the error integral
     act, _ = policy.predict(_observations(10, **iface))
     assert act.shape[1:] == ((2,) if name == "ppo_hover" else (1,)) and np.all(np.abs(act) <= 1.0)
-    assert (meta.get("residual") is not None) == (name in ("ppo", "ppo_hover"))
+    assert (meta.get("residual") is not None) == (name in ("ppo", "ppo_hover", "ppo_v2", "sac_v2"))
+    assert policy.env_version == (2 if name.endswith("_v2") else 1)

@@ -1,0 +1,67 @@
+algo: sac
+n_timesteps: 40000
+n_envs: 8
+policy: MlpPolicy
+policy_kwargs:
+  net_arch:
+  - 64
+  - 64
+  activation_fn: relu
+normalize:
+  norm_obs: true
+  norm_reward: false
+  clip_obs: 10.0
+env_kwargs:
+  sea_state:
+  - 2
+  - 3
+  - 4
+  - 5
+  - paper
+  - paper_consistent
+  trajectory:
+  - line
+  - circle
+  - figure8
+  - random
+  action_mode: rudder
+  observation_memory: integral
+  current_m_s:
+  - 0.0
+  - 0.3
+  wind_m_s: sea
+  actuator_faults:
+    steering_offset_rad:
+    - -0.05
+    - 0.05
+  reward:
+    rate: 0.5
+    effort: 0.05
+eval_freq: 10000
+eval_episodes: 10
+eval_envs: 5
+save_freq: 100000
+save_interval_s: 600.0
+seed: 4
+save_replay_buffer: false
+keep_checkpoints: 0
+device: cpu
+verbose: 0
+progress_interval_s: 60.0
+residual:
+  base: los_pid
+  scale: 0.25
+env_version: 2
+caps:
+  temporal: 1.0
+  spatial: 0.1
+  sigma: 0.05
+learning_rate: 0.00073
+buffer_size: 300000
+learning_starts: 5000
+batch_size: 256
+tau: 0.01
+gamma: 0.99
+train_freq: 1
+gradient_steps: 2
+ent_coef: auto
