@@ -101,6 +101,8 @@ from .params import (
 
 N_STRIPS = 8  # strips for the cross-flow drag integral
 N_BODY_STATE = 12  # eta, nu; the radiation memory follows in x[12:]
+if RADIATION_MAX_ORDER != 4:  # radiation_memory's branches are written out for orders 1-4
+    raise ImportError(f"radiation_memory handles orders <= 4, RADIATION_MAX_ORDER = {RADIATION_MAX_ORDER}")
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -150,28 +152,61 @@ def radiation_memory(x, P, out) -> None:
     state-space models of ``hull/radiation.py`` (Perez & Fossen 2009): for each pair (i, j), in
     controllable canonical form, x_m' = x_{m+1} (m < n - 1), x_{n-1}' = nu_j - sum_m a_m x_m and
     mu_i += sum_m c_m x_m. Writes the memory states' derivatives into ``out[12:]`` and
-    accumulates mu (N, N m) into ``out[6:12]``."""
-    for i in range(6):
-        out[6 + i] = 0.0
+    accumulates mu (N, N m) into ``out[6:12]``.
+
+    Each order n <= RADIATION_MAX_ORDER = 4 has its own straight-line branch (the sums in the
+    order m = 0 .. n - 1 and the pairs in the order k, so the bits are those of the plain loops);
+    the pairs' mu go to six scalars, stored once."""
+    mu0 = mu1 = mu2 = mu3 = mu4 = mu5 = 0.0
     for k in range(N_RADIATION_PAIRS):
         n = int(P[P_RAD_N + k])
         o = N_BODY_STATE + k * RADIATION_MAX_ORDER
         a = P_RAD_A + k * RADIATION_MAX_ORDER
         c = P_RAD_C + k * RADIATION_MAX_ORDER
-        y = 0.0
+        x0 = x[o]
         top = x[6 + int(P[P_RAD_J + k])]
-        for m in range(n):
-            y += P[c + m] * x[o + m]
-            top -= P[a + m] * x[o + m]
-        for m in range(n - 1):
-            out[o + m] = x[o + m + 1]
-        out[o + n - 1] = top
-        for m in range(n, RADIATION_MAX_ORDER):
-            out[o + m] = 0.0
-        out[6 + int(P[P_RAD_I + k])] += y
+        y = 0.0 + P[c] * x0
+        top -= P[a] * x0
+        if n == 3:
+            x1, x2 = x[o + 1], x[o + 2]
+            y += P[c + 1] * x1
+            top -= P[a + 1] * x1
+            y += P[c + 2] * x2
+            top -= P[a + 2] * x2
+            out[o], out[o + 1], out[o + 2], out[o + 3] = x1, x2, top, 0.0
+        elif n == 4:
+            x1, x2, x3 = x[o + 1], x[o + 2], x[o + 3]
+            y += P[c + 1] * x1
+            top -= P[a + 1] * x1
+            y += P[c + 2] * x2
+            top -= P[a + 2] * x2
+            y += P[c + 3] * x3
+            top -= P[a + 3] * x3
+            out[o], out[o + 1], out[o + 2], out[o + 3] = x1, x2, x3, top
+        elif n == 2:
+            x1 = x[o + 1]
+            y += P[c + 1] * x1
+            top -= P[a + 1] * x1
+            out[o], out[o + 1], out[o + 2], out[o + 3] = x1, top, 0.0, 0.0
+        else:
+            out[o], out[o + 1], out[o + 2], out[o + 3] = top, 0.0, 0.0, 0.0
+        i = int(P[P_RAD_I + k])
+        if i == 0:
+            mu0 += y
+        elif i == 1:
+            mu1 += y
+        elif i == 2:
+            mu2 += y
+        elif i == 3:
+            mu3 += y
+        elif i == 4:
+            mu4 += y
+        else:
+            mu5 += y
+    out[6], out[7], out[8], out[9], out[10], out[11] = mu0, mu1, mu2, mu3, mu4, mu5
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def state_derivative(x, tau, water, P, out) -> None:
     """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above.
 
@@ -269,7 +304,7 @@ def state_derivative(x, tau, water, P, out) -> None:
     out[11] = (tau[5] - c5 - d5) / P[P_M66]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE) -> None:
     """Classical fixed-step RK4 over ``h`` seconds of the first ``n`` states of ``x``, loads and water
     velocity held constant (zero-order hold): n = 12, the hull; 12 + the radiation memory's states

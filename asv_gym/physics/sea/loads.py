@@ -100,7 +100,23 @@ def fast_sincos(x: float):
     return sin_x, cos_x
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
+def mod_two_pi(beta_rad: float) -> float:
+    """``beta_rad % TWO_PI`` (Python's floored modulo, in [0, 2 pi)) bit for bit, without ``fmod``:
+    for |beta| < 4 pi the one subtraction of 2 pi is exact (Sterbenz's lemma: fmod's own result),
+    the sign fix-up is Python's (r + 2 pi for r < 0, +0.0 for a zero); larger or non-finite angles
+    fall back to ``%``. About 10x cheaper than ``fmod``, which the heading lookup calls for every
+    component at every refresh."""
+    r = beta_rad
+    a = abs(r)
+    if not a < 2.0 * TWO_PI:
+        return r % TWO_PI
+    if a >= TWO_PI:
+        r = r - TWO_PI if r > 0.0 else r + TWO_PI
+    return r + TWO_PI if r < 0.0 else r + 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
     """Bilinear interpolation of the database's X in (w, beta) into cv[CP_X:CP_X + 14, k].
 
@@ -110,7 +126,7 @@ def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
     component k's frequency index CP_J and weight CP_FW (computed at reset).
     """
     nw, nb = hx.shape[0], hx.shape[1]
-    b = (beta % TWO_PI) * (nb / TWO_PI)
+    b = mod_two_pi(beta) * (nb / TWO_PI)
     ib = int(b)
     fb = b - ib
     if ib >= nb:
@@ -236,5 +252,5 @@ def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
     wave[W_WD] = vo * zs
 
 
-__all__ = ["fast_sincos", "interpolate_excitation", "refresh_components", "spectral_sample", "filter_sample",
+__all__ = ["fast_sincos", "mod_two_pi", "interpolate_excitation", "refresh_components", "spectral_sample", "filter_sample",
            "HEADING_TOLERANCE_RAD"]
