@@ -252,5 +252,6 @@ def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
     wave[W_WD] = vo * zs
 
 
-__all__ = ["fast_sincos", "mod_two_pi", "interpolate_excitation", "refresh_components", "spectral_sample", "filter_sample",
+__all__ = ["fast_sincos", "mod_two_pi", "interpolate_excitation", "refresh_components", "spectral_sample",
+           "filter_sample",
            "HEADING_TOLERANCE_RAD"]
