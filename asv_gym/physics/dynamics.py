@@ -207,13 +207,15 @@ def radiation_memory(x, P, out) -> None:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def state_derivative(x, tau, water, P, out) -> None:
-    """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above.
+def hull_rates(x, tau, water, P, mu):
+    """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above, on the hull's
+    state as a 12-tuple ``x`` (kept in registers by ``rk4_step``); returns [eta_dot, nu_dot] as a 12-tuple.
 
-    ``x`` (12 + memory,) state, ``tau`` (6,) external body loads (thrust + waves, N and N m),
-    ``water`` (4,): the water particle velocity at the hull, NED (m/s), and the waves'
-    Froude-Krylov roll moment K_FK (N m; the roll righting moment acts about phi_w = K_FK / C44,
-    ``sea/loads.py``), ``P`` the packed parameters; writes ``out`` (12,) = [eta_dot, nu_dot].
+    ``tau`` (6,) external body loads (thrust + waves, N and N m), ``water`` (4,): the water particle
+    velocity at the hull, NED (m/s), and the waves' Froude-Krylov roll moment K_FK (N m; the roll
+    righting moment acts about phi_w = K_FK / C44, ``sea/loads.py``), ``P`` the packed parameters,
+    ``mu`` (6-tuple) the radiation memory's forces (``radiation_memory``; read only with
+    ``radiation_model="memory"``).
     """
     phi, theta, psi = x[3], x[4], x[5]
     u, v, w, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
@@ -223,9 +225,12 @@ def state_derivative(x, tau, water, P, out) -> None:
     ct, st = math.cos(theta), math.sin(theta)
     R = rotation_from_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))
     T = euler_rate_from_trig(cf, sf, ct, st)
-    for i in range(3):
-        out[i] = R[i][0] * u + R[i][1] * v + R[i][2] * w
-        out[3 + i] = T[i][0] * p + T[i][1] * q + T[i][2] * r
+    e0 = R[0][0] * u + R[0][1] * v + R[0][2] * w
+    e1 = R[1][0] * u + R[1][1] * v + R[1][2] * w
+    e2 = R[2][0] * u + R[2][1] * v + R[2][2] * w
+    e3 = T[0][0] * p + T[0][1] * q + T[0][2] * r
+    e4 = T[1][0] * p + T[1][1] * q + T[1][2] * r
+    e5 = T[2][0] * p + T[2][1] * q + T[2][2] * r
     # velocity relative to the water: nu_r = nu - R^T v_water (eq. 2 transposed)
     ur = u - (R[0][0] * water[0] + R[1][0] * water[1] + R[2][0] * water[2])
     vr = v - (R[0][1] * water[0] + R[1][1] * water[1] + R[2][1] * water[2])
@@ -284,24 +289,60 @@ def state_derivative(x, tau, water, P, out) -> None:
     g4 = P[P_G55] * st + P[P_G35] * x[2]
 
     if P[P_MEMORY] > 0.0:
+        f0 = tau[0] - c0 - d0 - mu[0]
+        f1 = tau[1] - c1 - d1 - mu[1]
+        f2 = tau[2] - c2 - d2 - g2 - mu[2]
+        f3 = tau[3] - c3 - d3 - g3 - mu[3]
+        f4 = tau[4] - c4 - d4 - g4 - mu[4]
+        f5 = tau[5] - c5 - d5 - mu[5]
+        o = P_MINV  # (M_RB + A(inf)) nu_dot = f, the inverse packed row-major
+        return (e0, e1, e2, e3, e4, e5,
+                P[o] * f0 + P[o + 1] * f1 + P[o + 2] * f2 + P[o + 3] * f3 + P[o + 4] * f4 + P[o + 5] * f5,
+                P[o + 6] * f0 + P[o + 7] * f1 + P[o + 8] * f2 + P[o + 9] * f3 + P[o + 10] * f4 + P[o + 11] * f5,
+                P[o + 12] * f0 + P[o + 13] * f1 + P[o + 14] * f2 + P[o + 15] * f3 + P[o + 16] * f4 + P[o + 17] * f5,
+                P[o + 18] * f0 + P[o + 19] * f1 + P[o + 20] * f2 + P[o + 21] * f3 + P[o + 22] * f4 + P[o + 23] * f5,
+                P[o + 24] * f0 + P[o + 25] * f1 + P[o + 26] * f2 + P[o + 27] * f3 + P[o + 28] * f4 + P[o + 29] * f5,
+                P[o + 30] * f0 + P[o + 31] * f1 + P[o + 32] * f2 + P[o + 33] * f3 + P[o + 34] * f4 + P[o + 35] * f5)
+    return (e0, e1, e2, e3, e4, e5,
+            (tau[0] - c0 - d0) / P[P_M11],
+            (tau[1] - c1 - d1) / P[P_M22],
+            (tau[2] - c2 - d2 - g2) / P[P_M33],
+            (tau[3] - c3 - d3 - g3) / P[P_M44],
+            (tau[4] - c4 - d4 - g4) / P[P_M55],
+            (tau[5] - c5 - d5) / P[P_M66])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def hull_state(x):
+    """The hull's 12 states of a state array as a tuple."""
+    return (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def stage_state(x, a: float, k):
+    """x + a k over 12-tuples (an RK4 stage's state), x[i] + a * k[i] as the array loops wrote it."""
+    return (x[0] + a * k[0], x[1] + a * k[1], x[2] + a * k[2], x[3] + a * k[3], x[4] + a * k[4],
+            x[5] + a * k[5], x[6] + a * k[6], x[7] + a * k[7], x[8] + a * k[8], x[9] + a * k[9],
+            x[10] + a * k[10], x[11] + a * k[11])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def memory_forces(x, P, out):
+    """``radiation_memory`` into ``out`` and its mu as a 6-tuple; zeros without the memory."""
+    if P[P_MEMORY] > 0.0:
         radiation_memory(x, P, out)
-        f0 = tau[0] - c0 - d0 - out[6]
-        f1 = tau[1] - c1 - d1 - out[7]
-        f2 = tau[2] - c2 - d2 - g2 - out[8]
-        f3 = tau[3] - c3 - d3 - g3 - out[9]
-        f4 = tau[4] - c4 - d4 - g4 - out[10]
-        f5 = tau[5] - c5 - d5 - out[11]
-        for i in range(6):  # (M_RB + A(inf)) nu_dot = f, the inverse packed
-            o = P_MINV + 6 * i
-            out[6 + i] = (P[o] * f0 + P[o + 1] * f1 + P[o + 2] * f2 + P[o + 3] * f3 + P[o + 4] * f4
-                          + P[o + 5] * f5)
-        return
-    out[6] = (tau[0] - c0 - d0) / P[P_M11]
-    out[7] = (tau[1] - c1 - d1) / P[P_M22]
-    out[8] = (tau[2] - c2 - d2 - g2) / P[P_M33]
-    out[9] = (tau[3] - c3 - d3 - g3) / P[P_M44]
-    out[10] = (tau[4] - c4 - d4 - g4) / P[P_M55]
-    out[11] = (tau[5] - c5 - d5) / P[P_M66]
+        return (out[6], out[7], out[8], out[9], out[10], out[11])
+    return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def state_derivative(x, tau, water, P, out) -> None:
+    """``hull_rates`` on a state array: ``x`` (12 + memory,) state; writes ``out`` (12,) =
+    [eta_dot, nu_dot] and, with ``radiation_model="memory"``, the memory's derivatives into
+    ``out[12:]`` (``radiation_memory``)."""
+    d = hull_rates(hull_state(x), tau, water, P, memory_forces(x, P, out))
+    for i in range(N_BODY_STATE):
+        out[i] = d[i]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -310,22 +351,43 @@ def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE) -> None:
     velocity held constant (zero-order hold): n = 12, the hull; 12 + the radiation memory's states
     with ``radiation_model="memory"`` (their derivatives are written only then).
 
-    ``work`` (5, >= n) is scratch space (stage derivatives and the stage state).
+    The hull's 12 states and stage derivatives stay in registers (tuples, ``hull_rates``); the
+    memory's go through ``work`` (5, >= n: stage derivatives and the stage state). The same
+    arithmetic, in the same order, as the textbook array form:
+    x_t = x + h/2 k1, x + h/2 k2, x + h k3; x += h/6 (k1 + 2 k2 + 2 k3 + k4).
     """
     k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
-    state_derivative(x, tau, water, P, k1)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * h * k1[i]
-    state_derivative(xt, tau, water, P, k2)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * h * k2[i]
-    state_derivative(xt, tau, water, P, k3)
-    for i in range(n):
+    s = hull_state(x)
+    hh = 0.5 * h
+    a1 = hull_rates(s, tau, water, P, memory_forces(x, P, k1))
+    t = stage_state(s, hh, a1)
+    for i in range(N_BODY_STATE, n):
+        xt[i] = x[i] + hh * k1[i]
+    memory = P[P_MEMORY] > 0.0
+    if memory:  # the memory's inputs: the stage's nu
+        for i in range(6, N_BODY_STATE):
+            xt[i] = t[i]
+    a2 = hull_rates(t, tau, water, P, memory_forces(xt, P, k2))
+    t = stage_state(s, hh, a2)
+    for i in range(N_BODY_STATE, n):
+        xt[i] = x[i] + hh * k2[i]
+    if memory:
+        for i in range(6, N_BODY_STATE):
+            xt[i] = t[i]
+    a3 = hull_rates(t, tau, water, P, memory_forces(xt, P, k3))
+    t = stage_state(s, h, a3)
+    for i in range(N_BODY_STATE, n):
         xt[i] = x[i] + h * k3[i]
-    state_derivative(xt, tau, water, P, k4)
-    for i in range(n):
-        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    if memory:
+        for i in range(6, N_BODY_STATE):
+            xt[i] = t[i]
+    a4 = hull_rates(t, tau, water, P, memory_forces(xt, P, k4))
+    h6 = h / 6.0
+    for i in range(N_BODY_STATE):
+        x[i] = s[i] + h6 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
+    for i in range(N_BODY_STATE, n):
+        x[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-__all__ = ["strip_crossflow_drag", "crossflow_drag", "righting_moment", "radiation_memory",
-           "state_derivative", "rk4_step"]
+__all__ = ["strip_crossflow_drag", "crossflow_drag", "righting_moment", "radiation_memory", "hull_rates",
+           "hull_state", "stage_state", "memory_forces", "state_derivative", "rk4_step"]
