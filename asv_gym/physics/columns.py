@@ -24,6 +24,8 @@ Faults, constants ``FAULT_<NAME>`` (zero: a healthy actuator):
 
 from __future__ import annotations
 
+from numba import njit
+
 from .layout import Layout
 from .params import N_RADIATION_STATES
 from .sea.layout import N_ENV, N_SEA, N_WAVE
@@ -40,6 +42,28 @@ COLUMNS = Layout("C_", (("STATE", N_STATE), ("ACT", ACTUATOR.size), ("WAVE", N_W
                         ("FAULT", FAULTS.size), ("ENV", N_ENV), ("CMD", 2),
                         ("MEAN", MEAN.size), ("RAD", N_RADIATION_STATES)), "SIM_COLUMNS")
 COLUMNS.export(globals())
+_C_STATE, _C_RAD = COLUMNS.slice("STATE").start, COLUMNS.slice("RAD").start  # for the kernels below
 
-__all__ = ["N_STATE", "N_XSTATE", "ACTUATOR", "FAULTS", "MEAN", "COLUMNS",
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def load_state(row, x, nx: int) -> None:
+    """x[:12] = row's STATE columns, x[12:nx] = its RAD columns (element loops: a numba slice
+    assignment checks the two for overlap at every call)."""
+    for j in range(N_STATE):
+        x[j] = row[_C_STATE + j]
+    for j in range(N_STATE, nx):
+        x[j] = row[_C_RAD + j - N_STATE]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def store_state(row, x, nx: int) -> None:
+    """The inverse of ``load_state``: x[:nx] back into the row's STATE and RAD columns."""
+    for j in range(N_STATE):
+        row[_C_STATE + j] = x[j]
+    for j in range(N_STATE, nx):
+        row[_C_RAD + j - N_STATE] = x[j]
+
+
+__all__ = ["load_state", "store_state", "N_STATE", "N_XSTATE", "ACTUATOR", "FAULTS", "MEAN", "COLUMNS",
            *ACTUATOR.constants(), *FAULTS.constants(), *MEAN.constants(), *COLUMNS.constants()]

@@ -20,6 +20,24 @@ from .kinematics import rotation_body_to_ned
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def mean_position_gain(h: float, tc: float) -> float:
+    """g = 1 - exp(-h / tc): the exact first-order step's gain over h s with time constant ``tc`` (s)."""
+    return 1.0 - math.exp(-h / tc)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def mean_position_advance(mean, x0: float, y0: float, x1: float, y1: float, h: float, g: float) -> None:
+    """``mean_position_step`` with its gain g = ``mean_position_gain(h, tc)`` computed once by the caller
+    (the kernel: once per control step, the same bits)."""
+    mean[M_VX] += g * ((x1 - x0) / h - mean[M_VX])
+    mean[M_VY] += g * ((y1 - y0) / h - mean[M_VY])
+    mean[M_X] += h * mean[M_VX]
+    mean[M_Y] += h * mean[M_VY]
+    mean[M_X] += g * (x1 - mean[M_X])
+    mean[M_Y] += g * (y1 - mean[M_Y])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def mean_position_step(mean, x0: float, y0: float, x1: float, y1: float, h: float, tc: float) -> None:
     """Advance the hull's mean position by one sub-step of h s, the hull having moved (x0, y0) -> (x1, y1).
 
@@ -27,13 +45,7 @@ def mean_position_step(mean, x0: float, y0: float, x1: float, y1: float, h: floa
     is the hull's NED velocity low-passed with time constant ``tc`` (exact first-order step), then a
     pull-back of (x - x_mean) with the same time constant keeps it on the hull over a manoeuvre; the wave-frequency
     excursion at w is left attenuated by about 1 / (w tc)."""
-    g = 1.0 - math.exp(-h / tc)
-    mean[M_VX] += g * ((x1 - x0) / h - mean[M_VX])
-    mean[M_VY] += g * ((y1 - y0) / h - mean[M_VY])
-    mean[M_X] += h * mean[M_VX]
-    mean[M_Y] += h * mean[M_VY]
-    mean[M_X] += g * (x1 - mean[M_X])
-    mean[M_Y] += g * (y1 - mean[M_Y])
+    mean_position_advance(mean, x0, y0, x1, y1, h, mean_position_gain(h, tc))
 
 
 def start_mean_position(state: np.ndarray, mean: np.ndarray) -> None:
@@ -44,4 +56,4 @@ def start_mean_position(state: np.ndarray, mean: np.ndarray) -> None:
     mean[:] = (state[0], state[1], v[0], v[1])
 
 
-__all__ = ["mean_position_step", "start_mean_position"]
+__all__ = ["mean_position_gain", "mean_position_advance", "mean_position_step", "start_mean_position"]

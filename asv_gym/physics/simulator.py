@@ -7,10 +7,9 @@ steering servo (angle and slew-rate limits, faults) and the thrust lag exactly
 (``thruster.py``), evaluates the sea (spectral components at the sub-step's mid-time, or one
 exact step of eq. 10), its loads and the water velocity, the thrust and the wind loads, and
 integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the sub-step.
-The kernel ``_step_impl`` loops it over the batch. The same Python function is
-compiled twice, serial (small N: no thread start-up) and ``parallel=True`` over vehicles
-(large N), so N = 1 and N = 4096 run the same code; the env's fused step kernel
-(``asv_gym.envs.kernel``) calls ``advance_vehicle`` too.
+The kernel ``_step_impl`` loops it over the batch. The same Python function is compiled twice, serial
+(small N: no thread start-up) and ``parallel=True`` over vehicles (large N), so N = 1 and N = 4096 run
+the same code; the env's fused step kernel (``asv_gym.envs.kernel``) calls ``advance_vehicle`` too.
 
 RK4 at h = 0.05 s: the stiffest mode is heave/pitch at ~13 rad/s (h w = 0.65, inside RK4's
 stability region of ~2.8) and a 0.5 Hz wave gets 40 samples per period.
@@ -43,7 +42,6 @@ from .columns import (
     C_ENV,
     C_FAULT,
     C_MEAN,
-    C_RAD,
     C_SEA,
     C_STATE,
     C_WAVE,
@@ -59,6 +57,8 @@ from .columns import (
     N_STATE,
     N_XSTATE,
     SIM_COLUMNS,
+    load_state,
+    store_state,
 )
 from .compile import compile_twice
 from .dynamics import rk4_step
@@ -138,7 +138,7 @@ from .sea.layout import (
 from .sea.loads import filter_sample, refresh_components, spectral_sample
 from .sea.states import SeaRealisation
 from .sea.wind import gust_advance, wind_loads, wind_to_direction
-from .seakeeping_frame import mean_position_step, start_mean_position
+from .seakeeping_frame import mean_position_advance, mean_position_gain, mean_position_step, start_mean_position  # noqa: F401
 from .thruster import (
     propeller_thrust_n,
     servo_slew_rad,
@@ -192,11 +192,12 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
     w = work[i]
     nx = N_XSTATE if P[P_MEMORY] > 0.0 else N_STATE  # RK4 over the hull's states and the radiation memory's
     xi = w[0]
-    xi[:N_STATE] = row[C_STATE:C_STATE + N_STATE]
-    xi[N_STATE:nx] = row[C_RAD:C_RAD + nx - N_STATE]  # nothing without a memory
+    load_state(row, xi, nx)  # the radiation memory's states too (nx > 12)
     tau = w[6]
+    rk_work = w[1:6]
     dmax = P[P_ARATE] * h
     a_thr = thrust_lag_gain(h, P[P_TTHR])
+    g_mean = mean_position_gain(h, P[P_MEAN_POS_TC]) if mean_pos else 0.0
     # the servo's target holds for the control step (actuator faults: zero by default)
     a_cmd = servo_target_rad(row[C_CMD], act[A_ALPHA], P[P_AMAX], fault[FAULT_STEER_OFFSET], fault[FAULT_DEADBAND])
     f_cmd = min(1.0, max(0.0, row[C_CMD + 1]))
@@ -251,17 +252,16 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         tau[5] += mz
         wind_loads(xi, env, P, tau)
         x0, y0 = xi[0], xi[1]
-        rk4_step(xi, tau, water, P, h, w[1:6], nx)
+        rk4_step(xi, tau, water, P, h, rk_work, nx)
         if mean_pos:
-            mean_position_step(mean, x0, y0, xi[0], xi[1], h, P[P_MEAN_POS_TC])
+            mean_position_advance(mean, x0, y0, xi[0], xi[1], h, g_mean)
         wave[W_TIME] += h
     s1 = _domain_status(xi, P)
     status[i] = s1
     if s1 == STATUS_NONFINITE:
         return
     xi[5] = wrap_angle_rad(xi[5])  # heading in (-pi, pi]
-    row[C_STATE:C_STATE + N_STATE] = xi[:N_STATE]
-    row[C_RAD:C_RAD + nx - N_STATE] = xi[N_STATE:nx]
+    store_state(row, xi, nx)
 
 
 def _step_impl(buf, comp, hx, rng, status, P, h, n_sub, work):
