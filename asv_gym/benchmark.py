@@ -15,6 +15,9 @@ env by its NEXT_STEP autoreset), so reset costs are included.
 ``--load N`` (N = 1 if omitted) times the same table twice per repeat, idle and with N
 competing busy processes (pure-Python spin loops started and stopped by the benchmark, so
 anyone can see how the speeds degrade when the CPU is shared), and prints both columns.
+
+``--kernel-cost`` prints only the serial kernel's CPU time per vehicle-control-step for v1 and v2
+physics and their ratio (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
 """
 
 from __future__ import annotations
@@ -87,6 +90,40 @@ def _kernel_rate(n: int, seconds: float, wave_model: str = "spectral") -> float:
         dt = time.perf_counter() - t0
         if dt >= seconds:
             return k / dt
+
+
+def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[str, float]:
+    """The serial simulator kernel's CPU time per vehicle-control-step (us), v1 and v2 physics (spectral
+    sea state 3, the steady turn of ``_kernel_rate``), timed with the thread's CPU time so that
+    neighbours on a shared machine count less, v1 and v2 interleaved; medians of ``repeats`` rounds,
+    and ``v2_over_v1``, the median of the per-round ratios (issue 24's "memory states cost")."""
+    from asv_gym.physics import BatchSimulator, sample_sea
+    from asv_gym.physics.params import params_for_env_version
+    from asv_gym.physics.simulator import _step_serial
+
+    sims = {}
+    for v in (1, 2):
+        sim = BatchSimulator(n, params_for_env_version(v))
+        rng = np.random.default_rng(0)
+        for i in range(n):
+            sim.reset_vehicle(i, sample_sea(3, rng, sim.params), thrust_fraction=0.5)
+        sim.command[:] = (0.05, 0.5)
+        sim._kernel = _step_serial  # one thread: the cost, not the machine's parallelism
+        sim.step()
+        sims[v] = sim
+    us: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(repeats):
+        for v, sim in sims.items():
+            k, t0 = 0, time.thread_time()
+            while True:
+                sim.step()
+                k += n
+                dt = time.thread_time() - t0
+                if dt >= seconds:
+                    break
+            us[v].append(dt / k * 1e6)
+    return {"kernel_serial_us_v1": statistics.median(us[1]), "kernel_serial_us_v2": statistics.median(us[2]),
+            "v2_over_v1": statistics.median([b / a for a, b in zip(us[1], us[2], strict=True)])}
 
 
 # a busy neighbour: spins until stopped, and also stops by itself once its parent is gone
@@ -183,16 +220,27 @@ def _table(res: dict[str, float], loaded: dict[str, float] | None, load: int) ->
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m asv_gym.benchmark", description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON line of env-steps/s")
-    ap.add_argument("--seconds", type=float, default=1.0, help="length of one timed run (default 1.0)")
+    ap.add_argument("--seconds", type=float, default=None,
+                    help="length of one timed run (default 1.0; 0.3 with --kernel-cost)")
     ap.add_argument("--repeats", type=int, default=5, help="timed runs per configuration; medians (default 5)")
     ap.add_argument("--load", type=int, nargs="?", const=1, default=0, metavar="N",
                     help="also time every configuration next to N busy processes (N = 1 if omitted; default: off); "
                          "--json then prints {\"idle\": {...}, \"loaded\": {...}}")
+    ap.add_argument("--kernel-cost", action="store_true",
+                    help="only the serial kernel's CPU time per vehicle-step, v1 and v2, and v2 / v1")
     args = ap.parse_args(argv)
+    if args.seconds is None:
+        args.seconds = 0.3 if args.kernel_cost else 1.0
     if not args.seconds > 0 or args.repeats < 1:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
     if not 0 <= args.load <= 64:
         ap.error(f"--load {args.load} must be in [0, 64] busy processes")
+    if args.kernel_cost:
+        cost = kernel_cost(args.seconds, args.repeats)
+        print(json.dumps({k: round(v, 4) for k, v in cost.items()}) if args.json else
+              f"serial kernel, N = 256, CPU time per vehicle-control-step: v1 {cost['kernel_serial_us_v1']:.3f} us, "
+              f"v2 {cost['kernel_serial_us_v2']:.3f} us, v2 / v1 = {cost['v2_over_v1']:.3f}")
+        return 0
     res = run(args.seconds, args.repeats, args.load)
     if args.json:
         if args.load:
