@@ -105,8 +105,8 @@ def mod_two_pi(beta_rad: float) -> float:
     """``beta_rad % TWO_PI`` (Python's floored modulo, in [0, 2 pi)) bit for bit, without ``fmod``:
     for |beta| < 4 pi the one subtraction of 2 pi is exact (Sterbenz's lemma: fmod's own result),
     the sign fix-up is Python's (r + 2 pi for r < 0, +0.0 for a zero); larger or non-finite angles
-    fall back to ``%``. About 10x cheaper than ``fmod``, which the heading lookup calls for every
-    component at every refresh."""
+    fall back to ``%``. The heading lookup calls it for every component at every refresh: with it
+    ``refresh_components`` measured 0.85 us against 1.41 us with ``%`` (``fmod``), 32 components."""
     r = beta_rad
     a = abs(r)
     if not a < 2.0 * TWO_PI:
