@@ -1,5 +1,6 @@
 """Classical baselines for ``ASVTracking-v1``: the paper's Lyapunov controller, LOS-PID and an
-offset-free linear time-varying MPC (``mpc``, needs the ``mpc`` extra: osqp); and two sampling
+offset-free linear time-varying MPC (``mpc``: OSQP's ADMM, compiled; ``solver="osqp"`` needs the ``mpc``
+extra); and two sampling
 planners on the env's own simulator (``oracle``: clairvoyant, a bound on what tracking can reach;
 ``mppi``: its realisable variant), which read the state of the env they are made with.
 
