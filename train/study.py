@@ -61,7 +61,7 @@ def load_tasks(folder: Path) -> dict[str, dict[str, Any]]:
         raise StudyError(f"{folder}: no results.json (not a python -m eval report)")
     try:
         data = json.loads(index.read_text())
-        if "records" in data and (data["config"].get("task") or {}).get("name"):  # a one-task report
+        if "results" in data and (data["config"].get("task") or {}).get("name"):  # a one-task report
             return {data["config"]["task"]["name"]: data}
         names = list(data["tasks"])
     except (ValueError, KeyError, TypeError, AttributeError):
@@ -92,7 +92,7 @@ def episode_scores(res: dict[str, Any], policy: str) -> tuple[np.ndarray, list[i
     cfg = res["config"]
     headline = cfg["headline_metric"]
     env = (cfg.get("task") or {}).get("env_kwargs") or {}
-    recs = [r for r in res["records"] if r["policy"] == policy]
+    recs = [r for r in res["results"] if r["policy"] == policy]
     if not recs:
         return None
     vals = [v for r in recs for v in censored(r["per_episode"][headline], env)]
@@ -308,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         tasks = load_tasks(Path(args.report))
         bound = merged_tasks([Path(d) for d in args.bound]) if args.bound else None
-        policies = list(dict.fromkeys(r["policy"] for res in tasks.values() for r in res["records"]))
+        policies = list(dict.fromkeys(r["policy"] for res in tasks.values() for r in res["results"]))
         study = summarize(tasks, groups(policies, args.algo), bound, args.resamples)
     except StudyError as e:
         p.error(str(e))

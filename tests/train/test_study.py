@@ -24,7 +24,7 @@ def _report(folder: Path, task: str, scores: dict[str, list[list[float]]], seeds
                 "per_episode": {"steady_rms_error_m": per[k]}}
                for p, per in scores.items() for k, (sea, traj) in enumerate(COMBOS)]
     res = {"config": {"headline_metric": "steady_rms_error_m", "task": {"env_kwargs": {"max_distance_m": 50.0}}},
-           "records": records}
+           "results": records}
     (folder / task).mkdir(parents=True, exist_ok=True)
     (folder / task / "results.json").write_text(json.dumps(res))
     index = folder / "results.json"
@@ -51,7 +51,7 @@ def reports(tmp_path: Path) -> tuple[Path, Path]:
 def test_normalised_scores_and_statistics(reports: tuple[Path, Path]) -> None:
     study, bound = reports
     tasks, b = S.load_tasks(study), S.load_tasks(bound)
-    policies = list(dict.fromkeys(r["policy"] for res in tasks.values() for r in res["records"]))
+    policies = list(dict.fromkeys(r["policy"] for res in tasks.values() for r in res["results"]))
     algos = S.groups(policies, ["ppo=runs/ppo_s*", "sac=runs/sac_*"])
     assert algos == {"ppo": ["runs/ppo_s1", "runs/ppo_s2", "runs/ppo_s3"], "sac": ["runs/sac_s1"]}
     s = S.summarize(tasks, algos, b, n_resamples=500)
@@ -113,3 +113,19 @@ def test_cli_writes_the_study_and_refuses_bad_input(reports: tuple[Path, Path], 
     bad[bad.index("ppo=runs/ppo_*")] = "ppo=nothing*"
     r = subprocess.run(bad, cwd=REPO, env=subprocess_env(), capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "matches no policy" in r.stderr and not (tmp_path / "out2").exists()
+
+
+def test_reads_the_reports_python_m_eval_writes(tmp_path: Path) -> None:
+    # a real (tiny) eval run: two tasks, so an index plus one folder per task, and a one-task report
+    from eval.__main__ import main as eval_main
+
+    common = ["--policies", "lyapunov", "los_pid", "--episodes", "1", "--episode-s", "32", "--no-progress"]
+    assert eval_main(["--tasks", "line", "realistic", *common, "--out", str(tmp_path / "two")]) == 0
+    assert eval_main(["--tasks", "line", *common, "--out", str(tmp_path / "one")]) == 0
+    tasks = S.load_tasks(tmp_path / "two")
+    assert list(tasks) == ["line", "realistic"] and list(S.load_tasks(tmp_path / "one")) == ["line"]
+    s = S.summarize(tasks, {"pid": ["los_pid"]}, S.load_tasks(tmp_path / "one"), n_resamples=200)
+    line = s["tasks"]["line"]
+    assert line["classical"]["los_pid"]["mean"] == pytest.approx(line["algos"]["pid"]["run_means"][0])
+    assert "bound" not in line  # the one-task report has no oracle
+    assert len(S.episode_scores(tasks["realistic"], "los_pid")[0]) == 6  # 3 sea states x 2 trajectories
