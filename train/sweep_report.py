@@ -290,7 +290,7 @@ def fig_profile(pp: dict[str, Any], path: Path, xlabel: str = "tau: held-out RMS
 
 def build_blocks(s: dict[str, Any], figures: dict[str, str], command: str, missing: list[str],
                  timing: dict[str, Any] | None) -> list[tuple]:
-    b: list[tuple] = [("h1", "ASVTracking-v0 sweep report")]
+    b: list[tuple] = [("h1", "asv-gym sweep report")]
     b.append(("p", f"Command: `{command}`"))
     n_runs = len(s["trials"])
     b.append(("p", f"{n_runs} finished trials: algos {', '.join(s['agents'])}; tasks {', '.join(s['tasks'])}. "

@@ -256,7 +256,8 @@ def write_best(study: Any, out: Path, algo: str) -> Path | None:
     except ValueError:  # no completed trial
         return None
     cfg = {k: v for k, v in best.user_attrs["config"].items() if k != "algo"}
-    header = (f"# {algo.upper()} on ASVTracking-v0: best trial {best.number} of Optuna study '{study.study_name}'\n"
+    env_id = f"ASVTracking-v{cfg.get('env_version', 1)}"
+    header = (f"# {algo.upper()} on {env_id}: best trial {best.number} of Optuna study '{study.study_name}'\n"
               f"# objective ({OBJECTIVE}): {best.value:.4f}\n"
               f"# tuned: {', '.join(best.params)}\n"
               f"# use: python -m train --algo {algo} --config {out / f'best_{algo}.yaml'} [--timesteps N]\n")

@@ -1,0 +1,70 @@
+# SAC on ASVTracking-v2, residual on LOS-PID: the best trial of Optuna study 'sac_res_v2_mix'
+# (20 trials (8 complete, 12 pruned), 15k steps each; hyperparams/studies/sac_res_v2_mix.db). objective (validation RMS tracking error of the last evaluation (m)): 1.0520
+# Its budget is the study's final runs' (40000 steps, validation every 10000, 10 episodes).
+# use: python -m train --algo sac --config train/configs/sac_residual_v2.yaml --seed S
+n_timesteps: 40000
+n_envs: 8
+policy: MlpPolicy
+policy_kwargs:
+  net_arch:
+  - 32
+  - 32
+  activation_fn: relu
+normalize:
+  norm_obs: true
+  norm_reward: false
+  clip_obs: 10.0
+env_kwargs:
+  sea_state:
+  - 2
+  - 3
+  - 4
+  - 5
+  - paper
+  - paper_consistent
+  trajectory:
+  - line
+  - circle
+  - figure8
+  - random
+  action_mode: rudder
+  observation_memory: integral
+  current_m_s:
+  - 0.0
+  - 0.3
+  wind_m_s: sea
+  actuator_faults:
+    steering_offset_rad:
+    - -0.05
+    - 0.05
+  reward:
+    rate: 0.5
+    effort: 0.05
+eval_freq: 10000
+eval_episodes: 10
+eval_envs: 5
+save_freq: 100000
+save_interval_s: 600.0
+seed: 0
+save_replay_buffer: false
+keep_checkpoints: 0
+device: cpu
+verbose: 0
+progress_interval_s: 60.0
+residual:
+  base: los_pid
+  scale: 0.25
+env_version: 2
+caps:
+  temporal: 0.1911995133005195
+  spatial: 0.011728407932837678
+  sigma: 0.05
+learning_rate: 0.001915931999848566
+buffer_size: 300000
+learning_starts: 5000
+batch_size: 256
+tau: 0.04185531425256879
+gamma: 0.9572145086496072
+train_freq: 1
+gradient_steps: 1
+ent_coef: auto
