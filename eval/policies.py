@@ -19,7 +19,7 @@ import numpy as np
 BASELINE_POLICIES = ("lyapunov", "los_pid", "mpc")
 # shipped agents (train/pretrained/<name>; train/pretrained/README.md): ppo = residual PPO on LOS-PID,
 # ppo_direct = PPO steering on its own, sac, ppo_hover = residual PPO for the hover task (rudder + thrust);
-# ppo_v2 / sac_v2 = residual PPO / CAPS-SAC on LOS-PID trained on ASVTracking-v2 (the median seed of five;
+# ppo_v2 / sac_v2 = residual PPO / CAPS-SAC on LOS-PID, tuned, trained on ASVTracking-v2 (the median seed of five;
 # python -m eval --env-version 2 runs them)
 AGENT_POLICIES = ("ppo", "ppo_direct", "sac", "ppo_hover", "ppo_v2", "sac_v2")
 # sampling planners on the env's own simulator (baselines/oracle.py): they read the env's state, so a

@@ -11,7 +11,7 @@ policy_kwargs:
     - 64
     - 64
   activation_fn: tanh
-  log_std_init: -1.2
+  log_std_init: -1.624825577474615
   ortho_init: true
 normalize:
   norm_obs: true
@@ -59,13 +59,13 @@ residual:
   scale: 0.25
 env_version: 2
 caps: null
-learning_rate: lin_3e-4
+learning_rate: 0.00020554062603827
 n_steps: 512
 batch_size: 1024
-n_epochs: 10
-gamma: 0.99
-gae_lambda: 0.95
-clip_range: 0.2
-ent_coef: 0.0
+n_epochs: 8
+gamma: 0.9795354054275105
+gae_lambda: 0.9035278047694104
+clip_range: 0.18473095986778093
+ent_coef: 7.505241622349543e-05
 vf_coef: 0.5
 max_grad_norm: 0.5

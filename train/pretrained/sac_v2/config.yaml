@@ -4,8 +4,8 @@ n_envs: 8
 policy: MlpPolicy
 policy_kwargs:
   net_arch:
-  - 64
-  - 64
+  - 32
+  - 32
   activation_fn: relu
 normalize:
   norm_obs: true
@@ -42,7 +42,7 @@ eval_episodes: 10
 eval_envs: 5
 save_freq: 100000
 save_interval_s: 600.0
-seed: 4
+seed: 5
 save_replay_buffer: false
 keep_checkpoints: 0
 device: cpu
@@ -53,15 +53,15 @@ residual:
   scale: 0.25
 env_version: 2
 caps:
-  temporal: 1.0
-  spatial: 0.1
+  temporal: 0.1911995133005195
+  spatial: 0.011728407932837678
   sigma: 0.05
-learning_rate: 0.00073
+learning_rate: 0.001915931999848566
 buffer_size: 300000
 learning_starts: 5000
 batch_size: 256
-tau: 0.01
-gamma: 0.99
+tau: 0.04185531425256879
+gamma: 0.9572145086496072
 train_freq: 1
-gradient_steps: 2
+gradient_steps: 1
 ent_coef: auto
