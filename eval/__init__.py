@@ -1,4 +1,4 @@
-"""Evaluation of ASVTracking-v1 policies on held-out seeds: ``python -m eval`` / ``asv-eval``.
+"""Evaluation of ASVTracking-v1 or -v2 policies on held-out seeds: ``python -m eval`` / ``asv-eval``.
 
 * ``eval.metrics``: per-episode metrics and bootstrap statistics (pure functions on arrays);
 * ``eval.rollout``: vectorised rollouts in the native vector env;

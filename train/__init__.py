@@ -1,4 +1,4 @@
-"""Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v1`` vector env, and pickle-free export.
+"""Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v1`` or ``-v2`` vector env, and export.
 
 ``python -m train --algo ppo`` trains; ``python -m train.export RUN_DIR`` exports;
 ``train.load_policy(path)`` loads an exported policy for inference (``asv_gym.policy``, the file format).

@@ -1,4 +1,4 @@
-"""``python -m train`` / ``asv-train``: train PPO or SAC on ``ASVTracking-v1``.
+"""``python -m train`` / ``asv-train``: train PPO or SAC on ``ASVTracking-v1`` or ``-v2``.
 
 Examples::
 
@@ -90,7 +90,8 @@ def task_config(cfg: dict[str, Any], task: str) -> dict[str, Any]:
 
 def build_parser() -> argparse.ArgumentParser:
     d = _config_defaults()
-    p = argparse.ArgumentParser(prog=prog_name("train", "asv-train"), description="Train PPO/SAC on ASVTracking-v1.",
+    p = argparse.ArgumentParser(prog=prog_name("train", "asv-train"),
+                                description="Train PPO/SAC on ASVTracking-v1 or -v2.",
                                 formatter_class=HelpFormatter,
                                 epilog="Hyper-parameters: train/configs/ppo.yaml, train/configs/sac.yaml "
                                        "(every key can be set with -p).")
