@@ -159,6 +159,22 @@ def observer_predict(xprev, a0, a1, fcmd, kappa, uref, d, c, dt, out) -> None:
         xa[:] = out
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _active_row_product(out, row, G, n1, lo2, hi2) -> None:
+    """``out[q] = sum_j row[j] G[j, q]`` over the active columns ``q < n1`` and ``lo2 <= q < hi2`` (the
+    others stay as they are), column-contiguous, each entry summed in the order j = 0.. as a dot product."""
+    for q in range(n1):
+        out[q] = 0.0
+    for q in range(lo2, hi2):
+        out[q] = 0.0
+    for j in range(row.shape[0]):
+        rj, gj = row[j], G[j]
+        for q in range(n1):
+            out[q] += rj * gj[q]
+        for q in range(lo2, hi2):
+            out[q] += rj * gj[q]
+
+
 @njit(cache=True, error_model="numpy")
 def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c, h, wg, wterm, r_da, r_df,
                       thrust_mode, blk, hess, grad, xnom) -> None:
@@ -223,16 +239,7 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         lo2, hi2 = H, (H + k // blk + 1 if thrust_mode else H)
         for m in range(NX):
             gm = Gn[m]
-            for q in range(n1):
-                gm[q] = 0.0
-            for q in range(lo2, hi2):
-                gm[q] = 0.0
-            for j in range(NX):
-                amj, gj = A[m, j], G[j]
-                for q in range(n1):
-                    gm[q] += amj * gj[q]
-                for q in range(lo2, hi2):
-                    gm[q] += amj * gj[q]
+            _active_row_product(gm, A[m], G, n1, lo2, hi2)
             if k >= 1:
                 gm[k - 1] += B[m, 0]
             gm[k] += B[m, 1]
@@ -266,16 +273,7 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
             if wm == 0.0:
                 continue
             jm = J[m]
-            for q in range(n1):
-                jm[q] = 0.0
-            for q in range(lo2, hi2):
-                jm[q] = 0.0
-            for j in range(NX):
-                cmj, gj = Cg[m, j], G[j]
-                for q in range(n1):
-                    jm[q] += cmj * gj[q]
-                for q in range(lo2, hi2):
-                    jm[q] += cmj * gj[q]
+            _active_row_product(jm, Cg[m], G, n1, lo2, hi2)
             # hess[q, q2] += w J_q J_q2 over the active q <= q2 (the upper triangle)
             for q in range(n1):
                 jq = wm * jm[q]

@@ -115,7 +115,8 @@ def groups(policies: list[str], specs: list[str]) -> dict[str, list[str]]:
     return out
 
 
-def _ci(x: tuple[float, float]) -> list[float | None]:
+def _ci(x: Any) -> list[float | None]:
+    """Bounds (a pair, or a pointwise band) as JSON: NaN (no resampling possible) as null."""
     return [None if not np.isfinite(v) else float(v) for v in x]
 
 
@@ -163,8 +164,8 @@ def summarize(tasks: dict[str, dict[str, Any]], algos: dict[str, list[str]],
                 classical_norm.setdefault(b, []).append(np.array([c["normalised_score"]]))
             row["classical"][b] = c
         for a, members in algos.items():
-            runs = [episode_scores(res, p) for p in members]
-            runs = [r for r in runs if r is not None]
+            found = [(p, sc) for p in members if (sc := episode_scores(res, p)) is not None]
+            runs = [sc for _, sc in found]
             if not runs:
                 continue
             if seeds is not None and any(r[1] != seeds for r in runs):
@@ -172,7 +173,7 @@ def summarize(tasks: dict[str, dict[str, Any]], algos: dict[str, list[str]],
             mat = [r[0] for r in runs]
             means = np.array([m.mean() for m in mat])
             entry: dict[str, Any] = {
-                "runs": [p for p in members if episode_scores(res, p) is not None], "run_means": means.tolist(),
+                "runs": [p for p, _ in found], "run_means": means.tolist(),
                 "iqm": A.pooled([mat]), "iqm_ci95": _ci(A.stratified_run_ci([mat], n_resamples=n_resamples))}
             if zero_bound is not None:
                 ns = np.array([_norm(m, *zero_bound) for m in means])
@@ -221,15 +222,11 @@ def _aggregate(out: dict[str, Any], norm_runs: dict[str, list[np.ndarray]],
         prof = {}
         for k, v in runs.items():
             lo, hi = A.performance_profile_ci(v, PROFILE_TAUS, n_resamples=min(n_resamples, 2000))
-            prof[k] = {"profile": A.performance_profile(v, PROFILE_TAUS).tolist(), "ci95_low": _ci_list(lo),
-                       "ci95_high": _ci_list(hi), "classical": k in classical_norm}
+            prof[k] = {"profile": A.performance_profile(v, PROFILE_TAUS).tolist(), "ci95_low": _ci(lo),
+                       "ci95_high": _ci(hi), "classical": k in classical_norm}
         agg["profile"] = {"taus": PROFILE_TAUS.tolist(), "profiles": prof,
                           "definition": "share of runs with a normalised score > tau, mean over the tasks with a bound"}
     return agg
-
-
-def _ci_list(x: np.ndarray) -> list[float | None]:
-    return [None if not np.isfinite(v) else float(v) for v in x]
 
 
 def fig_profile(profile: dict[str, Any], path: Path) -> None:

@@ -336,6 +336,17 @@ def memory_forces(x, P, out):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def memory_stage(xt, x, a: float, k, t, memory: bool, n: int) -> None:
+    """An RK4 stage's array part: ``xt[12:n] = x + a k`` (the memory's states) and, with the memory,
+    the stage's body velocities ``t[6:12]`` as its input nu."""
+    for i in range(N_BODY_STATE, n):
+        xt[i] = x[i] + a * k[i]
+    if memory:
+        for i in range(6, N_BODY_STATE):
+            xt[i] = t[i]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def state_derivative(x, tau, water, P, out) -> None:
     """``hull_rates`` on a state array: ``x`` (12 + memory,) state; writes ``out`` (12,) =
     [eta_dot, nu_dot] and, with ``radiation_model="memory"``, the memory's derivatives into
@@ -359,28 +370,16 @@ def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE) -> None:
     k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     s = hull_state(x)
     hh = 0.5 * h
+    memory = P[P_MEMORY] > 0.0
     a1 = hull_rates(s, tau, water, P, memory_forces(x, P, k1))
     t = stage_state(s, hh, a1)
-    for i in range(N_BODY_STATE, n):
-        xt[i] = x[i] + hh * k1[i]
-    memory = P[P_MEMORY] > 0.0
-    if memory:  # the memory's inputs: the stage's nu
-        for i in range(6, N_BODY_STATE):
-            xt[i] = t[i]
+    memory_stage(xt, x, hh, k1, t, memory, n)
     a2 = hull_rates(t, tau, water, P, memory_forces(xt, P, k2))
     t = stage_state(s, hh, a2)
-    for i in range(N_BODY_STATE, n):
-        xt[i] = x[i] + hh * k2[i]
-    if memory:
-        for i in range(6, N_BODY_STATE):
-            xt[i] = t[i]
+    memory_stage(xt, x, hh, k2, t, memory, n)
     a3 = hull_rates(t, tau, water, P, memory_forces(xt, P, k3))
     t = stage_state(s, h, a3)
-    for i in range(N_BODY_STATE, n):
-        xt[i] = x[i] + h * k3[i]
-    if memory:
-        for i in range(6, N_BODY_STATE):
-            xt[i] = t[i]
+    memory_stage(xt, x, h, k3, t, memory, n)
     a4 = hull_rates(t, tau, water, P, memory_forces(xt, P, k4))
     h6 = h / 6.0
     for i in range(N_BODY_STATE):
