@@ -1,4 +1,5 @@
-"""Training of SB3 agents (PPO, SAC) on the native ``ASVTracking-v1`` or ``-v2`` vector env, and export.
+"""Training of SB3 agents (PPO, SAC; sb3-contrib's RecurrentPPO and TQC) on the native ``ASVTracking-v1``
+or ``-v2`` vector env, and export.
 
 ``python -m train --algo ppo`` trains; ``python -m train.export RUN_DIR`` exports;
 ``train.load_policy(path)`` loads an exported policy for inference (``asv_gym.policy``, the file format).
@@ -9,6 +10,8 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = ["ExportedPolicy", "PolicyFileError", "load_policy"]
+# the algorithms ``--algo`` takes (``train.config.ALGOS`` holds their classes; kept here torch-free for the CLIs)
+ALGO_NAMES = ("ppo", "sac", "ppo_lstm", "tqc")
 
 
 def __getattr__(name: str) -> Any:

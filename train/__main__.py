@@ -22,6 +22,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from . import ALGO_NAMES
+
 
 def _sea_state(s: str) -> int | str:
     return int(s) if s.lstrip("-").isdigit() else s
@@ -91,11 +93,11 @@ def task_config(cfg: dict[str, Any], task: str) -> dict[str, Any]:
 def build_parser() -> argparse.ArgumentParser:
     d = _config_defaults()
     p = argparse.ArgumentParser(prog=prog_name("train", "asv-train"),
-                                description="Train PPO/SAC on ASVTracking-v1 or -v2.",
+                                description="Train PPO, SAC, RecurrentPPO (ppo_lstm) or TQC on ASVTracking-v1 or -v2.",
                                 formatter_class=HelpFormatter,
-                                epilog="Hyper-parameters: train/configs/ppo.yaml, train/configs/sac.yaml "
+                                epilog="Hyper-parameters: train/configs/<algo>.yaml (ppo, sac, ppo_lstm, tqc) "
                                        "(every key can be set with -p).")
-    p.add_argument("--algo", choices=("ppo", "sac"), help="algorithm (default: none; required unless --resume)")
+    p.add_argument("--algo", choices=ALGO_NAMES, help="algorithm (default: none; required unless --resume)")
     p.add_argument("--config", metavar="FILE", help="YAML config (default: train/configs/<algo>.yaml)")
     p.add_argument("--timesteps", type=int, metavar="N",
                    help="total timesteps, all envs together (default: n_timesteps of the config: "

@@ -16,6 +16,7 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+from sb3_contrib import TQC, RecurrentPPO
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.utils import LinearSchedule
 from torch import nn
@@ -28,7 +29,13 @@ from asv_gym.policy.residual import check_residual
 from .config_yaml import ConfigError, apply_override, clip_text, load_yaml, parse_override, short
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-ALGOS: dict[str, type] = {"ppo": PPO, "sac": SAC}
+# ppo_lstm (sb3-contrib RecurrentPPO: memory in an LSTM) and tqc (sb3-contrib TQC: SAC with a distributional,
+# truncated critic) are the two algorithms a reader tries after PPO and SAC; rl-zoo3's names
+ALGOS: dict[str, type] = {"ppo": PPO, "sac": SAC, "ppo_lstm": RecurrentPPO, "tqc": TQC}
+# the family an algorithm's defaults and checks follow: on-policy rollouts (ppo) or a replay buffer (sac)
+FAMILY: dict[str, str] = {"ppo": "ppo", "ppo_lstm": "ppo", "sac": "sac", "tqc": "sac"}
+# the SB3 policy class name each algorithm trains (flat observations)
+POLICY_NAME: dict[str, str] = {"ppo": "MlpPolicy", "sac": "MlpPolicy", "ppo_lstm": "MlpLstmPolicy", "tqc": "MlpPolicy"}
 
 # keys handled by this package (everything else must be an SB3 algorithm kwarg)
 FRAMEWORK_KEYS: dict[str, Any] = {
@@ -103,6 +110,11 @@ def algo_class(cfg: dict[str, Any]) -> type:
 
         return CapsSAC
     return ALGOS[cfg["algo"]]
+
+
+def family(algo: str) -> str:
+    """``"ppo"`` (rollouts: ppo, ppo_lstm) or ``"sac"`` (replay buffer: sac, tqc)."""
+    return FAMILY[algo]
 
 
 def algo_kwarg_defaults(algo: str) -> dict[str, Any]:
@@ -180,7 +192,7 @@ def build_policy_kwargs(algo: str, pk: dict[str, Any]) -> dict[str, Any]:
         out["activation_fn"] = resolve_activation(out["activation_fn"])
     arch = out.get("net_arch")
     if arch is not None:
-        heads = ("pi", "vf") if algo == "ppo" else ("pi", "qf")
+        heads = ("pi", "vf") if family(algo) == "ppo" else ("pi", "qf")
         ok = isinstance(arch, list) and all(_is_int(n) and n >= 1 for n in arch)
         if isinstance(arch, dict):
             ok = set(arch) <= set(heads) and all(isinstance(a, list) and all(_is_int(n) and n >= 1 for n in a)
@@ -267,8 +279,9 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         training_seed(cfg["seed"])
     except ValueError as e:
         raise ConfigError(f"seed: {e}") from None
-    if cfg["policy"] != "MlpPolicy":
-        raise ConfigError(f"policy = {short(cfg['policy'])}; only 'MlpPolicy' is supported (flat observations)")
+    if cfg["policy"] != POLICY_NAME[algo]:
+        raise ConfigError(f"policy = {short(cfg['policy'])}; {algo} trains {POLICY_NAME[algo]!r} only "
+                          "(flat observations)")
     if not isinstance(cfg["policy_kwargs"], dict):
         raise ConfigError(f"policy_kwargs must be a mapping, got {short(cfg['policy_kwargs'])}")
     build_policy_kwargs(algo, cfg["policy_kwargs"])
@@ -313,16 +326,16 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         for k, rng in NORMALIZE_RANGES.items():
             if k in norm and not _in_range(float(norm[k]), rng):
                 raise ConfigError(f"normalize.{k} = {short(norm[k])} must be in {_range_text(rng)}")
-    if algo == "ppo" and cfg.get("n_steps", 2048) * cfg["n_envs"] < 2:
-        raise ConfigError(f"n_steps * n_envs = {cfg.get('n_steps', 2048) * cfg['n_envs']} must be > 1 for PPO "
+    if family(algo) == "ppo" and cfg.get("n_steps", 2048) * cfg["n_envs"] < 2:
+        raise ConfigError(f"n_steps * n_envs = {cfg.get('n_steps', 2048) * cfg['n_envs']} must be > 1 for {algo} "
                           "(advantage normalisation needs two samples)")
-    if algo == "sac":
+    if family(algo) == "sac":
         starts = cfg.get("learning_starts", algo_defaults["learning_starts"])
         final = rounded_target(cfg)[0]
         if final <= starts:
             # refused, not warned: the export of a run that never took a gradient step is an untrained
             # (random) policy that looks like a finished one; nothing useful could be written
-            raise ConfigError(f"SAC would never train: n_timesteps = {cfg['n_timesteps']} (run ends at {final} "
+            raise ConfigError(f"{algo} would never train: n_timesteps = {cfg['n_timesteps']} (run ends at {final} "
                               f"steps) <= learning_starts = {starts}; raise --timesteps above {starts} "
                               f"or lower -p learning_starts")
     check_env_kwargs(cfg["env_kwargs"], check_env_version(cfg["env_version"]))
@@ -361,8 +374,8 @@ def _check_range(key: str, v: Any) -> None:
 
 def rollout_size(cfg: dict[str, Any]) -> int | None:
     """Timesteps per rollout (the granularity of the step count), None when episode-based (SAC)."""
-    if cfg["algo"] == "ppo":
-        return int(cfg.get("n_steps", 2048)) * cfg["n_envs"]
+    if family(cfg["algo"]) == "ppo":
+        return int(cfg.get("n_steps", 2048 if cfg["algo"] == "ppo" else 128)) * cfg["n_envs"]
     tf = cfg.get("train_freq", 1)
     if isinstance(tf, list | tuple):
         if tf[1] != "step":
@@ -382,9 +395,10 @@ def cross_meaning_warnings(algo: str, keys: set[str]) -> list[str]:
     """Messages for keys the user set that the other algorithm's shipped config uses, meaning something else
     (``n_steps`` on SAC: n-step returns, not PPO's rollout length); keys of this algorithm's own shipped
     config are its normal knobs and not warned about."""
-    other = "sac" if algo == "ppo" else "ppo"
+    mine = family(algo)
+    other = "sac" if mine == "ppo" else "ppo"
     own, theirs = load_yaml(default_config_path(algo)), load_yaml(default_config_path(other))
-    return [f"{k} for {algo} is {m[algo]}; in {other} it is {m[other]}. Check that this is meant."
+    return [f"{k} for {algo} is {m[mine]}; in {other} it is {m[other]}. Check that this is meant."
             for k, m in CROSS_MEANING.items() if k in keys and k not in own and k in theirs]
 
 
@@ -397,6 +411,7 @@ def resolve(algo: str, config_file: str | Path | None = None, overrides: dict[st
     if file_cfg.get("algo", algo) != algo:
         raise ConfigError(f"config file {config_file} is for algo {short(file_cfg['algo'])}, not {short(algo)}")
     cfg = copy.deepcopy(FRAMEWORK_KEYS)
+    cfg["policy"] = POLICY_NAME[algo]
     cfg.update(copy.deepcopy(file_cfg))
     cfg["algo"] = algo
     for key, value in (overrides or {}).items():
@@ -435,12 +450,12 @@ def algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
 
 
 def normalize_kwargs(cfg: dict[str, Any]) -> dict[str, Any] | None:
-    """VecNormalize kwargs, or None for no normalisation. ``normalize: true`` = obs only for SAC,
-    obs + reward for PPO (reward scaling helps PPO's value loss; SAC's Q targets prefer raw rewards)."""
+    """VecNormalize kwargs, or None for no normalisation. ``normalize: true`` = obs only for SAC/TQC,
+    obs + reward for PPO/PPO-LSTM (reward scaling helps PPO's value loss; SAC's Q targets prefer raw rewards)."""
     norm = cfg["normalize"]
     if norm is False:
         return None
-    out: dict[str, Any] = {"norm_obs": True, "norm_reward": cfg["algo"] == "ppo"}
+    out: dict[str, Any] = {"norm_obs": True, "norm_reward": family(cfg["algo"]) == "ppo"}
     if isinstance(norm, dict):
         out.update(norm)
     if "gamma" not in out:

@@ -14,6 +14,8 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from . import ALGO_NAMES
+
 
 def throughput(algo: str, task: str, warm: int, steps: int, params: Sequence[str] = ()) -> dict[str, Any]:
     """{"steps", "seconds", "steps_per_s", "n_envs", "net_arch"} of ``steps`` timed after ``warm``."""
@@ -24,7 +26,7 @@ def throughput(algo: str, task: str, warm: int, steps: int, params: Sequence[str
     from .trainer import build_model, make_train_env
 
     configure_torch_threads()
-    over = {"learning_starts": min(warm // 2, 10_000)} if algo == "sac" else {}
+    over = {"learning_starts": min(warm // 2, 10_000)} if C.FAMILY[algo] == "sac" else {}
     cfg = C.validate(task_config(C.resolve(algo, None, over, list(params)), task))
     env = make_train_env(cfg, None)
     try:
@@ -43,7 +45,7 @@ def throughput(algo: str, task: str, warm: int, steps: int, params: Sequence[str
 
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m train.speed", description=__doc__.splitlines()[0])
-    p.add_argument("--algo", choices=("ppo", "sac"), required=True)
+    p.add_argument("--algo", choices=ALGO_NAMES, required=True)
     p.add_argument("--task", default="realistic", help="asv_gym.tasks name (default realistic)")
     p.add_argument("--warm", type=int, default=8192, help="untimed steps first (default 8192)")
     p.add_argument("--steps", type=int, default=32768, help="timed steps (default 32768)")

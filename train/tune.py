@@ -41,25 +41,30 @@ from typing import Any
 
 import yaml
 
+_PPO_SPACE: dict[str, dict[str, Any]] = {
+    "learning_rate": {"type": "float", "low": 1e-5, "high": 1e-3, "log": True},
+    "n_epochs": {"type": "int", "low": 3, "high": 10},
+    "gamma": {"type": "float", "low": 0.95, "high": 0.999},
+    "gae_lambda": {"type": "float", "low": 0.8, "high": 0.99},
+    "clip_range": {"type": "float", "low": 0.1, "high": 0.3},
+    "ent_coef": {"type": "float", "low": 1e-8, "high": 1e-2, "log": True},
+}
+_SAC_SPACE: dict[str, dict[str, Any]] = {
+    "learning_rate": {"type": "float", "low": 1e-4, "high": 2e-3, "log": True},
+    "batch_size": {"type": "categorical", "choices": [64, 128, 256]},
+    "tau": {"type": "float", "low": 0.002, "high": 0.05, "log": True},
+    "gamma": {"type": "float", "low": 0.95, "high": 0.999},
+}
+_OFF_POLICY_NETS = {"type": "categorical", "choices": [[32, 32], [64, 64], [128, 128]]}
 DEFAULT_SPACES: dict[str, dict[str, dict[str, Any]]] = {
-    "ppo": {
-        "learning_rate": {"type": "float", "low": 1e-5, "high": 1e-3, "log": True},
-        "n_epochs": {"type": "int", "low": 3, "high": 10},
-        "gamma": {"type": "float", "low": 0.95, "high": 0.999},
-        "gae_lambda": {"type": "float", "low": 0.8, "high": 0.99},
-        "clip_range": {"type": "float", "low": 0.1, "high": 0.3},
-        "ent_coef": {"type": "float", "low": 1e-8, "high": 1e-2, "log": True},
-        "policy_kwargs.net_arch": {"type": "categorical", "choices": [
-            {"pi": [32, 32], "vf": [32, 32]}, {"pi": [64, 64], "vf": [64, 64]}, {"pi": [128, 128], "vf": [128, 128]}]},
-    },
-    "sac": {
-        "learning_rate": {"type": "float", "low": 1e-4, "high": 2e-3, "log": True},
-        "batch_size": {"type": "categorical", "choices": [64, 128, 256]},
-        "tau": {"type": "float", "low": 0.002, "high": 0.05, "log": True},
-        "gamma": {"type": "float", "low": 0.95, "high": 0.999},
-        "gradient_steps": {"type": "int", "low": 1, "high": 4},
-        "policy_kwargs.net_arch": {"type": "categorical", "choices": [[32, 32], [64, 64], [128, 128]]},
-    },
+    "ppo": {**_PPO_SPACE, "policy_kwargs.net_arch": {"type": "categorical", "choices": [
+        {"pi": [32, 32], "vf": [32, 32]}, {"pi": [64, 64], "vf": [64, 64]}, {"pi": [128, 128], "vf": [128, 128]}]}},
+    "sac": {**_SAC_SPACE, "gradient_steps": {"type": "int", "low": 1, "high": 4},
+            "policy_kwargs.net_arch": _OFF_POLICY_NETS},
+    # PPO's space with fewer epochs and no net sizes: the LSTM's sequence update is the cost on 2 cores
+    "ppo_lstm": {**_PPO_SPACE, "n_epochs": {"type": "int", "low": 2, "high": 8}},
+    "tqc": {**_SAC_SPACE, "top_quantiles_to_drop_per_net": {"type": "int", "low": 0, "high": 5},
+            "policy_kwargs.net_arch": _OFF_POLICY_NETS},
 }
 OBJECTIVE = "validation RMS tracking error of the last evaluation (m)"
 
@@ -277,7 +282,7 @@ def _sea_state(s: str) -> int | str:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m train.tune", description=__doc__.split("\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--algo", required=True, choices=("ppo", "sac"), help="algorithm")
+    p.add_argument("--algo", required=True, choices=tuple(DEFAULT_SPACES), help="algorithm")
     p.add_argument("--trials", type=int, required=True, metavar="N",
                    help="finished trials the study should hold (trials already in the storage count)")
     p.add_argument("--task", metavar="NAME", help="a task of --tasks FILE (its env kwargs)")

@@ -1,4 +1,4 @@
-"""Writing an exported policy (``format.py``) from a trained SB3 PPO/SAC model: ``export_policy``.
+"""Writing an exported policy (``format.py``) from a trained SB3 or sb3-contrib model: ``export_policy``.
 
 Only the deterministic actor is written, as tensors, plus a JSON description that ``loader.py``
 reads back without unpickling anything. SB3 is imported only inside ``export_policy`` (the
@@ -24,7 +24,8 @@ from .loader import ACTIVATIONS
 from .residual import check_residual
 
 # recorded in policy.json (and in a training run's versions.json), in this order
-TRAINING_PACKAGES = ("numpy", "torch", "stable_baselines3", "gymnasium", "numba", "safetensors", "asv_gym")
+TRAINING_PACKAGES = ("numpy", "torch", "stable_baselines3", "sb3_contrib", "gymnasium", "numba", "safetensors",
+                     "asv_gym")
 _ACT_NAMES = {cls: name for name, cls in ACTIVATIONS.items()}
 
 
@@ -45,27 +46,31 @@ def _space_json(space: Any) -> dict[str, Any]:
 
 def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[str, Any] | None = None,
                   source: str | None = None) -> Path:
-    """Write ``policy.safetensors`` + ``policy.json`` for a trained PPO/SAC ``model`` into ``out_dir``."""
+    """Write ``policy.safetensors`` + ``policy.json`` for a trained PPO/SAC/RecurrentPPO/TQC ``model``."""
+    from sb3_contrib import TQC, RecurrentPPO
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
     policy = model.policy
-    if isinstance(model, PPO):
-        algo, output = "ppo", "linear_clip"
+    lstm = None
+    if isinstance(model, PPO | RecurrentPPO):
+        algo, output = ("ppo", "linear_clip") if isinstance(model, PPO) else ("ppo_lstm", "linear_clip")
         if policy.use_sde or policy.squash_output:
-            raise ValueError("export supports PPO without gSDE / squash_output")
+            raise ValueError(f"export supports {algo} without gSDE / squash_output")
         extractor = policy.pi_features_extractor if hasattr(policy, "pi_features_extractor") else \
             policy.features_extractor
         layers, act = _linear_stack(policy.mlp_extractor.policy_net, policy.action_net)
-    elif isinstance(model, SAC):
-        algo, output = "sac", "tanh_scale"
+        if algo == "ppo_lstm":
+            lstm = policy.lstm_actor  # the actor's own LSTM (shared_lstm: the critic reads it too)
+    elif isinstance(model, SAC | TQC):  # TQC's actor is SAC's: only the critics differ
+        algo, output = ("sac" if isinstance(model, SAC) else "tqc"), "tanh_scale"
         actor = policy.actor
         if actor.use_sde:
-            raise ValueError("export supports SAC without gSDE")
+            raise ValueError(f"export supports {algo} without gSDE")
         extractor = actor.features_extractor
         layers, act = _linear_stack(actor.latent_pi, actor.mu)
     else:
-        raise ValueError(f"cannot export {type(model).__name__}: only PPO and SAC")
+        raise ValueError(f"cannot export {type(model).__name__}: only PPO, SAC, RecurrentPPO and TQC")
     if not isinstance(extractor, FlattenExtractor):
         raise ValueError(f"cannot export features extractor {type(extractor).__name__}")
     obs_space, act_space = model.observation_space, model.action_space
@@ -74,6 +79,14 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
     for k, m in enumerate(layers):
         tensors[f"layers.{k}.weight"] = m.weight.detach().cpu().numpy().astype(np.float32)
         tensors[f"layers.{k}.bias"] = m.bias.detach().cpu().numpy().astype(np.float32)
+    architecture: dict[str, Any] = {"layer_sizes": sizes, "activation": act, "output": output}
+    if lstm is not None:
+        if lstm.batch_first or lstm.bidirectional or lstm.proj_size:
+            raise ValueError("export supports a plain (unidirectional, sequence-first) LSTM only")
+        architecture["lstm"] = {"input_size": int(lstm.input_size), "hidden_size": int(lstm.hidden_size),
+                                "num_layers": int(lstm.num_layers)}
+        for name, t in lstm.named_parameters():  # weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0, ...
+            tensors[f"lstm.{name}"] = t.detach().cpu().numpy().astype(np.float32)
     norm_obs = bool(vecnormalize is not None and vecnormalize.norm_obs)
     if norm_obs:
         tensors["obs_mean"] = np.asarray(vecnormalize.obs_rms.mean, dtype=np.float64)
@@ -88,7 +101,7 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
                                                  reference_timing=env_kwargs.get("reference_timing")).reference_timing
     meta = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "algo": algo,
-        "architecture": {"layer_sizes": sizes, "activation": act, "output": output},
+        "architecture": architecture,
         "observation_space": _space_json(obs_space), "action_space": _space_json(act_space),
         "normalization": {"obs": norm_obs,
                           "clip_obs": float(vecnormalize.clip_obs) if norm_obs else None,

@@ -8,7 +8,10 @@ checks it, and rebuilds the actor in plain torch (no SB3 needed).
 Deterministic action, as SB3's ``predict(deterministic=True)``:
 
 * PPO: ``clip(mean(obs_n), low, high)``, ``mean`` = ``action_net(policy_net(obs_n))``;
-* SAC: ``low + (tanh(mu(latent_pi(obs_n))) + 1) / 2 * (high - low)``;
+* SAC and TQC (the same actor): ``low + (tanh(mu(latent_pi(obs_n))) + 1) / 2 * (high - low)``;
+* RecurrentPPO (``ppo_lstm``): PPO's head on the actor LSTM's output, ``h_t, c_t = lstm(obs_n, h, c)``
+  with ``(h, c)`` zeroed where ``episode_start`` is true (sb3-contrib's ``_process_sequence``); the
+  state is returned as sb3-contrib's ``(h, c)`` pair of ``(num_layers, N, hidden)`` float32 arrays;
 
 with ``obs_n = clip((obs - mean) / sqrt(var + epsilon), -clip_obs, clip_obs)`` (VecNormalize's
 running statistics, computed in float64 and cast to float32 as SB3 does).
@@ -39,8 +42,11 @@ from .format import (
     PolicyFileError,
 )
 
-# "bc" (baselines/bc.py, behaviour cloning): the same MLP and clipped linear head as "ppo"; "sac": tanh-scaled head
-ALGOS = ("ppo", "sac", "bc")
+# "bc" (baselines/bc.py, behaviour cloning): the same MLP and clipped linear head as "ppo"; "sac" and "tqc":
+# tanh-scaled head; "ppo_lstm" (RecurrentPPO): an LSTM, then PPO's MLP and clipped head
+ALGOS = ("ppo", "sac", "bc", "tqc", "ppo_lstm")
+TANH_HEAD = ("sac", "tqc")
+MAX_LSTM_LAYERS = 4
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
                                            "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
 
@@ -169,7 +175,8 @@ class ExportedPolicy:
         self.act_shape, act_low, act_high = _space(meta, "action_space", where)
         self.action_low = act_low.astype(np.float32)
         self.action_high = act_high.astype(np.float32)
-        if sizes[0] != int(np.prod(self.obs_shape)) or sizes[-1] != int(np.prod(self.act_shape)):
+        n_in = int(arch["lstm"]["input_size"]) if "lstm" in arch else sizes[0]
+        if n_in != int(np.prod(self.obs_shape)) or sizes[-1] != int(np.prod(self.act_shape)):
             raise PolicyFileError(f"{where}: layer sizes {sizes} do not match the spaces "
                                   f"{self.obs_shape} -> {self.act_shape}")
         mods: list[nn.Module] = []
@@ -185,6 +192,15 @@ class ExportedPolicy:
         self.net = nn.Sequential(*mods).eval()
         for p in self.net.parameters():
             p.requires_grad_(False)
+        self.lstm: nn.LSTM | None = None
+        self.recurrent = "lstm" in arch
+        if self.recurrent:
+            la = arch["lstm"]
+            self.lstm = nn.LSTM(int(la["input_size"]), int(la["hidden_size"]), int(la["num_layers"])).eval()
+            with torch.no_grad():
+                for name, t in self.lstm.named_parameters():
+                    t.copy_(torch.from_numpy(tensors[f"lstm.{name}"].astype(np.float32)))
+                    t.requires_grad_(False)
         self.norm = bool(meta["normalization"]["obs"])
         if self.norm:
             self.obs_mean = tensors["obs_mean"].astype(np.float64)
@@ -200,7 +216,8 @@ class ExportedPolicy:
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:
-        """Action(s) for one ``(d,)`` or a batch ``(N, d)`` of observations (SB3-like signature).
+        """Action(s) for one ``(d,)`` or a batch ``(N, d)`` of observations (SB3-like signature), and the
+        new recurrent state (``ppo_lstm``; None otherwise).
 
         Only the deterministic action is exported; ``deterministic=False`` is refused.
         """
@@ -212,15 +229,40 @@ class ExportedPolicy:
             raise ValueError(f"observation of shape {obs.shape} does not match {self.obs_shape} "
                              f"or (N, *{self.obs_shape})")
         batch = obs.reshape(1, -1) if single else obs.reshape(obs.shape[0], -1)
-        with torch.no_grad():
-            out = self.net(torch.from_numpy(self.normalize(batch))).numpy()
+        out, new_state = self.actor_outputs(self.normalize(batch), state, episode_start)
         out = out.reshape((-1, *self.act_shape))
-        if self.algo == "sac":
+        if self.algo in TANH_HEAD:
             out = np.tanh(out)
             out = self.action_low + 0.5 * (out + 1.0) * (self.action_high - self.action_low)
         else:
             out = np.clip(out, self.action_low, self.action_high)
-        return (out[0] if single else out), None
+        return (out[0] if single else out), new_state
+
+    def initial_state(self, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """The recurrent state at an episode start for ``n`` envs (zeros, sb3-contrib's layout), or None."""
+        if self.lstm is None:
+            return None
+        shape = (self.lstm.num_layers, n, self.lstm.hidden_size)
+        return np.zeros(shape, np.float32), np.zeros(shape, np.float32)
+
+    def actor_outputs(self, obs_n: np.ndarray, state: Any = None, episode_start: Any = None) -> tuple[np.ndarray, Any]:
+        """The actor's raw outputs (before the head's clip or tanh) for normalised observations ``(N, d)``,
+        and the new recurrent state (None for a feed-forward policy)."""
+        x = torch.from_numpy(np.ascontiguousarray(obs_n, dtype=np.float32))
+        with torch.no_grad():
+            if self.lstm is None:
+                return self.net(x).numpy(), None
+            n = x.shape[0]
+            init = self.initial_state(n)
+            assert init is not None
+            h, c = init if state is None else (np.asarray(state[0], np.float32), np.asarray(state[1], np.float32))
+            if h.shape != init[0].shape or c.shape != init[1].shape:
+                raise ValueError(f"recurrent state of shapes {h.shape}, {c.shape}; expected two of {init[0].shape}")
+            if episode_start is not None:  # a new episode starts from the zero state, as in training
+                keep = 1.0 - np.broadcast_to(np.asarray(episode_start, np.float32).reshape(-1), (n,))
+                h, c = h * keep[None, :, None], c * keep[None, :, None]
+            y, (h_t, c_t) = self.lstm(x.unsqueeze(0), (torch.from_numpy(h), torch.from_numpy(c)))
+            return self.net(y[0]).numpy(), (h_t.numpy(), c_t.numpy())
 
     def __call__(self, observation: np.ndarray) -> np.ndarray:
         return self.predict(observation)[0]
@@ -274,6 +316,7 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
             and all(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 65536 for n in arch["layer_sizes"])
             and arch.get("activation") in ACTIVATIONS):
         raise PolicyFileError(f"{meta_path}: bad architecture {arch!r}")
+    lstm = _check_lstm(arch, meta, meta_path)
     norm = meta.get("normalization")
     if not (isinstance(norm, dict) and isinstance(norm.get("obs"), bool)):
         raise PolicyFileError(f"{meta_path}: bad normalization {norm!r}")
@@ -292,8 +335,15 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     for k in range(len(sizes) - 1):
         expected[f"layers.{k}.weight"] = (sizes[k + 1], sizes[k])
         expected[f"layers.{k}.bias"] = (sizes[k + 1],)
+    n_obs = sizes[0] if lstm is None else lstm["input_size"]
+    if lstm is not None:
+        h = lstm["hidden_size"]
+        for k in range(lstm["num_layers"]):
+            inp = lstm["input_size"] if k == 0 else h
+            expected.update({f"lstm.weight_ih_l{k}": (4 * h, inp), f"lstm.weight_hh_l{k}": (4 * h, h),
+                             f"lstm.bias_ih_l{k}": (4 * h,), f"lstm.bias_hh_l{k}": (4 * h,)})
     if norm["obs"]:
-        expected.update(obs_mean=(sizes[0],), obs_var=(sizes[0],), obs_clip=(1,), obs_epsilon=(1,))
+        expected.update(obs_mean=(n_obs,), obs_var=(n_obs,), obs_clip=(1,), obs_epsilon=(1,))
     if set(tensors) != set(expected):
         raise PolicyFileError(f"{weights_path}: tensors {sorted(tensors)} do not match the architecture "
                               f"(expected {sorted(expected)})")
@@ -301,7 +351,7 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
         t = tensors[name]
         # layers run in float32: a float64 1e39 is finite in the file and inf after the cast
         with np.errstate(over="ignore"):
-            compute = t.astype(np.float32) if name.startswith("layers.") else t.astype(np.float64)
+            compute = t.astype(np.float32) if name.startswith(("layers.", "lstm.")) else t.astype(np.float64)
         if t.shape != shape or t.dtype.kind != "f" or not np.isfinite(compute).all():
             raise PolicyFileError(f"{weights_path}: tensor {name} has shape {t.shape} / dtype {t.dtype} "
                                   f"(expected floats of shape {shape}, finite in the compute dtype)")
@@ -312,6 +362,25 @@ def load_policy(path: str | Path, env: Any = None) -> ExportedPolicy:
     if env is not None:
         policy.check_env(env)
     return policy
+
+
+def _check_lstm(arch: dict[str, Any], meta: dict[str, Any], where: Path) -> dict[str, int] | None:
+    """The ``lstm`` block of a ``ppo_lstm`` export (its only algo): sizes in range, the MLP fed by the
+    hidden state; None for a feed-forward export."""
+    la = arch.get("lstm")
+    if la is None:
+        if meta["algo"] == "ppo_lstm":
+            raise PolicyFileError(f"{where}: a ppo_lstm export needs architecture.lstm")
+        return None
+    keys = ("input_size", "hidden_size", "num_layers")
+    ok = (meta["algo"] == "ppo_lstm" and isinstance(la, dict) and set(la) == set(keys)
+          and all(isinstance(la[k], int) and not isinstance(la[k], bool) for k in keys)
+          and 1 <= la["input_size"] <= 65536 and 1 <= la["hidden_size"] <= 4096
+          and 1 <= la["num_layers"] <= MAX_LSTM_LAYERS)
+    if not ok or arch["layer_sizes"][0] != la["hidden_size"]:
+        raise PolicyFileError(f"{where}: bad architecture.lstm {la!r} for algo {meta['algo']!r} (sizes within "
+                              f"[1, 65536] / [1, 4096], 1-{MAX_LSTM_LAYERS} layers, layer_sizes[0] = hidden_size)")
+    return {k: int(la[k]) for k in keys}
 
 
 def _check_residual_agrees(meta: dict[str, Any], where: Path) -> None:
@@ -357,9 +426,9 @@ def _check_outputs_finite(policy: ExportedPolicy, where: Path) -> None:
     probe = np.vstack([low, high, 0.5 * (low + high), np.zeros_like(low),
                        rng.uniform(low, high, (64, low.size))]).astype(np.float32)
     with np.errstate(all="ignore"):
-        out = np.asarray(policy.net(torch.from_numpy(policy.normalize(probe))).numpy())
+        out = policy.actor_outputs(policy.normalize(probe))[0]
     if not np.isfinite(out).all():
         raise PolicyFileError(f"{where}: the network returns non-finite outputs on points of the observation "
                               "space (weights overflow float32); refused")
 
-__all__ = ["ExportedPolicy", "PolicyFileError", "load_policy", "ACTIVATIONS"]
+__all__ = ["ExportedPolicy", "PolicyFileError", "load_policy", "ACTIVATIONS", "TANH_HEAD"]

@@ -58,13 +58,20 @@ def compose(base_action: np.ndarray, residual_action: np.ndarray, scale: float) 
 class ResidualPolicy:
     """``agent`` (``predict(obs) -> (action, _)``, e.g. an ``ExportedPolicy``) on top of the classical
     controller ``base`` (built by the caller for the env, see the module docstring); SB3-style
-    ``predict``. The recurrent state is the base's (LOS-PID's integrator)."""
+    ``predict``. The recurrent state is the base's (LOS-PID's integrator); for a recurrent agent
+    (``agent.recurrent``: RecurrentPPO's LSTM) it is the pair ``(base state, agent state)``."""
 
     def __init__(self, agent: Any, base: Any, scale: float) -> None:
         self.agent, self.base, self.scale = agent, base, float(scale)
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        if getattr(self.agent, "recurrent", False):
+            base_state, agent_state = (None, None) if state is None else state
+            base_action, base_state = self.base.predict(observation, base_state, episode_start, deterministic=True)
+            residual_action, agent_state = self.agent.predict(observation, agent_state, episode_start,
+                                                              deterministic=deterministic)
+            return compose(base_action, residual_action, self.scale), (base_state, agent_state)
         base_action, state = self.base.predict(observation, state, episode_start, deterministic=True)
         residual_action, _ = self.agent.predict(observation, deterministic=deterministic)
         return compose(base_action, residual_action, self.scale), state

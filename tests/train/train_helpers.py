@@ -19,6 +19,12 @@ TINY: dict[str, dict[str, Any]] = {
     "sac": {"n_timesteps": 300, "n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000,
             "policy_kwargs": {"net_arch": [8, 8]}, "eval_freq": 150, "eval_episodes": 2, "eval_envs": 2,
             "save_freq": 100, "save_replay_buffer": True},
+    "ppo_lstm": {"n_timesteps": 256, "n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
+                 "policy_kwargs": {"lstm_hidden_size": 8, "net_arch": {"pi": [8], "vf": [8]}}, "eval_freq": 128,
+                 "eval_episodes": 2, "eval_envs": 2, "save_freq": 128},
+    "tqc": {"n_timesteps": 200, "n_envs": 2, "learning_starts": 64, "batch_size": 32, "buffer_size": 2000,
+            "policy_kwargs": {"net_arch": [8, 8], "n_quantiles": 5}, "eval_freq": 100, "eval_episodes": 2,
+            "eval_envs": 2, "save_freq": 100},
 }
 TINY_ENV = {"episode_s": 10.0}
 

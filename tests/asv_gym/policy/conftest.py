@@ -14,10 +14,11 @@ from asv_gym.policy.export import export_policy
 
 @pytest.fixture(scope="session")
 def exported(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    """``{"ppo": folder, "sac": folder}``: ``export_policy`` of untrained agents with VecNormalize statistics."""
+    """``{algo: folder}`` for ppo, sac, tqc and ppo_lstm: ``export_policy`` of untrained agents with VecNormalize
+    statistics."""
     venv = vecnormalize_with_statistics()
     out = {}
-    for algo in ("ppo", "sac"):
+    for algo in ("ppo", "sac", "tqc", "ppo_lstm"):
         out[algo] = export_policy(untrained(algo, venv), venv, tmp_path_factory.mktemp(f"export_{algo}"),
                                   {"env_kwargs": {"sea_state": 3}})
     venv.close()

@@ -25,8 +25,15 @@ def vecnormalize_with_statistics(steps: int = 40):
 
 
 def untrained(algo: str, venv):
+    from sb3_contrib import TQC, RecurrentPPO
     from stable_baselines3 import PPO, SAC
 
+    if algo == "ppo_lstm":  # ortho_init off: random (not orthogonal-unit) weights make the memory visible
+        return RecurrentPPO("MlpLstmPolicy", venv, seed=0, device="cpu", n_steps=16, batch_size=16,
+                            policy_kwargs={"lstm_hidden_size": 8, "net_arch": {"pi": [8], "vf": [8]},
+                                           "ortho_init": False})
+    if algo == "tqc":
+        return TQC("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": [8, 8], "n_quantiles": 5})
     if algo == "ppo":
         return PPO("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": {"pi": [8, 8], "vf": [8, 8]}})
     return SAC("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": [8, 8]})
