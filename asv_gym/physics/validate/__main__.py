@@ -1,8 +1,11 @@
 """Command line of the physics validation.
 
     python -m asv_gym.physics.validate rao [--amplitude-m A] [--omegas W,W,...] [--headings-deg H,H,...]
-                                           [--seconds S] [--no-roll-viscous] [--json FILE] [--figure FILE.png]
+                                           [--seconds S] [--no-roll-viscous] [--no-heave-pitch-viscous]
+                                           [--surge-sway-viscous] [--json FILE] [--figure FILE.png]
     python -m asv_gym.physics.validate yaw-walk [--amplitudes-m A,A,...] [--omega W] [--seconds S] [--json FILE]
+    python -m asv_gym.physics.validate variants [--dof D] [--amplitude-m A] [--omegas W,...] [--headings-deg H,...]
+                                                [--seconds S] [--json FILE]
 
 Markdown tables go to stdout. Bad arguments exit with status 2, naming the value and its range, and
 write nothing.
@@ -18,7 +21,14 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .rao import AMPLITUDE_RANGE_M, DEFAULT_HEADINGS_DEG, DEFAULT_OMEGAS_RAD_S, OMEGA_RANGE_RAD_S, SECONDS_RANGE_S
+from .rao import (
+    AMPLITUDE_RANGE_M,
+    DEFAULT_HEADINGS_DEG,
+    DEFAULT_OMEGAS_RAD_S,
+    DOF_NAMES,
+    OMEGA_RANGE_RAD_S,
+    SECONDS_RANGE_S,
+)
 
 HEADING_RANGE_DEG = (0.0, 360.0)
 
@@ -72,7 +82,13 @@ def _parser() -> argparse.ArgumentParser:
                    help=f"simulated time per case [s], in [{SECONDS_RANGE_S[0]:g}, {SECONDS_RANGE_S[1]:g}] "
                         "(default 120; the fit uses whole periods of the second half)")
     r.add_argument("--no-roll-viscous", action="store_true",
-                   help="reference RAO from the BEM alone (default: BEM + the model's linear viscous roll damping)")
+                   help="leave the model's linear viscous roll damping K_p out of the reference")
+    r.add_argument("--no-heave-pitch-viscous", action="store_true",
+                   help="leave the model's linear viscous heave and pitch damping Z_w, M_q out of the reference "
+                        "(with --no-roll-viscous: the BEM alone)")
+    r.add_argument("--surge-sway-viscous", action="store_true",
+                   help="add the model's linear surge and sway damping X_u, Y_v on the velocity relative to the "
+                        "water (damping and orbital-velocity load) to the reference: a diagnostic, off by default")
     r.add_argument("--json", type=Path, default=None, help="write the results as JSON (atomically)")
     r.add_argument("--figure", type=Path, default=None, help="write an RAO figure (.png)")
     y = sub.add_parser("yaw-walk", help="beam-sea yaw against wave amplitude")
@@ -85,6 +101,18 @@ def _parser() -> argparse.ArgumentParser:
     y.add_argument("--seconds", type=_number_in("--seconds", *SECONDS_RANGE_S), default=60.0,
                    help=f"simulated time [s], in [{SECONDS_RANGE_S[0]:g}, {SECONDS_RANGE_S[1]:g}] (default 60)")
     y.add_argument("--json", type=Path, default=None, help="write the results as JSON (atomically)")
+    v = sub.add_parser("variants", help="one DOF's RAO ratio with one term of the model, the reference or the fit "
+                                        "changed at a time (variants.VARIANTS)")
+    v.add_argument("--dof", choices=DOF_NAMES, default="sway", help="the DOF compared (default sway)")
+    v.add_argument("--amplitude-m", type=_number_in("--amplitude-m", *AMPLITUDE_RANGE_M), default=0.01,
+                   help="wave amplitude [m] (default 0.01)")
+    v.add_argument("--omegas", type=_list_in("--omegas", *OMEGA_RANGE_RAD_S), default=(4.0, 4.5, 5.0, 6.0),
+                   help="wave frequencies [rad/s] (default 4,4.5,5,6)")
+    v.add_argument("--headings-deg", type=_list_in("--headings-deg", *HEADING_RANGE_DEG, hi_open=True),
+                   default=(45.0, 135.0), help="relative wave headings [deg] (default 45,135)")
+    v.add_argument("--seconds", type=_number_in("--seconds", *SECONDS_RANGE_S), default=120.0,
+                   help="simulated time per case [s] (default 120)")
+    v.add_argument("--json", type=Path, default=None, help="write the results as JSON (atomically)")
     return p
 
 
@@ -124,12 +152,22 @@ def main(argv: list[str] | None = None) -> int:
         from .rao import compare_rao, markdown_table, plot_rao, to_json_dict
 
         cmp = compare_rao(params, sorted(args.omegas), args.headings_deg, args.amplitude_m, args.seconds,
-                          roll_viscous=not args.no_roll_viscous)
+                          roll_viscous=not args.no_roll_viscous, heave_pitch_viscous=not args.no_heave_pitch_viscous,
+                          surge_sway_viscous=args.surge_sway_viscous)
         print(markdown_table(cmp))
         if args.json is not None:
             write_json_atomic(args.json, to_json_dict(cmp))
         if args.figure is not None:
             plot_rao(cmp, params, str(args.figure))
+        return 0
+    if args.cmd == "variants":
+        from .variants import markdown_table, to_json_dict, variant_table
+
+        table = variant_table(args.env_version, args.dof, args.omegas, args.headings_deg, args.amplitude_m,
+                              args.seconds)
+        print(markdown_table(table))
+        if args.json is not None:
+            write_json_atomic(args.json, to_json_dict(table))
         return 0
     from .yaw_walk import markdown_table, to_json_dict, yaw_walk
 

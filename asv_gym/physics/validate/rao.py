@@ -14,15 +14,20 @@ have the steady solution xi(t) = Re(a RAO(w) e^{i w t}) with the response amplit
 M_RB from ``KayakParams`` (diagonal: the CG is the body origin, Fossen 2021 eq. 3.44 with
 r_g = 0), A, B, X from the database (all couplings kept, linear interpolation in w, and
 bilinear in (w, beta) for X as the kernel does), C the database's hydrostatic restoring matrix.
-Roll may add the model's linear viscous roll damping K_p (``pack_params``): the BEM's radiation
-roll damping alone is a few per cent of critical and its roll resonance has no counterpart in
-any real hull; which reference is used is stated in every output.
+The reference adds the model's own linear viscous damping of the seakeeping DOFs to B
+(``viscous_reference_terms``): roll K_p (the BEM's radiation roll damping alone is a few per cent
+of critical and its roll resonance has no counterpart in any real hull), heave Z_w and pitch M_q
+(5 % of critical each, which the time domain has at the heave and pitch resonances near 6 rad/s).
+They are linear terms, so adding them is their exact linearisation; a term on the velocity
+relative to the water also adds its load through the orbital velocity. Which reference is used
+is stated in every output.
 
 **Time domain.** One ``BatchSimulator`` holds every (frequency, heading) case as a vehicle: a
 hull at rest in a single regular component (mean drift off, no thrust), recorded at every
 physics step. The complex amplitude of each DOF at the wave frequency is the least-squares fit
-of [1, t, cos w t, sin w t] over whole wave periods at the end of the run (the constant and the
-trend take the slow horizontal drift and the yaw walk out of the harmonic).
+of [1, t, cos(w t + phi), sin(w t + phi)] over whole wave periods at the end of the run, phi the
+wave phase at the hull's mean position (``drift_phase_rad``; the constant and the trend take the
+slow horizontal drift and the yaw walk out of the harmonic).
 
 Units: translations in metres per metre of wave amplitude, rotations in radians per metre.
 """
@@ -31,12 +36,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..params import GRAVITY_M_S2, P_KP, KayakParams, pack_params
+from ..params import GRAVITY_M_S2, P_HEAVE_BODY, P_KP, P_MQ, P_XU, P_YV, P_ZW, KayakParams, pack_params
 from ..sea.states import SeaRealisation
 from ..simulator import BatchSimulator
+
+if TYPE_CHECKING:
+    from ..hull.database import HydroDatabase
 
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 DOF_UNITS = ("m/m", "m/m", "m/m", "rad/m", "rad/m", "rad/m")
@@ -90,22 +99,98 @@ def roll_viscous_damping_n_m_s(params: KayakParams) -> float:
     return float(pack_params(params)[P_KP])
 
 
-def bem_rao(params: KayakParams, omegas_rad_s: np.ndarray, beta_rad: float,
-            roll_viscous: bool = True) -> np.ndarray:
-    """RAO (n_omega, 6) of the database's hull at relative wave heading ``beta_rad`` (module
-    docstring); ``roll_viscous`` adds K_p to B44."""
-    db = params.hydro
-    m_rb = rigid_body_mass_matrix(params)
+@dataclass(frozen=True)
+class ViscousTerms:
+    """The model's viscous terms that are linear in the velocity (``dynamics.py``, ``pack_params``):
+    surge X_u, sway Y_v, heave Z_w, roll K_p, pitch M_q (N s/m, N m s/rad), and whether the heave
+    term acts on the velocity relative to the water (v1) or the hull's own (v2). Surge and sway act
+    on the relative velocity in every version."""
+
+    xu: float
+    yv: float
+    zw: float
+    kp: float
+    mq: float
+    heave_relative: bool
+
+    @classmethod
+    def of(cls, params: KayakParams) -> ViscousTerms:
+        """The packed kernel's values, so the reference has the model's numbers bit for bit."""
+        pk = pack_params(params)
+        return cls(float(pk[P_XU]), float(pk[P_YV]), float(pk[P_ZW]), float(pk[P_KP]), float(pk[P_MQ]),
+                   bool(pk[P_HEAVE_BODY] == 0.0))
+
+
+def orbital_velocity(omega_rad_s: float, beta_rad: float, draft_m: float) -> np.ndarray:
+    """The water velocity the kernel takes at the CG, per metre of amplitude, as complex amplitudes
+    against the elevation at the origin (body axes, heading north: u, v, w with w down):
+    w e^{-k T/2} [cos beta, sin beta, -i] (``sea/loads.py``: horizontal in phase with the crest,
+    the downward velocity a quarter period later)."""
+    w = float(omega_rad_s)
+    s = w * math.exp(-0.5 * wave_slope_rad_m(w) * draft_m)
+    return s * np.array([math.cos(beta_rad), math.sin(beta_rad), -1j])
+
+
+def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: float, draft_m: float,
+                            roll: bool = True, heave_pitch: bool = True, surge_sway: bool = False,
+                            orbital_load: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(D (6, 6), X_v (6,) complex): the model's linear viscous terms as an added damping D and, for a
+    term on the velocity relative to the water, D nu_r = D nu - D nu_w, the load D nu_w it exerts
+    through the orbital velocity (``orbital_velocity``), per metre of amplitude.
+
+    The terms are linear in the velocity, so this linearisation is exact and independent of the
+    response amplitude: no equivalent linearisation B_eq = (8 / (3 pi)) w |xi| B_quad (Faltinsen
+    1990 sec. 7; Journee & Massie 2001 ch. 6) is needed for them. The model's quadratic terms (surge
+    X_|u|u, the cross-flow drag of sway and yaw, the yaw N_r|r|) are not in the reference.
+
+    ``roll``: K_p on p; ``heave_pitch``: Z_w on w (on w - w_water where ``heave_relative``) and M_q
+    on q; ``surge_sway``: X_u and Y_v on u - u_water, v - v_water (a diagnostic, off by default: the
+    validation's reference is the BEM with the viscous damping of the seakeeping DOFs only);
+    ``orbital_load`` False keeps the damping D of the relative-velocity terms and drops their load
+    D nu_w (a diagnostic: which half of the term acts)."""
+    d = np.zeros((6, 6))
+    x = np.zeros(6, dtype=complex)
+    vel = orbital_velocity(omega_rad_s, beta_rad, draft_m) if orbital_load else np.zeros(3, dtype=complex)
+    if roll:
+        d[3, 3] = terms.kp
+    if heave_pitch:
+        d[2, 2], d[4, 4] = terms.zw, terms.mq
+        if terms.heave_relative:
+            x[2] = terms.zw * vel[2]
+    if surge_sway:
+        d[0, 0], d[1, 1] = terms.xu, terms.yv
+        x[0], x[1] = terms.xu * vel[0], terms.yv * vel[1]
+    return d, x
+
+
+def linear_reference_rao(omegas_rad_s: np.ndarray, beta_rad: float, mass: np.ndarray, db: HydroDatabase,
+                         added_mass_scale: float = 1.0, terms: ViscousTerms | None = None,
+                         draft_m: float = 0.0, **switches: bool) -> np.ndarray:
+    """RAO (n_omega, 6) at relative heading ``beta_rad`` of a hull of rigid-body mass ``mass`` (6, 6)
+    with ``db``'s A(w) (times ``added_mass_scale``), B(w), C and X(w, beta) (module docstring), plus
+    ``viscous_reference_terms(terms, ..., **switches)`` added to B and X (none if ``terms`` is None)."""
     x_all = interpolate_in_heading(db.heading_rad, db.excitation, beta_rad)  # (nw, 6)
     out = np.empty((len(omegas_rad_s), 6), dtype=complex)
-    kp = roll_viscous_damping_n_m_s(params) if roll_viscous else 0.0
     for n, w in enumerate(omegas_rad_s):
-        a = params.added_mass_scale * interpolate_in_frequency(db.omega_rad_s, db.added_mass, w)
+        a = added_mass_scale * interpolate_in_frequency(db.omega_rad_s, db.added_mass, w)
         b = interpolate_in_frequency(db.omega_rad_s, db.radiation_damping, w).copy()
-        b[3, 3] += kp
-        x = interpolate_in_frequency(db.omega_rad_s, x_all, w)
-        out[n] = response_amplitude_operator(w, m_rb, a, b, db.restoring, x)
+        x = interpolate_in_frequency(db.omega_rad_s, x_all, w).astype(complex)
+        if terms is not None:
+            dv, xv = viscous_reference_terms(terms, w, beta_rad, draft_m, **switches)
+            b += dv
+            x += xv
+        out[n] = response_amplitude_operator(w, mass, a, b, db.restoring, x)
     return out
+
+
+def bem_rao(params: KayakParams, omegas_rad_s: np.ndarray, beta_rad: float, roll_viscous: bool = True,
+            heave_pitch_viscous: bool = True, surge_sway_viscous: bool = False) -> np.ndarray:
+    """RAO (n_omega, 6) of the database's hull at relative wave heading ``beta_rad`` (module
+    docstring), the model's linear viscous terms added as ``viscous_reference_terms`` says:
+    ``roll_viscous`` K_p, ``heave_pitch_viscous`` Z_w and M_q, ``surge_sway_viscous`` X_u and Y_v."""
+    return linear_reference_rao(omegas_rad_s, beta_rad, rigid_body_mass_matrix(params), params.hydro,
+                                params.added_mass_scale, ViscousTerms.of(params), params.draft_m,
+                                roll=roll_viscous, heave_pitch=heave_pitch_viscous, surge_sway=surge_sway_viscous)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -204,6 +289,16 @@ class RaoComparison:
     status: np.ndarray  # (n_omega, n_heading) simulator status at the end (0 = ok)
     max_yaw_deg: np.ndarray  # (n_omega, n_heading) largest |psi| in the fit window: the heading the fit saw
     bem_peak: np.ndarray  # (n_omega, 6) largest |RAO_ref| over all the database's headings
+    heave_pitch_viscous: bool = True
+    surge_sway_viscous: bool = False
+    drift_phase: bool = True  # the fit's phase at the hull's mean position (False: at the origin)
+
+    @property
+    def reference(self) -> str:
+        """The reference in words (``viscous_reference_terms``)."""
+        added = [name for name, on in (("K_p", self.roll_viscous), ("Z_w and M_q", self.heave_pitch_viscous),
+                                       ("X_u and Y_v", self.surge_sway_viscous)) if on]
+        return ("BEM + the model's linear viscous damping " + ", ".join(added)) if added else "BEM alone"
 
     def significant(self, relative: float = 1e-2) -> np.ndarray:
         """Cases where the BEM response of a DOF is above ``relative`` of that DOF's largest over all
@@ -227,8 +322,10 @@ class RaoComparison:
 
 
 def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.ndarray, amplitude_m: float,
-                seconds: float, roll_viscous: bool = True) -> RaoComparison:
-    """Run the time-domain grid and fit it; the BEM RAO on the same grid."""
+                seconds: float, roll_viscous: bool = True, heave_pitch_viscous: bool = True,
+                surge_sway_viscous: bool = False, drift_phase: bool = True) -> RaoComparison:
+    """Run the time-domain grid and fit it; the reference RAO on the same grid (``bem_rao`` with the
+    switches; ``drift_phase`` False fits against the elevation at the origin, not the mean position)."""
     omegas = np.asarray(omegas_rad_s, dtype=float)
     headings = np.asarray(headings_deg, dtype=float)
     t, eta, status = run_regular_waves(params, omegas, np.radians(headings), amplitude_m, seconds)
@@ -239,13 +336,15 @@ def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.
         for j in range(headings.size):
             max_yaw[i, j] = math.degrees(np.abs(eta[win, i, j, 5]).max())
             ph = drift_phase_rad(t[win], eta[win, i, j, 0], eta[win, i, j, 1], wave_slope_rad_m(w),
-                                 math.radians(headings[j]))
+                                 math.radians(headings[j])) if drift_phase else 0.0
             for d in range(6):
                 td[i, j, d] = fit_harmonic(t[win], eta[win, i, j, d], w, ph) / amplitude_m
-    bem = np.stack([bem_rao(params, omegas, math.radians(h), roll_viscous) for h in headings], axis=1)
-    peak = np.max([np.abs(bem_rao(params, omegas, b, roll_viscous)) for b in params.hydro.heading_rad], axis=0)
+    switches = {"roll_viscous": roll_viscous, "heave_pitch_viscous": heave_pitch_viscous,
+                "surge_sway_viscous": surge_sway_viscous}
+    bem = np.stack([bem_rao(params, omegas, math.radians(h), **switches) for h in headings], axis=1)
+    peak = np.max([np.abs(bem_rao(params, omegas, b, **switches)) for b in params.hydro.heading_rad], axis=0)
     return RaoComparison(omegas, headings, float(amplitude_m), float(seconds), roll_viscous, td, bem, status,
-                         max_yaw, peak)
+                         max_yaw, peak, heave_pitch_viscous, surge_sway_viscous, drift_phase)
 
 
 def wave_slope_rad_m(omega_rad_s: float) -> float:
@@ -256,8 +355,7 @@ def wave_slope_rad_m(omega_rad_s: float) -> float:
 def markdown_table(cmp: RaoComparison) -> str:
     """One table per heading: rows frequency, per DOF 'ratio (phase difference deg)'."""
     ratio, dphi = cmp.ratio, cmp.phase_difference_deg
-    ref = "BEM + the model's viscous roll damping K_p" if cmp.roll_viscous else "BEM alone"
-    lines = [f"Amplitude a = {cmp.amplitude_m:g} m, {cmp.seconds:g} s per run; reference: {ref}. "
+    lines = [f"Amplitude a = {cmp.amplitude_m:g} m, {cmp.seconds:g} s per run; reference: {cmp.reference}. "
              "Cells: |RAO_td| / |RAO_ref| (phase of td minus ref, deg); '-' where the reference response is "
              "a symmetry zero (below 1 % of that DOF's largest over all headings at that w). "
              f"'yawed' marks a hull that turned by more than {YAW_FLAG_DEG:g} deg in the fit window (max |psi| given): "
@@ -289,6 +387,9 @@ def to_json_dict(cmp: RaoComparison) -> dict:
 
     return {"amplitude_m": cmp.amplitude_m, "seconds": cmp.seconds,
             "roll_viscous_damping_in_reference": cmp.roll_viscous,
+            "heave_pitch_viscous_damping_in_reference": cmp.heave_pitch_viscous,
+            "surge_sway_viscous_damping_in_reference": cmp.surge_sway_viscous,
+            "reference": cmp.reference, "fit_phase_at_mean_position": cmp.drift_phase,
             "omegas_rad_s": cmp.omegas_rad_s.tolist(), "headings_deg": cmp.headings_deg.tolist(),
             "dof": list(DOF_NAMES), "units": list(DOF_UNITS),
             "index_order": "[omega][heading][dof]", "status": cmp.status.tolist(),
@@ -308,7 +409,8 @@ def plot_rao(cmp: RaoComparison, params: KayakParams, path: str) -> None:
     fig, axes = plt.subplots(2, 3, figsize=(10, 5.6), sharex=True)
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, cmp.headings_deg.size))
     for j, h in enumerate(cmp.headings_deg):
-        line = np.abs(bem_rao(params, fine, math.radians(h), cmp.roll_viscous))
+        line = np.abs(bem_rao(params, fine, math.radians(h), cmp.roll_viscous, cmp.heave_pitch_viscous,
+                              cmp.surge_sway_viscous))
         for d, ax in enumerate(axes.flat):
             ax.plot(fine, line[:, d], color=colours[j], lw=1.0, label=f"{h:g} deg")
             ok = cmp.status[:, j] == 0
@@ -321,7 +423,7 @@ def plot_rao(cmp: RaoComparison, params: KayakParams, path: str) -> None:
     for ax in axes[1]:
         ax.set_xlabel("w (rad/s)", fontsize=8)
     axes[0, 0].legend(fontsize=7, title="heading", title_fontsize=7)
-    fig.suptitle(f"lines: frequency-domain RAO (BEM{' + K_p' if cmp.roll_viscous else ''}); "
+    fig.suptitle(f"lines: frequency-domain RAO ({cmp.reference}); "
                  f"points: time domain, a = {cmp.amplitude_m:g} m", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
@@ -329,6 +431,7 @@ def plot_rao(cmp: RaoComparison, params: KayakParams, path: str) -> None:
 
 
 __all__ = ["DOF_NAMES", "rigid_body_mass_matrix", "interpolate_in_frequency", "interpolate_in_heading",
-           "response_amplitude_operator", "roll_viscous_damping_n_m_s", "bem_rao", "regular_sea", "run_cases",
+           "response_amplitude_operator", "roll_viscous_damping_n_m_s", "ViscousTerms", "orbital_velocity",
+           "viscous_reference_terms", "linear_reference_rao", "bem_rao", "regular_sea", "run_cases",
            "run_regular_waves", "whole_period_window", "fit_harmonic", "drift_phase_rad", "RaoComparison",
            "compare_rao", "wave_slope_rad_m", "markdown_table", "to_json_dict", "plot_rao"]

@@ -6,26 +6,32 @@ from __future__ import annotations
 
 import json
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from asv_gym.physics.params import GRAVITY_M_S2, KayakParams
+from asv_gym.physics.params import GRAVITY_M_S2, KayakParams, params_for_env_version
 from asv_gym.physics.validate.__main__ import main
 from asv_gym.physics.validate.rao import (
+    ViscousTerms,
     bem_rao,
     compare_rao,
     drift_phase_rad,
     fit_harmonic,
     interpolate_in_frequency,
+    interpolate_in_heading,
+    linear_reference_rao,
     markdown_table,
     response_amplitude_operator,
     rigid_body_mass_matrix,
     roll_viscous_damping_n_m_s,
+    viscous_reference_terms,
     whole_period_window,
 )
 
 P0 = KayakParams(drift_reflection_coefficient=0.0)
+P2 = params_for_env_version(2, drift_reflection_coefficient=0.0)
 
 
 def test_one_dof_heave_is_the_hand_solved_oscillator():
@@ -91,7 +97,8 @@ def test_beam_sea_long_waves_sway_with_the_water_and_roll_with_the_slope():
 
 def test_bem_rao_at_a_grid_frequency_uses_that_row_of_the_database():
     """At a grid frequency the RAO is the 6x6 solve with that row's A, B, X and M_RB + the roll
-    viscous damping, all couplings kept; without ``roll_viscous`` B44 is the BEM's alone."""
+    viscous damping, all couplings kept; without ``roll_viscous`` B44 is the BEM's alone (heave and pitch
+    viscous damping left out here: ``test_bem_rao_adds_the_models_heave_and_pitch_damping``)."""
     db = P0.hydro
     j = int(np.argmin(np.abs(db.omega_rad_s - 4.5)))
     w = float(db.omega_rad_s[j])
@@ -100,14 +107,92 @@ def test_bem_rao_at_a_grid_frequency_uses_that_row_of_the_database():
     b[3, 3] += roll_viscous_damping_n_m_s(P0)
     z = -w * w * (rigid_body_mass_matrix(P0) + db.added_mass[j]) + 1j * w * b + db.restoring
     expected = np.linalg.solve(z, db.excitation[j, ib])
-    np.testing.assert_allclose(bem_rao(P0, [w], math.radians(135.0))[0], expected, rtol=1e-10)
+    np.testing.assert_allclose(bem_rao(P0, [w], math.radians(135.0), heave_pitch_viscous=False)[0], expected,
+                               rtol=1e-10)
     z0 = z - 1j * w * roll_viscous_damping_n_m_s(P0) * np.diag([0, 0, 0, 1.0, 0, 0])
-    np.testing.assert_allclose(bem_rao(P0, [w], math.radians(135.0), roll_viscous=False)[0],
+    np.testing.assert_allclose(bem_rao(P0, [w], math.radians(135.0), roll_viscous=False,
+                                       heave_pitch_viscous=False)[0],
                                np.linalg.solve(z0, db.excitation[j, ib]), rtol=1e-10)
     # between grid points: linear interpolation of each coefficient
     mid = 0.5 * (db.omega_rad_s[j] + db.omega_rad_s[j + 1])
     np.testing.assert_allclose(interpolate_in_frequency(db.omega_rad_s, db.added_mass, mid),
                                0.5 * (db.added_mass[j] + db.added_mass[j + 1]), rtol=1e-12)
+
+
+def _one_dof_heave_database(m33: float, a33: float, b33: float, c33: float, x3: complex) -> SimpleNamespace:
+    """A database with constant coefficients, every DOF decoupled and only heave excited."""
+    grid = np.array([0.5, 10.0])
+    added = np.repeat(np.diag([1.0, 1.0, a33, 1.0, 1.0, 1.0])[None], 2, axis=0)
+    damping = np.repeat(np.diag([0.0, 0.0, b33, 0.0, 0.0, 0.0])[None], 2, axis=0)
+    excitation = np.zeros((2, 4, 6), dtype=complex)
+    excitation[:, :, 2] = x3
+    return SimpleNamespace(omega_rad_s=grid, heading_rad=np.radians([0.0, 90.0, 180.0, 270.0]), added_mass=added,
+                           radiation_damping=damping, excitation=excitation,
+                           restoring=np.diag([0.0, 0.0, c33, 1.0, 1.0, 0.0]))
+
+
+@pytest.mark.parametrize("relative", [False, True])
+def test_one_dof_heave_with_viscous_damping_is_the_analytic_oscillator(relative):
+    """m xi'' + (B33 + Z_w) xi' + C33 xi = X3 (+ Z_w w_water on the relative velocity, w_water = -i w e^{-k T/2}
+    per metre, down): RAO_3 = (X3 + Z_w w_water) / (C33 - w^2 (m + A33) + i w (B33 + Z_w)). At the undamped
+    natural frequency the added term divides the body-velocity response by (B33 + Z_w) / B33 exactly."""
+    m, a33, b33, c33, x3, zw, draft = 52.0, 60.0, 30.0, 15361.0, -15000.0 + 800.0j, 130.0, 0.16
+    db = _one_dof_heave_database(m, a33, b33, c33, x3)
+    mass = np.diag([m, m, m, 3.2, 54.6, 54.6])
+    terms = ViscousTerms(xu=0.0, yv=0.0, zw=zw, kp=0.0, mq=0.0, heave_relative=relative)
+    omegas = np.array([2.0, math.sqrt(c33 / (m + a33)), 9.0])
+    with_term = linear_reference_rao(omegas, math.pi, mass, db, 1.0, terms, draft)
+    bem_alone = linear_reference_rao(omegas, math.pi, mass, db, 1.0, None, draft)
+    for n, w in enumerate(omegas):
+        load = x3 + (zw * (-1j) * w * math.exp(-0.5 * w * w / GRAVITY_M_S2 * draft) if relative else 0.0)
+        expected = load / (c33 - w * w * (m + a33) + 1j * w * (b33 + zw))
+        assert with_term[n, 2] == pytest.approx(expected, rel=1e-12)
+        assert bem_alone[n, 2] == pytest.approx(x3 / (c33 - w * w * (m + a33) + 1j * w * b33), rel=1e-12)
+    if not relative:
+        assert abs(with_term[1, 2] / bem_alone[1, 2]) == pytest.approx(b33 / (b33 + zw), rel=1e-12)
+    assert np.all(with_term[:, [0, 1, 3, 4, 5]] == 0)
+
+
+def test_bem_rao_adds_the_models_heave_and_pitch_damping():
+    """v2 at 6 rad/s in head seas (the heave and pitch resonances): the reference is the 6x6 solve with
+    B33 + Z_w and B55 + M_q, Z_w = 2 zeta_33 sqrt(C33 M33), M_q = 2 zeta_55 sqrt(C55 M55) computed here from
+    ``KayakParams``, not from the packed vector; dropping the term or flipping its sign breaks the
+    equality, and the damping lowers the resonant heave and pitch by more than 5 %."""
+    p, w, beta = P2, 6.0, math.pi
+    db = p.hydro
+    mdiag = p.mass_matrix_diag
+    c33, c44, c55 = p.restoring_n
+    zw = 2.0 * p.heave_viscous_damping_ratio * math.sqrt(c33 * mdiag[2])
+    kp = 2.0 * p.roll_viscous_damping_ratio * math.sqrt(c44 * mdiag[3])
+    mq = 2.0 * p.pitch_viscous_damping_ratio * math.sqrt(c55 * mdiag[4])
+    assert zw > 50.0 and mq > 50.0  # N s/m, N m s: comparable with the radiation damping there
+    a = interpolate_in_frequency(db.omega_rad_s, db.added_mass, w)
+    b = interpolate_in_frequency(db.omega_rad_s, db.radiation_damping, w)
+    x = interpolate_in_frequency(db.omega_rad_s, interpolate_in_heading(db.heading_rad, db.excitation, beta), w)
+
+    def solve(extra: np.ndarray) -> np.ndarray:
+        return response_amplitude_operator(w, rigid_body_mass_matrix(p), a, b + np.diag(extra), db.restoring, x)
+
+    ref = bem_rao(p, [w], beta)[0]
+    np.testing.assert_allclose(ref, solve(np.array([0, 0, zw, kp, mq, 0])), rtol=1e-9)
+    for wrong in (np.array([0, 0, 0, kp, 0, 0]), np.array([0, 0, -zw, kp, -mq, 0])):
+        assert np.max(np.abs(ref - solve(wrong)) / np.abs(ref).max()) > 0.02
+    without = bem_rao(p, [w], beta, heave_pitch_viscous=False)[0]
+    np.testing.assert_allclose(without, solve(np.array([0, 0, 0, kp, 0, 0])), rtol=1e-9)
+    assert abs(ref[2]) < 0.95 * abs(without[2]) and abs(ref[4]) < 0.95 * abs(without[4])
+
+
+def test_the_relative_velocity_load_vanishes_where_the_hull_follows_the_water():
+    """Beam seas at 0.5 rad/s: the hull sways with the water, so Y_v (v - v_water) ~ 0 and adding it to the
+    reference (damping and its orbital load together) leaves the sway RAO within 1 %; the damping alone,
+    without the load (the wrong sign of v_water's share), moves it by more."""
+    w, beta = 0.5, math.pi / 2
+    alone = bem_rao(P2, [w], beta)[0, 1]
+    both = bem_rao(P2, [w], beta, surge_sway_viscous=True)[0, 1]
+    assert both == pytest.approx(alone, rel=0.01)
+    d, xv = viscous_reference_terms(ViscousTerms.of(P2), w, beta, P2.draft_m, surge_sway=True)
+    assert d[1, 1] == pytest.approx(P2.mass_matrix_diag[1] / P2.sway_time_constant_s, rel=1e-12)
+    assert xv[1] == pytest.approx(d[1, 1] * w * math.exp(-0.5 * w * w / GRAVITY_M_S2 * P2.draft_m), rel=1e-12)
 
 
 def test_fit_recovers_a_known_sinusoid_exactly():
@@ -210,10 +295,21 @@ def test_v2_answers_head_and_beam_seas_as_the_bem_says():
     from asv_gym.physics.validate.rao import compare_rao
 
     p = params_for_env_version(2, drift_reflection_coefficient=0.0)
-    cmp = compare_rao(p, [2.0, 3.0, 4.5], [90.0, 180.0], 0.01, 60.0)
+    cmp = compare_rao(p, [2.0, 3.0, 4.5, 6.0], [90.0, 180.0], 0.01, 60.0)
     assert np.all(cmp.status == 0)
     r = cmp.ratio
-    np.testing.assert_allclose(r[1:, 1, 2], 1.0, atol=0.1)  # heave, head seas
+    np.testing.assert_allclose(r[1:, 1, 2], 1.0, atol=0.1)  # heave, head seas, 3-6 rad/s
     np.testing.assert_allclose(r[1:, 1, 4], 1.0, atol=0.1)  # pitch
     np.testing.assert_allclose(r[[0, 2], 0, 1], 1.0, atol=0.1)  # sway, beam seas
     np.testing.assert_allclose(r[[0, 2], 0, 3], 1.0, atol=0.1)  # roll
+
+
+def test_v2_quartering_sway_excess_is_the_sway_damping_on_the_relative_velocity():
+    """docs/validation.md, "Diagnosis": v2 at 45 deg, 5 rad/s, a = 0.01 m: the sway is 1.2-1.3 times the
+    reference's (BEM + K_p, Z_w, M_q); with the model's Y_v (v - v_water) added to the reference, damping and
+    orbital-velocity load, it is 1.00 (measured 1.28 and 1.00 over 120 s)."""
+    cmp = compare_rao(P2, [5.0], [45.0], 0.01, 60.0)
+    assert np.all(cmp.status == 0)
+    assert cmp.ratio[0, 0, 1] > 1.15
+    with_yv = bem_rao(P2, [5.0], math.radians(45.0), surge_sway_viscous=True)[0, 1]
+    assert abs(cmp.time_domain[0, 0, 1]) / abs(with_yv) == pytest.approx(1.0, abs=0.05)
