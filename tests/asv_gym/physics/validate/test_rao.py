@@ -185,14 +185,21 @@ def test_bem_rao_adds_the_models_heave_and_pitch_damping():
 def test_the_relative_velocity_load_vanishes_where_the_hull_follows_the_water():
     """Beam seas at 0.5 rad/s: the hull sways with the water, so Y_v (v - v_water) ~ 0 and adding it to the
     reference (damping and its orbital load together) leaves the sway RAO within 1 %; the damping alone,
-    without the load (the wrong sign of v_water's share), moves it by more."""
-    w, beta = 0.5, math.pi / 2
-    alone = bem_rao(P2, [w], beta)[0, 1]
-    both = bem_rao(P2, [w], beta, surge_sway_viscous=True)[0, 1]
-    assert both == pytest.approx(alone, rel=0.01)
-    d, xv = viscous_reference_terms(ViscousTerms.of(P2), w, beta, P2.draft_m, surge_sway=True)
+    without the load, halves it (0.45): the load's sign and phase are the kernel's. The same for v1's heave
+    Z_w (w - w_water) in head seas at 2 rad/s (within 2e-4; the damping alone 0.996)."""
+    def ratio(p, w, beta, dof, **switches):
+        args = (rigid_body_mass_matrix(p), p.hydro, 1.0, ViscousTerms.of(p), p.draft_m)
+        base = linear_reference_rao([w], beta, *args, heave_pitch=False)[0, dof]
+        return abs(linear_reference_rao([w], beta, *args, **switches)[0, dof]) / abs(base)
+
+    assert ratio(P2, 0.5, math.pi / 2, 1, heave_pitch=False, surge_sway=True) == pytest.approx(1.0, abs=0.01)
+    assert ratio(P2, 0.5, math.pi / 2, 1, heave_pitch=False, surge_sway=True, orbital_load=False) < 0.6
+    assert ratio(P0, 2.0, math.pi, 2) == pytest.approx(1.0, abs=2e-4)
+    assert ratio(P0, 2.0, math.pi, 2, orbital_load=False) < 0.997
+    d, xv = viscous_reference_terms(ViscousTerms.of(P2), 0.5, math.pi / 2, P2.draft_m, surge_sway=True)
     assert d[1, 1] == pytest.approx(P2.mass_matrix_diag[1] / P2.sway_time_constant_s, rel=1e-12)
-    assert xv[1] == pytest.approx(d[1, 1] * w * math.exp(-0.5 * w * w / GRAVITY_M_S2 * P2.draft_m), rel=1e-12)
+    assert xv[1] == pytest.approx(d[1, 1] * 0.5 * math.exp(-0.5 * 0.25 / GRAVITY_M_S2 * P2.draft_m), rel=1e-12)
+    assert not ViscousTerms.of(P2).heave_relative and ViscousTerms.of(P0).heave_relative
 
 
 def test_fit_recovers_a_known_sinusoid_exactly():
@@ -284,6 +291,15 @@ def test_command_line_writes_table_json_and_figure(tmp_path, capsys):
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary left behind
     assert main(["yaw-walk", "--amplitudes-m", "0.01", "--seconds", "20"]) == 0
     assert "| 0.01 |" in capsys.readouterr().out
+    # the reference's switches reach the reference and are stated in the table and the JSON
+    assert main(["rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20", "--no-heave-pitch-viscous",
+                 "--surge-sway-viscous", "--json", str(out)]) == 0
+    assert "reference: BEM + the model's linear viscous damping K_p, X_u and Y_v." in capsys.readouterr().out
+    data = json.loads(out.read_text())
+    assert not data["heave_pitch_viscous_damping_in_reference"] and data["surge_sway_viscous_damping_in_reference"]
+    assert main(["rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20", "--no-heave-pitch-viscous",
+                 "--no-roll-viscous"]) == 0
+    assert "reference: BEM alone." in capsys.readouterr().out
 
 
 def test_v2_answers_head_and_beam_seas_as_the_bem_says():
