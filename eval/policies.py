@@ -21,7 +21,8 @@ BASELINE_POLICIES = ("lyapunov", "los_pid", "mpc")
 # ppo_direct = PPO steering on its own, sac, ppo_hover = residual PPO for the hover task (rudder + thrust);
 # ppo_v2 / sac_v2 = residual PPO / CAPS-SAC on LOS-PID, tuned, trained on ASVTracking-v2 (the median seed of five;
 # python -m eval --env-version 2 runs them)
-AGENT_POLICIES = ("ppo", "ppo_direct", "sac", "ppo_hover", "ppo_v2", "sac_v2")
+# ppo_lstm_v2 / tqc_v2 = residual RecurrentPPO / TQC (sb3-contrib) on LOS-PID, on ASVTracking-v2 (median seed)
+AGENT_POLICIES = ("ppo", "ppo_direct", "sac", "ppo_hover", "ppo_v2", "sac_v2", "ppo_lstm_v2", "tqc_v2")
 # sampling planners on the env's own simulator (baselines/oracle.py): they read the env's state, so a
 # rollout must call them with the observation of the env they were built with. ``oracle`` is
 # clairvoyant (the bound of a task), ``mppi`` its realisable variant; neither is a default policy

@@ -90,10 +90,21 @@ def test_export_files_are_small(trained_runs: dict[str, Path]) -> None:
         assert (run / "export" / "policy.json").stat().st_size < 5 << 20
 
 
-@pytest.mark.parametrize("name", ["ppo", "ppo_direct", "sac", "ppo_hover", "ppo_v2", "sac_v2"])
-def test_shipped_pretrained_agent_loads_and_fits_the_env(name: str) -> None:
+# (name, algo, observation memory): the recurrent agent's memory is its LSTM, not the hand-made integral
+SHIPPED = [("ppo", "ppo", "integral"), ("ppo_direct", "ppo", "integral"), ("sac", "sac", "integral"),
+           ("ppo_hover", "ppo", "integral"), ("ppo_v2", "ppo", "integral"), ("sac_v2", "sac", "integral"),
+           ("ppo_lstm_v2", "ppo_lstm", None), ("tqc_v2", "tqc", "integral")]
+
+
+def test_every_shipped_agent_is_tested() -> None:
+    from eval.policies import AGENT_POLICIES
+
+    assert tuple(name for name, _, _ in SHIPPED) == AGENT_POLICIES
+
+
+@pytest.mark.parametrize("name, algo, memory", SHIPPED)
+def test_shipped_pretrained_agent_loads_and_fits_the_env(name: str, algo: str, memory: str | None) -> None:
     folder = Path(__file__).resolve().parents[2] / "train" / "pretrained" / name
-    algo = name.split("_")[0]
     if not (folder / "policy.json").exists():
         pytest.skip(f"no shipped {algo} agent")
     for file in ("policy.json", "policy.safetensors"):
@@ -105,8 +116,9 @@ def test_shipped_pretrained_agent_loads_and_fits_the_env(name: str) -> None:
     iface = {k: v for k, v in meta["env_kwargs"].items() if k in INTERFACE_KEYS}
     policy = load_policy(folder, env=ASVTrackingVectorEnv(1, **iface))
     assert policy.algo == algo
-    assert iface["observation_memory"] == "integral"  # every 0.3.0 agent has the error integral
-    act, _ = policy.predict(_observations(10, **iface))
+    assert iface.get("observation_memory") == memory
+    act, state = policy.predict(_observations(10, **iface))
+    assert (state is not None) == (algo == "ppo_lstm")
     assert act.shape[1:] == ((2,) if name == "ppo_hover" else (1,)) and np.all(np.abs(act) <= 1.0)
-    assert (meta.get("residual") is not None) == (name in ("ppo", "ppo_hover", "ppo_v2", "sac_v2"))
+    assert (meta.get("residual") is not None) == (name != "ppo_direct" and name != "sac")
     assert policy.env_version == (2 if name.endswith("_v2") else 1)
