@@ -88,11 +88,17 @@ def planner_spec(name: str) -> PolicySpec:
                       info={"kind": "planner", "clairvoyant": name == "oracle"})
 
 
+# how each shipped agent is trained (its exact command, seeds and overrides: train/pretrained/README.md)
+AGENT_TRAINING = {"ppo": "--algo ppo", "ppo_direct": "--algo ppo", "sac": "--algo sac", "ppo_hover": "--algo ppo",
+                  **{f"{a}_v2": f"--algo {a} --config train/configs/{a}_residual_v2.yaml"
+                     for a in ("ppo", "sac", "ppo_lstm", "tqc")}}
+
+
 def _missing_agent_message(name: str, where: Path) -> str:
     return (f"default policy {name!r} is not available: {where} holds no exported policy "
             f"(policy.json + policy.safetensors). Train and export it (train/pretrained/README.md has the "
             f"exact commands):\n"
-            f"    python -m train --algo {name.split('_')[0]} --out runs/{name}\n"
+            f"    python -m train {AGENT_TRAINING.get(name, '--algo ppo')} --out runs/{name}\n"
             f"    python -m train.export runs/{name} --out train/pretrained/{name}\n"
             f"or evaluate the baselines only: python -m eval --policies lyapunov los_pid")
 

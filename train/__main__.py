@@ -53,7 +53,7 @@ def _config_defaults() -> dict[str, dict[str, Any]]:
 
     here = Path(__file__).resolve().parent / "configs"
     out: dict[str, dict[str, Any]] = {}
-    for algo in ("ppo", "sac"):
+    for algo in ALGO_NAMES:
         try:
             out[algo] = load_yaml(here / f"{algo}.yaml")
         except ConfigError:
@@ -67,8 +67,10 @@ def _both(d: dict[str, dict[str, Any]], key: str, sub: str | None = None) -> str
         v = v.get(sub) if sub and isinstance(v, dict) else v
         return " ".join(map(str, v)) if isinstance(v, list) else v
 
-    a, b = get("ppo"), get("sac")
-    return str(a) if a == b else f"PPO {a}, SAC {b}"
+    values = {algo: get(algo) for algo in d}
+    if len({str(v) for v in values.values()}) == 1:
+        return str(next(iter(values.values())))
+    return ", ".join(f"{algo} {v}" for algo, v in values.items())
 
 
 # env kwargs of a config that a task keeps: the agent's interface, not the benchmark's conditions

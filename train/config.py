@@ -23,7 +23,7 @@ from torch import nn
 
 from asv_gym.envs.core import RewardWeights
 from asv_gym.physics.params import KayakParams
-from asv_gym.policy.loader import ACTIVATIONS
+from asv_gym.policy.loader import ACTIVATIONS, MAX_LSTM_HIDDEN, MAX_LSTM_LAYERS
 from asv_gym.policy.residual import check_residual
 
 from .config_yaml import ConfigError, apply_override, clip_text, load_yaml, parse_override, short
@@ -200,7 +200,26 @@ def build_policy_kwargs(algo: str, pk: dict[str, Any]) -> dict[str, Any]:
         if not ok:
             raise ConfigError(f"policy_kwargs.net_arch = {short(arch)} must be a list of layer sizes or a mapping "
                               f"with keys {heads}")
+    if algo == "ppo_lstm":  # the sizes the export format holds (asv_gym.policy.loader)
+        for key, hi in (("n_lstm_layers", MAX_LSTM_LAYERS), ("lstm_hidden_size", MAX_LSTM_HIDDEN)):
+            if key in out and not (_is_int(out[key]) and 1 <= out[key] <= hi):
+                raise ConfigError(f"policy_kwargs.{key} = {short(out[key])} must be an integer in [1, {hi}]")
+        extra = out.get("lstm_kwargs")
+        if extra is not None and not (isinstance(extra, dict) and set(extra) <= {"dropout", "bias"}):
+            raise ConfigError(f"policy_kwargs.lstm_kwargs = {short(extra)} may set dropout and bias only")
     return out
+
+
+def _check_tqc_quantiles(cfg: dict[str, Any], defaults: dict[str, Any]) -> None:
+    """TQC drops its critics' top quantiles from the target: at least one must be left, or the critic
+    loss is NaN and the critic silently stops learning (sb3-contrib does not check)."""
+    drop = cfg.get("top_quantiles_to_drop_per_net", defaults["top_quantiles_to_drop_per_net"])
+    n = cfg["policy_kwargs"].get("n_quantiles", 25)
+    if not (_is_int(n) and n >= 1):
+        raise ConfigError(f"policy_kwargs.n_quantiles = {short(n)} must be an integer >= 1")
+    if not (_is_int(drop) and 0 <= drop < n):
+        raise ConfigError(f"top_quantiles_to_drop_per_net = {short(drop)} must be an integer in [0, {n - 1}] "
+                          f"(n_quantiles = {n}: at least one quantile per critic stays in the target)")
 
 
 def check_env_version(version: Any) -> int:
@@ -326,9 +345,11 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         for k, rng in NORMALIZE_RANGES.items():
             if k in norm and not _in_range(float(norm[k]), rng):
                 raise ConfigError(f"normalize.{k} = {short(norm[k])} must be in {_range_text(rng)}")
-    if family(algo) == "ppo" and cfg.get("n_steps", 2048) * cfg["n_envs"] < 2:
-        raise ConfigError(f"n_steps * n_envs = {cfg.get('n_steps', 2048) * cfg['n_envs']} must be > 1 for {algo} "
-                          "(advantage normalisation needs two samples)")
+    if family(algo) == "ppo" and cfg.get("n_steps", algo_defaults["n_steps"]) * cfg["n_envs"] < 2:
+        raise ConfigError(f"n_steps * n_envs = {cfg.get('n_steps', algo_defaults['n_steps']) * cfg['n_envs']} must "
+                          f"be > 1 for {algo} (advantage normalisation needs two samples)")
+    if algo == "tqc":
+        _check_tqc_quantiles(cfg, algo_defaults)
     if family(algo) == "sac":
         starts = cfg.get("learning_starts", algo_defaults["learning_starts"])
         final = rounded_target(cfg)[0]
@@ -375,7 +396,7 @@ def _check_range(key: str, v: Any) -> None:
 def rollout_size(cfg: dict[str, Any]) -> int | None:
     """Timesteps per rollout (the granularity of the step count), None when episode-based (SAC)."""
     if family(cfg["algo"]) == "ppo":
-        return int(cfg.get("n_steps", 2048 if cfg["algo"] == "ppo" else 128)) * cfg["n_envs"]
+        return int(cfg.get("n_steps", algo_kwarg_defaults(cfg["algo"])["n_steps"])) * cfg["n_envs"]
     tf = cfg.get("train_freq", 1)
     if isinstance(tf, list | tuple):
         if tf[1] != "step":

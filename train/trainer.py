@@ -96,9 +96,25 @@ def check_config_buildable(cfg: dict[str, Any]) -> None:
     try:
         with warnings.catch_warnings():  # e.g. PPO's batch-size advice, which is about n_envs = 1 here
             warnings.simplefilter("ignore")
-            build_model(small, env, None)
+            model = build_model(small, env, None)
+        _check_exportable(model, env, cfg)
     finally:
         env.close()
+
+
+def _check_exportable(model: BaseAlgorithm, env: VecEnv, cfg: dict[str, Any]) -> None:
+    """Export the untrained model and load it back: a config whose policy the export format cannot hold
+    (gSDE, a features extractor, an LSTM beyond its sizes) fails here, not after the whole run."""
+    import tempfile
+
+    from asv_gym.policy.loader import load_policy
+
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            load_policy(export_policy(model, env if isinstance(env, VecNormalize) else None, tmp, cfg))
+        except ValueError as e:  # PolicyFileError is a ValueError
+            raise C.ConfigError(f"{cfg['algo']} with this config trains a policy that cannot be exported: "
+                                f"{e}") from None
 
 
 def _save_run_metadata(out: Path, cfg: dict[str, Any], argv: list[str] | None, args: dict[str, Any] | None,

@@ -85,8 +85,14 @@ def export_policy(model: Any, vecnormalize: Any, out_dir: str | Path, cfg: dict[
             raise ValueError("export supports a plain (unidirectional, sequence-first) LSTM only")
         architecture["lstm"] = {"input_size": int(lstm.input_size), "hidden_size": int(lstm.hidden_size),
                                 "num_layers": int(lstm.num_layers)}
-        for name, t in lstm.named_parameters():  # weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0, ...
-            tensors[f"lstm.{name}"] = t.detach().cpu().numpy().astype(np.float32)
+        params = dict(lstm.named_parameters())  # weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0, ...
+        for k in range(lstm.num_layers):
+            for kind in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"):
+                name = f"{kind}_l{k}"
+                if name in params:
+                    tensors[f"lstm.{name}"] = params[name].detach().cpu().numpy().astype(np.float32)
+                else:  # an LSTM built without biases is one with zero biases
+                    tensors[f"lstm.{name}"] = np.zeros(4 * lstm.hidden_size, np.float32)
     norm_obs = bool(vecnormalize is not None and vecnormalize.norm_obs)
     if norm_obs:
         tensors["obs_mean"] = np.asarray(vecnormalize.obs_rms.mean, dtype=np.float64)

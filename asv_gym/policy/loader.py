@@ -47,6 +47,7 @@ from .format import (
 ALGOS = ("ppo", "sac", "bc", "tqc", "ppo_lstm")
 TANH_HEAD = ("sac", "tqc")
 MAX_LSTM_LAYERS = 4
+MAX_LSTM_HIDDEN = 4096
 ACTIVATIONS: dict[str, type[nn.Module]] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
                                            "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU, "gelu": nn.GELU}
 
@@ -215,7 +216,7 @@ class ExportedPolicy:
         return z.astype(np.float32)
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, None]:
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """Action(s) for one ``(d,)`` or a batch ``(N, d)`` of observations (SB3-like signature), and the
         new recurrent state (``ppo_lstm``; None otherwise).
 
@@ -265,6 +266,8 @@ class ExportedPolicy:
             return self.net(y[0]).numpy(), (h_t.numpy(), c_t.numpy())
 
     def __call__(self, observation: np.ndarray) -> np.ndarray:
+        if self.recurrent:  # a call cannot carry the LSTM state: every call would start a new episode
+            raise TypeError("a recurrent (ppo_lstm) policy needs its state: use predict(obs, state, episode_start)")
         return self.predict(observation)[0]
 
     def check_env(self, env: Any) -> None:
@@ -375,11 +378,12 @@ def _check_lstm(arch: dict[str, Any], meta: dict[str, Any], where: Path) -> dict
     keys = ("input_size", "hidden_size", "num_layers")
     ok = (meta["algo"] == "ppo_lstm" and isinstance(la, dict) and set(la) == set(keys)
           and all(isinstance(la[k], int) and not isinstance(la[k], bool) for k in keys)
-          and 1 <= la["input_size"] <= 65536 and 1 <= la["hidden_size"] <= 4096
+          and 1 <= la["input_size"] <= 65536 and 1 <= la["hidden_size"] <= MAX_LSTM_HIDDEN
           and 1 <= la["num_layers"] <= MAX_LSTM_LAYERS)
     if not ok or arch["layer_sizes"][0] != la["hidden_size"]:
         raise PolicyFileError(f"{where}: bad architecture.lstm {la!r} for algo {meta['algo']!r} (sizes within "
-                              f"[1, 65536] / [1, 4096], 1-{MAX_LSTM_LAYERS} layers, layer_sizes[0] = hidden_size)")
+                              f"[1, 65536] / [1, {MAX_LSTM_HIDDEN}], 1-{MAX_LSTM_LAYERS} layers, layer_sizes[0] = "
+                              "hidden_size)")
     return {k: int(la[k]) for k in keys}
 
 
@@ -426,9 +430,12 @@ def _check_outputs_finite(policy: ExportedPolicy, where: Path) -> None:
     probe = np.vstack([low, high, 0.5 * (low + high), np.zeros_like(low),
                        rng.uniform(low, high, (64, low.size))]).astype(np.float32)
     with np.errstate(all="ignore"):
-        out = policy.actor_outputs(policy.normalize(probe))[0]
+        out, state = policy.actor_outputs(policy.normalize(probe))
+        if state is not None:  # the recurrent weights act only on a nonzero state: probe again from it
+            out = np.concatenate([out, policy.actor_outputs(policy.normalize(probe), state)[0]])
     if not np.isfinite(out).all():
         raise PolicyFileError(f"{where}: the network returns non-finite outputs on points of the observation "
                               "space (weights overflow float32); refused")
 
-__all__ = ["ExportedPolicy", "PolicyFileError", "load_policy", "ACTIVATIONS", "TANH_HEAD"]
+__all__ = ["ExportedPolicy", "PolicyFileError", "load_policy", "ACTIVATIONS", "TANH_HEAD", "MAX_LSTM_LAYERS",
+           "MAX_LSTM_HIDDEN"]

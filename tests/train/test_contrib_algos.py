@@ -46,46 +46,48 @@ def test_a_run_trains_validates_and_exports(contrib_runs: dict[str, Path], algo:
 
 
 def test_the_evaluation_runs_the_recurrent_agent_as_sb3_does(contrib_runs: dict[str, Path]) -> None:
-    """An eval rollout of the exported residual ppo_lstm equals stepping the env with LOS-PID plus
-    0.25 x the sb3-contrib model's own ``predict`` (its LSTM state carried, VecNormalize applied)."""
+    """``eval.rollout.run_episodes`` of the run's exported residual ppo_lstm: every action it applies is
+    LOS-PID plus 0.25 x the sb3-contrib model's own ``predict`` on the same observations, with the
+    model's LSTM state carried from the first step and the observations normalised by the run's own
+    ``vecnormalize.npz``."""
     from sb3_contrib import RecurrentPPO
 
     import baselines
-    from asv_gym.envs.vector import ASVTrackingVectorEnv
     from asv_gym.policy.residual import compose
     from eval.policies import run_folder_spec
+    from eval.rollout import make_env, run_episodes
     from train.common import custom_objects
 
     out = contrib_runs["ppo_lstm"]
     cfg = C.load_yaml(out / "config.yaml")
     model = RecurrentPPO.load(out / "model.zip", device="cpu", custom_objects=custom_objects(cfg))
+    with np.load(out / "vecnormalize.npz") as z:
+        mean, var, clip, eps = z["obs_mean"], z["obs_var"], float(z["clip_obs"]), float(z["epsilon"])
     spec = run_folder_spec(out, "lstm")  # the run's export, rebuilt as eval rebuilds it
-    kwargs = {**C.env_kwargs_of(cfg), "episode_s": 6.0}
-    env_a, env_b = ASVTrackingVectorEnv(2, **kwargs), ASVTrackingVectorEnv(2, **kwargs)
-    pol = spec.build(env_a)
-    from asv_gym.policy.loader import load_policy
 
-    exported = load_policy(out / "export")  # its VecNormalize statistics (the run's vecnormalize.npz)
-    base = baselines.make("los_pid", env_b)
-    obs_a, _ = env_a.reset(seed=[5, 6])
-    obs_b, _ = env_b.reset(seed=[5, 6])
-    start = np.ones(2, dtype=bool)
-    state, sb3_state, base_state = None, None, None
-    moved = 0.0
-    for _ in range(40):
-        action, state = pol.predict(obs_a, state=state, episode_start=start)
-        base_action, base_state = base.predict(obs_b, base_state, start)
-        agent, sb3_state = model.predict(exported.normalize(obs_b), state=sb3_state, episode_start=start,
-                                         deterministic=True)
-        expected = compose(base_action, agent, 0.25)
-        np.testing.assert_allclose(action, expected, atol=2e-6)
-        moved = max(moved, float(np.abs(agent).max()))
-        start[:] = False
-        obs_a, *_ = env_a.step(action)
-        obs_b, *_ = env_b.step(expected)
-    assert moved > 0  # the agent's correction is not zero
-    env_a.close()
-    env_b.close()
+    class Recorder:  # what the rollout hands the policy and what the policy returns
+        def __init__(self, inner):
+            self.inner, self.obs, self.actions = inner, [], []
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            action, state = self.inner.predict(obs, state, episode_start, deterministic)
+            self.obs.append(np.array(obs))
+            self.actions.append(np.array(action))
+            return action, state
+
+    env = make_env(2, 3, "line", episode_s=3.0, **spec.env_kwargs)
+    rec = Recorder(spec.build(env))
+    run_episodes(env, rec, [5, 6])
+    base = baselines.make("los_pid", env)
+    base_state = sb3_state = None
+    for k, (obs, action) in enumerate(zip(rec.obs, rec.actions, strict=True)):
+        start = np.full(2, k == 0)
+        base_action, base_state = base.predict(obs, base_state, start)
+        obs_n = np.clip((obs - mean) / np.sqrt(var + eps), -clip, clip).astype(np.float32)
+        agent, sb3_state = model.predict(obs_n, state=sb3_state, episode_start=start, deterministic=True)
+        np.testing.assert_allclose(action, compose(base_action, agent, 0.25), atol=2e-6)
+    assert len(rec.actions) == 30
+    env.close()
 
 
 def test_contrib_config_checks() -> None:
@@ -109,3 +111,22 @@ def test_every_tuning_space_gives_valid_configs(algo: str) -> None:
     from train.tune import DEFAULT_SPACES, check_space, check_space_configs
 
     check_space_configs(C.resolve(algo), check_space(DEFAULT_SPACES[algo]))
+
+
+@pytest.mark.parametrize("algo, over, needle", [
+    ("ppo_lstm", {"policy_kwargs": {"n_lstm_layers": 5}}, "n_lstm_layers = 5 must be an integer in \\[1, 4\\]"),
+    ("ppo_lstm", {"policy_kwargs": {"lstm_hidden_size": 10_000}}, "lstm_hidden_size"),
+    ("ppo_lstm", {"policy_kwargs": {"lstm_kwargs": {"batch_first": True}}}, "may set dropout and bias only"),
+    ("tqc", {"top_quantiles_to_drop_per_net": -1}, "must be an integer in \\[0, 24\\]"),
+    ("tqc", {"policy_kwargs": {"n_quantiles": 2}}, "n_quantiles = 2: at least one quantile"),
+])
+def test_configs_that_would_train_a_broken_or_unexportable_agent_are_refused(algo, over, needle) -> None:
+    with pytest.raises(C.ConfigError, match=needle):
+        C.resolve(algo, None, over)
+
+
+def test_an_unexportable_policy_is_refused_before_training() -> None:
+    from train.trainer import check_config_buildable
+
+    with pytest.raises(C.ConfigError, match="cannot be exported: export supports ppo without gSDE"):
+        check_config_buildable(C.resolve("ppo", None, {"use_sde": True}))

@@ -115,3 +115,40 @@ def _tampered(src: Path, dst: Path, edit) -> Path:
 def test_a_bad_lstm_description_is_refused(exported: dict[str, Path], tmp_path: Path, edit, needle) -> None:
     with pytest.raises(PolicyFileError, match=needle):
         load_policy(_tampered(exported["ppo_lstm"], tmp_path / "bad", edit))
+
+
+@pytest.mark.parametrize("policy_kwargs", [
+    {"n_lstm_layers": 2},
+    {"shared_lstm": True, "enable_critic_lstm": False},
+    {"enable_critic_lstm": False},
+    {"lstm_kwargs": {"bias": False}},  # exported as zero biases
+], ids=["two_layers", "shared", "no_critic_lstm", "no_bias"])
+def test_every_lstm_layout_exports_and_remembers_as_sb3(tmp_path: Path, policy_kwargs: dict) -> None:
+    from sb3_contrib import RecurrentPPO
+
+    from asv_gym.policy.export import export_policy
+
+    venv = vecnormalize_with_statistics(steps=5)
+    model = RecurrentPPO("MlpLstmPolicy", venv, seed=1, device="cpu", n_steps=16, batch_size=16,
+                         policy_kwargs={"lstm_hidden_size": 6, "net_arch": {"pi": [8], "vf": [8]}, "ortho_init": False,
+                                        **policy_kwargs})
+    policy = load_policy(export_policy(model, venv, tmp_path / "export", {"env_kwargs": {"sea_state": 3}}))
+    n, steps = 2, 8
+    obs = _observations(venv, n * steps, 13).reshape(steps, n, -1)
+    starts = np.zeros((steps, n), dtype=bool)
+    starts[0], starts[4, 0] = True, True
+    sb3_state = mine = None
+    for k in range(steps):
+        expected, sb3_state = model.predict(venv.normalize_obs(obs[k]), state=sb3_state, episode_start=starts[k],
+                                            deterministic=True)
+        got, mine = policy.predict(obs[k], state=mine, episode_start=starts[k])
+        np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(mine[0], sb3_state[0], rtol=1e-5, atol=1e-6)
+    assert mine[0].shape == (policy_kwargs.get("n_lstm_layers", 1), n, 6)
+    venv.close()
+
+
+def test_a_recurrent_policy_refuses_a_stateless_call(exported: dict[str, Path]) -> None:
+    policy = load_policy(exported["ppo_lstm"])
+    with pytest.raises(TypeError, match="needs its state"):
+        policy(np.zeros(policy.obs_shape, np.float32))
