@@ -356,8 +356,8 @@ def validate(cfg: dict[str, Any]) -> dict[str, Any]:
         if final <= starts:
             # refused, not warned: the export of a run that never took a gradient step is an untrained
             # (random) policy that looks like a finished one; nothing useful could be written
-            raise ConfigError(f"{algo} would never train: n_timesteps = {cfg['n_timesteps']} (run ends at {final} "
-                              f"steps) <= learning_starts = {starts}; raise --timesteps above {starts} "
+            raise ConfigError(f"{algo.upper()} would never train: n_timesteps = {cfg['n_timesteps']} (run ends at "
+                              f"{final} steps) <= learning_starts = {starts}; raise --timesteps above {starts} "
                               f"or lower -p learning_starts")
     check_env_kwargs(cfg["env_kwargs"], check_env_version(cfg["env_version"]))
     return cfg

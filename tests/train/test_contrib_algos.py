@@ -95,7 +95,7 @@ def test_contrib_config_checks() -> None:
         C.resolve("ppo_lstm", None, {"policy": "MlpPolicy"})
     with pytest.raises(C.ConfigError, match="caps .* is for sac"):
         C.resolve("tqc", None, {"caps": {"temporal": 1.0, "spatial": 0.1, "sigma": 0.05}})
-    with pytest.raises(C.ConfigError, match="tqc would never train"):
+    with pytest.raises(C.ConfigError, match="TQC would never train"):
         C.resolve("tqc", None, {"n_timesteps": 100, "learning_starts": 1000})
     with pytest.raises(C.ConfigError, match="net_arch .* keys \\('pi', 'vf'\\)"):
         C.resolve("ppo_lstm", None, {"policy_kwargs": {"net_arch": {"qf": [8]}}})
