@@ -43,8 +43,9 @@ from .config import (
     make_config,
 )
 from .episode import EpisodeSampler
-from .fused import OUT_SIZE, c_single_step, single_table
-from .layout import CONSTS, ENV, ENV_COLUMNS, INFO, INFO_KEYS, row_info
+from .fused import OUT_SIZE, SINGLE_SPEC, c_single_step, single_step, single_table
+from .fused_sensors import SENSOR_SPEC, c_single_sensor_step, single_sensor_step
+from .layout import CONSTS, ENV, ENV_COLUMNS, INFO, INFO_KEYS, OUT_SENSOR_SIZE, SENSOR_INFO, row_info, row_info_sensors
 from .reward import RewardWeights
 
 # per-vehicle reset values beside the sea's own (``SeaRealisation.info``), as the reset info["sea"] reports them
@@ -103,7 +104,6 @@ class TrackingCore:
         self._amax = p.max_steering_angle_rad
         # (info key, first column, end column, Python type of a scalar) for the info dicts
         self._info_fields = [(f.name, *INFO.slices[f.name], f.width == 1 and f.kind) for f in INFO.fields]
-        self._bind_views()
         self.seas: list[SeaRealisation | None] = [None] * self.n
         self.sea_arrays: dict[str, np.ndarray] = {
             k: (np.full(self.n, "", dtype=object) if t is object else np.zeros(self.n, dtype=t))
@@ -111,8 +111,11 @@ class TrackingCore:
         self.trajectory_names: list[str] = [""] * self.n
         self.suite = self.nav = None
         self._sensor_args: tuple | None = None
-        self.measurements: dict[str, np.ndarray] | None = None
-        self.estimate: dict[str, np.ndarray] | None = None
+        self._sensor_kernel = None  # kernel._sensors_parallel where the step kernel is parallel
+        self._measurements: dict[str, np.ndarray] | None = None
+        self._estimate: dict[str, np.ndarray] | None = None
+        self._sensors_pending = False  # a sensor step ran: the two dicts are built from its buffers when read
+        self._sensor_block = np.zeros((self.n, SENSOR_INFO.size))
         if config.sensors is not None:
             from ..sensors import NavigationFilter, SensorSuite, estimated_state
             from ..sensors.suite import measurement_dict
@@ -121,22 +124,24 @@ class TrackingCore:
             self._measurement_dict = measurement_dict
             self.suite = SensorSuite(self.n, config.sensors, config.control_dt)
             self.nav = NavigationFilter(self.n, self.suite.config, config.control_dt)
-            self._shadow = np.zeros_like(self.sim.buf)
-            self._shadow_terminated = np.zeros(self.n, dtype=np.bool_)
-            # the sensor infos of every vehicle, kept per row so that a reset row says its own episode's
-            # values (no sample yet: NaN; the filter's initial estimate) in the single and vector envs alike
-            self.sensor_values: dict[str, np.ndarray] = {
-                "gps_position": np.full((self.n, 2), np.nan), "compass_heading": np.full(self.n, np.nan),
-                "gyro_rate": np.full((self.n, 3), np.nan), "estimated_position": np.zeros((self.n, 2)),
-                "estimated_heading": np.zeros(self.n)}
-            if not self.suite.config.perfect and not parallel:  # small N: one fused call (``kernel.env_sensor_step``)
+            # the sensor infos of every vehicle (``layout.SENSOR_INFO`` rows: the kernels write them), kept per
+            # row so that a reset row says its own episode's values (no sample yet: NaN; the filter's initial
+            # estimate) in the single and vector envs alike; sensor_values names them (views)
+            for k in MEASURED_INFO_KEYS:
+                SENSOR_INFO.view(self._sensor_block, k)[:] = np.nan
+            if self.suite.config.perfect:  # the truth itself: the suite's and the filter's Python paths
+                self._shadow = np.zeros_like(self.sim.buf)
+                self._shadow_terminated = np.zeros(self.n, dtype=np.bool_)
+            else:  # compiled: kernel.env_sensor_step (serial), or the step kernel then kernel._sensors_parallel
+                self._sensor_kernel = kernel._sensors_parallel if parallel else None
                 self._sensor_truth = np.zeros((self.n, 12))
                 self._sensor_time = np.zeros(self.n)
-                self._bind_sensor_args()
+        self._bind_views()
 
     def __getstate__(self) -> dict[str, Any]:
         d = self.__dict__.copy()
         d["c_step"] = None  # a ctypes function (not picklable): rebound with the views
+        d["row_info"] = None  # generated code (layout.py), likewise
         return d
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -146,8 +151,6 @@ class TrackingCore:
         # (the simulator rebinds its own views in BatchSimulator.__setstate__)
         self.__dict__.update(state)
         self._bind_views()
-        if self._sensor_args is not None:
-            self._bind_sensor_args()
 
     def _bind_views(self) -> None:
         sim = self.sim
@@ -160,23 +163,34 @@ class TrackingCore:
         self._rows = list(buf) if self.n <= 16 else []  # row views for the single-env fast path
         self._step_args = (buf, sim.comp, sim.hx, sim.rng, sim.status, self.steps, self.terminated, self.obs,
                            self.ref, sim.work, self.consts)
-        # the single env's fused step (``fused.single_step``): its constants, a scratch array for the packed
-        # results, then the kernel's arguments; obs_row0 is vehicle 0's observation row (a view)
-        self.packed = np.zeros(OUT_SIZE)
-        self.single_args = (self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, buf, self.steps,
-                            self.terminated, *self._step_args)
+        self.sensor_values: dict[str, np.ndarray] = {} if self.suite is None else {
+            f.name: SENSOR_INFO.view(self._sensor_block, f.name) for f in SENSOR_INFO.fields}
+        compiled = self.suite is None or not self.suite.config.perfect
+        if self.suite is not None and compiled:
+            su, nv = self.suite, self.nav
+            self._sensor_args = (self._sensor_truth, self._sensor_time, su.hist, su.head, su.fresh, su.vs, su.rng,
+                                 su.packed, su.out, su.flags, nv.x, nv.P, nv.work, nv.consts, nv.est,
+                                 self._sensor_block)
+            self._sensor_pass_args = (buf, self.obs, self.ref, self.consts, *self._sensor_args)  # kernel._sensors_impl
+        # the single env's fused step (``fused.single_step``, with sensors ``fused_sensors.single_sensor_step``): its
+        # constants, a scratch array for the packed results, then the kernels' arguments; obs_row0 is vehicle 0's
+        # observation row (a view); single_fn None: the general path (perfect sensors)
+        sensors = self._sensor_args is not None
+        self.packed = np.zeros(OUT_SENSOR_SIZE if sensors else OUT_SIZE)
+        self.row_info = row_info_sensors if sensors else row_info
+        self.single_fn = (single_sensor_step if sensors else single_step) if compiled else None
+        self.single_args = ((self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, *self._step_args,
+                             *self._sensor_args) if sensors else
+                            (self.act_dim == 2, self._amax, self.cfg.episode_steps, self.packed, buf, self.steps,
+                             self.terminated, *self._step_args))
         self.obs_row0 = self.obs[0]
-        # the same call through fused.c_single_step (no per-call unboxing) where the arrays match its table
+        # the same call through its C entry point (no per-call unboxing) where the arrays match its table
         self._single_par = np.array([float(self.act_dim == 2), self._amax, float(self.cfg.episode_steps)])
-        self._single_table = single_table((self.packed, self._single_par, *self._step_args)) if self.n == 1 else None
-        self.c_step = None if self._single_table is None else c_single_step()
+        arrays = (self.packed, self._single_par, *self._step_args, *(self._sensor_args if sensors else ()))
+        self._single_table = (single_table(arrays, SENSOR_SPEC if sensors else SINGLE_SPEC)
+                              if self.n == 1 and compiled else None)
+        self.c_step = None if self._single_table is None else c_single_sensor_step() if sensors else c_single_step()
         self.c_table = 0 if self._single_table is None else self._single_table.ctypes.data
-
-    def _bind_sensor_args(self) -> None:
-        su, nv = self.suite, self.nav
-        self._sensor_args = (self._sensor_truth, self._sensor_time, su.hist, su.head, su.fresh, su.vs, su.rng,
-                             su.packed, su.out, su.flags, nv.x, nv.P, nv.work, nv.consts, nv.est, self._shadow,
-                             self._shadow_terminated)
 
     def info_field(self, name: str) -> np.ndarray:
         """Info field ``name`` of every vehicle, a view: (N,) or (N, width) (``layout.INFO_KEYS``)."""
@@ -206,13 +220,15 @@ class TrackingCore:
         for k, v in (*env.items(), *f.items()):
             self.sea_arrays[k][i] = v
         if self.suite is not None:  # sensors draw last of all; the filter starts at the known pose
+            if self._sensors_pending:  # the last step's dicts, before the reset overwrites their buffers
+                self._sensor_dicts()
             self.suite.reset(i, rng)
             self.nav.reset(i, self.sim.state[i].copy())
-            v, start = self.sensor_values, self.nav.estimate()
+            v, est = self.sensor_values, self.nav.est
             for k in MEASURED_INFO_KEYS:
                 v[k][i] = np.nan  # no sample of this episode yet
-            v["estimated_position"][i] = start["position"][i]
-            v["estimated_heading"][i] = start["heading"][i]
+            v["estimated_position"][i] = est[i, 0:2]  # the filter's initial estimate (its 12 state columns)
+            v["estimated_heading"][i] = est[i, 5]
         self.trajectory_names[i] = ep.trajectory
         if self._integral:  # the memory starts empty (observe() keeps the last entry as it is)
             self.obs[i, -1] = 0.0
@@ -237,8 +253,12 @@ class TrackingCore:
         """One control step of every vehicle in one compiled call (plus, in sensor mode, the
         measurements, the navigation filter and the observation from its estimate)."""
         if self._sensor_args is not None:
-            kernel.env_sensor_step(*self._step_args, *self._sensor_args)
-            self._sensor_results()
+            if self._sensor_kernel is None:  # small N: one serial call
+                kernel.env_sensor_step(*self._step_args, *self._sensor_args)
+            else:  # the parallel step kernel, then one parallel pass of the sensors, filter and observation
+                self._step_kernel(*self._step_args)
+                self._sensor_kernel(*self._sensor_pass_args)
+            self._sensors_pending = True
         else:
             self._step_kernel(*self._step_args)
             if self.suite is not None:
@@ -255,28 +275,43 @@ class TrackingCore:
                 out=o[:, -1])
 
     def _observe_estimate(self) -> None:
-        """Sensor mode with the parallel kernels or the perfect sensors (else ``kernel.env_sensor_step``): the
-        observation is rebuilt from the navigation filter's estimate, in the same layout
-        (``decode_observation`` unchanged); info, reward and termination keep the truth from the fused
-        kernel. The reference point is the true state's (hull timing)."""
-        self.measurements = self.suite.measure(self.sim.state, self.t)
-        self.estimate = self.nav.update(self.measurements)
+        """Sensor mode with the perfect sensors (else the compiled sensor kernels): the observation is rebuilt
+        from the navigation filter's estimate, in the same layout (``decode_observation`` unchanged); info,
+        reward and termination keep the truth from the fused kernel. The reference point is the true
+        state's (hull timing)."""
+        self._measurements = self.suite.measure(self.sim.state, self.t)
+        self._estimate = self.nav.update(self._measurements)
         self._record_sensor_values()
         sh = self._shadow
         sh[:] = self.sim.buf
         sh[:, C_STATE:C_STATE + 12] = self._estimated_state(self.estimate)
         self._observe_kernel(sh, self.sim.status, self._shadow_terminated, self.obs, self.ref, self.consts)
 
-    def _sensor_results(self) -> None:
-        """After the fused sensor step: the measurement and estimate dicts (as ``SensorSuite.measure`` and
-        ``NavigationFilter.update`` return them) and the sensor infos, from the kernels' buffers."""
+    @property
+    def measurements(self) -> dict[str, np.ndarray] | None:
+        """The last step's measurements (as ``SensorSuite.measure`` returns them; None before the first step
+        or without sensors)."""
+        if self._sensors_pending:
+            self._sensor_dicts()
+        return self._measurements
+
+    @property
+    def estimate(self) -> dict[str, np.ndarray] | None:
+        """The last step's navigation estimate (as ``NavigationFilter.update`` returns it)."""
+        if self._sensors_pending:
+            self._sensor_dicts()
+        return self._estimate
+
+    def _sensor_dicts(self) -> None:
+        """The measurement and estimate dicts of the last compiled sensor step, from the kernels' buffers: built
+        when first read (or before a reset changes the buffers), not at every step."""
         su = self.suite
-        self.measurements = self._measurement_dict(su.out.copy(), su.flags.copy(), self._sensor_time.copy())
-        self.estimate = self.nav.estimate()
-        self._record_sensor_values()
+        self._measurements = self._measurement_dict(su.out.copy(), su.flags.copy(), self._sensor_time.copy())
+        self._estimate = self.nav.estimate()
+        self._sensors_pending = False
 
     def _record_sensor_values(self) -> None:
-        v, m, e = self.sensor_values, self.measurements, self.estimate
+        v, m, e = self.sensor_values, self._measurements, self._estimate
         for k in MEASURED_INFO_KEYS:
             v[k][:] = m[k]
         v["estimated_position"][:] = e["position"]

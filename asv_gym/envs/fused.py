@@ -25,23 +25,16 @@ from numba.core.extending import intrinsic
 
 from ..physics.simulator import C_CMD
 from .kernel import step_vehicle
-from .layout import E_INFO, E_REWARD, N_INFO
-
-OUT_REWARD = N_INFO  # the packed array: the info row, then these three
-OUT_TERMINATED = N_INFO + 1
-OUT_TRUNCATED = N_INFO + 2  # steps >= episode_steps (the env reports it only when not terminated)
-OUT_SIZE = N_INFO + 3
+from .layout import E_INFO, E_REWARD, N_INFO, OUT_REWARD, OUT_SIZE, OUT_TERMINATED, OUT_TRUNCATED
 
 
 @njit(cache=True, error_model="numpy")
-def single_step(a0, a1, two, amax, episode_steps, out, buf, steps, terminated, *step_args) -> bool:
-    """Vehicle 0's control step from the action (a0, a1; a1 only if ``two``); False, with nothing
-    changed, if an action entry is not finite (the caller then raises the precise error).
-    ``step_args`` are ``kernel.step_vehicle``'s after the vehicle index (``TrackingCore._step_args``);
-    ``buf``, ``steps`` and ``terminated`` are three of them, given again by name."""
+def command_row(a0, a1, two, amax, row) -> bool:
+    """Vehicle 0's command columns from the action (a0, a1; a1 only if ``two``), as
+    ``TrackingCore.set_action_row`` wrote them (clip to [-1, 1], then scale: the same bits); False, with
+    nothing written, if an action entry is not finite (the caller then raises the precise error)."""
     if not (math.isfinite(a0) and math.isfinite(a1)):
         return False
-    row = buf[0]
     x = a0
     if x > 1.0:
         x = 1.0
@@ -55,14 +48,29 @@ def single_step(a0, a1, two, amax, episode_steps, out, buf, steps, terminated, *
         elif y < -1.0:
             y = -1.0
         row[C_CMD + 1] = 0.5 * (y + 1.0)
-    step_vehicle(0, *step_args)
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def pack_results(out, row, steps, terminated, episode_steps) -> None:
+    """Vehicle 0's info row, reward, termination and truncation into ``out`` (``OUT_*``)."""
     out[:N_INFO] = row[E_INFO:E_INFO + N_INFO]
     out[OUT_REWARD] = row[E_REWARD]
     out[OUT_TERMINATED] = 1.0 if terminated[0] else 0.0
     out[OUT_TRUNCATED] = 1.0 if steps[0] >= episode_steps else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def single_step(a0, a1, two, amax, episode_steps, out, buf, steps, terminated, *step_args) -> bool:
+    """Vehicle 0's control step from the action (a0, a1; a1 only if ``two``); False, with nothing
+    changed, if an action entry is not finite (the caller then raises the precise error).
+    ``step_args`` are ``kernel.step_vehicle``'s after the vehicle index (``TrackingCore._step_args``);
+    ``buf``, ``steps`` and ``terminated`` are three of them, given again by name."""
+    if not command_row(a0, a1, two, amax, buf[0]):
+        return False
+    step_vehicle(0, *step_args)
+    pack_results(out, buf[0], steps, terminated, episode_steps)
     return True
-
-
 
 
 @njit(cache=True, error_model="numpy")
@@ -181,13 +189,13 @@ def c_single_step() -> Any:
     return _C_STEP[0]
 
 
-def single_table(arrays: tuple[np.ndarray, ...]) -> np.ndarray | None:
-    """The address table of ``arrays`` (``SINGLE_SPEC``'s order), or None if one does not match it
-    (dtype, dimensions, C order, writeable, aligned)."""
-    if len(arrays) != len(SINGLE_SPEC):
+def single_table(arrays: tuple[np.ndarray, ...], spec: tuple[tuple[Any, int], ...] = SINGLE_SPEC) -> np.ndarray | None:
+    """The address table of ``arrays`` (``spec``'s order, by default ``SINGLE_SPEC``), or None if one does not
+    match it (dtype, dimensions, C order, writeable, aligned)."""
+    if len(arrays) != len(spec):
         return None
     t = np.zeros(_SLOT * len(arrays), dtype=np.int64)
-    for k, (a, (dtype, ndim)) in enumerate(zip(arrays, SINGLE_SPEC, strict=True)):
+    for k, (a, (dtype, ndim)) in enumerate(zip(arrays, spec, strict=True)):
         if not (type(a) is np.ndarray and a.dtype == dtype and a.ndim == ndim and a.flags.c_contiguous
                 and a.flags.writeable and a.flags.aligned):
             return None
@@ -196,5 +204,6 @@ def single_table(arrays: tuple[np.ndarray, ...]) -> np.ndarray | None:
     return t
 
 
-__all__ = ["single_step", "c_single_step", "single_table", "SINGLE_SPEC", "write_actions", "vector_outputs",
-           "vector_step", "OUT_REWARD", "OUT_TERMINATED", "OUT_TRUNCATED", "OUT_SIZE"]
+__all__ = ["single_step", "command_row", "pack_results", "c_single_step", "single_table", "SINGLE_SPEC",
+           "write_actions", "vector_outputs", "vector_step", "OUT_REWARD", "OUT_TERMINATED", "OUT_TRUNCATED",
+           "OUT_SIZE"]

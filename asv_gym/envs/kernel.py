@@ -34,6 +34,8 @@ from ..physics.params import N_PARAMS
 from ..physics.sea.layout import W_Z2
 from ..physics.simulator import C_ACT, C_STATE, C_WAVE, advance_vehicle, compile_twice
 from ..sensors.ekf import ekf_vehicle
+from ..sensors.layout import E_STATE as EST_STATE
+from ..sensors.layout import M_COMPASS, M_GPS, M_GYRO
 from ..sensors.suite import measure_vehicle
 from .layout import (
     E_ARC,
@@ -76,6 +78,11 @@ from .layout import (
     K_W_SCALE,
     N_INFO,
     N_K,
+    S_COMPASS_HEADING,
+    S_ESTIMATED_HEADING,
+    S_ESTIMATED_POSITION,
+    S_GPS_POSITION,
+    S_GYRO_RATE,
 )
 from .reward import reward_terms
 
@@ -107,14 +114,13 @@ def _ref_at(ref, i, s, ds):
 
 
 @njit(cache=True, error_model="numpy")
-def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
-    """Observation, info columns, reward and termination of vehicle i (layout: observation.py)."""
-    row = buf[i]
-    st = row[C_STATE:C_STATE + 12]
+def observation_row(i, row, st, obs, ref, consts):
+    """Vehicle i's observation ``obs[i]`` from the 12 state values ``st`` (the truth, or in sensor mode the
+    navigation estimate) and its buffer row's actuators, reference speed and arc; returns (tracking, cross-
+    and along-track, heading error, reference x, y) for the info (layout: observation.py)."""
     act = row[C_ACT:C_ACT + 2]
     ds = consts[K_DS]
     n_preview = int(consts[K_N_PREVIEW])
-    max_dist = consts[K_MAX_DISTANCE]
     x, y, psi = st[0], st[1], st[5]
     ref_speed = row[E_REF_SPEED]
     s = row[E_ARC]
@@ -147,6 +153,18 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
         v = o[k]
         lo, hi = consts[N_K + k], consts[N_K + d + k]
         o[k] = min(hi, max(lo, v if math.isfinite(v) else 0.0))
+    return track, cross, along, he, rx, ry
+
+
+@njit(cache=True, error_model="numpy")
+def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
+    """Observation, info columns, reward and termination of vehicle i from its true state."""
+    row = buf[i]
+    st = row[C_STATE:C_STATE + 12]
+    act = row[C_ACT:C_ACT + 2]
+    max_dist = consts[K_MAX_DISTANCE]
+    x, y, psi = st[0], st[1], st[5]
+    track, cross, along, he, rx, ry = observation_row(i, row, st, obs, ref, consts)
     # velocity over ground: horizontal part of R_i^b v_b (eq. 2)
     R = rotation_body_to_ned(st[3], st[4], psi)
     u, v, w = st[6], st[7], st[8]
@@ -216,26 +234,50 @@ def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work
 
 
 @njit(cache=True, error_model="numpy")
+def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                   est, svals) -> None:
+    """Sensor mode after vehicle i's ``step_vehicle``: its measurements (``sensors.suite.measure_vehicle``
+    of the true state and time, copied into ``truth`` / ``t``), the navigation filter
+    (``sensors.ekf.ekf_vehicle``) and the observation rebuilt from the filter's 12 state columns in place
+    of the truth (info, reward and termination keep the truth); its sensor infos into ``svals[i]``
+    (``layout.SENSOR_INFO``: the measurements, each held between samples, and the estimate)."""
+    for j in range(12):
+        truth[i, j] = buf[i, C_STATE + j]
+    t[i] = buf[i, E_TIME]
+    measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
+    ekf_vehicle(i, X, PP, ework, C, meas, flags, est)
+    observation_row(i, buf[i], est[i, :12], obs, ref, consts)
+    sv = svals[i]
+    sv[S_GPS_POSITION], sv[S_GPS_POSITION + 1] = meas[i, M_GPS], meas[i, M_GPS + 1]
+    sv[S_COMPASS_HEADING] = meas[i, M_COMPASS]
+    for j in range(3):
+        sv[S_GYRO_RATE + j] = meas[i, M_GYRO + j]
+    sv[S_ESTIMATED_POSITION], sv[S_ESTIMATED_POSITION + 1] = est[i, EST_STATE], est[i, EST_STATE + 1]
+    sv[S_ESTIMATED_HEADING] = est[i, EST_STATE + 5]
+
+
+def _sensors_impl(buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est,
+                  svals):
+    """``sensor_vehicle`` of every vehicle (after the step kernel): the measurements, filter and observation
+    passes of the batch in one loop, one parallel region instead of three."""
+    for i in prange(buf.shape[0]):
+        sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
+                       C, est, svals)
+
+
+@njit(cache=True, error_model="numpy")
 def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts,
-                    truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est, shadow,
-                    shadow_terminated):
-    """Sensor mode's control step of every vehicle in one call: ``step_vehicle`` (info, reward
-    and termination from the truth), then the measurements (``sensors.suite.measure_vehicle``), the
-    navigation filter (``sensors.ekf.ekf_vehicle``) and the observation rebuilt from the estimate on a
-    shadow row (the filter's 12 state columns in place of the truth): vehicle by vehicle what the
-    separate kernels did for the whole batch in turn, so the same bits. Serial: it is the small-N path
-    (one call instead of three plus their Python glue); at N >= 256 the separate parallel kernels
-    measured 6-13 % faster than a fused parallel loop (each sweeps a smaller working set)."""
+                    truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est, svals):
+    """Sensor mode's control step of every vehicle in one serial call: ``step_vehicle`` then
+    ``sensor_vehicle``, vehicle by vehicle (each vehicle's draws are its own stream: the bits of the
+    separate batch kernels). The small-N path; larger N runs the parallel step kernel, then
+    ``_sensors_parallel``."""
     for i in range(buf.shape[0]):
         step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
-        truth[i] = buf[i, C_STATE:C_STATE + 12]
-        t[i] = buf[i, E_TIME]
-        measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
-        ekf_vehicle(i, X, PP, ework, C, meas, flags, est)
-        shadow[i] = buf[i]
-        shadow[i, C_STATE:C_STATE + 12] = est[i, :12]
-        observe_vehicle(i, shadow, status, shadow_terminated, obs, ref, consts)
+        sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
+                       C, est, svals)
 
 
 _observe_serial, _observe_parallel = compile_twice(_observe_impl)
 _env_step_serial, _env_step_parallel = compile_twice(_env_step_impl)
+_sensors_serial, _sensors_parallel = compile_twice(_sensors_impl)

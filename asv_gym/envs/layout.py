@@ -74,21 +74,42 @@ REWARD_INFO_KEYS: tuple[str, ...] = tuple(f"reward_{t}" for t in REWARD_TERMS)
 
 
 
-def _row_reader(info: Layout):
+# the sensor infos (``sensors=...``), in the order the info dicts list them after INFO's: the last measurements
+# (NaN before an episode's first) and the navigation estimate; one row per vehicle (``TrackingCore.sensor_values``)
+SENSOR_INFO = Layout("S", (Field("gps_position", 2), Field("compass_heading"), Field("gyro_rate", 3),
+                           Field("estimated_position", 2), Field("estimated_heading")))
+N_SENSOR_INFO = SENSOR_INFO.size
+
+# the single env's packed step results (``fused.single_step``): the info row, then these three, then (sensor
+# mode, ``fused_sensors.single_sensor_step``) the sensor info row
+OUT_REWARD = N_INFO
+OUT_TERMINATED = N_INFO + 1
+OUT_TRUNCATED = N_INFO + 2  # steps >= episode_steps (the env reports it only when not terminated)
+OUT_SIZE = N_INFO + 3
+OUT_SENSOR_SIZE = OUT_SIZE + N_SENSOR_INFO
+
+
+def _row_reader(info: Layout, sensors: Layout | None = None, offset: int = 0):
     """``row_info(f, v)``: the info dict of one vehicle's info row ``f`` (a copy) and ``v = f.tolist()``,
     written out field by field from the declaration as one dict display (the single env's hot path:
-    as fast as a hand-written one, a loop over the fields takes twice as long)."""
+    as fast as a hand-written one, a loop over the fields takes twice as long). ``sensors``: its fields
+    follow, from ``f[offset]`` on, each an array (a one-wide field a 0-d one: ``f[k, ...]`` is a view, as
+    ``np.array`` of a float64 scalar gives)."""
     items = []
     for fl in info.fields:
         lo, hi = info.slices[fl.name]
         value = f"f[{lo}:{hi}]" if fl.width > 1 else f"v[{lo}]" if fl.kind is float else f"{fl.kind.__name__}(v[{lo}])"
         items.append(f"{fl.name!r}: {value}")
+    for fl in sensors.fields if sensors is not None else ():
+        lo, hi = (offset + k for k in sensors.slices[fl.name])
+        items.append(f"{fl.name!r}: " + (f"f[{lo}:{hi}]" if fl.width > 1 else f"f[{lo}, ...]"))
     namespace: dict[str, Any] = {}
     exec(f"def row_info(f, v):\n    return {{{', '.join(items)}}}\n", namespace)  # noqa: S102 (our own text)
     return namespace["row_info"]
 
 
 row_info = _row_reader(INFO)
+row_info_sensors = _row_reader(INFO, SENSOR_INFO, OUT_SIZE)
 
 ENV = Layout("E", (Field("ref_speed"), Field("time"), Field("prev_alpha"), Field("reward"), Field("arc"),
                    Field("info", N_INFO)), start=SIM_COLUMNS)
@@ -100,6 +121,8 @@ CONSTS = Layout("K", (
     Field("h"), Field("n_sub"), Field("hull_timing"), Field("w_precision")), start=N_PARAMS)
 N_K = CONSTS.stop  # the observation bounds start here: low at N_K + k, high at N_K + obs_dim + k
 
-globals().update({**INFO.constants(), **ENV.constants(), **CONSTS.constants()})
+globals().update({**INFO.constants(), **ENV.constants(), **CONSTS.constants(), **SENSOR_INFO.constants()})
 __all__ = ["Field", "Layout", "INFO", "ENV", "CONSTS", "N_INFO", "N_K", "ENV_COLUMNS", "INFO_KEYS",
-           "SCALAR_INFO_KEYS", "REWARD_INFO_KEYS", "row_info", *INFO.constants(), *ENV.constants(), *CONSTS.constants()]
+           "SCALAR_INFO_KEYS", "REWARD_INFO_KEYS", "row_info", "row_info_sensors", "SENSOR_INFO", "N_SENSOR_INFO",
+           "OUT_REWARD", "OUT_TERMINATED", "OUT_TRUNCATED", "OUT_SIZE", "OUT_SENSOR_SIZE", *INFO.constants(),
+           *ENV.constants(), *CONSTS.constants(), *SENSOR_INFO.constants()]

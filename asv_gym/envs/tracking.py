@@ -12,8 +12,7 @@ from gymnasium import spaces
 
 from .config import Argument, argument_table, make_config, signature_parameters
 from .core import TrackingCore, validate_actions
-from .fused import OUT_REWARD, OUT_TERMINATED, OUT_TRUNCATED, single_step
-from .layout import row_info
+from .layout import OUT_REWARD, OUT_TERMINATED, OUT_TRUNCATED
 
 
 class ASVTrackingEnv(gym.Env):
@@ -178,7 +177,8 @@ class ASVTrackingEnv(gym.Env):
         self.observation_space = spaces.Box(self.core.obs_low, self.core.obs_high, dtype=np.float32)
         self._act_shape = self.action_space.shape
         self._episode_steps = self.config.episode_steps
-        self._fused = self.core.suite is None  # sensor mode keeps the general path (core.advance)
+        self._fused = self.core.single_fn is not None  # the perfect sensors keep the general path (core.advance)
+        self._sensing = self.core.suite is not None
         self._renderer = self._human_window() if render_mode == "human" else None
         self._needs_reset = True
 
@@ -207,10 +207,12 @@ class ASVTrackingEnv(gym.Env):
         else:
             a = validate_actions(action, self._act_shape).tolist()
         if self._fused:
-            # one compiled call: action row, step, info row + reward + termination packed (fused.py)
+            # one compiled call: action row, step (with sensors: measurements, filter, observation from the
+            # estimate), info row + reward + termination (+ sensor infos) packed (fused.py, fused_sensors.py)
             c = core.c_step
-            if not (c(a[0], a[-1], core.c_table) if c is not None else single_step(a[0], a[-1], *core.single_args)):
+            if not (c(a[0], a[-1], core.c_table) if c is not None else core.single_fn(a[0], a[-1], *core.single_args)):
                 validate_actions(action, self._act_shape)  # a NaN or inf: raises
+            core._sensors_pending = self._sensing  # the measurement / estimate dicts, built when read
             if core._integral:
                 core._integrate_cross_track()
             f = core.packed.copy()
@@ -219,7 +221,7 @@ class ASVTrackingEnv(gym.Env):
             if self._renderer is not None:
                 self._renderer.record(core, 0)
             return (core.obs_row0.copy(), v[OUT_REWARD], terminated, not terminated and v[OUT_TRUNCATED] != 0.0,
-                    row_info(f, v))
+                    core.row_info(f, v))
         if not all(map(math.isfinite, a)):
             validate_actions(action, self._act_shape)
         core.set_action_row(0, a)
