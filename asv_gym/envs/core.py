@@ -111,7 +111,7 @@ class TrackingCore:
         self.trajectory_names: list[str] = [""] * self.n
         self.suite = self.nav = None
         self._sensor_args: tuple | None = None
-        self._sensor_kernel = None  # kernel._sensors_parallel where the step kernel is parallel
+        self._sensor_kernel = None  # kernel._sensor_pass_parallel where the step kernel is parallel
         self._measurements: dict[str, np.ndarray] | None = None
         self._estimate: dict[str, np.ndarray] | None = None
         self._sensors_pending = False  # a sensor step ran: the two dicts are built from its buffers when read
@@ -132,8 +132,8 @@ class TrackingCore:
             if self.suite.config.perfect:  # the truth itself: the suite's and the filter's Python paths
                 self._shadow = np.zeros_like(self.sim.buf)
                 self._shadow_terminated = np.zeros(self.n, dtype=np.bool_)
-            else:  # compiled: kernel.env_sensor_step (serial), or the step kernel then kernel._sensors_parallel
-                self._sensor_kernel = kernel._sensors_parallel if parallel else None
+            else:  # compiled: kernel.env_sensor_step (serial), or the two sweeps of its parallel kernels
+                self._sensor_kernel = kernel._sensor_pass_parallel if parallel else None
                 self._sensor_truth = np.zeros((self.n, 12))
                 self._sensor_time = np.zeros(self.n)
         self._bind_views()
@@ -171,7 +171,8 @@ class TrackingCore:
             self._sensor_args = (self._sensor_truth, self._sensor_time, su.hist, su.head, su.fresh, su.vs, su.rng,
                                  su.packed, su.out, su.flags, nv.x, nv.P, nv.work, nv.consts, nv.est,
                                  self._sensor_block)
-            self._sensor_pass_args = (buf, self.obs, self.ref, self.consts, *self._sensor_args)  # kernel._sensors_impl
+            self._sensor_step_args = (*self._step_args, *self._sensor_args)
+            self._sensor_pass_args = (buf, self.obs, self.ref, self.consts, *self._sensor_args)
         # the single env's fused step (``fused.single_step``, with sensors ``fused_sensors.single_sensor_step``): its
         # constants, a scratch array for the packed results, then the kernels' arguments; obs_row0 is vehicle 0's
         # observation row (a view); single_fn None: the general path (perfect sensors)
@@ -254,9 +255,9 @@ class TrackingCore:
         measurements, the navigation filter and the observation from its estimate)."""
         if self._sensor_args is not None:
             if self._sensor_kernel is None:  # small N: one serial call
-                kernel.env_sensor_step(*self._step_args, *self._sensor_args)
-            else:  # the parallel step kernel, then one parallel pass of the sensors, filter and observation
-                self._step_kernel(*self._step_args)
+                kernel.env_sensor_step(*self._sensor_step_args)
+            else:  # the truth's step, then the measurements, filter and observation: two parallel sweeps
+                kernel._truth_step_parallel(*self._step_args)
                 self._sensor_kernel(*self._sensor_pass_args)
             self._sensors_pending = True
         else:

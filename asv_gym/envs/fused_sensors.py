@@ -1,6 +1,6 @@
 """The single env's sensor-mode step in one compiled call (``fused.py``'s ``single_step`` for ``sensors=...``).
 
-``single_sensor_step`` writes the command row (``fused.command_row``), runs ``kernel.step_vehicle`` and
+``single_sensor_step`` writes the command row (``fused.command_row``), runs ``kernel.truth_step_vehicle`` and
 ``kernel.sensor_vehicle`` (what ``kernel.env_sensor_step`` runs for N = 1: the same bits) and packs the
 info row, reward, termination, truncation and the sensor info row (``layout.SENSOR_INFO``) into one float64
 array (``OUT_*``, ``OUT_SENSOR_SIZE`` long), so that the env builds its info from one ``tolist()``
@@ -18,11 +18,11 @@ import numpy as np
 from numba import carray, cfunc, njit, types
 
 from .fused import SINGLE_SPEC, _pointer, command_row, pack_results
-from .kernel import sensor_vehicle, step_vehicle
+from .kernel import sensor_vehicle, truth_step_vehicle
 from .layout import N_SENSOR_INFO, OUT_SIZE
 
-# after SINGLE_SPEC's arrays, kernel.sensor_vehicle's: truth, t, hist, head, fresh, vs, srng, Q, meas, flags,
-# X, PP, ework, C, est, then the sensor info rows
+# after SINGLE_SPEC's arrays, kernel.sensor_vehicle's: truth, t, hist, head, fresh, vs,
+# srng, Q, meas, flags, X, PP, ework, C, est, then the sensor info rows
 SENSOR_SPEC: tuple[tuple[Any, int], ...] = (*SINGLE_SPEC, (np.float64, 2), (np.float64, 1), (np.float64, 3),
                                             (np.int64, 1), (np.bool_, 1), (np.float64, 2), (np.uint64, 1),
                                             (np.float64, 1), (np.float64, 2), (np.bool_, 2), (np.float64, 2),
@@ -39,7 +39,7 @@ def single_sensor_step(a0, a1, two, amax, episode_steps, out, buf, comp, hx, rng
     ``TrackingCore._step_args`` and ``_sensor_args``."""
     if not command_row(a0, a1, two, amax, buf[0]):
         return False
-    step_vehicle(0, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+    truth_step_vehicle(0, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
     sensor_vehicle(0, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
                    est, svals)
     pack_results(out, buf[0], steps, terminated, episode_steps)

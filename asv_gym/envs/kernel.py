@@ -113,6 +113,21 @@ def _ref_at(ref, i, s, ds):
             b * ref[i, j, 2] + a * ref[i, j + 1, 2], b * ref[i, j, 3] + a * ref[i, j + 1, 3])
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def reference_errors(i, row, st, ref, consts):
+    """Vehicle i's errors to its reference point from the 12 state values ``st``: (tracking, cross- and
+    along-track, heading error, reference x, y, curvature)."""
+    x, y, psi = st[0], st[1], st[5]
+    rx, ry, rpsi, rk = _ref_at(ref, i, row[E_ARC], consts[K_DS])
+    dx, dy = x - rx, y - ry
+    c, sn = math.cos(rpsi), math.sin(rpsi)
+    along = c * dx + sn * dy
+    cross = -sn * dx + c * dy
+    track = math.sqrt(dx * dx + dy * dy)
+    he = wrap_angle_rad(psi - rpsi)
+    return track, cross, along, he, rx, ry, rk
+
+
 @njit(cache=True, error_model="numpy")
 def observation_row(i, row, st, obs, ref, consts):
     """Vehicle i's observation ``obs[i]`` from the 12 state values ``st`` (the truth, or in sensor mode the
@@ -124,13 +139,7 @@ def observation_row(i, row, st, obs, ref, consts):
     x, y, psi = st[0], st[1], st[5]
     ref_speed = row[E_REF_SPEED]
     s = row[E_ARC]
-    rx, ry, rpsi, rk = _ref_at(ref, i, s, ds)
-    dx, dy = x - rx, y - ry
-    c, sn = math.cos(rpsi), math.sin(rpsi)
-    along = c * dx + sn * dy
-    cross = -sn * dx + c * dy
-    track = math.sqrt(dx * dx + dy * dy)
-    he = wrap_angle_rad(psi - rpsi)
+    track, cross, along, he, rx, ry, rk = reference_errors(i, row, st, ref, consts)
     o = obs[i]
     o[O_ALONG] = along
     o[O_CROSS] = cross
@@ -156,15 +165,14 @@ def observation_row(i, row, st, obs, ref, consts):
     return track, cross, along, he, rx, ry
 
 
-@njit(cache=True, error_model="numpy")
-def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
-    """Observation, info columns, reward and termination of vehicle i from its true state."""
+@njit(cache=True, inline="always", error_model="numpy")
+def truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry) -> None:
+    """Vehicle i's info columns, reward and termination from its true state and its errors to the reference."""
     row = buf[i]
     st = row[C_STATE:C_STATE + 12]
     act = row[C_ACT:C_ACT + 2]
     max_dist = consts[K_MAX_DISTANCE]
     x, y, psi = st[0], st[1], st[5]
-    track, cross, along, he, rx, ry = observation_row(i, row, st, obs, ref, consts)
     # velocity over ground: horizontal part of R_i^b v_b (eq. 2)
     R = rotation_body_to_ned(st[3], st[4], psi)
     u, v, w = st[6], st[7], st[8]
@@ -185,6 +193,14 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
     f[I_REWARD_EFFORT], f[I_REWARD_RATE] = effort, rate
     row[E_REWARD] = precision + distance + effort + rate
     terminated[i] = (track > max_dist) or (status[i] != 0)
+
+
+@njit(cache=True, error_model="numpy")
+def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
+    """Observation, info columns, reward and termination of vehicle i from its true state."""
+    row = buf[i]
+    track, cross, along, he, rx, ry = observation_row(i, row, row[C_STATE:C_STATE + 12], obs, ref, consts)
+    truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry)
 
 
 def _observe_impl(buf, status, terminated, obs, ref, consts):
@@ -219,12 +235,18 @@ def advance_reference(i, buf, ref, consts) -> None:
 @njit(cache=True, error_model="numpy")
 def step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
     """One control step of vehicle i: physics, clock, reference, observation, reward, termination."""
+    advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts)
+    observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts) -> None:
+    """Vehicle i's physics, clock and reference point over one control step."""
     buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
     advance_vehicle(i, buf, comp, hx, rng, status, consts[:N_PARAMS], consts[K_H], int(consts[K_N_SUB]), work)
     steps[i] += 1
     buf[i, E_TIME] = steps[i] * consts[K_DT]
     advance_reference(i, buf, ref, consts)
-    observe_vehicle(i, buf, status, terminated, obs, ref, consts)
 
 
 def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
@@ -233,20 +255,31 @@ def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work
         step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
 
 
+@njit(cache=True, error_model="numpy")  # not numba-inlined into a prange loop: numba's parfor analysis rejects that
+def truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
+    """Sensor mode's ``step_vehicle``: physics, clock, reference, info, reward and termination from the truth,
+    without the truth's observation (``sensor_vehicle`` builds the estimate's in its place)."""
+    advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts)
+    row = buf[i]
+    track, cross, along, he, rx, ry, _ = reference_errors(i, row, row[C_STATE:C_STATE + 12], ref, consts)
+    truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry)
+
+
 @njit(cache=True, error_model="numpy")
 def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
                    est, svals) -> None:
-    """Sensor mode after vehicle i's ``step_vehicle``: its measurements (``sensors.suite.measure_vehicle``
+    """Sensor mode after vehicle i's ``truth_step_vehicle``: its measurements (``sensors.suite.measure_vehicle``
     of the true state and time, copied into ``truth`` / ``t``), the navigation filter
-    (``sensors.ekf.ekf_vehicle``) and the observation rebuilt from the filter's 12 state columns in place
-    of the truth (info, reward and termination keep the truth); its sensor infos into ``svals[i]``
-    (``layout.SENSOR_INFO``: the measurements, each held between samples, and the estimate)."""
+    (``sensors.ekf.ekf_vehicle``), the observation from the filter's 12 state columns in place of the truth
+    and its sensor infos into ``svals[i]`` (``layout.SENSOR_INFO``: the measurements, each held between
+    samples, and the estimate)."""
+    row = buf[i]
     for j in range(12):
-        truth[i, j] = buf[i, C_STATE + j]
-    t[i] = buf[i, E_TIME]
+        truth[i, j] = row[C_STATE + j]
+    t[i] = row[E_TIME]
     measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
     ekf_vehicle(i, X, PP, ework, C, meas, flags, est)
-    observation_row(i, buf[i], est[i, :12], obs, ref, consts)
+    observation_row(i, row, est[i, :12], obs, ref, consts)
     sv = svals[i]
     sv[S_GPS_POSITION], sv[S_GPS_POSITION + 1] = meas[i, M_GPS], meas[i, M_GPS + 1]
     sv[S_COMPASS_HEADING] = meas[i, M_COMPASS]
@@ -256,28 +289,33 @@ def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, sr
     sv[S_ESTIMATED_HEADING] = est[i, EST_STATE + 5]
 
 
-def _sensors_impl(buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est,
-                  svals):
-    """``sensor_vehicle`` of every vehicle (after the step kernel): the measurements, filter and observation
-    passes of the batch in one loop, one parallel region instead of three."""
+def _truth_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
+    for i in prange(buf.shape[0]):
+        truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+
+
+def _sensor_pass_impl(buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                      est, svals):
     for i in prange(buf.shape[0]):
         sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
                        C, est, svals)
 
 
 @njit(cache=True, error_model="numpy")
-def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts,
-                    truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est, svals):
-    """Sensor mode's control step of every vehicle in one serial call: ``step_vehicle`` then
-    ``sensor_vehicle``, vehicle by vehicle (each vehicle's draws are its own stream: the bits of the
-    separate batch kernels). The small-N path; larger N runs the parallel step kernel, then
-    ``_sensors_parallel``."""
+def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts, truth, t, hist, head, fresh,
+                    vs, srng, Q, meas, flags, X, PP, ework, C, est, svals) -> None:
+    """Sensor mode's control step of every vehicle in one serial call: ``truth_step_vehicle`` for the batch,
+    then ``sensor_vehicle`` for the batch (two sweeps measured ~5 % less CPU time than one loop doing both per
+    vehicle at N = 1024); each vehicle's draws are its own stream, so the bits do not depend on the batch or
+    the order. Larger N runs ``_truth_step_parallel`` then ``_sensor_pass_parallel``."""
     for i in range(buf.shape[0]):
-        step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+        truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+    for i in range(buf.shape[0]):
         sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
                        C, est, svals)
 
 
 _observe_serial, _observe_parallel = compile_twice(_observe_impl)
 _env_step_serial, _env_step_parallel = compile_twice(_env_step_impl)
-_sensors_serial, _sensors_parallel = compile_twice(_sensors_impl)
+_truth_step_serial, _truth_step_parallel = compile_twice(_truth_step_impl)
+_sensor_pass_serial, _sensor_pass_parallel = compile_twice(_sensor_pass_impl)

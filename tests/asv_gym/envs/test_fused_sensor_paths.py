@@ -1,6 +1,7 @@
-"""Sensor mode's compiled paths (``fused_sensors.single_sensor_step``, ``kernel.env_sensor_step``,
-``kernel._sensors_parallel``) give the bits of the public path: the step kernel, ``SensorSuite.measure``,
-``NavigationFilter.update``, ``estimated_state`` and the observe kernel on a shadow buffer, one after the other."""
+"""Sensor mode's compiled paths (``fused_sensors.single_sensor_step``, ``kernel.env_sensor_step`` and its
+parallel kernels ``_truth_step_parallel`` / ``_sensor_pass_parallel``) give the bits of the public path: the
+step kernel, ``SensorSuite.measure``, ``NavigationFilter.update``, ``estimated_state`` and the observe kernel on
+a shadow buffer, one after the other."""
 
 from __future__ import annotations
 
@@ -129,12 +130,12 @@ def test_sensor_env_after_pickle_and_deepcopy():
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
-@pytest.mark.parametrize("n", [3, 256])  # the serial env_sensor_step; the parallel step then _sensors_parallel
+@pytest.mark.parametrize("n", [3, 256])  # the serial env_sensor_step; the parallel kernels
 def test_vector_env_sensor_step_is_the_public_path(n, mode):
     kw = {"conditions": "paper_platform", "episode_s": 1.5, "autoreset_mode": mode}
     fast, slow = ASVTrackingVectorEnv(n, **kw), _public(ASVTrackingVectorEnv(n, **kw))
     if n >= 256 and fast.core.sim.parallel and fast.core._step_kernel is kernel._env_step_parallel:
-        assert fast.core._sensor_kernel is kernel._sensors_parallel
+        assert fast.core._sensor_kernel is kernel._sensor_pass_parallel
     _same(fast.reset(seed=4), slow.reset(seed=4))
     rng = np.random.default_rng(1)
     for _ in range(40):
