@@ -94,17 +94,19 @@ def _row_reader(info: Layout, sensors: Layout | None = None, offset: int = 0):
     written out field by field from the declaration as one dict display (the single env's hot path:
     as fast as a hand-written one, a loop over the fields takes twice as long). ``sensors``: its fields
     follow, from ``f[offset]`` on, each an array (a one-wide field a 0-d one: ``f[k, ...]`` is a view, as
-    ``np.array`` of a float64 scalar gives)."""
+    ``np.array`` of a float64 scalar gives), stored one by one after the display (measured ~5 % faster
+    than one display of 30 entries, which CPython builds in chunks)."""
     items = []
     for fl in info.fields:
         lo, hi = info.slices[fl.name]
         value = f"f[{lo}:{hi}]" if fl.width > 1 else f"v[{lo}]" if fl.kind is float else f"{fl.kind.__name__}(v[{lo}])"
         items.append(f"{fl.name!r}: {value}")
+    stores = ""
     for fl in sensors.fields if sensors is not None else ():
         lo, hi = (offset + k for k in sensors.slices[fl.name])
-        items.append(f"{fl.name!r}: " + (f"f[{lo}:{hi}]" if fl.width > 1 else f"f[{lo}, ...]"))
+        stores += f"    d[{fl.name!r}] = " + (f"f[{lo}:{hi}]\n" if fl.width > 1 else f"f[{lo}, ...]\n")
     namespace: dict[str, Any] = {}
-    exec(f"def row_info(f, v):\n    return {{{', '.join(items)}}}\n", namespace)  # noqa: S102 (our own text)
+    exec(f"def row_info(f, v):\n    d = {{{', '.join(items)}}}\n{stores}    return d\n", namespace)  # noqa: S102
     return namespace["row_info"]
 
 
