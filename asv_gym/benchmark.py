@@ -8,7 +8,8 @@ vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 
 sea (32 components, sea state 3); the ``*_filter`` rows repeat the single env, the vector env at
 N = 1024 and the kernel at N = 1024 with the paper's eq. 10 (``wave_model="filter"``), and
 ``vector_1024_paper_platform`` the vector env with ``conditions="paper_platform"`` (sensors,
-navigation filter, current and wind on). Actions are zero (steering
+navigation filter, current and wind on), ``single_sensors`` the single env with ``sensors="paper"``
+(the table adds both against their ideal rows). Actions are zero (steering
 centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
 env by its NEXT_STEP autoreset), so reset costs are included.
 
@@ -168,6 +169,8 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
     venv_f = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point",
                           wave_model="filter")
     benches["single_filter"] = lambda: _single_rate(single_f, seconds)
+    single_s = gym.make("asv_gym:ASVTracking-v1", sensors="paper")
+    benches["single_sensors"] = lambda: _single_rate(single_s, seconds)
     benches["vector_1024_filter"] = lambda: _vector_rate(venv_f, seconds)
     benches["kernel_1024_filter"] = lambda: _kernel_rate(1024, seconds, "filter")
     venv_pp = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point",
@@ -192,7 +195,8 @@ LABELS = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v1 (gy
           "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024",
           "single_filter": "eq. 10 filter: gym.make", "vector_1024_filter": "eq. 10 filter: vector 1024",
           "kernel_1024_filter": "eq. 10 filter: kernel 1024",
-          "vector_1024_paper_platform": "paper_platform: vector 1024"}
+          "vector_1024_paper_platform": "paper_platform: vector 1024",
+          "single_sensors": "sensors='paper': gym.make"}
 
 
 def _label(k: str) -> str:
@@ -204,7 +208,7 @@ def _table(res: dict[str, float], loaded: dict[str, float] | None, load: int) ->
     if loaded is None:
         lines = [f"{'configuration':<28}{'env-steps/s':>14}{'x Pendulum-v1':>16}"]
         lines += [f"{_label(k):<28}{v:>14,.0f}{v / ref:>16.2f}" for k, v in res.items()]
-        return lines
+        return lines + _sensor_lines(res)
     busy = f"{load} busy" if load > 1 else "1 busy"
     lines = [f"{'':<28}{'idle':>25}{'with ' + busy:>24}",
              f"{'configuration':<28}{'env-steps/s':>13}{'x Pendulum':>12}{'env-steps/s':>13}{'x idle':>11}"]
@@ -214,7 +218,14 @@ def _table(res: dict[str, float], loaded: dict[str, float] | None, load: int) ->
     for name, big, small in (("vector env N = 1024 / N = 64", "vector_1024", "vector_64"),
                              ("kernel N = 1024 / N = 1", "kernel_1024", "kernel_1")):
         lines.append(f"{name:<28}{res[big] / res[small]:>12.2f}x idle{loaded[big] / loaded[small]:>12.2f}x loaded")
-    return lines
+    return lines + _sensor_lines(res)
+
+
+def _sensor_lines(res: dict[str, float]) -> list[str]:
+    """The sensor rows against their ideal ones (issue 23's targets: <= 1.5x and >= 0.70)."""
+    single, vector = res["single"] / res["single_sensors"], res["vector_1024_paper_platform"] / res["vector_1024"]
+    return ["", f"{'sensors / ideal single-env step time':<40}{single:>8.2f}x",
+            f"{'paper_platform / ideal vector 1024 rate':<40}{vector:>8.2f}"]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 KEYS = {"pendulum_v1", "single", "vector_1", "vector_64", "vector_1024", "kernel_1", "kernel_1024",
-        "single_filter", "vector_1024_filter", "kernel_1024_filter", "vector_1024_paper_platform"}
+        "single_filter", "vector_1024_filter", "kernel_1024_filter", "vector_1024_paper_platform", "single_sensors"}
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
