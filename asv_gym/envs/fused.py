@@ -1,6 +1,7 @@
 """The envs' steps in one compiled call each: action rows, ``kernel.step_vehicle``, packed results.
 
-``ASVTrackingEnv.step`` (no sensors) calls ``single_step`` once per step, through its C entry point
+``ASVTrackingEnv.step`` (no sensors; with sensors ``fused_sensors.single_sensor_step``, the same way) calls
+``single_step`` once per step, through its C entry point
 ``c_single_step`` where the arrays allow (one table of addresses instead of 14 unboxed arguments): it
 checks the action is finite, writes vehicle 0's command row as ``TrackingCore.set_action_row`` did
 (clip to [-1, 1], then scale; the same operations, so the same bits), runs ``kernel.step_vehicle``

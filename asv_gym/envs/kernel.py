@@ -2,7 +2,10 @@
 
 One call steps every vehicle (``_env_step_impl``: physics, clock, reference, observation) or
 observes them (``_observe_impl``), each compiled serial and parallel (``compile_twice``); the
-buffers' layout is ``layout.py``'s, the observation's ``observation.py``'s.
+buffers' layout is ``layout.py``'s, the observation's ``observation.py``'s. Sensor mode steps the
+truth without its observation (``truth_step_vehicle``), then measures, filters and observes the
+estimate (``sensor_vehicle``): ``env_sensor_step`` serially, ``_truth_step_parallel`` then
+``_sensor_pass_parallel`` for large N.
 """
 
 from __future__ import annotations
