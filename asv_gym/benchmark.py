@@ -19,6 +19,8 @@ anyone can see how the speeds degrade when the CPU is shared), and prints both c
 
 ``--kernel-cost`` prints only the serial kernel's CPU time per vehicle-control-step for v1 and v2
 physics and their ratio (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
+``--sensor-ratios [ROUNDS]`` prints only issue 23's two sensor ratios, the sensor and the ideal env
+alternating block by block in one process (``sensor_ratios``), by CPU time and by wall clock.
 """
 
 from __future__ import annotations
@@ -125,6 +127,51 @@ def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[st
             us[v].append(dt / k * 1e6)
     return {"kernel_serial_us_v1": statistics.median(us[1]), "kernel_serial_us_v2": statistics.median(us[2]),
             "v2_over_v1": statistics.median([b / a for a, b in zip(us[1], us[2], strict=True)])}
+
+
+def sensor_ratios(rounds: int = 21, single_steps: int = 1000, vector_steps: int = 100) -> dict[str, float]:
+    """Issue 23's two sensor ratios timed in-process, ideal and sensor env alternating block by block
+    (zero actions; a finished single-env episode is reset), medians of the per-round ratios:
+    ``single_sensors_over_ideal_cpu`` / ``_wall``, the step time of ``gym.make(..., sensors="paper")`` over the
+    ideal env's (``single_steps`` steps a block; thread CPU time and wall clock), and
+    ``paper_platform_over_ideal_1024_cpu`` / ``_wall``, the rate of the N = 1024 vector env with
+    ``conditions="paper_platform"`` over the ideal one's (``vector_steps`` steps a block; process CPU time,
+    all threads, and wall clock)."""
+    def single_block(env: gym.Env) -> tuple[float, float]:
+        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        c0, w0 = time.thread_time(), time.perf_counter()
+        for _ in range(single_steps):
+            _, _, term, trunc, _ = env.step(action)
+            if term or trunc:
+                env.reset()
+        return time.thread_time() - c0, time.perf_counter() - w0
+
+    def vector_block(env: gym.vector.VectorEnv) -> tuple[float, float]:
+        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        c0, w0 = time.process_time(), time.perf_counter()
+        for _ in range(vector_steps):
+            env.step(action)
+        return time.process_time() - c0, time.perf_counter() - w0
+
+    def vec(**kw: object) -> gym.vector.VectorEnv:
+        return gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point", **kw)
+
+    pairs = ((gym.make("asv_gym:ASVTracking-v1"), gym.make("asv_gym:ASVTracking-v1", sensors="paper"), single_block),
+             (vec(), vec(conditions="paper_platform"), vector_block))
+    out: dict[str, float] = {}
+    for (ideal, sensing, block), name in zip(pairs, ("single_sensors_over_ideal", "paper_platform_over_ideal_1024"),
+                                             strict=True):
+        for e in (ideal, sensing):
+            e.reset(seed=0)
+            e.step(np.zeros(e.action_space.shape, dtype=e.action_space.dtype))  # compiles, warms up
+        cpu, wall = [], []
+        for _ in range(rounds):
+            (ic, iw), (sc, sw) = block(ideal), block(sensing)
+            # single: step time ratio (sensors / ideal); vector: rate ratio (ideal time / sensor time)
+            cpu.append(sc / ic if block is single_block else ic / sc)
+            wall.append(sw / iw if block is single_block else iw / sw)
+        out[f"{name}_cpu"], out[f"{name}_wall"] = statistics.median(cpu), statistics.median(wall)
+    return out
 
 
 # a busy neighbour: spins until stopped, and also stops by itself once its parent is gone
@@ -239,6 +286,9 @@ def main(argv: list[str] | None = None) -> int:
                          "--json then prints {\"idle\": {...}, \"loaded\": {...}}")
     ap.add_argument("--kernel-cost", action="store_true",
                     help="only the serial kernel's CPU time per vehicle-step, v1 and v2, and v2 / v1")
+    ap.add_argument("--sensor-ratios", type=int, nargs="?", const=21, default=0, metavar="ROUNDS",
+                    help="only issue 23's sensor ratios, timed in-process block by block (sensor_ratios; "
+                         "ROUNDS = 21 if omitted)")
     args = ap.parse_args(argv)
     if args.seconds is None:
         args.seconds = 0.3 if args.kernel_cost else 1.0
@@ -246,6 +296,13 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
     if not 0 <= args.load <= 64:
         ap.error(f"--load {args.load} must be in [0, 64] busy processes")
+    if args.sensor_ratios:
+        r = sensor_ratios(args.sensor_ratios)
+        print(json.dumps({k: round(v, 4) for k, v in r.items()}) if args.json else
+              f"sensors='paper' / ideal single-env step time: CPU {r['single_sensors_over_ideal_cpu']:.3f}, wall "
+              f"{r['single_sensors_over_ideal_wall']:.3f}\npaper_platform / ideal vector env rate, N = 1024: CPU "
+              f"{r['paper_platform_over_ideal_1024_cpu']:.3f}, wall {r['paper_platform_over_ideal_1024_wall']:.3f}")
+        return 0
     if args.kernel_cost:
         cost = kernel_cost(args.seconds, args.repeats)
         print(json.dumps({k: round(v, 4) for k, v in cost.items()}) if args.json else

@@ -31,6 +31,15 @@ def test_json_output_is_one_line_with_positive_rates():
         assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)
 
 
+def test_sensor_ratios_print_four_positive_ratios():
+    res = _run("--sensor-ratios", "1", "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout.strip().splitlines()[-1])
+    assert set(data) == {f"{k}_{c}" for k in ("single_sensors_over_ideal", "paper_platform_over_ideal_1024")
+                         for c in ("cpu", "wall")}
+    assert all(math.isfinite(v) and v > 0 for v in data.values()), data
+
+
 def test_bad_arguments_are_rejected():
     res = _run("--json", "--seconds", "0")
     assert res.returncode == 2 and "--seconds 0.0 must be > 0" in res.stderr
