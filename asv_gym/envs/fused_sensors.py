@@ -1,9 +1,9 @@
 """The single env's sensor-mode step in one compiled call (``fused.py``'s ``single_step`` for ``sensors=...``).
 
 ``single_sensor_step`` writes the command row (``fused.command_row``), runs ``kernel.truth_step_vehicle`` and
-``kernel.sensor_vehicle`` (what ``kernel.env_sensor_step`` runs for N = 1: the same bits) and packs the
-info row, reward, termination, truncation and the sensor info row (``layout.SENSOR_INFO``) into one float64
-array (``OUT_*``, ``OUT_SENSOR_SIZE`` long), so that the env builds its info from one ``tolist()``
+``kernel.sensor_vehicle`` (inlined; what ``kernel.env_sensor_step`` runs for N = 1: the same bits) and packs
+the info row, reward, termination, truncation and the sensor info row (``layout.SENSOR_INFO``) into one
+float64 array (``OUT_*``, ``OUT_SENSOR_SIZE`` long), so that the env builds its info from one ``tolist()``
 (``layout.row_info_sensors``). ``c_single_sensor_step`` is the same as a C function of one address table
 (``fused.single_table`` with ``SENSOR_SPEC``): numba's dispatcher would unbox its 29 arrays on every call,
 about as long as the compiled step itself. Delete the ``*.nb[ic]`` caches after editing the kernels.
@@ -18,7 +18,7 @@ import numpy as np
 from numba import carray, cfunc, njit, types
 
 from .fused import SINGLE_SPEC, _pointer, command_row, pack_results
-from .kernel import sensor_vehicle, truth_step_vehicle
+from .kernel import sensor_inline, truth_step_inline
 from .layout import N_SENSOR_INFO, OUT_SIZE
 
 # after SINGLE_SPEC's arrays, kernel.sensor_vehicle's: truth, t, hist, head, fresh, vs,
@@ -39,9 +39,9 @@ def single_sensor_step(a0, a1, two, amax, episode_steps, out, buf, comp, hx, rng
     ``TrackingCore._step_args`` and ``_sensor_args``."""
     if not command_row(a0, a1, two, amax, buf[0]):
         return False
-    truth_step_vehicle(0, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
-    sensor_vehicle(0, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
-                   est, svals)
+    truth_step_inline(0, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+    sensor_inline(0, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                  est, svals)
     pack_results(out, buf[0], steps, terminated, episode_steps)
     for k in range(N_SENSOR_INFO):
         out[OUT_SIZE + k] = svals[0, k]

@@ -258,8 +258,8 @@ def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work
         step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
 
 
-@njit(cache=True, error_model="numpy")  # not numba-inlined into a prange loop: numba's parfor analysis rejects that
-def truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
+@njit(cache=True, inline="always", error_model="numpy")
+def truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
     """Sensor mode's ``step_vehicle``: physics, clock, reference, info, reward and termination from the truth,
     without the truth's observation (``sensor_vehicle`` builds the estimate's in its place)."""
     advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts)
@@ -268,9 +268,9 @@ def truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, re
     truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry)
 
 
-@njit(cache=True, error_model="numpy")
-def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
-                   est, svals) -> None:
+@njit(cache=True, inline="always", error_model="numpy")
+def sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                  est, svals) -> None:
     """Sensor mode after vehicle i's ``truth_step_vehicle``: its measurements (``sensors.suite.measure_vehicle``
     of the true state and time, copied into ``truth`` / ``t``), the navigation filter
     (``sensors.ekf.ekf_vehicle``), the observation from the filter's 12 state columns in place of the truth
@@ -290,6 +290,22 @@ def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, sr
         sv[S_GYRO_RATE + j] = meas[i, M_GYRO + j]
     sv[S_ESTIMATED_POSITION], sv[S_ESTIMATED_POSITION + 1] = est[i, EST_STATE], est[i, EST_STATE + 1]
     sv[S_ESTIMATED_HEADING] = est[i, EST_STATE + 5]
+
+
+# numba-inlined (``*_inline``) where a serial loop or the single env's step calls them (~6 % off the single env's
+# compiled sensor step); a prange loop calls the plain functions (numba's parfor analysis rejects the inlined ones)
+@njit(cache=True, error_model="numpy")
+def truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
+    """``truth_step_inline`` as a function of its own."""
+    truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+
+
+@njit(cache=True, error_model="numpy")
+def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                   est, svals) -> None:
+    """``sensor_inline`` as a function of its own."""
+    sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est,
+                  svals)
 
 
 def _truth_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
@@ -312,10 +328,10 @@ def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, wor
     vehicle at N = 1024); each vehicle's draws are its own stream, so the bits do not depend on the batch or
     the order. Larger N runs ``_truth_step_parallel`` then ``_sensor_pass_parallel``."""
     for i in range(buf.shape[0]):
-        truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+        truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
     for i in range(buf.shape[0]):
-        sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
-                       C, est, svals)
+        sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
+                      C, est, svals)
 
 
 _observe_serial, _observe_parallel = compile_twice(_observe_impl)
