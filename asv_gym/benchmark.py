@@ -8,7 +8,8 @@ vehicle-control-steps per second of the bare simulator kernel at N = 1 and 1024 
 sea (32 components, sea state 3); the ``*_filter`` rows repeat the single env, the vector env at
 N = 1024 and the kernel at N = 1024 with the paper's eq. 10 (``wave_model="filter"``), and
 ``vector_1024_paper_platform`` the vector env with ``conditions="paper_platform"`` (sensors,
-navigation filter, current and wind on). Actions are zero (steering
+navigation filter, current and wind on), ``single_sensors`` the single env with ``sensors="paper"``
+(the table adds both against their ideal rows). Actions are zero (steering
 centred, cruise thrust); finished episodes are reset (single envs by the loop, the vector
 env by its NEXT_STEP autoreset), so reset costs are included.
 
@@ -18,6 +19,8 @@ anyone can see how the speeds degrade when the CPU is shared), and prints both c
 
 ``--kernel-cost`` prints only the serial kernel's CPU time per vehicle-control-step for v1 and v2
 physics and their ratio (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
+``--sensor-ratios [ROUNDS]`` prints only issue 23's two sensor ratios, the sensor and the ideal env
+alternating block by block in one process (``sensor_ratios``), by CPU time and by wall clock.
 """
 
 from __future__ import annotations
@@ -126,6 +129,51 @@ def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[st
             "v2_over_v1": statistics.median([b / a for a, b in zip(us[1], us[2], strict=True)])}
 
 
+def sensor_ratios(rounds: int = 21, single_steps: int = 1000, vector_steps: int = 100) -> dict[str, float]:
+    """Issue 23's two sensor ratios timed in-process, ideal and sensor env alternating block by block
+    (zero actions; a finished single-env episode is reset), medians of the per-round ratios:
+    ``single_sensors_over_ideal_cpu`` / ``_wall``, the step time of ``gym.make(..., sensors="paper")`` over the
+    ideal env's (``single_steps`` steps a block; thread CPU time and wall clock), and
+    ``paper_platform_over_ideal_1024_cpu`` / ``_wall``, the rate of the N = 1024 vector env with
+    ``conditions="paper_platform"`` over the ideal one's (``vector_steps`` steps a block; process CPU time,
+    all threads, and wall clock)."""
+    def single_block(env: gym.Env) -> tuple[float, float]:
+        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        c0, w0 = time.thread_time(), time.perf_counter()
+        for _ in range(single_steps):
+            _, _, term, trunc, _ = env.step(action)
+            if term or trunc:
+                env.reset()
+        return time.thread_time() - c0, time.perf_counter() - w0
+
+    def vector_block(env: gym.vector.VectorEnv) -> tuple[float, float]:
+        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        c0, w0 = time.process_time(), time.perf_counter()
+        for _ in range(vector_steps):
+            env.step(action)
+        return time.process_time() - c0, time.perf_counter() - w0
+
+    def vec(**kw: object) -> gym.vector.VectorEnv:
+        return gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point", **kw)
+
+    pairs = ((gym.make("asv_gym:ASVTracking-v1"), gym.make("asv_gym:ASVTracking-v1", sensors="paper"), single_block),
+             (vec(), vec(conditions="paper_platform"), vector_block))
+    out: dict[str, float] = {}
+    for (ideal, sensing, block), name in zip(pairs, ("single_sensors_over_ideal", "paper_platform_over_ideal_1024"),
+                                             strict=True):
+        for e in (ideal, sensing):
+            e.reset(seed=0)
+            e.step(np.zeros(e.action_space.shape, dtype=e.action_space.dtype))  # compiles, warms up
+        cpu, wall = [], []
+        for _ in range(rounds):
+            (ic, iw), (sc, sw) = block(ideal), block(sensing)
+            # single: step time ratio (sensors / ideal); vector: rate ratio (ideal time / sensor time)
+            cpu.append(sc / ic if block is single_block else ic / sc)
+            wall.append(sw / iw if block is single_block else iw / sw)
+        out[f"{name}_cpu"], out[f"{name}_wall"] = statistics.median(cpu), statistics.median(wall)
+    return out
+
+
 # a busy neighbour: spins until stopped, and also stops by itself once its parent is gone
 # (killed benchmark: the orphan is re-parented and sees a new parent pid)
 _SPIN = "import os\nparent = os.getppid()\nwhile os.getppid() == parent:\n    for _ in range(100000):\n        pass\n"
@@ -168,6 +216,8 @@ def run(seconds: float = 1.0, repeats: int = 5, load: int = 0) -> dict[str, floa
     venv_f = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point",
                           wave_model="filter")
     benches["single_filter"] = lambda: _single_rate(single_f, seconds)
+    single_s = gym.make("asv_gym:ASVTracking-v1", sensors="paper")
+    benches["single_sensors"] = lambda: _single_rate(single_s, seconds)
     benches["vector_1024_filter"] = lambda: _vector_rate(venv_f, seconds)
     benches["kernel_1024_filter"] = lambda: _kernel_rate(1024, seconds, "filter")
     venv_pp = gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1024, vectorization_mode="vector_entry_point",
@@ -192,7 +242,8 @@ LABELS = {"pendulum_v1": "Pendulum-v1 (gym.make)", "single": "ASVTracking-v1 (gy
           "kernel_1": "simulator kernel, N = 1", "kernel_1024": "simulator kernel, N = 1024",
           "single_filter": "eq. 10 filter: gym.make", "vector_1024_filter": "eq. 10 filter: vector 1024",
           "kernel_1024_filter": "eq. 10 filter: kernel 1024",
-          "vector_1024_paper_platform": "paper_platform: vector 1024"}
+          "vector_1024_paper_platform": "paper_platform: vector 1024",
+          "single_sensors": "sensors='paper': gym.make"}
 
 
 def _label(k: str) -> str:
@@ -204,7 +255,7 @@ def _table(res: dict[str, float], loaded: dict[str, float] | None, load: int) ->
     if loaded is None:
         lines = [f"{'configuration':<28}{'env-steps/s':>14}{'x Pendulum-v1':>16}"]
         lines += [f"{_label(k):<28}{v:>14,.0f}{v / ref:>16.2f}" for k, v in res.items()]
-        return lines
+        return lines + _sensor_lines(res)
     busy = f"{load} busy" if load > 1 else "1 busy"
     lines = [f"{'':<28}{'idle':>25}{'with ' + busy:>24}",
              f"{'configuration':<28}{'env-steps/s':>13}{'x Pendulum':>12}{'env-steps/s':>13}{'x idle':>11}"]
@@ -214,7 +265,14 @@ def _table(res: dict[str, float], loaded: dict[str, float] | None, load: int) ->
     for name, big, small in (("vector env N = 1024 / N = 64", "vector_1024", "vector_64"),
                              ("kernel N = 1024 / N = 1", "kernel_1024", "kernel_1")):
         lines.append(f"{name:<28}{res[big] / res[small]:>12.2f}x idle{loaded[big] / loaded[small]:>12.2f}x loaded")
-    return lines
+    return lines + _sensor_lines(res)
+
+
+def _sensor_lines(res: dict[str, float]) -> list[str]:
+    """The sensor rows against their ideal ones (issue 23's targets: <= 1.5x and >= 0.70)."""
+    single, vector = res["single"] / res["single_sensors"], res["vector_1024_paper_platform"] / res["vector_1024"]
+    return ["", f"{'sensors / ideal single-env step time':<40}{single:>8.2f}x",
+            f"{'paper_platform / ideal vector 1024 rate':<40}{vector:>8.2f}"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -228,6 +286,9 @@ def main(argv: list[str] | None = None) -> int:
                          "--json then prints {\"idle\": {...}, \"loaded\": {...}}")
     ap.add_argument("--kernel-cost", action="store_true",
                     help="only the serial kernel's CPU time per vehicle-step, v1 and v2, and v2 / v1")
+    ap.add_argument("--sensor-ratios", type=int, nargs="?", const=21, default=0, metavar="ROUNDS",
+                    help="only issue 23's sensor ratios, timed in-process block by block (sensor_ratios; "
+                         "ROUNDS = 21 if omitted)")
     args = ap.parse_args(argv)
     if args.seconds is None:
         args.seconds = 0.3 if args.kernel_cost else 1.0
@@ -235,6 +296,13 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
     if not 0 <= args.load <= 64:
         ap.error(f"--load {args.load} must be in [0, 64] busy processes")
+    if args.sensor_ratios:
+        r = sensor_ratios(args.sensor_ratios)
+        print(json.dumps({k: round(v, 4) for k, v in r.items()}) if args.json else
+              f"sensors='paper' / ideal single-env step time: CPU {r['single_sensors_over_ideal_cpu']:.3f}, wall "
+              f"{r['single_sensors_over_ideal_wall']:.3f}\npaper_platform / ideal vector env rate, N = 1024: CPU "
+              f"{r['paper_platform_over_ideal_1024_cpu']:.3f}, wall {r['paper_platform_over_ideal_1024_wall']:.3f}")
+        return 0
     if args.kernel_cost:
         cost = kernel_cost(args.seconds, args.repeats)
         print(json.dumps({k: round(v, 4) for k, v in cost.items()}) if args.json else

@@ -2,7 +2,10 @@
 
 One call steps every vehicle (``_env_step_impl``: physics, clock, reference, observation) or
 observes them (``_observe_impl``), each compiled serial and parallel (``compile_twice``); the
-buffers' layout is ``layout.py``'s, the observation's ``observation.py``'s.
+buffers' layout is ``layout.py``'s, the observation's ``observation.py``'s. Sensor mode steps the
+truth without its observation (``truth_step_vehicle``), then measures, filters and observes the
+estimate (``sensor_vehicle``): ``env_sensor_step`` serially, ``_truth_step_parallel`` then
+``_sensor_pass_parallel`` for large N.
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ from ..physics.params import N_PARAMS
 from ..physics.sea.layout import W_Z2
 from ..physics.simulator import C_ACT, C_STATE, C_WAVE, advance_vehicle, compile_twice
 from ..sensors.ekf import ekf_vehicle
+from ..sensors.layout import E_STATE as EST_STATE
+from ..sensors.layout import M_COMPASS, M_GPS, M_GYRO
 from ..sensors.suite import measure_vehicle
 from .layout import (
     E_ARC,
@@ -76,6 +81,11 @@ from .layout import (
     K_W_SCALE,
     N_INFO,
     N_K,
+    S_COMPASS_HEADING,
+    S_ESTIMATED_HEADING,
+    S_ESTIMATED_POSITION,
+    S_GPS_POSITION,
+    S_GYRO_RATE,
 )
 from .reward import reward_terms
 
@@ -106,25 +116,33 @@ def _ref_at(ref, i, s, ds):
             b * ref[i, j, 2] + a * ref[i, j + 1, 2], b * ref[i, j, 3] + a * ref[i, j + 1, 3])
 
 
-@njit(cache=True, error_model="numpy")
-def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
-    """Observation, info columns, reward and termination of vehicle i (layout: observation.py)."""
-    row = buf[i]
-    st = row[C_STATE:C_STATE + 12]
-    act = row[C_ACT:C_ACT + 2]
-    ds = consts[K_DS]
-    n_preview = int(consts[K_N_PREVIEW])
-    max_dist = consts[K_MAX_DISTANCE]
+@njit(cache=True, inline="always", error_model="numpy")
+def reference_errors(i, row, st, ref, consts):
+    """Vehicle i's errors to its reference point from the 12 state values ``st``: (tracking, cross- and
+    along-track, heading error, reference x, y, curvature)."""
     x, y, psi = st[0], st[1], st[5]
-    ref_speed = row[E_REF_SPEED]
-    s = row[E_ARC]
-    rx, ry, rpsi, rk = _ref_at(ref, i, s, ds)
+    rx, ry, rpsi, rk = _ref_at(ref, i, row[E_ARC], consts[K_DS])
     dx, dy = x - rx, y - ry
     c, sn = math.cos(rpsi), math.sin(rpsi)
     along = c * dx + sn * dy
     cross = -sn * dx + c * dy
     track = math.sqrt(dx * dx + dy * dy)
     he = wrap_angle_rad(psi - rpsi)
+    return track, cross, along, he, rx, ry, rk
+
+
+@njit(cache=True, error_model="numpy")
+def observation_row(i, row, st, obs, ref, consts):
+    """Vehicle i's observation ``obs[i]`` from the 12 state values ``st`` (the truth, or in sensor mode the
+    navigation estimate) and its buffer row's actuators, reference speed and arc; returns (tracking, cross-
+    and along-track, heading error, reference x, y) for the info (layout: observation.py)."""
+    act = row[C_ACT:C_ACT + 2]
+    ds = consts[K_DS]
+    n_preview = int(consts[K_N_PREVIEW])
+    x, y, psi = st[0], st[1], st[5]
+    ref_speed = row[E_REF_SPEED]
+    s = row[E_ARC]
+    track, cross, along, he, rx, ry, rk = reference_errors(i, row, st, ref, consts)
     o = obs[i]
     o[O_ALONG] = along
     o[O_CROSS] = cross
@@ -147,6 +165,17 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
         v = o[k]
         lo, hi = consts[N_K + k], consts[N_K + d + k]
         o[k] = min(hi, max(lo, v if math.isfinite(v) else 0.0))
+    return track, cross, along, he, rx, ry
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry) -> None:
+    """Vehicle i's info columns, reward and termination from its true state and its errors to the reference."""
+    row = buf[i]
+    st = row[C_STATE:C_STATE + 12]
+    act = row[C_ACT:C_ACT + 2]
+    max_dist = consts[K_MAX_DISTANCE]
+    x, y, psi = st[0], st[1], st[5]
     # velocity over ground: horizontal part of R_i^b v_b (eq. 2)
     R = rotation_body_to_ned(st[3], st[4], psi)
     u, v, w = st[6], st[7], st[8]
@@ -167,6 +196,14 @@ def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
     f[I_REWARD_EFFORT], f[I_REWARD_RATE] = effort, rate
     row[E_REWARD] = precision + distance + effort + rate
     terminated[i] = (track > max_dist) or (status[i] != 0)
+
+
+@njit(cache=True, error_model="numpy")
+def observe_vehicle(i, buf, status, terminated, obs, ref, consts) -> None:
+    """Observation, info columns, reward and termination of vehicle i from its true state."""
+    row = buf[i]
+    track, cross, along, he, rx, ry = observation_row(i, row, row[C_STATE:C_STATE + 12], obs, ref, consts)
+    truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry)
 
 
 def _observe_impl(buf, status, terminated, obs, ref, consts):
@@ -201,12 +238,18 @@ def advance_reference(i, buf, ref, consts) -> None:
 @njit(cache=True, error_model="numpy")
 def step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
     """One control step of vehicle i: physics, clock, reference, observation, reward, termination."""
+    advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts)
+    observe_vehicle(i, buf, status, terminated, obs, ref, consts)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts) -> None:
+    """Vehicle i's physics, clock and reference point over one control step."""
     buf[i, E_PREV_ALPHA] = buf[i, C_ACT]
     advance_vehicle(i, buf, comp, hx, rng, status, consts[:N_PARAMS], consts[K_H], int(consts[K_N_SUB]), work)
     steps[i] += 1
     buf[i, E_TIME] = steps[i] * consts[K_DT]
     advance_reference(i, buf, ref, consts)
-    observe_vehicle(i, buf, status, terminated, obs, ref, consts)
 
 
 def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
@@ -215,27 +258,83 @@ def _env_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work
         step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
+    """Sensor mode's ``step_vehicle``: physics, clock, reference, info, reward and termination from the truth,
+    without the truth's observation (``sensor_vehicle`` builds the estimate's in its place)."""
+    advance_step(i, buf, comp, hx, rng, status, steps, ref, work, consts)
+    row = buf[i]
+    track, cross, along, he, rx, ry, _ = reference_errors(i, row, row[C_STATE:C_STATE + 12], ref, consts)
+    truth_info(i, buf, status, terminated, consts, track, cross, along, he, rx, ry)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                  est, svals) -> None:
+    """Sensor mode after vehicle i's ``truth_step_vehicle``: its measurements (``sensors.suite.measure_vehicle``
+    of the true state and time, copied into ``truth`` / ``t``), the navigation filter
+    (``sensors.ekf.ekf_vehicle``), the observation from the filter's 12 state columns in place of the truth
+    and its sensor infos into ``svals[i]`` (``layout.SENSOR_INFO``: the measurements, each held between
+    samples, and the estimate)."""
+    row = buf[i]
+    for j in range(12):
+        truth[i, j] = row[C_STATE + j]
+    t[i] = row[E_TIME]
+    measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
+    ekf_vehicle(i, X, PP, ework, C, meas, flags, est)
+    observation_row(i, row, est[i, :12], obs, ref, consts)
+    sv = svals[i]
+    sv[S_GPS_POSITION], sv[S_GPS_POSITION + 1] = meas[i, M_GPS], meas[i, M_GPS + 1]
+    sv[S_COMPASS_HEADING] = meas[i, M_COMPASS]
+    for j in range(3):
+        sv[S_GYRO_RATE + j] = meas[i, M_GYRO + j]
+    sv[S_ESTIMATED_POSITION], sv[S_ESTIMATED_POSITION + 1] = est[i, EST_STATE], est[i, EST_STATE + 1]
+    sv[S_ESTIMATED_HEADING] = est[i, EST_STATE + 5]
+
+
+# numba-inlined (``*_inline``) where a serial loop or the single env's step calls them (~6 % off the single env's
+# compiled sensor step); a prange loop calls the plain functions (numba's parfor analysis rejects the inlined ones)
 @njit(cache=True, error_model="numpy")
-def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts,
-                    truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est, shadow,
-                    shadow_terminated):
-    """Sensor mode's control step of every vehicle in one call: ``step_vehicle`` (info, reward
-    and termination from the truth), then the measurements (``sensors.suite.measure_vehicle``), the
-    navigation filter (``sensors.ekf.ekf_vehicle``) and the observation rebuilt from the estimate on a
-    shadow row (the filter's 12 state columns in place of the truth): vehicle by vehicle what the
-    separate kernels did for the whole batch in turn, so the same bits. Serial: it is the small-N path
-    (one call instead of three plus their Python glue); at N >= 256 the separate parallel kernels
-    measured 6-13 % faster than a fused parallel loop (each sweeps a smaller working set)."""
+def truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts) -> None:
+    """``truth_step_inline`` as a function of its own."""
+    truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+
+
+@njit(cache=True, error_model="numpy")
+def sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                   est, svals) -> None:
+    """``sensor_inline`` as a function of its own."""
+    sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C, est,
+                  svals)
+
+
+def _truth_step_impl(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts):
+    for i in prange(buf.shape[0]):
+        truth_step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+
+
+def _sensor_pass_impl(buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
+                      est, svals):
+    for i in prange(buf.shape[0]):
+        sensor_vehicle(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
+                       C, est, svals)
+
+
+@njit(cache=True, error_model="numpy")
+def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts, truth, t, hist, head, fresh,
+                    vs, srng, Q, meas, flags, X, PP, ework, C, est, svals) -> None:
+    """Sensor mode's control step of every vehicle in one serial call: ``truth_step_vehicle`` for the batch,
+    then ``sensor_vehicle`` for the batch (two sweeps measured ~5 % less CPU time than one loop doing both per
+    vehicle at N = 1024); each vehicle's draws are its own stream, so the bits do not depend on the batch or
+    the order. Larger N runs ``_truth_step_parallel`` then ``_sensor_pass_parallel``."""
     for i in range(buf.shape[0]):
-        step_vehicle(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
-        truth[i] = buf[i, C_STATE:C_STATE + 12]
-        t[i] = buf[i, E_TIME]
-        measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
-        ekf_vehicle(i, X, PP, ework, C, meas, flags, est)
-        shadow[i] = buf[i]
-        shadow[i, C_STATE:C_STATE + 12] = est[i, :12]
-        observe_vehicle(i, shadow, status, shadow_terminated, obs, ref, consts)
+        truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref, work, consts)
+    for i in range(buf.shape[0]):
+        sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework,
+                      C, est, svals)
 
 
 _observe_serial, _observe_parallel = compile_twice(_observe_impl)
 _env_step_serial, _env_step_parallel = compile_twice(_env_step_impl)
+_truth_step_serial, _truth_step_parallel = compile_twice(_truth_step_impl)
+_sensor_pass_serial, _sensor_pass_parallel = compile_twice(_sensor_pass_impl)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 KEYS = {"pendulum_v1", "single", "vector_1", "vector_64", "vector_1024", "kernel_1", "kernel_1024",
-        "single_filter", "vector_1024_filter", "kernel_1024_filter", "vector_1024_paper_platform"}
+        "single_filter", "vector_1024_filter", "kernel_1024_filter", "vector_1024_paper_platform", "single_sensors"}
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
@@ -29,6 +29,15 @@ def test_json_output_is_one_line_with_positive_rates():
     assert set(data) == KEYS
     for k, v in data.items():
         assert isinstance(v, (int, float)) and math.isfinite(v) and v > 0, (k, v)
+
+
+def test_sensor_ratios_print_four_positive_ratios():
+    res = _run("--sensor-ratios", "1", "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout.strip().splitlines()[-1])
+    assert set(data) == {f"{k}_{c}" for k in ("single_sensors_over_ideal", "paper_platform_over_ideal_1024")
+                         for c in ("cpu", "wall")}
+    assert all(math.isfinite(v) and v > 0 for v in data.values()), data
 
 
 def test_bad_arguments_are_rejected():
