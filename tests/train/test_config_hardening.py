@@ -133,9 +133,9 @@ def test_train_and_train_evaluate_help_show_every_default() -> None:
     from train.check_policy import build_parser as check_policy_parser
 
     _check_every_option_documents_its_default(check_policy_parser())
-    text = build_parser().format_help()
-    cfg = C.load_yaml(C.default_config_path("ppo"))
-    assert f"PPO {cfg['n_timesteps']}" in text  # the defaults are read from the shipped configs
+    text = " ".join(build_parser().format_help().split())  # argparse wraps lines anywhere
+    for algo in C.ALGOS:  # the defaults are read from every algorithm's shipped config
+        assert f"{algo} {C.load_yaml(C.default_config_path(algo))['n_timesteps']}" in text
 
 
 def test_prog_name_follows_argv0(monkeypatch: pytest.MonkeyPatch) -> None:
