@@ -336,5 +336,6 @@ def env_sensor_step(buf, comp, hx, rng, status, steps, terminated, obs, ref, wor
 
 _observe_serial, _observe_parallel = compile_twice(_observe_impl)
 _env_step_serial, _env_step_parallel = compile_twice(_env_step_impl)
-_truth_step_serial, _truth_step_parallel = compile_twice(_truth_step_impl)
-_sensor_pass_serial, _sensor_pass_parallel = compile_twice(_sensor_pass_impl)
+# parallel only: the serial path is env_sensor_step (one call for both sweeps)
+_truth_step_parallel = compile_twice(_truth_step_impl)[1]
+_sensor_pass_parallel = compile_twice(_sensor_pass_impl)[1]

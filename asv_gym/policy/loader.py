@@ -254,11 +254,13 @@ class ExportedPolicy:
             if self.lstm is None:
                 return self.net(x).numpy(), None
             n = x.shape[0]
-            init = self.initial_state(n)
-            assert init is not None
-            h, c = init if state is None else (np.asarray(state[0], np.float32), np.asarray(state[1], np.float32))
-            if h.shape != init[0].shape or c.shape != init[1].shape:
-                raise ValueError(f"recurrent state of shapes {h.shape}, {c.shape}; expected two of {init[0].shape}")
+            if state is None:
+                h, c = self.initial_state(n)
+            else:
+                h, c = np.asarray(state[0], np.float32), np.asarray(state[1], np.float32)
+            shape = (self.lstm.num_layers, n, self.lstm.hidden_size)
+            if h.shape != shape or c.shape != shape:
+                raise ValueError(f"recurrent state of shapes {h.shape}, {c.shape}; expected two of {shape}")
             if episode_start is not None:  # a new episode starts from the zero state, as in training
                 keep = 1.0 - np.broadcast_to(np.asarray(episode_start, np.float32).reshape(-1), (n,))
                 h, c = h * keep[None, :, None], c * keep[None, :, None]

@@ -9,6 +9,7 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from fused_helpers import same_bits as _same
 from gymnasium.vector import AutoresetMode
 
 from asv_gym.envs import ASVTrackingEnv, ASVTrackingVectorEnv
@@ -16,28 +17,6 @@ from asv_gym.envs import ASVTrackingEnv, ASVTrackingVectorEnv
 CONFIGS = [{}, {"wave_model": "filter"}, {"action_mode": "rudder_thrust"}, {"observation_memory": "integral"},
            {"current_m_s": (0.1, 0.3), "wind_m_s": "sea", "actuator_faults": {"thrust_loss": (0.0, 0.5)}},
            {"max_distance_m": 5.0, "sea_state": 5}]
-
-
-def _same(a, b) -> None:
-    assert type(a) is type(b)
-    if isinstance(a, dict):
-        assert list(a) == list(b)
-        for k in a:
-            _same(a[k], b[k])
-    elif isinstance(a, tuple):
-        for x, y in zip(a, b, strict=True):
-            _same(x, y)
-    elif isinstance(a, np.ndarray):
-        assert a.dtype == b.dtype and a.shape == b.shape
-        if a.dtype == object:
-            for x, y in zip(a.ravel(), b.ravel(), strict=True):
-                _same(x, y)
-        else:
-            assert a.tobytes() == b.tobytes()
-    elif isinstance(a, float):
-        assert a.hex() == b.hex()
-    else:
-        assert a == b
 
 
 def _general_step(env: ASVTrackingEnv, action: np.ndarray) -> tuple:

@@ -10,6 +10,7 @@ import pickle
 
 import numpy as np
 import pytest
+from fused_helpers import same_bits as _same
 from gymnasium.vector import AutoresetMode
 
 from asv_gym.envs import ASVTrackingEnv, ASVTrackingVectorEnv, kernel
@@ -21,28 +22,6 @@ CONFIGS = [{"sensors": "paper"}, {"sensors": "paper", "wave_model": "filter"},
            {"sensors": "rtk", "observation_memory": "integral"},
            {"conditions": "paper_platform", "action_mode": "rudder_thrust"},
            {"sensors": "paper", "wave_model": "filter", "max_distance_m": 5.0, "sea_state": 5}]
-
-
-def _same(a, b) -> None:
-    assert type(a) is type(b)
-    if isinstance(a, dict):
-        assert list(a) == list(b)
-        for k in a:
-            _same(a[k], b[k])
-    elif isinstance(a, tuple):
-        for x, y in zip(a, b, strict=True):
-            _same(x, y)
-    elif isinstance(a, np.ndarray):
-        assert a.dtype == b.dtype and a.shape == b.shape
-        if a.dtype == object:
-            for x, y in zip(a.ravel(), b.ravel(), strict=True):
-                _same(x, y)
-        else:
-            assert a.tobytes() == b.tobytes()
-    elif isinstance(a, float):
-        assert a.hex() == b.hex()
-    else:
-        assert a == b
 
 
 def _public_advance(core: TrackingCore) -> None:

@@ -33,6 +33,21 @@ def test_a_tqc_export_acts_as_the_tqc_agent(exported: dict[str, Path]) -> None:
     venv.close()
 
 
+def _assert_remembers_as_sb3(model, policy, venv, obs: np.ndarray, starts: np.ndarray) -> tuple:
+    """Step ``policy`` and the sb3-contrib ``model`` through ``obs`` (steps, n, d) with ``starts``: actions and
+    (h, c) equal at every step; returns the export's last state."""
+    sb3_state = mine = None
+    for k in range(len(obs)):
+        expected, sb3_state = model.predict(venv.normalize_obs(obs[k]), state=sb3_state, episode_start=starts[k],
+                                            deterministic=True)
+        got, mine = policy.predict(obs[k], state=mine, episode_start=starts[k])
+        np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-6)
+        for a, b in zip(mine, sb3_state, strict=True):
+            assert a.shape == b.shape
+            np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)
+    return mine
+
+
 def test_a_ppo_lstm_export_remembers_as_recurrent_ppo(exported: dict[str, Path]) -> None:
     """Twenty steps of three envs, with episode starts at different steps: actions and (h, c) equal
     sb3-contrib's ``predict`` at every step."""
@@ -45,15 +60,8 @@ def test_a_ppo_lstm_export_remembers_as_recurrent_ppo(exported: dict[str, Path])
     starts = np.zeros((steps, n), dtype=bool)
     starts[0] = True
     starts[7, 1] = starts[12, 2] = True
-    sb3_state = mine = None
-    for k in range(steps):
-        expected, sb3_state = model.predict(venv.normalize_obs(obs[k]), state=sb3_state, episode_start=starts[k],
-                                            deterministic=True)
-        got, mine = policy.predict(obs[k], state=mine, episode_start=starts[k])
-        np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-6)
-        for a, b in zip(mine, sb3_state, strict=True):
-            assert a.shape == b.shape == (1, n, 8)
-            np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)
+    mine = _assert_remembers_as_sb3(model, policy, venv, obs, starts)
+    assert mine[0].shape == mine[1].shape == (1, n, 8)
     venv.close()
 
 
@@ -137,13 +145,7 @@ def test_every_lstm_layout_exports_and_remembers_as_sb3(tmp_path: Path, policy_k
     obs = _observations(venv, n * steps, 13).reshape(steps, n, -1)
     starts = np.zeros((steps, n), dtype=bool)
     starts[0], starts[4, 0] = True, True
-    sb3_state = mine = None
-    for k in range(steps):
-        expected, sb3_state = model.predict(venv.normalize_obs(obs[k]), state=sb3_state, episode_start=starts[k],
-                                            deterministic=True)
-        got, mine = policy.predict(obs[k], state=mine, episode_start=starts[k])
-        np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-6)
-        np.testing.assert_allclose(mine[0], sb3_state[0], rtol=1e-5, atol=1e-6)
+    mine = _assert_remembers_as_sb3(model, policy, venv, obs, starts)
     assert mine[0].shape == (policy_kwargs.get("n_lstm_layers", 1), n, 6)
     venv.close()
 
