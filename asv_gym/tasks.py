@@ -136,7 +136,7 @@ def get_task(name: str) -> Task:
 
 # ---------------------------------------------------------------------------- tasks as env ids
 ENV_VERSION = 1  # the default version of a task id (ASVTracking-v1's dynamics, which eval and training use)
-# every version registered: asv_gym/<Task>-v1 and -v2 (asv_gym/versions.py)
+# every version registered: asv_gym/<Task>-v1, -v2 and -v3 (asv_gym/versions.py)
 from .versions import ENV_VERSIONS  # noqa: E402
 
 NAMESPACE = "asv_gym"

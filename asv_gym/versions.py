@@ -3,15 +3,15 @@ version N (``asv_gym.physics.params.ENV_VERSION_PARAMS``) unless the caller pass
 
 ``ASVTrackingEnv`` / ``ASVTrackingVectorEnv`` built directly keep the v1 physics (``KayakParams()``):
 every published number, trained agent and the other benchmarks' baselines were measured on it, and a
-class whose default changed under them would change those results silently. v2 is chosen by its id or by
-``params=params_for_env_version(2)``.
+class whose default changed under them would change those results silently. v2 and v3 are chosen by their
+ids or by ``params=params_for_env_version(N)``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-ENV_VERSIONS = (1, 2)
+ENV_VERSIONS = (1, 2, 3)
 LATEST_ENV_VERSION = ENV_VERSIONS[-1]
 
 

@@ -52,7 +52,8 @@ RADIATION_MAX_ORDER = 4  # slots per radiation transfer function in the kernel (
 N_RADIATION_PAIRS = 16  # len(hull.radiation.RADIATION_PAIRS)
 N_RADIATION_STATES = N_RADIATION_PAIRS * RADIATION_MAX_ORDER
 _CHOICES = {"coriolis_rotation": ("body", "yaw"), "radiation_model": ("natural", "memory"),
-            "heave_viscous_velocity": ("relative", "body"), "wave_phase_position": ("hull", "mean")}
+            "heave_viscous_velocity": ("relative", "body"), "wave_phase_position": ("hull", "mean"),
+            "horizontal_viscous_velocity": ("relative", "current")}
 
 
 @lru_cache(maxsize=8)
@@ -98,6 +99,11 @@ class KayakParams:
     # heave viscous damping on: "relative" = w - w_water at the CG (v1); "body" = the hull's own w, as the
     # seakeeping model's linear viscous damping D_V nu [F21 sec. 5.4, eq. 5.63; F90 sec. 7]
     heave_viscous_velocity: str = "relative"
+    # linear surge and sway damping X_u, Y_v on: "relative" = the velocity relative to the water at the CG,
+    # orbital velocity included (v1, v2); "current" = relative to the current only, the manoeuvring model's nu_r
+    # [F21 sec. 10.3]: the first-order wave loads are the BEM excitation's, and a point's orbital velocity
+    # times Y_v is a load the hull-integrated excitation does not have (docs/validation.md, v2 diagnosis)
+    horizontal_viscous_velocity: str = "relative"
     # where the waves' phase is taken: "hull" = the CG's instantaneous position (v1); "mean" = its mean position
     # (the seakeeping frame moving with the average velocity [F21 sec. 5.1]): the first-order loads refer to it, and
     # the hull's own wave-frequency excursion in the phase is a second-order (mean yaw) load kept alone
@@ -358,6 +364,7 @@ PACKED = Layout("P_", (
     *scalars("WIND_AF WIND_AL WIND_CX WIND_CY WIND_XW GUST_STD GUST_TC"),  # wind
     ("GZ", N_GZ),  # righting-arm table
     *scalars("CORIOLIS_LF MEMORY HEAVE_BODY MEAN_POS"),  # model switches (1.0 = on): v2's physics
+    *scalars("HORIZ_CURRENT"),  # v3's switch
     *scalars("MEAN_POS_TC"),  # the mean position's time constant
     ("MINV", 36),  # (M_RB + A(inf))^-1, row-major ("memory")
     ("RAD_N", N_RADIATION_PAIRS), ("RAD_I", N_RADIATION_PAIRS), ("RAD_J", N_RADIATION_PAIRS),  # order, i, j
@@ -390,6 +397,7 @@ def pack_params(p: KayakParams) -> np.ndarray:
     return PACKED.pack(
         CORIOLIS_LF=float(p.coriolis_rotation == "yaw"), MEMORY=float(memory),
         HEAVE_BODY=float(p.heave_viscous_velocity == "body"), MEAN_POS=float(p.wave_phase_position == "mean"),
+        HORIZ_CURRENT=float(p.horizontal_viscous_velocity == "current"),
         MEAN_POS_TC=p.mean_position_time_constant_s, MINV=minv,
         RAD_N=rad_n, RAD_I=rad_i, RAD_J=rad_j, RAD_A=rad_a, RAD_C=rad_c,
         M11=M[0], M22=M[1], M33=M[2], M44=M[3], M55=M[4], M66=M[5],
@@ -423,6 +431,8 @@ ENV_VERSION_PARAMS: dict[int, dict[str, str]] = {
     1: {},
     2: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
         "wave_phase_position": "mean"},
+    3: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
+        "wave_phase_position": "mean", "horizontal_viscous_velocity": "current"},
 }
 
 

@@ -252,7 +252,7 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         tau[5] += mz
         wind_loads(xi, env, P, tau)
         x0, y0 = xi[0], xi[1]
-        rk4_step(xi, tau, water, P, h, rk_work, nx)
+        rk4_step(xi, tau, water, P, h, rk_work, nx, cur_n, cur_e)
         if mean_pos:
             mean_position_advance(mean, x0, y0, xi[0], xi[1], h, g_mean)
         wave[W_TIME] += h

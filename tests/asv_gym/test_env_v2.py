@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import asv_gym  # noqa: F401  (registers the ids)
 from asv_gym import ASVTrackingEnv, ASVTrackingVectorEnv
@@ -24,6 +25,19 @@ def _rollout(env, steps: int, seed: int) -> np.ndarray:
     return np.array(out)
 
 
+def test_v3_rollout_is_finite_reproducible_and_not_v2s():
+    """v3 differs from v2 only in the waves' orbital velocity in the surge and sway damping."""
+    v3 = _rollout(gym.make("ASVTracking-v3", **KW), 150, 3)
+    assert np.all(np.isfinite(v3))
+    np.testing.assert_array_equal(v3, _rollout(gym.make("ASVTracking-v3", **KW), 150, 3))
+    v2 = _rollout(gym.make("ASVTracking-v2", **KW), 150, 3)
+    np.testing.assert_array_equal(v2[0], v3[0])
+    assert not np.array_equal(v2[-1], v3[-1])
+    calm = {**KW, "sea_state": 0, "current_m_s": 0.3}
+    np.testing.assert_array_equal(_rollout(gym.make("ASVTracking-v3", **calm), 100, 3),
+                                  _rollout(gym.make("ASVTracking-v2", **calm), 100, 3))
+
+
 def test_v2_rollout_is_finite_reproducible_and_not_v1s():
     v2 = _rollout(gym.make("ASVTracking-v2", **KW), 150, 3)
     assert np.all(np.isfinite(v2))
@@ -33,8 +47,9 @@ def test_v2_rollout_is_finite_reproducible_and_not_v1s():
     assert not np.array_equal(v1[-1], v2[-1])
 
 
-def test_v2_vector_sub_env_i_is_the_single_env_seeded_s_plus_i_across_an_autoreset():
-    p = params_for_env_version(2)
+@pytest.mark.parametrize("version", [2, 3])
+def test_vector_sub_env_i_is_the_single_env_seeded_s_plus_i_across_an_autoreset(version):
+    p = params_for_env_version(version)
     kw = {**KW, "episode_s": 5.0}
     venv = ASVTrackingVectorEnv(3, params=p, **kw)
     singles = [ASVTrackingEnv(params=p, **kw) for _ in range(3)]

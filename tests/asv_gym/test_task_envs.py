@@ -21,11 +21,12 @@ def test_every_task_has_a_versioned_id():
         "asv_gym/Paper-v2", "asv_gym/Line-v2", "asv_gym/Curves-v2", "asv_gym/Realistic-v2",
         "asv_gym/PaperPlatform-v2", "asv_gym/Hover-v2"]
     assert all(task_env_id(n, 2) in gym.registry for n in TASK_NAMES)
+    assert task_env_id("hover", 3) == "asv_gym/Hover-v3" and all(task_env_id(n, 3) in gym.registry for n in TASK_NAMES)
     with pytest.raises(ValueError, match="unknown env version"):
-        task_env_id("line", 3)
+        task_env_id("line", 4)
 
 
-@pytest.mark.parametrize("version", [1, 2])
+@pytest.mark.parametrize("version", [1, 2, 3])
 def test_a_task_id_carries_its_versions_hull_model(version):
     """``asv_gym/<Task>-v<N>`` (scalar and vector) builds the env with version N's KayakParams; a
     caller's own ``params`` of that version win."""

@@ -20,7 +20,7 @@ from train.common import make_eval_env
 from train.trainer import train
 
 
-@pytest.mark.parametrize("version", [1, 2])
+@pytest.mark.parametrize("version", [1, 2, 3])
 def test_the_config_builds_the_env_of_its_version(version: int) -> None:
     cfg = C.validate(tiny_config("ppo", env_version=version))
     env = make_eval_env(cfg)
@@ -36,7 +36,7 @@ def test_a_v1_config_builds_the_env_it_always_built() -> None:
     assert params_version(over["params"]) == 2 and over["params"].max_thrust_n == 120.0
 
 
-@pytest.mark.parametrize("bad", [0, 3, "2", 2.0, True])
+@pytest.mark.parametrize("bad", [0, 4, "2", 2.0, True])
 def test_unknown_env_versions_are_refused(bad: object) -> None:
     with pytest.raises(C.ConfigError, match="env_version"):
         C.validate(tiny_config("ppo", env_version=bad))
@@ -78,10 +78,10 @@ def test_a_bad_export_env_id_is_refused(tmp_path: Path) -> None:
         load_policy(meta_path.parent)
 
 
-@pytest.mark.parametrize("cli", [["-m", "train", "--algo", "ppo", "--env-version", "3"],
-                                 ["-m", "eval", "--env-version", "3"]])
+@pytest.mark.parametrize("cli", [["-m", "train", "--algo", "ppo", "--env-version", "4"],
+                                 ["-m", "eval", "--env-version", "4"]])
 def test_clis_refuse_an_unknown_version_with_exit_2(cli: list[str], tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, *cli, "--out", str(tmp_path / "out")], cwd=REPO, env=subprocess_env(),
                        capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "env" in r.stderr and "3" in r.stderr, r.stderr
+    assert r.returncode == 2 and "env" in r.stderr and "4" in r.stderr, r.stderr
     assert not (tmp_path / "out").exists()

@@ -2,7 +2,8 @@
 
     python -m asv_gym.physics.validate rao [--amplitude-m A] [--omegas W,W,...] [--headings-deg H,H,...]
                                            [--seconds S] [--no-roll-viscous] [--no-heave-pitch-viscous]
-                                           [--surge-sway-viscous] [--json FILE] [--figure FILE.png]
+                                           [--[no-]surge-sway-viscous] [--[no-]yaw-viscous]
+                                           [--json FILE] [--figure FILE.png]
     python -m asv_gym.physics.validate yaw-walk [--amplitudes-m A,A,...] [--omega W] [--seconds S] [--json FILE]
     python -m asv_gym.physics.validate variants [--dof D] [--amplitude-m A] [--omegas W,...] [--headings-deg H,...]
                                                 [--seconds S] [--json FILE]
@@ -65,7 +66,7 @@ def _list_in(name: str, lo: float, hi: float, hi_open: bool = False):
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m asv_gym.physics.validate",
                                 description="Validation of the time-domain hull model against its BEM database.")
-    p.add_argument("--env-version", type=int, choices=(1, 2), default=1,
+    p.add_argument("--env-version", type=int, choices=(1, 2, 3), default=1,
                    help="the hull model of ASVTracking-v<N> (params.ENV_VERSION_PARAMS)")
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("rao", help="regular-wave RAOs: time domain against the frequency-domain BEM RAO")
@@ -86,9 +87,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--no-heave-pitch-viscous", action="store_true",
                    help="leave the model's linear viscous heave and pitch damping Z_w, M_q out of the reference "
                         "(with --no-roll-viscous: the BEM alone)")
-    r.add_argument("--surge-sway-viscous", action="store_true",
-                   help="add the model's linear surge and sway damping X_u, Y_v on the velocity relative to the "
-                        "water (damping and orbital-velocity load) to the reference: a diagnostic, off by default")
+    r.add_argument("--surge-sway-viscous", action=argparse.BooleanOptionalAction, default=None,
+                   help="add the model's linear surge and sway damping X_u, Y_v to the reference, as the model has "
+                        "them: on the velocity relative to the water (v1, v2: damping and orbital-velocity load; a "
+                        "diagnostic, off by default) or to the current (v3: damping only, on by default)")
+    r.add_argument("--yaw-viscous", action=argparse.BooleanOptionalAction, default=None,
+                   help="add the model's linear yaw damping N_r to the reference (default: on for v3, off for v1, v2)")
     r.add_argument("--json", type=Path, default=None, help="write the results as JSON (atomically)")
     r.add_argument("--figure", type=Path, default=None, help="write an RAO figure (.png)")
     y = sub.add_parser("yaw-walk", help="beam-sea yaw against wave amplitude")
@@ -153,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
 
         cmp = compare_rao(params, sorted(args.omegas), args.headings_deg, args.amplitude_m, args.seconds,
                           roll_viscous=not args.no_roll_viscous, heave_pitch_viscous=not args.no_heave_pitch_viscous,
-                          surge_sway_viscous=args.surge_sway_viscous)
+                          surge_sway_viscous=args.surge_sway_viscous, yaw_viscous=args.yaw_viscous)
         print(markdown_table(cmp))
         if args.json is not None:
             write_json_atomic(args.json, to_json_dict(cmp))

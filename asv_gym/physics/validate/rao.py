@@ -40,7 +40,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..params import GRAVITY_M_S2, P_HEAVE_BODY, P_KP, P_MQ, P_XU, P_YV, P_ZW, KayakParams, pack_params
+from ..params import (
+    GRAVITY_M_S2,
+    P_HEAVE_BODY,
+    P_HORIZ_CURRENT,
+    P_KP,
+    P_MQ,
+    P_NR,
+    P_XU,
+    P_YV,
+    P_ZW,
+    KayakParams,
+    pack_params,
+)
 from ..sea.states import SeaRealisation
 from ..simulator import BatchSimulator
 
@@ -102,9 +114,9 @@ def roll_viscous_damping_n_m_s(params: KayakParams) -> float:
 @dataclass(frozen=True)
 class ViscousTerms:
     """The model's viscous terms that are linear in the velocity (``dynamics.py``, ``pack_params``):
-    surge X_u, sway Y_v, heave Z_w, roll K_p, pitch M_q (N s/m, N m s/rad), and whether the heave
-    term acts on the velocity relative to the water (v1) or the hull's own (v2). Surge and sway act
-    on the relative velocity in every version."""
+    surge X_u, sway Y_v, heave Z_w, roll K_p, pitch M_q, yaw N_r (N s/m, N m s/rad), whether the heave
+    term acts on the velocity relative to the water (v1) or the hull's own (v2, v3), and whether the
+    surge and sway terms act on the velocity relative to the water (v1, v2) or to the current (v3)."""
 
     xu: float
     yv: float
@@ -112,13 +124,15 @@ class ViscousTerms:
     kp: float
     mq: float
     heave_relative: bool
+    nr: float = 0.0
+    horizontal_relative: bool = True
 
     @classmethod
     def of(cls, params: KayakParams) -> ViscousTerms:
         """The packed kernel's values, so the reference has the model's numbers bit for bit."""
         pk = pack_params(params)
         return cls(float(pk[P_XU]), float(pk[P_YV]), float(pk[P_ZW]), float(pk[P_KP]), float(pk[P_MQ]),
-                   bool(pk[P_HEAVE_BODY] == 0.0))
+                   bool(pk[P_HEAVE_BODY] == 0.0), float(pk[P_NR]), bool(pk[P_HORIZ_CURRENT] == 0.0))
 
 
 def orbital_velocity(omega_rad_s: float, beta_rad: float, draft_m: float) -> np.ndarray:
@@ -133,7 +147,7 @@ def orbital_velocity(omega_rad_s: float, beta_rad: float, draft_m: float) -> np.
 
 def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: float, draft_m: float,
                             roll: bool = True, heave_pitch: bool = True, surge_sway: bool = False,
-                            orbital_load: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                            orbital_load: bool = True, yaw: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(D (6, 6), X_v (6,) complex): the model's linear viscous terms as an added damping D and, for a
     term on the velocity relative to the water, D nu_r = D nu - D nu_w, the load D nu_w it exerts
     through the orbital velocity (``orbital_velocity``), per metre of amplitude.
@@ -144,8 +158,10 @@ def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: f
     X_|u|u, the cross-flow drag of sway and yaw, the yaw N_r|r|) are not in the reference.
 
     ``roll``: K_p on p; ``heave_pitch``: Z_w on w (on w - w_water where ``heave_relative``) and M_q
-    on q; ``surge_sway``: X_u and Y_v on u - u_water, v - v_water (a diagnostic, off by default: the
-    validation's reference is the BEM with the viscous damping of the seakeeping DOFs only);
+    on q; ``surge_sway``: X_u and Y_v, on u - u_water, v - v_water where ``horizontal_relative``
+    (v1, v2: damping and load; in their reference a diagnostic, off by default), as damping only
+    where the model applies them relative to the current (v3: in its reference by default);
+    ``yaw``: the manoeuvring model's linear yaw damping N_r on r (v3's reference);
     ``orbital_load`` False keeps the damping D of the relative-velocity terms and drops their load
     D nu_w (a diagnostic: which half of the term acts)."""
     d = np.zeros((6, 6))
@@ -159,7 +175,10 @@ def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: f
             x[2] = terms.zw * vel[2]
     if surge_sway:
         d[0, 0], d[1, 1] = terms.xu, terms.yv
-        x[0], x[1] = terms.xu * vel[0], terms.yv * vel[1]
+        if terms.horizontal_relative:
+            x[0], x[1] = terms.xu * vel[0], terms.yv * vel[1]
+    if yaw:
+        d[5, 5] = terms.nr
     return d, x
 
 
@@ -183,14 +202,26 @@ def linear_reference_rao(omegas_rad_s: np.ndarray, beta_rad: float, mass: np.nda
     return out
 
 
+def manoeuvring_damping_is_pure(params: KayakParams) -> bool:
+    """Whether the model's linear surge and sway damping is pure damping in regular waves (v3: on the
+    velocity relative to the current; v1, v2 also load the hull through the orbital velocity). The
+    default of the reference's manoeuvring terms: in it where the model has them as damping alone."""
+    return params.horizontal_viscous_velocity == "current"
+
+
 def bem_rao(params: KayakParams, omegas_rad_s: np.ndarray, beta_rad: float, roll_viscous: bool = True,
-            heave_pitch_viscous: bool = True, surge_sway_viscous: bool = False) -> np.ndarray:
+            heave_pitch_viscous: bool = True, surge_sway_viscous: bool | None = None,
+            yaw_viscous: bool | None = None) -> np.ndarray:
     """RAO (n_omega, 6) of the database's hull at relative wave heading ``beta_rad`` (module
     docstring), the model's linear viscous terms added as ``viscous_reference_terms`` says:
-    ``roll_viscous`` K_p, ``heave_pitch_viscous`` Z_w and M_q, ``surge_sway_viscous`` X_u and Y_v."""
+    ``roll_viscous`` K_p, ``heave_pitch_viscous`` Z_w and M_q, ``surge_sway_viscous`` X_u and Y_v,
+    ``yaw_viscous`` N_r (None: ``manoeuvring_damping_is_pure``)."""
+    pure = manoeuvring_damping_is_pure(params)
     return linear_reference_rao(omegas_rad_s, beta_rad, rigid_body_mass_matrix(params), params.hydro,
                                 params.added_mass_scale, ViscousTerms.of(params), params.draft_m,
-                                roll=roll_viscous, heave_pitch=heave_pitch_viscous, surge_sway=surge_sway_viscous)
+                                roll=roll_viscous, heave_pitch=heave_pitch_viscous,
+                                surge_sway=pure if surge_sway_viscous is None else surge_sway_viscous,
+                                yaw=pure if yaw_viscous is None else yaw_viscous)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -292,12 +323,15 @@ class RaoComparison:
     heave_pitch_viscous: bool = True
     surge_sway_viscous: bool = False
     drift_phase: bool = True  # the fit's phase at the hull's mean position (False: at the origin)
+    yaw_viscous: bool = False
+    surge_sway_load: bool = True  # X_u, Y_v with their orbital-velocity load (v1, v2) or as damping only (v3)
 
     @property
     def reference(self) -> str:
         """The reference in words (``viscous_reference_terms``)."""
+        uv = "X_u and Y_v" + (" (damping and orbital load)" if self.surge_sway_load else "")
         added = [name for name, on in (("K_p", self.roll_viscous), ("Z_w and M_q", self.heave_pitch_viscous),
-                                       ("X_u and Y_v", self.surge_sway_viscous)) if on]
+                                       (uv, self.surge_sway_viscous), ("N_r", self.yaw_viscous)) if on]
         return ("BEM + the model's linear viscous damping " + ", ".join(added)) if added else "BEM alone"
 
     def significant(self, relative: float = 1e-2) -> np.ndarray:
@@ -323,9 +357,14 @@ class RaoComparison:
 
 def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.ndarray, amplitude_m: float,
                 seconds: float, roll_viscous: bool = True, heave_pitch_viscous: bool = True,
-                surge_sway_viscous: bool = False, drift_phase: bool = True) -> RaoComparison:
+                surge_sway_viscous: bool | None = None, drift_phase: bool = True,
+                yaw_viscous: bool | None = None) -> RaoComparison:
     """Run the time-domain grid and fit it; the reference RAO on the same grid (``bem_rao`` with the
-    switches; ``drift_phase`` False fits against the elevation at the origin, not the mean position)."""
+    switches, None: ``manoeuvring_damping_is_pure``; ``drift_phase`` False fits against the elevation at
+    the origin, not the mean position)."""
+    pure = manoeuvring_damping_is_pure(params)
+    surge_sway_viscous = pure if surge_sway_viscous is None else bool(surge_sway_viscous)
+    yaw_viscous = pure if yaw_viscous is None else bool(yaw_viscous)
     omegas = np.asarray(omegas_rad_s, dtype=float)
     headings = np.asarray(headings_deg, dtype=float)
     t, eta, status = run_regular_waves(params, omegas, np.radians(headings), amplitude_m, seconds)
@@ -340,11 +379,12 @@ def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.
             for d in range(6):
                 td[i, j, d] = fit_harmonic(t[win], eta[win, i, j, d], w, ph) / amplitude_m
     switches = {"roll_viscous": roll_viscous, "heave_pitch_viscous": heave_pitch_viscous,
-                "surge_sway_viscous": surge_sway_viscous}
+                "surge_sway_viscous": surge_sway_viscous, "yaw_viscous": yaw_viscous}
     bem = np.stack([bem_rao(params, omegas, math.radians(h), **switches) for h in headings], axis=1)
     peak = np.max([np.abs(bem_rao(params, omegas, b, **switches)) for b in params.hydro.heading_rad], axis=0)
     return RaoComparison(omegas, headings, float(amplitude_m), float(seconds), roll_viscous, td, bem, status,
-                         max_yaw, peak, heave_pitch_viscous, surge_sway_viscous, drift_phase)
+                         max_yaw, peak, heave_pitch_viscous, surge_sway_viscous, drift_phase, yaw_viscous,
+                         not pure)
 
 
 def wave_slope_rad_m(omega_rad_s: float) -> float:
@@ -389,6 +429,7 @@ def to_json_dict(cmp: RaoComparison) -> dict:
             "roll_viscous_damping_in_reference": cmp.roll_viscous,
             "heave_pitch_viscous_damping_in_reference": cmp.heave_pitch_viscous,
             "surge_sway_viscous_damping_in_reference": cmp.surge_sway_viscous,
+            "yaw_viscous_damping_in_reference": cmp.yaw_viscous,
             "reference": cmp.reference, "fit_phase_at_mean_position": cmp.drift_phase,
             "omegas_rad_s": cmp.omegas_rad_s.tolist(), "headings_deg": cmp.headings_deg.tolist(),
             "dof": list(DOF_NAMES), "units": list(DOF_UNITS),
@@ -410,7 +451,7 @@ def plot_rao(cmp: RaoComparison, params: KayakParams, path: str) -> None:
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, cmp.headings_deg.size))
     for j, h in enumerate(cmp.headings_deg):
         line = np.abs(bem_rao(params, fine, math.radians(h), cmp.roll_viscous, cmp.heave_pitch_viscous,
-                              cmp.surge_sway_viscous))
+                              cmp.surge_sway_viscous, cmp.yaw_viscous))
         for d, ax in enumerate(axes.flat):
             ax.plot(fine, line[:, d], color=colours[j], lw=1.0, label=f"{h:g} deg")
             ok = cmp.status[:, j] == 0
@@ -432,6 +473,7 @@ def plot_rao(cmp: RaoComparison, params: KayakParams, path: str) -> None:
 
 __all__ = ["DOF_NAMES", "rigid_body_mass_matrix", "interpolate_in_frequency", "interpolate_in_heading",
            "response_amplitude_operator", "roll_viscous_damping_n_m_s", "ViscousTerms", "orbital_velocity",
-           "viscous_reference_terms", "linear_reference_rao", "bem_rao", "regular_sea", "run_cases",
+           "viscous_reference_terms", "linear_reference_rao", "manoeuvring_damping_is_pure", "bem_rao",
+           "regular_sea", "run_cases",
            "run_regular_waves", "whole_period_window", "fit_harmonic", "drift_phase_rad", "RaoComparison",
            "compare_rao", "wave_slope_rad_m", "markdown_table", "to_json_dict", "plot_rao"]

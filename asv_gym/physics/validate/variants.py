@@ -21,7 +21,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..params import KayakParams, params_for_env_version
-from .rao import DOF_NAMES, RaoComparison, ViscousTerms, compare_rao, linear_reference_rao, rigid_body_mass_matrix
+from .rao import (
+    DOF_NAMES,
+    RaoComparison,
+    ViscousTerms,
+    compare_rao,
+    linear_reference_rao,
+    manoeuvring_damping_is_pure,
+    rigid_body_mass_matrix,
+)
 
 DEFAULT_HEADINGS_DEG = (45.0, 135.0)
 DEFAULT_OMEGAS_RAD_S = (4.0, 4.5, 5.0, 6.0)
@@ -43,7 +51,8 @@ class Variant:
 
 # 1000 s is KayakParams' bound (1000 x the default): the linear term at 1/1000 of its value
 VARIANTS: tuple[Variant, ...] = (
-    Variant("as the env version has it; reference BEM + K_p, Z_w, M_q", "baseline"),
+    Variant("as the env version has it, against its default reference (v1, v2: BEM + K_p, Z_w, M_q; "
+            "v3: + X_u, Y_v, N_r)", "baseline"),
     Variant("sway linear damping Y_v / 1000 (sway_time_constant_s = 1000)", "model",
             {"sway_time_constant_s": 1000.0}),
     Variant("no cross-flow drag (crossflow_drag_coefficient = 0)", "model", {"crossflow_drag_coefficient": 0.0}),
@@ -89,7 +98,8 @@ def run_variant(base: dict, variant: Variant, omegas_rad_s: np.ndarray, headings
     the variant's reference RAO (n_omega, n_heading, 6)."""
     params: KayakParams = params_for_env_version(env_version, **{**base, **variant.overrides})
     cmp = compare_rao(params, omegas_rad_s, headings_deg, amplitude_m, seconds, **variant.fit)
-    switches = {"roll": True, "heave_pitch": True, **variant.reference}
+    pure = manoeuvring_damping_is_pure(params)
+    switches = {"roll": True, "heave_pitch": True, "surge_sway": pure, "yaw": pure, **variant.reference}
     ref = np.stack([linear_reference_rao(cmp.omegas_rad_s, math.radians(h), rigid_body_mass_matrix(params),
                                          params.hydro, params.added_mass_scale, ViscousTerms.of(params),
                                          params.draft_m, **switches) for h in cmp.headings_deg], axis=1)

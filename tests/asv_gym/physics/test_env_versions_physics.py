@@ -12,7 +12,7 @@ import pytest
 from asv_gym.physics import BatchSimulator, sample_sea
 from asv_gym.physics.columns import N_XSTATE
 from asv_gym.physics.dynamics import state_derivative
-from asv_gym.physics.params import P_ZW, pack_params, params_for_env_version
+from asv_gym.physics.params import P_XU, P_YV, P_ZW, pack_params, params_for_env_version
 
 MANOEUVRE_TOLERANCE = 0.05
 
@@ -50,7 +50,7 @@ def _manoeuvres(params) -> dict[str, float]:
 
 @pytest.fixture(scope="module")
 def manoeuvres():
-    return {v: _manoeuvres(params_for_env_version(v)) for v in (1, 2)}
+    return {v: _manoeuvres(params_for_env_version(v)) for v in (1, 2, 3)}
 
 
 @pytest.mark.parametrize("key", ["top_speed_m_s", "turning_diameter_m", "zigzag_overshoot_deg"])
@@ -58,6 +58,8 @@ def test_v2_keeps_the_calm_water_manoeuvres(manoeuvres, key):
     v1, v2 = manoeuvres[1][key], manoeuvres[2][key]
     print(f"\n{key}: v1 {v1:.4f}, v2 {v2:.4f} ({v2 / v1 - 1:+.2%})")
     assert v2 == pytest.approx(v1, rel=MANOEUVRE_TOLERANCE)
+    # v3 changes what the surge and sway damping see in waves only: in calm water it is v2 to the bit
+    assert manoeuvres[3][key] == v2
 
 
 def _x(**kw) -> np.ndarray:
@@ -156,3 +158,56 @@ def test_v2_coriolis_centripetal_forces_do_no_work(strip_loads):
         state_derivative(x, np.zeros(6), np.zeros(4), P, out)
         nu = x[6:12]
         assert abs(nu @ (M @ out[6:12])) < 1e-10 * (nu @ M @ nu)
+
+
+def test_v3_surge_and_sway_damping_act_on_the_velocity_relative_to_the_current():
+    """A hull at rest, current 0.3 m/s north and 0.2 m/s east, waves moving the water at the CG
+    (0.5, -0.4, 0) m/s more: v2's linear surge and sway damping pull it with the whole water velocity,
+    v3's with the current alone (the orbital velocity's load is the BEM excitation's). Without waves
+    (water = current) the two are the same bit for bit; heave, roll, pitch and yaw never differ."""
+    out2, out3 = np.zeros(N_XSTATE), np.zeros(N_XSTATE)
+    cur_n, cur_e = 0.3, 0.2
+    x = _x(psi=0.4, u=0.1, v=-0.05)
+    P2, P3 = (pack_params(params_for_env_version(v)) for v in (2, 3))
+    for orbital in ((0.0, 0.0), (0.5, -0.4)):
+        water = np.array([cur_n + orbital[0], cur_e + orbital[1], 0.0, 0.0])
+        state_derivative(x, np.zeros(6), water, P2, out2, cur_n, cur_e)
+        state_derivative(x, np.zeros(6), water, P3, out3, cur_n, cur_e)
+        if orbital == (0.0, 0.0):
+            assert np.array_equal(out2, out3)
+            continue
+        c, s = math.cos(0.4), math.sin(0.4)
+        # the body-axis velocity relative to the water and to the current (eq. 2 transposed)
+        du = (c * orbital[0] + s * orbital[1])
+        dv = (-s * orbital[0] + c * orbital[1])
+        p3 = params_for_env_version(3)
+        minv = np.linalg.inv(p3.memory_mass_matrix)
+        # v3 - v2: v2's -X_u (u - u_water) less v3's -X_u (u - u_current) is -X_u du (likewise Y_v); the
+        # quadratic terms and C_A are the same
+        dforce = -np.array([P3[P_XU] * du, P3[P_YV] * dv, 0, 0, 0, 0])
+        np.testing.assert_allclose(out3[6:12] - out2[6:12], minv @ dforce, rtol=1e-9, atol=1e-12)
+        assert np.array_equal(out3[:6], out2[:6])
+
+
+
+def test_v3_kernel_passes_the_current_to_the_damping():
+    """In calm water the water moves with the current alone, so v3's damping relative to the current is
+    v2's relative to the water: 60 s of a steered hull in a varying current toward the north-east are the
+    same to the bit in both versions (a kernel that left the current out, or swapped its components,
+    damps another velocity). In a sea they differ (the orbital velocity)."""
+    traj = {}
+    for sea_code in (0, 4):
+        for v in (2, 3):
+            p = params_for_env_version(v)
+            sim = BatchSimulator(2, p)
+            for i in range(2):
+                sim.reset_vehicle(i, sample_sea(sea_code, np.random.default_rng(3), p))
+                sim.set_current_and_wind(i, 0.4, math.pi / 3)
+                sim.rng[i] = np.uint64(50 + i)
+            cmd = np.array([[0.3, 0.6], [-0.2, 0.0]])
+            for _ in range(600):
+                sim.step(cmd)
+            assert np.all(sim.status == 0)
+            traj[sea_code, v] = sim.state.copy()
+    assert np.array_equal(traj[0, 2], traj[0, 3])
+    assert not np.allclose(traj[4, 2][:, 6:12], traj[4, 3][:, 6:12], rtol=0, atol=1e-6)

@@ -91,11 +91,11 @@ def test_radiation_memory_matches_plain_loops(orders_from_data):
         assert np.array_equal(got[6:], want[6:])
 
 
-def _rk4_reference(x: np.ndarray, tau, water, P, h: float, n: int) -> np.ndarray:
+def _rk4_reference(x: np.ndarray, tau, water, P, h: float, n: int, cur=(0.0, 0.0)) -> np.ndarray:
     """The textbook array RK4 on ``state_derivative`` (what ``rk4_step`` computes in registers)."""
     def f(s: np.ndarray) -> np.ndarray:
         out = np.zeros(N_XSTATE)
-        state_derivative(s, tau, water, P, out)
+        state_derivative(s, tau, water, P, out, *cur)
         return out
     x = x.copy()
     k1 = f(x)
@@ -110,23 +110,26 @@ def _rk4_reference(x: np.ndarray, tau, water, P, h: float, n: int) -> np.ndarray
     return x
 
 
-@pytest.mark.parametrize("version", [1, 2])
+@pytest.mark.parametrize("version", [1, 2, 3])
 def test_rk4_step_matches_array_form(version):
     rng = np.random.default_rng(7 + version)
     P = pack_params(params_for_env_version(version))
-    n = N_XSTATE if version == 2 else 12
+    n = N_XSTATE if version >= 2 else 12
     work = np.zeros((5, N_XSTATE))
     for _ in range(30):
         x = np.zeros(N_XSTATE)
         x[:12] = rng.normal(0.0, [5, 5, 0.1, 0.2, 0.1, 2, 1.5, 0.3, 0.2, 0.5, 0.3, 0.3])
-        if version == 2:
+        if version >= 2:
             x[12:] = rng.normal(0.0, 0.05, N_XSTATE - 12)
         tau = rng.normal(0.0, 40.0, 6)
         water = np.array([*rng.normal(0.0, 0.3, 3), rng.normal(0.0, 20.0)])
-        want = _rk4_reference(x, tau, water, P, 0.05, n)
+        cur = tuple(rng.normal(0.0, 0.3, 2))  # read by v3's surge and sway damping only
+        want = _rk4_reference(x, tau, water, P, 0.05, n, cur)
         got = x.copy()
-        rk4_step(got, tau, water, P, 0.05, work, n)
+        rk4_step(got, tau, water, P, 0.05, work, n, *cur)
         assert np.array_equal(got, want)
+        if version == 3:  # every stage sees the current
+            assert not np.array_equal(want, _rk4_reference(x, tau, water, P, 0.05, n))
 
 
 def test_mean_position_advance_matches_step():
