@@ -19,12 +19,20 @@ def params_version(params: Any) -> int | None:
     """The env version whose hull-model switches ``params`` has (None: a mixture of its own)."""
     from dataclasses import fields
 
+    from .physics.hull.database import SHIPPED_DATABASES
     from .physics.params import ENV_VERSION_PARAMS
 
     switches = {k for v in ENV_VERSION_PARAMS.values() for k in v}
     defaults = {f.name: f.default for f in fields(params) if f.name in switches}
+
+    def same(k: str, want: object) -> bool:
+        have = getattr(params, k)
+        if k == "hydro_database" and have not in (None, *SHIPPED_DATABASES):
+            return True  # the caller's own hull: any version's model may run on it
+        return have == want or (k == "hydro_database" and {have, want} <= {None, "kayak_hydro"})
+
     for version, values in ENV_VERSION_PARAMS.items():
-        if all(getattr(params, k) == values.get(k, defaults[k]) for k in switches):
+        if all(same(k, values.get(k, defaults[k])) for k in switches):
             return version
     return None
 

@@ -133,13 +133,14 @@ class ASVTrackingEnv(gym.Env):
 
     ## Version History
 
-    * v3 (``ASVTracking-v3``, ``asv_gym/<Task>-v3``): v2 with the linear surge and sway damping
-      X_u, Y_v on the velocity relative to the current, not to the water at the CG
-      (``horizontal_viscous_velocity="current"``, Fossen 2021 sec. 10.3): in v2 the waves' orbital
-      velocity at that one point pushed the hull by Y_v v_water, a load the BEM's hull-integrated
-      excitation does not have (quartering-sea sway 1.1-1.4x the BEM RAO at 4.5-5 rad/s,
-      ``docs/validation.md``). Calm water, with or without a current, is v2's bit for bit.
-      ``params=params_for_env_version(3)`` selects it.
+    * v3 (``ASVTracking-v3``, ``asv_gym/<Task>-v3``): v2 with the water velocity of the
+      relative-velocity terms (C_A, the viscous surge and sway damping, the cross-flow drag) averaged
+      over the waterline length, each strip with its own phase (``water_velocity_at=
+      "waterline_mean"``, strip theory), not taken at the CG: in waves as short as the hull the CG's
+      orbital velocity pushed the hull by Y_v v_water, a load that the BEM's hull-integrated
+      excitation does not have (quartering-sea sway 1.1-1.4x the BEM RAO at 4.5-5 rad/s in v2,
+      ``docs/validation.md``); in long waves the two are the same. Calm water, with or without a
+      current, is v2's bit for bit. ``params=params_for_env_version(3)`` selects it.
     * v2 (``ASVTracking-v2``, ``asv_gym/<Task>-v2``): the hull answers waves as its BEM database
       says (``docs/validation.md``): (1) the rigid-body Coriolis term takes the manoeuvring yaw
       rate (0, 0, r) as its rotation, so the wave-frequency roll and pitch rates no longer give a

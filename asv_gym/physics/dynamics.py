@@ -38,15 +38,6 @@ branch below, v1's arithmetic untouched by them):
 * ``heave_viscous_velocity="body"``: the linear viscous heave damping on w (D_V nu,
   Fossen 2021 eq. 5.63), not on w - w_water.
 
-v3 (``ASVTracking-v3``):
-
-* ``horizontal_viscous_velocity="current"``: the linear surge and sway damping X_u, Y_v on the
-  velocity relative to the current, nu - nu_c (the manoeuvring model's nu_r, Fossen 2021 sec. 10.3),
-  not relative to the water at the CG: the waves' first-order loads are the BEM excitation's, and
-  Y_v times the orbital velocity at one point is a load that the hull-integrated excitation does not
-  have (it cancels over a hull as long as the waves are short). The quadratic terms (X_|u|u, the
-  cross-flow drag) and C_A keep the full relative velocity: second order in the orbital velocity.
-
 Setting M_A = 0 (``added_mass_scale=0``), D = 0 and g = 0 gives back the paper's eq. 1
 exactly: m v_dot + omega x m v = F, J omega_dot + omega x J omega = M.
 
@@ -78,7 +69,6 @@ from .params import (
     P_G55,
     P_GZ,
     P_HEAVE_BODY,
-    P_HORIZ_CURRENT,
     P_IXX,
     P_IYY,
     P_IZZ,
@@ -217,7 +207,7 @@ def radiation_memory(x, P, out) -> None:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def hull_rates(x, tau, water, P, mu, cur_n=0.0, cur_e=0.0):
+def hull_rates(x, tau, water, P, mu):
     """Right-hand side of the 6-DOF model: eq. 7's kinematics and the kinetics above, on the hull's
     state as a 12-tuple ``x`` (kept in registers by ``rk4_step``); returns [eta_dot, nu_dot] as a 12-tuple.
 
@@ -225,8 +215,7 @@ def hull_rates(x, tau, water, P, mu, cur_n=0.0, cur_e=0.0):
     velocity at the hull, NED (m/s), and the waves' Froude-Krylov roll moment K_FK (N m; the roll
     righting moment acts about phi_w = K_FK / C44, ``sea/loads.py``), ``P`` the packed parameters,
     ``mu`` (6-tuple) the radiation memory's forces (``radiation_memory``; read only with
-    ``radiation_model="memory"``), ``cur_n``, ``cur_e`` the current's NED velocity (m/s; part of
-    ``water``), read only with ``horizontal_viscous_velocity="current"``.
+    ``radiation_model="memory"``).
     """
     phi, theta, psi = x[3], x[4], x[5]
     u, v, w, p, q, r = x[6], x[7], x[8], x[9], x[10], x[11]
@@ -284,15 +273,8 @@ def hull_rates(x, tau, water, P, mu, cur_n=0.0, cur_e=0.0):
 
     # damping: viscous on nu_r, radiation on nu
     ycf, ncf = crossflow_drag(vr, r, P)
-    if P[P_HORIZ_CURRENT] > 0.0:
-        # X_u, Y_v on the velocity relative to the current (v3): the orbital velocity is the BEM's
-        uc = u - (R[0][0] * cur_n + R[1][0] * cur_e)
-        vc = v - (R[0][1] * cur_n + R[1][1] * cur_e)
-        d0 = P[P_XU] * uc + P[P_XUU] * abs(ur) * ur
-        d1 = P[P_YV] * vc - ycf
-    else:
-        d0 = P[P_XU] * ur + P[P_XUU] * abs(ur) * ur
-        d1 = P[P_YV] * vr - ycf
+    d0 = P[P_XU] * ur + P[P_XUU] * abs(ur) * ur
+    d1 = P[P_YV] * vr - ycf
     # heave viscous damping on the hull's own w (seakeeping D_V nu, Fossen 2021 eq. 5.63): on w - w_water
     # at the CG it forces the hull with the orbital velocity where the hull no longer follows it
     d2 = P[P_ZW] * (w if P[P_HEAVE_BODY] > 0.0 else wr) + P[P_B33] * w
@@ -365,17 +347,17 @@ def memory_stage(xt, x, a: float, k, t, memory: bool, n: int) -> None:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def state_derivative(x, tau, water, P, out, cur_n=0.0, cur_e=0.0) -> None:
+def state_derivative(x, tau, water, P, out) -> None:
     """``hull_rates`` on a state array: ``x`` (12 + memory,) state; writes ``out`` (12,) =
     [eta_dot, nu_dot] and, with ``radiation_model="memory"``, the memory's derivatives into
     ``out[12:]`` (``radiation_memory``)."""
-    d = hull_rates(hull_state(x), tau, water, P, memory_forces(x, P, out), cur_n, cur_e)
+    d = hull_rates(hull_state(x), tau, water, P, memory_forces(x, P, out))
     for i in range(N_BODY_STATE):
         out[i] = d[i]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE, cur_n=0.0, cur_e=0.0) -> None:
+def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE) -> None:
     """Classical fixed-step RK4 over ``h`` seconds of the first ``n`` states of ``x``, loads and water
     velocity held constant (zero-order hold): n = 12, the hull; 12 + the radiation memory's states
     with ``radiation_model="memory"`` (their derivatives are written only then).
@@ -389,16 +371,16 @@ def rk4_step(x, tau, water, P, h, work, n=N_BODY_STATE, cur_n=0.0, cur_e=0.0) ->
     s = hull_state(x)
     hh = 0.5 * h
     memory = P[P_MEMORY] > 0.0
-    a1 = hull_rates(s, tau, water, P, memory_forces(x, P, k1), cur_n, cur_e)
+    a1 = hull_rates(s, tau, water, P, memory_forces(x, P, k1))
     t = stage_state(s, hh, a1)
     memory_stage(xt, x, hh, k1, t, memory, n)
-    a2 = hull_rates(t, tau, water, P, memory_forces(xt, P, k2), cur_n, cur_e)
+    a2 = hull_rates(t, tau, water, P, memory_forces(xt, P, k2))
     t = stage_state(s, hh, a2)
     memory_stage(xt, x, hh, k2, t, memory, n)
-    a3 = hull_rates(t, tau, water, P, memory_forces(xt, P, k3), cur_n, cur_e)
+    a3 = hull_rates(t, tau, water, P, memory_forces(xt, P, k3))
     t = stage_state(s, h, a3)
     memory_stage(xt, x, h, k3, t, memory, n)
-    a4 = hull_rates(t, tau, water, P, memory_forces(xt, P, k4), cur_n, cur_e)
+    a4 = hull_rates(t, tau, water, P, memory_forces(xt, P, k4))
     h6 = h / 6.0
     for i in range(N_BODY_STATE):
         x[i] = s[i] + h6 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])

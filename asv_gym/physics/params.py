@@ -53,13 +53,15 @@ N_RADIATION_PAIRS = 16  # len(hull.radiation.RADIATION_PAIRS)
 N_RADIATION_STATES = N_RADIATION_PAIRS * RADIATION_MAX_ORDER
 _CHOICES = {"coriolis_rotation": ("body", "yaw"), "radiation_model": ("natural", "memory"),
             "heave_viscous_velocity": ("relative", "body"), "wave_phase_position": ("hull", "mean"),
-            "horizontal_viscous_velocity": ("relative", "current")}
+            "water_velocity_at": ("cg", "waterline_mean")}
 
 
 @lru_cache(maxsize=8)
 def _load_hydro(path: str | None) -> HydroDatabase:
-    from .hull.database import default_database, load_database
-    return default_database() if path is None else load_database(path)
+    from .hull.database import SHIPPED_DATABASES, default_database, load_database, shipped_database
+    if path is None:
+        return default_database()
+    return shipped_database(path) if path in SHIPPED_DATABASES else load_database(path)
 
 
 @dataclass(frozen=True)
@@ -73,7 +75,9 @@ class KayakParams:
     waterline_beam_m: float = 0.62  # at the design draft [HDB mesh]
     roll_gyration_radius_m: float = 0.248  # r44 = 0.4 * waterline beam, estimate (Otter rule [F21])
     pitch_gyration_radius_m: float = 1.025  # r55 = r66 = 0.25 * length, estimate (Otter rule [F21])
-    hydro_database: str | None = None  # path of a hydrodynamic database (.npz); None = the shipped kayak [HDB]
+    # path of a hydrodynamic database (.npz) or the name of a shipped one (hull.database.SHIPPED_DATABASES:
+    # "kayak_hydro_v3", v3's); None = the shipped kayak of v1 and v2 [HDB]
+    hydro_database: str | None = None
     added_mass_scale: float = 1.0  # multiplies the database's added mass; 0 gives the paper's eq. 1 (no M_A)
 
     # --- damping (viscous, on the velocity relative to the water; radiation damping from [HDB]) ---
@@ -99,11 +103,12 @@ class KayakParams:
     # heave viscous damping on: "relative" = w - w_water at the CG (v1); "body" = the hull's own w, as the
     # seakeeping model's linear viscous damping D_V nu [F21 sec. 5.4, eq. 5.63; F90 sec. 7]
     heave_viscous_velocity: str = "relative"
-    # linear surge and sway damping X_u, Y_v on: "relative" = the velocity relative to the water at the CG,
-    # orbital velocity included (v1, v2); "current" = relative to the current only, the manoeuvring model's nu_r
-    # [F21 sec. 10.3]: the first-order wave loads are the BEM excitation's, and a point's orbital velocity
-    # times Y_v is a load the hull-integrated excitation does not have (docs/validation.md, v2 diagnosis)
-    horizontal_viscous_velocity: str = "relative"
+    # the water velocity that the relative-velocity terms (C_A, the viscous surge and sway damping, the cross-flow
+    # drag) see: "cg" = the waves' orbital velocity at the CG, a point (v1, v2); "waterline_mean" = its mean over
+    # the waterline length, each strip with its own phase (strip theory [F90 sec. 5]): the same in long waves,
+    # ~0 in waves as short as the hull, where the CG's value pushed the hull by Y_v v_water, a load the BEM's
+    # hull-integrated excitation does not have (docs/validation.md, the v2 diagnosis)
+    water_velocity_at: str = "cg"
     # where the waves' phase is taken: "hull" = the CG's instantaneous position (v1); "mean" = its mean position
     # (the seakeeping frame moving with the average velocity [F21 sec. 5.1]): the first-order loads refer to it, and
     # the hull's own wave-frequency excursion in the phase is a second-order (mean yaw) load kept alone
@@ -364,7 +369,7 @@ PACKED = Layout("P_", (
     *scalars("WIND_AF WIND_AL WIND_CX WIND_CY WIND_XW GUST_STD GUST_TC"),  # wind
     ("GZ", N_GZ),  # righting-arm table
     *scalars("CORIOLIS_LF MEMORY HEAVE_BODY MEAN_POS"),  # model switches (1.0 = on): v2's physics
-    *scalars("HORIZ_CURRENT"),  # v3's switch
+    *scalars("WATER_LMEAN"),  # v3's switch
     *scalars("MEAN_POS_TC"),  # the mean position's time constant
     ("MINV", 36),  # (M_RB + A(inf))^-1, row-major ("memory")
     ("RAD_N", N_RADIATION_PAIRS), ("RAD_I", N_RADIATION_PAIRS), ("RAD_J", N_RADIATION_PAIRS),  # order, i, j
@@ -397,7 +402,7 @@ def pack_params(p: KayakParams) -> np.ndarray:
     return PACKED.pack(
         CORIOLIS_LF=float(p.coriolis_rotation == "yaw"), MEMORY=float(memory),
         HEAVE_BODY=float(p.heave_viscous_velocity == "body"), MEAN_POS=float(p.wave_phase_position == "mean"),
-        HORIZ_CURRENT=float(p.horizontal_viscous_velocity == "current"),
+        WATER_LMEAN=float(p.water_velocity_at == "waterline_mean"),
         MEAN_POS_TC=p.mean_position_time_constant_s, MINV=minv,
         RAD_N=rad_n, RAD_I=rad_i, RAD_J=rad_j, RAD_A=rad_a, RAD_C=rad_c,
         M11=M[0], M22=M[1], M33=M[2], M44=M[3], M55=M[4], M66=M[5],
@@ -432,7 +437,7 @@ ENV_VERSION_PARAMS: dict[int, dict[str, str]] = {
     2: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
         "wave_phase_position": "mean"},
     3: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
-        "wave_phase_position": "mean", "horizontal_viscous_velocity": "current"},
+        "wave_phase_position": "mean", "water_velocity_at": "waterline_mean"},
 }
 
 

@@ -79,6 +79,7 @@ from .params import (
     P_TMAX,
     P_TTHR,
     P_U0,
+    P_WATER_LMEAN,
     P_WC,
     P_XP,
     KayakParams,
@@ -127,8 +128,9 @@ from .sea.layout import (
     W_PSI_X,
     W_TIME,
     W_UE,
+    W_UEL,
     W_UN,
-    W_WD,
+    W_UNL,
     W_Z1,
     W_Z2,
     WAVE_CALM,
@@ -183,7 +185,10 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         return
     act = row[C_ACT:C_ACT + N_ACT]
     wave = row[C_WAVE:C_WAVE + N_WAVE]
-    water = wave[W_UN:W_KFK + 1]  # water velocity (NED) and the Froude-Krylov roll moment
+    # water velocity (NED) and the Froude-Krylov roll moment: at the CG, or its waterline mean (v3)
+    lmean = P[P_WATER_LMEAN] > 0.0
+    wo = W_UNL if lmean else W_UN
+    water = wave[wo:wo + 4]
     sea = row[C_SEA:C_SEA + N_SEA]
     fault = row[C_FAULT:C_FAULT + N_FAULT]
     env = row[C_ENV:C_ENV + N_ENV]
@@ -239,8 +244,12 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         else:
             wave[W_UN] = 0.0
             wave[W_UE] = 0.0
+            wave[W_UNL] = 0.0
+            wave[W_UEL] = 0.0
         wave[W_UN] += cur_n  # the water moves with the waves' orbital velocity plus the current
         wave[W_UE] += cur_e
+        wave[W_UNL] += cur_n
+        wave[W_UEL] += cur_e
         # the propeller's advance speed is the surge speed through the water (heading rotation)
         cp, sp = math.cos(xi[5]), math.sin(xi[5])
         u_water = xi[6] - (cp * wave[W_UN] + sp * wave[W_UE])
@@ -252,7 +261,7 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         tau[5] += mz
         wind_loads(xi, env, P, tau)
         x0, y0 = xi[0], xi[1]
-        rk4_step(xi, tau, water, P, h, rk_work, nx, cur_n, cur_e)
+        rk4_step(xi, tau, water, P, h, rk_work, nx)
         if mean_pos:
             mean_position_advance(mean, x0, y0, xi[0], xi[1], h, g_mean)
         wave[W_TIME] += h
@@ -457,7 +466,8 @@ class BatchSimulator:
         x[4] += max(-0.5, min(0.5, dtheta))
         # ride with the water: its orbital velocity in body axes, R^T v_water (eq. 2 transposed)
         R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
-        x[6:9] += R.T @ self.wave[i, W_UN:W_WD + 1]
+        wo = W_UNL if P[P_WATER_LMEAN] > 0.0 else W_UN  # the velocity the dynamics take as the water's
+        x[6:9] += R.T @ self.wave[i, wo:wo + 3]
         start_mean_position(self.state[i], self.mean_position[i])
 
     def set_current_and_wind(self, i: int, current_m_s: float = 0.0, current_direction_rad: float = 0.0,

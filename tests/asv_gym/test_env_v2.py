@@ -31,8 +31,8 @@ def test_v3_rollout_is_finite_reproducible_and_not_v2s():
     assert np.all(np.isfinite(v3))
     np.testing.assert_array_equal(v3, _rollout(gym.make("ASVTracking-v3", **KW), 150, 3))
     v2 = _rollout(gym.make("ASVTracking-v2", **KW), 150, 3)
-    np.testing.assert_array_equal(v2[0], v3[0])
-    assert not np.array_equal(v2[-1], v3[-1])
+    np.testing.assert_array_equal(v2[0, :3], v3[0, :3])  # the same start, but riding another water velocity
+    assert not np.array_equal(v2[0], v3[0]) and not np.array_equal(v2[-1], v3[-1])
     calm = {**KW, "sea_state": 0, "current_m_s": 0.3}
     np.testing.assert_array_equal(_rollout(gym.make("ASVTracking-v3", **calm), 100, 3),
                                   _rollout(gym.make("ASVTracking-v2", **calm), 100, 3))

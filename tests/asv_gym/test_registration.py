@@ -73,7 +73,7 @@ def test_v1_and_v2_ids_build_their_versions_hull_model():
     own = params_for_env_version(2, max_thrust_n=120.0)
     assert gym.make("ASVTracking-v2", params=own).unwrapped.config.params == own
     v3 = params_for_env_version(3)
-    assert v3.horizontal_viscous_velocity == "current" and v2.horizontal_viscous_velocity == "relative"
+    assert v3.water_velocity_at == "waterline_mean" and v2.water_velocity_at == "cg"
     assert gym.make(asv_gym.ENV_ID_V3).unwrapped.config.params == v3
     assert gym.make_vec("ASVTracking-v3", num_envs=2).unwrapped.config.params == v3
     with pytest.raises(ValueError, match="hull model of ASVTracking-v2"):

@@ -39,6 +39,12 @@ from typing import Any
 import numpy as np
 
 DEFAULT_DATABASE_PATH = Path(__file__).resolve().parent / "data" / "kayak_hydro.npz"
+# the shipped databases by name (``KayakParams.hydro_database`` takes a name or a path): "kayak_hydro" is
+# v1's and v2's, built with the internal lid at half the draft; "kayak_hydro_v3" the same hull rebuilt with
+# the lid on the free surface (build.LIDS; head-sea heave and pitch excitation within 3 % of the lid-free
+# solution, where the half-draft lid was up to 24 % off)
+SHIPPED_DATABASES = {"kayak_hydro": DEFAULT_DATABASE_PATH,
+                     "kayak_hydro_v3": DEFAULT_DATABASE_PATH.with_name("kayak_hydro_v3.npz")}
 MAX_HEADING_SPACING_RAD = math.radians(15.0) + 1e-9
 
 # DOF sign vector between capytaine's frame (x fwd, y port, z up) and ours (x fwd, y stbd, z down).
@@ -321,9 +327,17 @@ def default_database() -> HydroDatabase:
 
     Its arrays are read-only (the object is shared by every caller): copy before modifying.
     """
-    db = load_database(DEFAULT_DATABASE_PATH)
-    for name in _ARRAY_FIELDS:
-        getattr(db, name).flags.writeable = False
+    return shipped_database("kayak_hydro")
+
+
+@functools.lru_cache(maxsize=4)
+def shipped_database(name: str) -> HydroDatabase:
+    """A shipped database by name (``SHIPPED_DATABASES``), loaded once, read-only arrays."""
+    if name not in SHIPPED_DATABASES:
+        raise ValueError(f"unknown shipped hydrodynamic database {name!r}; known: {sorted(SHIPPED_DATABASES)}")
+    db = load_database(SHIPPED_DATABASES[name])
+    for field in _ARRAY_FIELDS:
+        getattr(db, field).flags.writeable = False
     return db
 
 

@@ -18,6 +18,9 @@ constant ``S_*``, ``W_*``, ``ENV_*``, ``CP_*`` is generated from the declaration
                  relative-velocity damping and added-mass Coriolis terms
     W_KFK        the Froude-Krylov roll moment of the waves (N m); the dynamics take the roll
                  righting moment about the wave's effective slope phi_w = W_KFK / C44
+    W_UNL, W_UEL, W_WDL   the water velocity averaged over the waterline length (NED, m/s; v3's
+                 ``water_velocity_at="waterline_mean"``), W_KFKL a copy of W_KFK after them, so
+                 that [W_UNL, W_KFKL] is the dynamics' ``water`` as [W_UN, W_KFK] is
     W_LP1, W_LP2 filter model: the low-passed quadrature and in-phase elevation (m) that
                  drive its loads (``filter.py``)
     W_PSI_X      heading at which the components' excitation was last interpolated (rad; NaN:
@@ -42,6 +45,8 @@ column 0 for the peak frequency):
     CP_J, CP_FW       index and weight of w in the database's frequency grid
     CP_DRIFT          mean drift force per metre of facing waterline, 1/2 rho g a^2 R (1 - e^{-2kT}) (N/m)
     CP_DECAY          orbital velocity depth factor e^{-k T / 2} at half the draft (-)
+    CP_LMEAN          its waterline-length mean sin(z) / z, z = k L cos(beta) / 2, at the heading
+                      W_PSI_X (-; set only with ``water_velocity_at="waterline_mean"``, else 0)
     CP_X .. CP_X+11   excitation X_i(w, beta) per unit amplitude at the heading W_PSI_X,
                       real parts (6) then imaginary parts (6); the roll entries exclude the
                       Froude-Krylov part, which is in CP_X+12 (real) and CP_X+13 (imaginary)
@@ -59,11 +64,11 @@ N_HX = 14  # columns of the database table the kernel reads (see ``BatchSimulato
 
 SEA = Layout("S_", scalars("MODEL W0 LAMBDA M0 DIR K NCOMP"), "N_SEA")
 SEA.export(globals())
-WAVE = Layout("W_", scalars("Z1 Z2 DELTA TIME UN UE WD KFK LP1 LP2 PSI_X DFX DFY"), "N_WAVE")
+WAVE = Layout("W_", scalars("Z1 Z2 DELTA TIME UN UE WD KFK UNL UEL WDL KFKL LP1 LP2 PSI_X DFX DFY"), "N_WAVE")
 WAVE.export(globals())
 ENVIRONMENT = Layout("ENV_", scalars("CUR_U CUR_DIR WIND_U WIND_DIR CUR_DU CUR_DA GUST"), "N_ENV")
 ENVIRONMENT.export(globals())
-COMPONENTS = Layout("CP_", (*scalars("W K CMU SMU MU A EPS J FW DRIFT DECAY"), ("X", N_HX),
+COMPONENTS = Layout("CP_", (*scalars("W K CMU SMU MU A EPS J FW DRIFT DECAY LMEAN"), ("X", N_HX),
                             *scalars("AC AS")), "N_CP")
 COMPONENTS.export(globals())
 

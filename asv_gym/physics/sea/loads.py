@@ -14,6 +14,11 @@ direction mu_k, amplitude a_k and phase eps_k:
     u_water  = sum_k w_k a_k e^{-k_k T/2} cos theta_k [cos mu_k, sin mu_k],
     w_water  = sum_k w_k a_k e^{-k_k T/2} sin theta_k                  (NED, down)
 
+and the same water velocity averaged over the waterline length L (``waterline_mean_factor``):
+each component's times its mean over x in [-L/2, L/2] along the hull, sin(z_k) / z_k with
+z_k = k_k L cos(beta_k) / 2 (the strips' orbital velocity with each strip's phase, at the CG's
+depth factor): 1 in long waves and in beam seas, ~0 where a wave is as short as the hull.
+
 with beta_k = mu_k - psi. The phase is taken at the hull's position, so forward speed gives the
 encounter frequency by itself, following seas included. X is interpolated bilinearly in
 (w, beta) from the database when the heading has changed by more than 1 deg; the phases are
@@ -38,6 +43,7 @@ import math
 from numba import njit
 
 from ..kinematics import wrap_angle_rad
+from ..params import P_LWL, P_WATER_LMEAN
 from .drift import facing_length_m
 from .layout import (
     CP_A,
@@ -50,6 +56,7 @@ from .layout import (
     CP_FW,
     CP_J,
     CP_K,
+    CP_LMEAN,
     CP_MU,
     CP_SMU,
     CP_W,
@@ -58,12 +65,16 @@ from .layout import (
     W_DFX,
     W_DFY,
     W_KFK,
+    W_KFKL,
     W_LP1,
     W_LP2,
     W_PSI_X,
     W_UE,
+    W_UEL,
     W_UN,
+    W_UNL,
     W_WD,
+    W_WDL,
     W_Z1,
     W_Z2,
 )
@@ -141,6 +152,17 @@ def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
         cv[CP_X + c, k] = (1.0 - fw) * lo + fw * hi
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def waterline_mean_factor(k_rad_m: float, cos_beta: float, length_m: float) -> float:
+    """The mean of e^{-i k x cos beta} over x in [-L/2, L/2]: sin(z) / z, z = k L cos(beta) / 2
+    (real: the waterline symmetric about the CG). Strip theory's length average of a wave's
+    orbital velocity (Faltinsen 1990 sec. 5, the Froude-Krylov length integral)."""
+    z = 0.5 * k_rad_m * length_m * cos_beta
+    if abs(z) < 1e-6:
+        return 1.0 - z * z / 6.0
+    return math.sin(z) / z
+
+
 @njit(cache=True, error_model="numpy")
 def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
     """X of each component at its angle beta_k = mu_k - psi to the heading, and the mean drift
@@ -150,6 +172,7 @@ def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
     Done only when the heading has moved more than HEADING_TOLERANCE_RAD (1 deg) since the
     last refresh: against the database's 15 deg heading grid that changes X by < 2 %, and on a
     straight leg it saves the interpolation (most of the spectral model's cost) at every step.
+    With ``water_velocity_at="waterline_mean"`` also each component's ``waterline_mean_factor``.
     """
     last = wave[W_PSI_X]
     if last == last:  # not NaN
@@ -161,10 +184,13 @@ def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
     cp, sp = math.cos(psi), math.sin(psi)
     fx = 0.0
     fy = 0.0
+    lmean = P[P_WATER_LMEAN] > 0.0
     for k in range(n):
         cb = cv[CP_CMU, k] * cp + cv[CP_SMU, k] * sp  # cos(mu - psi)
         sb = cv[CP_SMU, k] * cp - cv[CP_CMU, k] * sp  # sin(mu - psi)
         interpolate_excitation(hx, cv, k, cv[CP_MU, k] - psi)
+        if lmean:
+            cv[CP_LMEAN, k] = waterline_mean_factor(cv[CP_K, k], cb, P[P_LWL])
         d = cv[CP_DRIFT, k] * facing_length_m(cb, sb, P)
         fx += d * cb
         fy += d * sb
@@ -175,7 +201,8 @@ def refresh_components(cv, n: int, wave, psi: float, hx, P) -> None:
 @njit(cache=True, error_model="numpy")
 def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None:
     """Elevation, first-order loads (added to ``tau``) and water velocity at time t and
-    horizontal position (x, y) of the CG from the N harmonic components (module docstring).
+    horizontal position (x, y) of the CG from the N harmonic components (module docstring), and
+    the water velocity's waterline mean (zero unless the factors CP_LMEAN are set).
 
     Two passes: the components' a cos(theta), a sin(theta) (element-wise, so LLVM vectorises
     it), then the sums (sequential, in component order: the same bits as a scalar loop)."""
@@ -190,6 +217,9 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     un = 0.0
     ue = 0.0
     wd = 0.0
+    unl = 0.0
+    uel = 0.0
+    wdl = 0.0
     t0 = 0.0
     t1 = 0.0
     t2 = 0.0
@@ -201,6 +231,7 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     y0, y1, y2, y3, y4, y5 = cv[CP_X + 6], cv[CP_X + 7], cv[CP_X + 8], cv[CP_X + 9], cv[CP_X + 10], cv[CP_X + 11]
     fr, fi = cv[CP_X + 12], cv[CP_X + 13]
     decay = cv[CP_DECAY]
+    lm = cv[CP_LMEAN]
     for k in range(n):
         c = ac[k]
         s = asn[k]
@@ -218,6 +249,11 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
         un += uh * cm[k]
         ue += uh * sm[k]
         wd += vo * s
+        vl = vo * lm[k]
+        ul = vl * c
+        unl += ul * cm[k]
+        uel += ul * sm[k]
+        wdl += vl * s
     tau[0] += t0
     tau[1] += t1
     tau[2] += t2
@@ -230,6 +266,10 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     wave[W_UE] = ue
     wave[W_WD] = wd
     wave[W_KFK] = kfk
+    wave[W_UNL] = unl
+    wave[W_UEL] = uel
+    wave[W_WDL] = wdl
+    wave[W_KFKL] = kfk
 
 
 @njit(cache=True, error_model="numpy")
@@ -250,8 +290,14 @@ def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
     wave[W_UN] = vo * zc * cv[CP_CMU, 0]
     wave[W_UE] = vo * zc * cv[CP_SMU, 0]
     wave[W_WD] = vo * zs
+    vl = vo * cv[CP_LMEAN, 0]  # the peak frequency's waterline mean
+    wave[W_UNL] = vl * zc * cv[CP_CMU, 0]
+    wave[W_UEL] = vl * zc * cv[CP_SMU, 0]
+    wave[W_WDL] = vl * zs
+    wave[W_KFKL] = wave[W_KFK]
 
 
-__all__ = ["fast_sincos", "mod_two_pi", "interpolate_excitation", "refresh_components", "spectral_sample",
+__all__ = ["fast_sincos", "mod_two_pi", "interpolate_excitation", "waterline_mean_factor", "refresh_components",
+           "spectral_sample",
            "filter_sample",
            "HEADING_TOLERANCE_RAD"]

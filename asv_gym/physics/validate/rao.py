@@ -43,10 +43,11 @@ import numpy as np
 from ..params import (
     GRAVITY_M_S2,
     P_HEAVE_BODY,
-    P_HORIZ_CURRENT,
     P_KP,
+    P_LWL,
     P_MQ,
     P_NR,
+    P_WATER_LMEAN,
     P_XU,
     P_YV,
     P_ZW,
@@ -115,8 +116,9 @@ def roll_viscous_damping_n_m_s(params: KayakParams) -> float:
 class ViscousTerms:
     """The model's viscous terms that are linear in the velocity (``dynamics.py``, ``pack_params``):
     surge X_u, sway Y_v, heave Z_w, roll K_p, pitch M_q, yaw N_r (N s/m, N m s/rad), whether the heave
-    term acts on the velocity relative to the water (v1) or the hull's own (v2, v3), and whether the
-    surge and sway terms act on the velocity relative to the water (v1, v2) or to the current (v3)."""
+    term acts on the velocity relative to the water (v1) or the hull's own (v2, v3), and the waterline
+    length over which the water velocity of the relative-velocity terms is averaged (v3; None: the
+    water at the CG, v1 and v2)."""
 
     xu: float
     yv: float
@@ -125,23 +127,31 @@ class ViscousTerms:
     mq: float
     heave_relative: bool
     nr: float = 0.0
-    horizontal_relative: bool = True
+    waterline_mean_length_m: float | None = None
 
     @classmethod
     def of(cls, params: KayakParams) -> ViscousTerms:
         """The packed kernel's values, so the reference has the model's numbers bit for bit."""
         pk = pack_params(params)
         return cls(float(pk[P_XU]), float(pk[P_YV]), float(pk[P_ZW]), float(pk[P_KP]), float(pk[P_MQ]),
-                   bool(pk[P_HEAVE_BODY] == 0.0), float(pk[P_NR]), bool(pk[P_HORIZ_CURRENT] == 0.0))
+                   bool(pk[P_HEAVE_BODY] == 0.0), float(pk[P_NR]),
+                   float(pk[P_LWL]) if pk[P_WATER_LMEAN] > 0.0 else None)
 
 
-def orbital_velocity(omega_rad_s: float, beta_rad: float, draft_m: float) -> np.ndarray:
+def orbital_velocity(omega_rad_s: float, beta_rad: float, draft_m: float,
+                     waterline_mean_length_m: float | None = None) -> np.ndarray:
     """The water velocity the kernel takes at the CG, per metre of amplitude, as complex amplitudes
     against the elevation at the origin (body axes, heading north: u, v, w with w down):
     w e^{-k T/2} [cos beta, sin beta, -i] (``sea/loads.py``: horizontal in phase with the crest,
-    the downward velocity a quarter period later)."""
+    the downward velocity a quarter period later); with ``waterline_mean_length_m`` L its mean over
+    the waterline, times sin(z) / z, z = k L cos(beta) / 2 (``sea.loads.waterline_mean_factor``,
+    written here again from the integral (1/L) int_{-L/2}^{L/2} e^{-i k x cos beta} dx)."""
     w = float(omega_rad_s)
-    s = w * math.exp(-0.5 * wave_slope_rad_m(w) * draft_m)
+    k = wave_slope_rad_m(w)
+    s = w * math.exp(-0.5 * k * draft_m)
+    if waterline_mean_length_m is not None:
+        z = 0.5 * k * waterline_mean_length_m * math.cos(beta_rad)
+        s *= float(np.sinc(z / math.pi))  # numpy's sinc is sin(pi x) / (pi x)
     return s * np.array([math.cos(beta_rad), math.sin(beta_rad), -1j])
 
 
@@ -158,15 +168,17 @@ def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: f
     X_|u|u, the cross-flow drag of sway and yaw, the yaw N_r|r|) are not in the reference.
 
     ``roll``: K_p on p; ``heave_pitch``: Z_w on w (on w - w_water where ``heave_relative``) and M_q
-    on q; ``surge_sway``: X_u and Y_v, on u - u_water, v - v_water where ``horizontal_relative``
-    (v1, v2: damping and load; in their reference a diagnostic, off by default), as damping only
-    where the model applies them relative to the current (v3: in its reference by default);
-    ``yaw``: the manoeuvring model's linear yaw damping N_r on r (v3's reference);
+    on q; ``surge_sway``: X_u and Y_v on u - u_water, v - v_water, the water's velocity at the CG
+    (v1, v2; in their reference a diagnostic, off by default) or its waterline mean (v3, in its
+    reference by default); ``yaw``: the manoeuvring model's linear yaw damping N_r on r (v3's
+    reference);
     ``orbital_load`` False keeps the damping D of the relative-velocity terms and drops their load
     D nu_w (a diagnostic: which half of the term acts)."""
     d = np.zeros((6, 6))
     x = np.zeros(6, dtype=complex)
-    vel = orbital_velocity(omega_rad_s, beta_rad, draft_m) if orbital_load else np.zeros(3, dtype=complex)
+    zero = np.zeros(3, dtype=complex)
+    vel = orbital_velocity(omega_rad_s, beta_rad, draft_m) if orbital_load else zero
+    vel_h = orbital_velocity(omega_rad_s, beta_rad, draft_m, terms.waterline_mean_length_m) if orbital_load else zero
     if roll:
         d[3, 3] = terms.kp
     if heave_pitch:
@@ -175,8 +187,7 @@ def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: f
             x[2] = terms.zw * vel[2]
     if surge_sway:
         d[0, 0], d[1, 1] = terms.xu, terms.yv
-        if terms.horizontal_relative:
-            x[0], x[1] = terms.xu * vel[0], terms.yv * vel[1]
+        x[0], x[1] = terms.xu * vel_h[0], terms.yv * vel_h[1]
     if yaw:
         d[5, 5] = terms.nr
     return d, x
@@ -202,11 +213,11 @@ def linear_reference_rao(omegas_rad_s: np.ndarray, beta_rad: float, mass: np.nda
     return out
 
 
-def manoeuvring_damping_is_pure(params: KayakParams) -> bool:
-    """Whether the model's linear surge and sway damping is pure damping in regular waves (v3: on the
-    velocity relative to the current; v1, v2 also load the hull through the orbital velocity). The
-    default of the reference's manoeuvring terms: in it where the model has them as damping alone."""
-    return params.horizontal_viscous_velocity == "current"
+def reference_has_manoeuvring_damping(params: KayakParams) -> bool:
+    """The default of the reference's manoeuvring terms X_u, Y_v and N_r: in it for v3, whose reference
+    is the whole linear model (X_u, Y_v on the velocity relative to the waterline mean of the water's);
+    out of it for v1 and v2, as their published tables had it (``--surge-sway-viscous`` adds them)."""
+    return params.water_velocity_at == "waterline_mean"
 
 
 def bem_rao(params: KayakParams, omegas_rad_s: np.ndarray, beta_rad: float, roll_viscous: bool = True,
@@ -215,13 +226,13 @@ def bem_rao(params: KayakParams, omegas_rad_s: np.ndarray, beta_rad: float, roll
     """RAO (n_omega, 6) of the database's hull at relative wave heading ``beta_rad`` (module
     docstring), the model's linear viscous terms added as ``viscous_reference_terms`` says:
     ``roll_viscous`` K_p, ``heave_pitch_viscous`` Z_w and M_q, ``surge_sway_viscous`` X_u and Y_v,
-    ``yaw_viscous`` N_r (None: ``manoeuvring_damping_is_pure``)."""
-    pure = manoeuvring_damping_is_pure(params)
+    ``yaw_viscous`` N_r (None: ``reference_has_manoeuvring_damping``)."""
+    full = reference_has_manoeuvring_damping(params)
     return linear_reference_rao(omegas_rad_s, beta_rad, rigid_body_mass_matrix(params), params.hydro,
                                 params.added_mass_scale, ViscousTerms.of(params), params.draft_m,
                                 roll=roll_viscous, heave_pitch=heave_pitch_viscous,
-                                surge_sway=pure if surge_sway_viscous is None else surge_sway_viscous,
-                                yaw=pure if yaw_viscous is None else yaw_viscous)
+                                surge_sway=full if surge_sway_viscous is None else surge_sway_viscous,
+                                yaw=full if yaw_viscous is None else yaw_viscous)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -324,12 +335,13 @@ class RaoComparison:
     surge_sway_viscous: bool = False
     drift_phase: bool = True  # the fit's phase at the hull's mean position (False: at the origin)
     yaw_viscous: bool = False
-    surge_sway_load: bool = True  # X_u, Y_v with their orbital-velocity load (v1, v2) or as damping only (v3)
+    water_velocity_at: str = "cg"  # the water velocity of X_u, Y_v and their load: at the CG or its waterline mean
 
     @property
     def reference(self) -> str:
         """The reference in words (``viscous_reference_terms``)."""
-        uv = "X_u and Y_v" + (" (damping and orbital load)" if self.surge_sway_load else "")
+        uv = "X_u and Y_v (relative to the water " + ("at the CG)" if self.water_velocity_at == "cg"
+                                                       else "averaged over the waterline)")
         added = [name for name, on in (("K_p", self.roll_viscous), ("Z_w and M_q", self.heave_pitch_viscous),
                                        (uv, self.surge_sway_viscous), ("N_r", self.yaw_viscous)) if on]
         return ("BEM + the model's linear viscous damping " + ", ".join(added)) if added else "BEM alone"
@@ -360,11 +372,11 @@ def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.
                 surge_sway_viscous: bool | None = None, drift_phase: bool = True,
                 yaw_viscous: bool | None = None) -> RaoComparison:
     """Run the time-domain grid and fit it; the reference RAO on the same grid (``bem_rao`` with the
-    switches, None: ``manoeuvring_damping_is_pure``; ``drift_phase`` False fits against the elevation at
+    switches, None: ``reference_has_manoeuvring_damping``; ``drift_phase`` False fits against the elevation at
     the origin, not the mean position)."""
-    pure = manoeuvring_damping_is_pure(params)
-    surge_sway_viscous = pure if surge_sway_viscous is None else bool(surge_sway_viscous)
-    yaw_viscous = pure if yaw_viscous is None else bool(yaw_viscous)
+    full = reference_has_manoeuvring_damping(params)
+    surge_sway_viscous = full if surge_sway_viscous is None else bool(surge_sway_viscous)
+    yaw_viscous = full if yaw_viscous is None else bool(yaw_viscous)
     omegas = np.asarray(omegas_rad_s, dtype=float)
     headings = np.asarray(headings_deg, dtype=float)
     t, eta, status = run_regular_waves(params, omegas, np.radians(headings), amplitude_m, seconds)
@@ -384,7 +396,7 @@ def compare_rao(params: KayakParams, omegas_rad_s: np.ndarray, headings_deg: np.
     peak = np.max([np.abs(bem_rao(params, omegas, b, **switches)) for b in params.hydro.heading_rad], axis=0)
     return RaoComparison(omegas, headings, float(amplitude_m), float(seconds), roll_viscous, td, bem, status,
                          max_yaw, peak, heave_pitch_viscous, surge_sway_viscous, drift_phase, yaw_viscous,
-                         not pure)
+                         params.water_velocity_at)
 
 
 def wave_slope_rad_m(omega_rad_s: float) -> float:
@@ -473,7 +485,7 @@ def plot_rao(cmp: RaoComparison, params: KayakParams, path: str) -> None:
 
 __all__ = ["DOF_NAMES", "rigid_body_mass_matrix", "interpolate_in_frequency", "interpolate_in_heading",
            "response_amplitude_operator", "roll_viscous_damping_n_m_s", "ViscousTerms", "orbital_velocity",
-           "viscous_reference_terms", "linear_reference_rao", "manoeuvring_damping_is_pure", "bem_rao",
+           "viscous_reference_terms", "linear_reference_rao", "reference_has_manoeuvring_damping", "bem_rao",
            "regular_sea", "run_cases",
            "run_regular_waves", "whole_period_window", "fit_harmonic", "drift_phase_rad", "RaoComparison",
            "compare_rao", "wave_slope_rad_m", "markdown_table", "to_json_dict", "plot_rao"]

@@ -27,7 +27,7 @@ from .rao import (
     ViscousTerms,
     compare_rao,
     linear_reference_rao,
-    manoeuvring_damping_is_pure,
+    reference_has_manoeuvring_damping,
     rigid_body_mass_matrix,
 )
 
@@ -98,8 +98,8 @@ def run_variant(base: dict, variant: Variant, omegas_rad_s: np.ndarray, headings
     the variant's reference RAO (n_omega, n_heading, 6)."""
     params: KayakParams = params_for_env_version(env_version, **{**base, **variant.overrides})
     cmp = compare_rao(params, omegas_rad_s, headings_deg, amplitude_m, seconds, **variant.fit)
-    pure = manoeuvring_damping_is_pure(params)
-    switches = {"roll": True, "heave_pitch": True, "surge_sway": pure, "yaw": pure, **variant.reference}
+    full = reference_has_manoeuvring_damping(params)
+    switches = {"roll": True, "heave_pitch": True, "surge_sway": full, "yaw": full, **variant.reference}
     ref = np.stack([linear_reference_rao(cmp.omegas_rad_s, math.radians(h), rigid_body_mass_matrix(params),
                                          params.hydro, params.added_mass_scale, ViscousTerms.of(params),
                                          params.draft_m, **switches) for h in cmp.headings_deg], axis=1)

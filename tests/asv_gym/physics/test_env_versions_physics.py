@@ -12,7 +12,7 @@ import pytest
 from asv_gym.physics import BatchSimulator, sample_sea
 from asv_gym.physics.columns import N_XSTATE
 from asv_gym.physics.dynamics import state_derivative
-from asv_gym.physics.params import P_XU, P_YV, P_ZW, pack_params, params_for_env_version
+from asv_gym.physics.params import P_ZW, pack_params, params_for_env_version
 
 MANOEUVRE_TOLERANCE = 0.05
 
@@ -160,41 +160,49 @@ def test_v2_coriolis_centripetal_forces_do_no_work(strip_loads):
         assert abs(nu @ (M @ out[6:12])) < 1e-10 * (nu @ M @ nu)
 
 
-def test_v3_surge_and_sway_damping_act_on_the_velocity_relative_to_the_current():
-    """A hull at rest, current 0.3 m/s north and 0.2 m/s east, waves moving the water at the CG
-    (0.5, -0.4, 0) m/s more: v2's linear surge and sway damping pull it with the whole water velocity,
-    v3's with the current alone (the orbital velocity's load is the BEM excitation's). Without waves
-    (water = current) the two are the same bit for bit; heave, roll, pitch and yaw never differ."""
-    out2, out3 = np.zeros(N_XSTATE), np.zeros(N_XSTATE)
-    cur_n, cur_e = 0.3, 0.2
-    x = _x(psi=0.4, u=0.1, v=-0.05)
-    P2, P3 = (pack_params(params_for_env_version(v)) for v in (2, 3))
-    for orbital in ((0.0, 0.0), (0.5, -0.4)):
-        water = np.array([cur_n + orbital[0], cur_e + orbital[1], 0.0, 0.0])
-        state_derivative(x, np.zeros(6), water, P2, out2, cur_n, cur_e)
-        state_derivative(x, np.zeros(6), water, P3, out3, cur_n, cur_e)
-        if orbital == (0.0, 0.0):
-            assert np.array_equal(out2, out3)
-            continue
-        c, s = math.cos(0.4), math.sin(0.4)
-        # the body-axis velocity relative to the water and to the current (eq. 2 transposed)
-        du = (c * orbital[0] + s * orbital[1])
-        dv = (-s * orbital[0] + c * orbital[1])
-        p3 = params_for_env_version(3)
-        minv = np.linalg.inv(p3.memory_mass_matrix)
-        # v3 - v2: v2's -X_u (u - u_water) less v3's -X_u (u - u_current) is -X_u du (likewise Y_v); the
-        # quadratic terms and C_A are the same
-        dforce = -np.array([P3[P_XU] * du, P3[P_YV] * dv, 0, 0, 0, 0])
-        np.testing.assert_allclose(out3[6:12] - out2[6:12], minv @ dforce, rtol=1e-9, atol=1e-12)
-        assert np.array_equal(out3[:6], out2[:6])
 
+def test_v3_water_velocity_is_the_waterline_mean_of_the_orbital_velocity():
+    """``spectral_sample``'s waterline-mean water velocity (W_UNL, W_UEL, W_WDL) against the mean of its
+    point velocity (W_UN, W_UE, W_WD) over 801 points of the waterline [-L/2, L/2] along the heading
+    (trapezoid rule): within 1e-5 of the velocity scale, in a code-5 spectral sea of 32 components and at
+    three headings. The factor is 1 in beam seas and ~0 where a wave is as short as the hull."""
+    from asv_gym.physics.params import P_LWL
+    from asv_gym.physics.sea.layout import W_PSI_X, W_UE, W_UEL, W_UN, W_UNL, W_WD, W_WDL
+    from asv_gym.physics.sea.loads import refresh_components, spectral_sample, waterline_mean_factor
 
+    p = params_for_env_version(3)
+    P = pack_params(p)
+    sim = BatchSimulator(1, p)
+    sim.reset_vehicle(0, sample_sea(5, np.random.default_rng(2), p))
+    cv, wave, hx = sim.comp[0], sim.wave[0].copy(), sim.hx
+    n = 32
+    length = P[P_LWL]
+    for psi in (0.3, 1.9, -2.4):
+        wave[:] = sim.wave[0]
+        wave[W_PSI_X] = math.nan  # force the refresh at this heading
+        refresh_components(cv, n, wave, psi, hx, P)
+        tau = np.zeros(6)
+        spectral_sample(cv, n, wave, 12.3, 4.0, -7.0, tau)
+        mean = np.array([wave[W_UNL], wave[W_UEL], wave[W_WDL]])
+        s = np.linspace(-0.5 * length, 0.5 * length, 801)
+        pts = np.empty((s.size, 3))
+        for m, d in enumerate(s):
+            w2 = wave.copy()
+            spectral_sample(cv, n, w2, 12.3, 4.0 + d * math.cos(psi), -7.0 + d * math.sin(psi), np.zeros(6))
+            pts[m] = w2[W_UN], w2[W_UE], w2[W_WD]
+        want = np.trapezoid(pts, s, axis=0) / length
+        scale = np.abs(pts).max()
+        np.testing.assert_allclose(mean, want, atol=1e-5 * scale)
+        assert np.abs(mean - pts[400]).max() > 1e-3 * scale  # not the CG's own velocity
+    assert waterline_mean_factor(3.0, 0.0, 4.0) == 1.0
+    assert waterline_mean_factor(math.pi / 2.0, 1.0, 4.0) == pytest.approx(0.0, abs=1e-15)  # k L / 2 = pi
+    assert waterline_mean_factor(1e-9, 1.0, 4.0) == pytest.approx(1.0, abs=1e-15)
 
-def test_v3_kernel_passes_the_current_to_the_damping():
-    """In calm water the water moves with the current alone, so v3's damping relative to the current is
-    v2's relative to the water: 60 s of a steered hull in a varying current toward the north-east are the
-    same to the bit in both versions (a kernel that left the current out, or swapped its components,
-    damps another velocity). In a sea they differ (the orbital velocity)."""
+def test_v3_is_v2_in_calm_water_with_a_current():
+    """In calm water the water moves with the current alone, so v3's waterline-mean water velocity is
+    v2's at the CG: 60 s of a steered hull in a varying current toward the north-east are the same to the
+    bit in both versions (a kernel that left the current out of the waterline mean, or swapped its
+    components, would differ). In a sea they differ (the orbital velocity)."""
     traj = {}
     for sea_code in (0, 4):
         for v in (2, 3):

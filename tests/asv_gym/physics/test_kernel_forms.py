@@ -91,11 +91,11 @@ def test_radiation_memory_matches_plain_loops(orders_from_data):
         assert np.array_equal(got[6:], want[6:])
 
 
-def _rk4_reference(x: np.ndarray, tau, water, P, h: float, n: int, cur=(0.0, 0.0)) -> np.ndarray:
+def _rk4_reference(x: np.ndarray, tau, water, P, h: float, n: int) -> np.ndarray:
     """The textbook array RK4 on ``state_derivative`` (what ``rk4_step`` computes in registers)."""
     def f(s: np.ndarray) -> np.ndarray:
         out = np.zeros(N_XSTATE)
-        state_derivative(s, tau, water, P, out, *cur)
+        state_derivative(s, tau, water, P, out)
         return out
     x = x.copy()
     k1 = f(x)
@@ -123,13 +123,10 @@ def test_rk4_step_matches_array_form(version):
             x[12:] = rng.normal(0.0, 0.05, N_XSTATE - 12)
         tau = rng.normal(0.0, 40.0, 6)
         water = np.array([*rng.normal(0.0, 0.3, 3), rng.normal(0.0, 20.0)])
-        cur = tuple(rng.normal(0.0, 0.3, 2))  # read by v3's surge and sway damping only
-        want = _rk4_reference(x, tau, water, P, 0.05, n, cur)
+        want = _rk4_reference(x, tau, water, P, 0.05, n)
         got = x.copy()
-        rk4_step(got, tau, water, P, 0.05, work, n, *cur)
+        rk4_step(got, tau, water, P, 0.05, work, n)
         assert np.array_equal(got, want)
-        if version == 3:  # every stage sees the current
-            assert not np.array_equal(want, _rk4_reference(x, tau, water, P, 0.05, n))
 
 
 def test_mean_position_advance_matches_step():

@@ -45,16 +45,16 @@ def test_thruster_lever_arm_may_be_negative_and_defaults_are_valid():
     assert d.pop("max_roll_rad") is None  # capsize at the GZ curve's vanishing angle
     # the model switches: v1's choices by default (params.ENV_VERSION_PARAMS)
     assert {k: d.pop(k) for k in ("coriolis_rotation", "radiation_model", "heave_viscous_velocity",
-                                  "wave_phase_position", "horizontal_viscous_velocity")} == {
+                                  "wave_phase_position", "water_velocity_at")} == {
         "coriolis_rotation": "body", "radiation_model": "natural", "heave_viscous_velocity": "relative",
-        "wave_phase_position": "hull", "horizontal_viscous_velocity": "relative"}
+        "wave_phase_position": "hull", "water_velocity_at": "cg"}
     assert all(math.isfinite(v) for v in d.values())
     assert pack_params(KayakParams()).shape == (N_PARAMS,)
 
 
 def test_model_switches_are_checked():
     for name in ("coriolis_rotation", "radiation_model", "heave_viscous_velocity", "wave_phase_position",
-                 "horizontal_viscous_velocity"):
+                 "water_velocity_at"):
         with pytest.raises(ValueError, match=name):
             KayakParams(**{name: "other"})
     with pytest.raises(ValueError, match="radiation_max_order"):

@@ -294,15 +294,15 @@ def test_command_line_writes_table_json_and_figure(tmp_path, capsys):
     # the reference's switches reach the reference and are stated in the table and the JSON
     assert main(["rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20", "--no-heave-pitch-viscous",
                  "--surge-sway-viscous", "--json", str(out)]) == 0
-    assert ("reference: BEM + the model's linear viscous damping K_p, X_u and Y_v (damping and orbital load)."
+    assert ("reference: BEM + the model's linear viscous damping K_p, X_u and Y_v (relative to the water at the CG)."
             in capsys.readouterr().out)
     data = json.loads(out.read_text())
     assert not data["heave_pitch_viscous_damping_in_reference"] and data["surge_sway_viscous_damping_in_reference"]
     # v3's default reference has its manoeuvring damping (pure damping there); --no-yaw-viscous leaves N_r out
     assert main(["--env-version", "3", "rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20",
                  "--no-yaw-viscous", "--json", str(out)]) == 0
-    assert ("reference: BEM + the model's linear viscous damping K_p, Z_w and M_q, X_u and Y_v."
-            in capsys.readouterr().out)
+    assert ("reference: BEM + the model's linear viscous damping K_p, Z_w and M_q, X_u and Y_v (relative to the "
+            "water averaged over the waterline)." in capsys.readouterr().out)
     data = json.loads(out.read_text())
     assert data["surge_sway_viscous_damping_in_reference"] and not data["yaw_viscous_damping_in_reference"]
     assert main(["rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20", "--no-heave-pitch-viscous",
@@ -339,20 +339,30 @@ def test_v2_quartering_sway_excess_is_the_sway_damping_on_the_relative_velocity(
     assert abs(cmp.time_domain[0, 0, 1]) / abs(with_yv) == pytest.approx(1.0, abs=0.05)
 
 
-def test_v3_reference_adds_the_manoeuvring_damping_as_damping_only():
-    """v3's X_u, Y_v act on the velocity relative to the current, so in regular waves they are pure
-    damping: its default reference adds X_u, Y_v and N_r to B with no orbital-velocity load (v2's default
-    adds neither; asked for, v2's comes with its load)."""
+def test_v3_reference_adds_the_manoeuvring_damping_with_the_waterline_mean_load():
+    """v3's X_u, Y_v act on the velocity relative to the waterline mean of the water's, so its default
+    reference adds X_u, Y_v and N_r to B and X_u, Y_v's load through that mean: the CG's orbital velocity
+    times sin(z) / z, z = k L cos(beta) / 2 (here from the integral, numerically). In long beam waves the
+    hull sways with the water either way (within 1 %); v2's default reference adds none of the three."""
     p3 = params_for_env_version(3, drift_reflection_coefficient=0.0)
     t3, t2 = ViscousTerms.of(p3), ViscousTerms.of(P2)
-    assert not t3.horizontal_relative and t2.horizontal_relative
+    assert t3.waterline_mean_length_m == pytest.approx(p3.waterline_length_m) and t2.waterline_mean_length_m is None
     assert t3.nr == pytest.approx(p3.mass_matrix_diag[5] / p3.yaw_time_constant_s, rel=1e-12)
-    d, xv = viscous_reference_terms(t3, 2.0, math.pi / 4, p3.draft_m, surge_sway=True, yaw=True)
-    assert np.all(xv[[0, 1, 5]] == 0)
+    w, beta = 5.0, math.radians(150.0)
+    d, xv = viscous_reference_terms(t3, w, beta, p3.draft_m, surge_sway=True, yaw=True)
     np.testing.assert_allclose(np.diag(d), [t3.xu, t3.yv, t3.zw, t3.kp, t3.mq, t3.nr], rtol=1e-12)
+    k = w * w / GRAVITY_M_S2
+    xs = np.linspace(-0.5, 0.5, 20001) * p3.waterline_length_m
+    mean = np.trapezoid(np.exp(-1j * k * xs * math.cos(beta)), xs) / p3.waterline_length_m
+    point = w * math.exp(-0.5 * k * p3.draft_m)
+    assert abs(mean.imag) < 1e-9 and abs(mean.real) < 0.3  # a wave shorter than the hull
+    assert xv[0] == pytest.approx(t3.xu * point * math.cos(beta) * mean.real, rel=1e-6)
+    assert xv[1] == pytest.approx(t3.yv * point * math.sin(beta) * mean.real, rel=1e-6)
     explicit = bem_rao(p3, [2.0], math.pi / 4, surge_sway_viscous=True, yaw_viscous=True)
     np.testing.assert_array_equal(bem_rao(p3, [2.0], math.pi / 4), explicit)
     assert not np.allclose(bem_rao(p3, [2.0], math.pi / 4, yaw_viscous=False)[0, 5], explicit[0, 5], rtol=0.05)
+    long_beam = bem_rao(p3, [0.5], math.pi / 2)[0, 1] / bem_rao(p3, [0.5], math.pi / 2, surge_sway_viscous=False)[0, 1]
+    assert abs(long_beam) == pytest.approx(1.0, abs=0.01)
     np.testing.assert_array_equal(bem_rao(P2, [2.0], math.pi / 4),
                                   bem_rao(P2, [2.0], math.pi / 4, surge_sway_viscous=False, yaw_viscous=False))
 
@@ -360,12 +370,13 @@ def test_v3_reference_adds_the_manoeuvring_damping_as_damping_only():
 def test_v3_meets_the_bem_where_v2_did_not():
     """v3 at a = 0.01 m, 60 s (docs/validation.md, v3: 120 s): quartering-sea sway at 4.5 and 5 rad/s
     (v2 1.11-1.36), head-sea surge at 5 rad/s (v2 0.87-0.91) and quartering-sea yaw at 1 rad/s (v2's
-    reference lacked the manoeuvring yaw damping: 0.71) within 10 % of the reference."""
+    reference lacked the manoeuvring yaw damping: 0.71) within 10 % of the reference, and quartering-sea
+    sway at 6 rad/s (v2 3.3-8.4) within 10 %."""
     p3 = params_for_env_version(3, drift_reflection_coefficient=0.0)
-    cmp = compare_rao(p3, [1.0, 4.5, 5.0], [45.0, 135.0, 180.0], 0.01, 60.0)
+    cmp = compare_rao(p3, [1.0, 4.5, 5.0, 6.0], [45.0, 135.0, 180.0], 0.01, 60.0)
     assert np.all(cmp.status == 0)
     r = cmp.ratio
     np.testing.assert_allclose(r[1:, :2, 1], 1.0, atol=0.1)  # sway, 45 and 135 deg
     np.testing.assert_allclose(r[2, 2, 0], 1.0, atol=0.1)  # surge, head seas, 5 rad/s
     np.testing.assert_allclose(r[0, :2, 5], 1.0, atol=0.1)  # yaw, quartering, 1 rad/s
-    assert "X_u and Y_v, N_r" in cmp.reference
+    assert "X_u and Y_v (relative to the water averaged over the waterline), N_r" in cmp.reference
