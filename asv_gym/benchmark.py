@@ -17,8 +17,8 @@ env by its NEXT_STEP autoreset), so reset costs are included.
 competing busy processes (pure-Python spin loops started and stopped by the benchmark, so
 anyone can see how the speeds degrade when the CPU is shared), and prints both columns.
 
-``--kernel-cost`` prints only the serial kernel's CPU time per vehicle-control-step for v1 and v2
-physics and their ratio (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
+``--kernel-cost`` prints only the serial kernel's CPU time per vehicle-control-step for v1, v2 and v3
+physics and the ratios to v1 (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
 ``--sensor-ratios [ROUNDS]`` prints only issue 23's two sensor ratios, the sensor and the ideal env
 alternating block by block in one process (``sensor_ratios``), by CPU time and by wall clock.
 """
@@ -96,16 +96,17 @@ def _kernel_rate(n: int, seconds: float, wave_model: str = "spectral") -> float:
 
 
 def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[str, float]:
-    """The serial simulator kernel's CPU time per vehicle-control-step (us), v1 and v2 physics (spectral
-    sea state 3, the steady turn of ``_kernel_rate``), timed with the thread's CPU time so that
-    neighbours on a shared machine count less, v1 and v2 interleaved; medians of ``repeats`` rounds,
-    and ``v2_over_v1``, the median of the per-round ratios (issue 24's "memory states cost")."""
+    """The serial simulator kernel's CPU time per vehicle-control-step (us), v1, v2 and v3 physics
+    (spectral sea state 3, the steady turn of ``_kernel_rate``), timed with the thread's CPU time so that
+    neighbours on a shared machine count less, the versions interleaved; medians of ``repeats`` rounds,
+    and ``v2_over_v1``, ``v3_over_v1``, the medians of the per-round ratios (issue 24's "memory states
+    cost")."""
     from asv_gym.physics import BatchSimulator, sample_sea
     from asv_gym.physics.params import params_for_env_version
     from asv_gym.physics.simulator import _step_serial
 
     sims = {}
-    for v in (1, 2):
+    for v in (1, 2, 3):
         sim = BatchSimulator(n, params_for_env_version(v))
         rng = np.random.default_rng(0)
         for i in range(n):
@@ -114,7 +115,7 @@ def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[st
         sim._kernel = _step_serial  # one thread: the cost, not the machine's parallelism
         sim.step()
         sims[v] = sim
-    us: dict[int, list[float]] = {1: [], 2: []}
+    us: dict[int, list[float]] = {1: [], 2: [], 3: []}
     for _ in range(repeats):
         for v, sim in sims.items():
             k, t0 = 0, time.thread_time()
@@ -125,8 +126,10 @@ def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[st
                 if dt >= seconds:
                     break
             us[v].append(dt / k * 1e6)
-    return {"kernel_serial_us_v1": statistics.median(us[1]), "kernel_serial_us_v2": statistics.median(us[2]),
-            "v2_over_v1": statistics.median([b / a for a, b in zip(us[1], us[2], strict=True)])}
+    out = {f"kernel_serial_us_v{v}": statistics.median(us[v]) for v in us}
+    for v in (2, 3):
+        out[f"v{v}_over_v1"] = statistics.median([b / a for a, b in zip(us[1], us[v], strict=True)])
+    return out
 
 
 def sensor_ratios(rounds: int = 21, single_steps: int = 1000, vector_steps: int = 100) -> dict[str, float]:
@@ -285,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="also time every configuration next to N busy processes (N = 1 if omitted; default: off); "
                          "--json then prints {\"idle\": {...}, \"loaded\": {...}}")
     ap.add_argument("--kernel-cost", action="store_true",
-                    help="only the serial kernel's CPU time per vehicle-step, v1 and v2, and v2 / v1")
+                    help="only the serial kernel's CPU time per vehicle-step, v1, v2 and v3, and v2 / v1, v3 / v1")
     ap.add_argument("--sensor-ratios", type=int, nargs="?", const=21, default=0, metavar="ROUNDS",
                     help="only issue 23's sensor ratios, timed in-process block by block (sensor_ratios; "
                          "ROUNDS = 21 if omitted)")
@@ -307,7 +310,8 @@ def main(argv: list[str] | None = None) -> int:
         cost = kernel_cost(args.seconds, args.repeats)
         print(json.dumps({k: round(v, 4) for k, v in cost.items()}) if args.json else
               f"serial kernel, N = 256, CPU time per vehicle-control-step: v1 {cost['kernel_serial_us_v1']:.3f} us, "
-              f"v2 {cost['kernel_serial_us_v2']:.3f} us, v2 / v1 = {cost['v2_over_v1']:.3f}")
+              f"v2 {cost['kernel_serial_us_v2']:.3f} us, v3 {cost['kernel_serial_us_v3']:.3f} us, "
+              f"v2 / v1 = {cost['v2_over_v1']:.3f}, v3 / v1 = {cost['v3_over_v1']:.3f}")
         return 0
     res = run(args.seconds, args.repeats, args.load)
     if args.json:

@@ -23,14 +23,17 @@ def test_kernel_cost_json_has_both_versions_and_their_ratio():
     lines = [ln for ln in res.stdout.splitlines() if ln.strip()]
     assert len(lines) == 1, res.stdout
     data = json.loads(lines[0])
-    assert set(data) == {"kernel_serial_us_v1", "kernel_serial_us_v2", "v2_over_v1"}
+    assert set(data) == {"kernel_serial_us_v1", "kernel_serial_us_v2", "kernel_serial_us_v3", "v2_over_v1",
+                         "v3_over_v1"}
     for k, v in data.items():
         assert math.isfinite(v) and v > 0, (k, v)
     # one round: the ratio is the ratio of the two times (to the JSON's rounding)
-    assert math.isclose(data["v2_over_v1"], data["kernel_serial_us_v2"] / data["kernel_serial_us_v1"], rel_tol=1e-3)
+    for v in (2, 3):
+        assert math.isclose(data[f"v{v}_over_v1"], data[f"kernel_serial_us_v{v}"] / data["kernel_serial_us_v1"],
+                            rel_tol=1e-3)
 
 
 def test_kernel_cost_ratio_is_the_median_of_per_round_ratios():
     cost = kernel_cost(seconds=0.01, repeats=3, n=4)
     assert cost["kernel_serial_us_v1"] > 0 and cost["kernel_serial_us_v2"] > 0
-    assert 0.2 < cost["v2_over_v1"] < 20.0
+    assert 0.2 < cost["v2_over_v1"] < 20.0 and 0.2 < cost["v3_over_v1"] < 20.0
