@@ -1,7 +1,12 @@
-"""Command line: ``python -m asv_gym.physics.hull build --out FILE [--coarse] [--mass-kg M] [--kg-m KG]``.
+"""Command line: ``python -m asv_gym.physics.hull build --out FILE [--coarse] [--mass-kg M] [--kg-m KG] [--lid NAME]``.
 
 Runs capytaine over the frequency and heading grids and writes the database atomically. Bad
-arguments exit with status 2 and write nothing.
+arguments exit with status 2 and write nothing. ``--lid`` names the internal lid (build.LIDS): the default
+"half-draft" reproduces kayak_hydro.npz (v1 / v2), "surface" builds kayak_hydro_v3.npz.
+
+``python -m asv_gym.physics.hull lid-check [--resolution fine|coarse] [--lid NAME] [--omegas W ...]
+[--headings DEG ...]`` solves the hull with that lid and without one and prints markdown tables of the
+ratios lid / lid-free (|X3|, |X5| per heading; A and B of heave, pitch, sway, roll).
 """
 
 from __future__ import annotations
@@ -27,6 +32,16 @@ def _positive(name: str):
     return parse
 
 
+def _lid_names() -> list[str]:
+    from .build import LIDS
+    return sorted(LIDS)
+
+
+def _default_lid() -> str:
+    from .build import DEFAULT_LID
+    return DEFAULT_LID
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m asv_gym.physics.hull",
                                 description="Hull geometry, hydrostatics and the capytaine hydrodynamic database.")
@@ -40,6 +55,16 @@ def _parser() -> argparse.ArgumentParser:
                    help="heading spacing, must divide 360 and be <= 15 (default 15)")
     b.add_argument("--n-jobs", type=int, choices=(1, 2), default=1, help="capytaine joblib workers (1 or 2)")
     b.add_argument("--progress", action="store_true", help="show capytaine's progress bar")
+    b.add_argument("--lid", choices=_lid_names(), default=_default_lid(),
+                   help="internal lid of the finite-frequency problems (default half-draft: the v1 / v2 database; "
+                        "surface: the v3 one)")
+    c = sub.add_parser("lid-check", help="compare the hull solved with a lid and without one (markdown tables)")
+    c.add_argument("--resolution", choices=("fine", "coarse"), default="fine", help="mesh resolution (default fine)")
+    c.add_argument("--lid", choices=_lid_names(), default="surface", help="the lid to check (default surface)")
+    c.add_argument("--omegas", type=_positive("--omegas"), nargs="+", default=None,
+                   help="frequencies [rad/s] (default 2 4 6 7 8 9 10)")
+    c.add_argument("--headings", type=float, nargs="+", default=None,
+                   help="wave headings [deg], 180 = head seas (default 180 135 90 45 0)")
     s = sub.add_parser("summary", help="print the hydrostatics and a few coefficients of a database")
     s.add_argument("file", nargs="?", type=Path, default=None, help="database file (default: the shipped one)")
     return p
@@ -50,6 +75,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.cmd == "build":
         return _build(parser, args)
+    if args.cmd == "lid-check":
+        return _lid_check(parser, args)
     try:
         return _summary(args)
     except ValueError as exc:  # a bad database file
@@ -73,7 +100,7 @@ def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         t0 = time.perf_counter()
         db = build_database(mass_kg=mass, kg_m=kg, heading_rad=default_heading_grid(step),
                             resolution="coarse" if args.coarse else "fine", n_jobs=args.n_jobs,
-                            progress=args.progress, command=command_line())
+                            progress=args.progress, command=command_line(), lid=args.lid)
     except (ValueError, ImportError) as exc:  # e.g. a mass that sinks the hull, or capytaine missing
         parser.error(str(exc))
     save_database(db, args.out)
@@ -81,6 +108,23 @@ def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     print(f"wrote {args.out}: {m['panel_count']} panels (+{m['lid_panel_count']} lid), "
           f"{db.n_omega} frequencies x {db.n_heading} headings, {m['n_problems']} BEM problems, "
           f"{time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _lid_check(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from .build import LID_CHECK_HEADINGS_DEG, LID_CHECK_OMEGAS, lid_check, lid_check_table
+
+    headings = LID_CHECK_HEADINGS_DEG if args.headings is None else args.headings
+    if not all(math.isfinite(h) for h in headings):
+        parser.error(f"--headings must be finite numbers, got {headings!r}")
+    try:
+        t0 = time.perf_counter()
+        check = lid_check(args.resolution, args.lid, LID_CHECK_OMEGAS if args.omegas is None else args.omegas,
+                          headings)
+    except (ValueError, ImportError) as exc:
+        parser.error(str(exc))
+    print(lid_check_table(check))
+    print(f"({time.perf_counter() - t0:.1f} s)")
     return 0
 
 

@@ -100,12 +100,34 @@ def _lid_half(shape: HullShape, z_lid_hull_m: float, n_stations: int, n_lid: int
     return _clean(np.array(verts), np.array(faces))
 
 
-LID_DEPTH_FRACTION = 0.5  # internal lid at z = -0.5 draft (see the module docstring)
+# The internal lids (finite omega only; see the module docstring and NOTES_LID.md). depth_fraction: the lid's
+# depth below the waterline as a fraction of the draft; refine: the lid's panels per hull-resolution lid panel
+# along each direction (n_lid_stations - 1 and n_lid are multiplied by it).
+# "half-draft": the lid of the v1 / v2 database (kayak_hydro.npz), the default, kept so that database stays
+#     reproducible: 2.1 cm above the flat bottom and 2.3 cm below the surface, about half its panel size, it
+#     puts the head- and following-sea |X3| / |X5| 10-24 % off the lid-free solution at 8-10 rad/s.
+# "surface": on the free surface z = 0 (capytaine's recommended placement), twice as fine: the v3 database.
+LIDS = {"half-draft": {"depth_fraction": 0.5, "refine": 1},
+        "surface": {"depth_fraction": 0.0, "refine": 2}}
+DEFAULT_LID = "half-draft"
+LID_DEPTH_FRACTION = LIDS[DEFAULT_LID]["depth_fraction"]  # the default lid's (v1 / v2 database)
+
+
+def lid_grid(resolution: str, lid: str) -> tuple[float, int, int]:
+    """(depth fraction, n_lid_stations, n_lid) of the named lid at a mesh resolution."""
+    if lid not in LIDS:
+        raise ValueError(f"lid = {lid!r} must be one of {sorted(LIDS)}")
+    res, spec = RESOLUTIONS[resolution], LIDS[lid]
+    r = spec["refine"]
+    return spec["depth_fraction"], (res["n_lid_stations"] - 1) * r + 1, res["n_lid"] * r
 
 
 def make_body(shape: HullShape, draft_m: float, x_cg_hull_m: float, kg_m: float, resolution: str = "fine",
-              lid: bool = True):
-    """capytaine FloatingBody of the wetted hull, capytaine frame (origin on the waterline below the CG)."""
+              lid: bool | str = True):
+    """capytaine FloatingBody of the wetted hull, capytaine frame (origin on the waterline below the CG).
+
+    ``lid``: True for the default lid (``DEFAULT_LID``), a name from ``LIDS``, or False for none.
+    """
     cpt = _capytaine()
     res = RESOLUTIONS[resolution]
     shift = np.array([-x_cg_hull_m, 0.0, -draft_m])
@@ -113,8 +135,9 @@ def make_body(shape: HullShape, draft_m: float, x_cg_hull_m: float, kg_m: float,
     half = cpt.Mesh(v + shift, [list(map(int, x)) for x in f], name="kayak_half", auto_check=False)
     mesh = cpt.ReflectionSymmetricMesh(half=half, plane="xOz", name="kayak_wetted")
     lid_mesh = None
-    if lid:
-        lv, lf = _lid_half(shape, (1.0 - LID_DEPTH_FRACTION) * draft_m, res["n_lid_stations"], res["n_lid"])
+    if lid is not False and lid is not None:
+        depth, n_lid_stations, n_lid = lid_grid(resolution, DEFAULT_LID if lid is True else lid)
+        lv, lf = _lid_half(shape, (1.0 - depth) * draft_m, n_lid_stations, n_lid)
         lid_half = cpt.Mesh(lv + shift, [list(map(int, x)) for x in lf], name="lid_half", auto_check=False)
         lid_mesh = cpt.ReflectionSymmetricMesh(half=lid_half, plane="xOz", name="kayak_lid")
     rc = np.array([0.0, 0.0, kg_m - draft_m])
@@ -191,11 +214,12 @@ def solve(body, omega_rad_s: np.ndarray, cap_heading_rad: np.ndarray, rho: float
 def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS_KG, kg_m: float = DEFAULT_KG_M,
                    omega_rad_s: np.ndarray | None = None, heading_rad: np.ndarray | None = None,
                    resolution: str = "fine", rho: float = RHO_WATER_KG_M3, g: float = GRAVITY_M_S2,
-                   n_jobs: int = 1, progress: bool = False, command: str = "") -> HydroDatabase:
+                   n_jobs: int = 1, progress: bool = False, command: str = "", lid: str = DEFAULT_LID) -> HydroDatabase:
     """Hydrostatics + BEM database of ``shape`` at ``mass_kg`` / ``kg_m`` (see the module docstring).
 
     ``heading_rad`` must be uniform over [0, 2 pi) from 0 with <= 15 deg spacing for a valid database;
-    ``solve`` can be called directly for other sets (the tests' coarse rebuild does).
+    ``solve`` can be called directly for other sets (the tests' coarse rebuild does). ``lid`` names the
+    internal lid of the finite-frequency problems (``LIDS``; the default reproduces kayak_hydro.npz).
     """
     cpt = _capytaine()
     shape = HullShape() if shape is None else shape
@@ -205,6 +229,7 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
     heading = default_heading_grid() if heading_rad is None else np.asarray(heading_rad, dtype=float)
     if omega.ndim != 1 or omega.size < 2 or np.any(np.diff(omega) <= 0) or omega[0] <= 0:
         raise ValueError(f"omega_rad_s must be a strictly increasing positive 1-D grid, got {omega!r}")
+    depth, n_lid_stations, n_lid = lid_grid(resolution, lid)  # validates the lid's name
     if n_jobs not in (1, 2):
         raise ValueError(f"n_jobs = {n_jobs!r} must be 1 or 2 (the machine is shared)")
     t0 = time.perf_counter()
@@ -212,7 +237,7 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
     hs = compute_hydrostatics(sections, mass_kg, kg_m, rho, g)
     heel, gz = gz_curve(sections, hs)
     sink, vol = immersion_curve(sections, hs)
-    body = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution)
+    body = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution, lid=lid)
     body_inf = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution, lid=False)
     cap_heading = np.sort((-heading) % (2 * math.pi))
     cap_heading[np.isclose(cap_heading, 2 * math.pi)] = 0.0
@@ -227,6 +252,7 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
         "hull_shape": shape.to_dict(),
         "mass_kg": mass_kg, "kg_m": kg_m, "rho_kg_m3": rho, "g_m_s2": g,
         "resolution": resolution, **{f"mesh_{k}": v for k, v in RESOLUTIONS[resolution].items()},
+        "mesh_n_lid_stations": n_lid_stations, "mesh_n_lid": n_lid,
         "panel_count": int(body.mesh.nb_faces), "lid_panel_count": int(body.lid_mesh.nb_faces) if body.lid_mesh else 0,
         "minimal_computable_wavelength_m": float(body.minimal_computable_wavelength),
         "first_irregular_frequency_estimate_rad_s": float(body.first_irregular_frequency_estimate(g=g)),
@@ -235,7 +261,9 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
         "bm_t_m": hs.bm_t_m, "bm_l_m": hs.bm_l_m, "kb_m": hs.kb_m,
         "water_depth": "infinite", "conventions": "asv_gym.physics.hull.database module docstring",
         "gz_model": "constant displacement (free to heave), trim fixed at zero",
-        "lid": f"internal lid at z = -{LID_DEPTH_FRACTION} draft for finite omega; none for omega = inf",
+        "lid": (f"internal lid {'on the free surface z = 0' if depth == 0 else f'at z = -{depth} draft'} "
+                "for finite omega; none for omega = inf"),
+        "lid_name": lid, "lid_depth_fraction": depth,
         "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "build_seconds": round(elapsed, 1),
         "build_command": command or "asv_gym.physics.hull.build.build_database()",
@@ -250,6 +278,66 @@ def build_database(shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS
         waterplane_area_m2=float(hs.waterplane_area_m2), centre_of_buoyancy_m=hs.centre_of_buoyancy_m,
         gm_transverse_m=float(hs.gm_t_m), gm_longitudinal_m=float(hs.gm_l_m), gz_heel_rad=heel, gz_m=gz,
         sinkage_m=sink, immersed_volume_m3=vol, meta=meta)
+
+
+LID_CHECK_OMEGAS = (2.0, 4.0, 6.0, 7.0, 8.0, 9.0, 10.0)
+# ours: head, bow quartering, beam, stern quartering and following seas
+LID_CHECK_HEADINGS_DEG = (180.0, 135.0, 90.0, 45.0, 0.0)
+LID_CHECK_RADIATION = ((2, 2), (4, 4), (1, 1), (3, 3))  # A / B of heave, pitch, sway, roll
+
+
+def lid_check(resolution: str = "fine", lid: str = "surface", omega_rad_s=LID_CHECK_OMEGAS,
+              heading_deg=LID_CHECK_HEADINGS_DEG, shape: HullShape | None = None, mass_kg: float = DEFAULT_MASS_KG,
+              kg_m: float = DEFAULT_KG_M, rho: float = RHO_WATER_KG_M3, g: float = GRAVITY_M_S2) -> dict:
+    """Solve the same hull mesh with the named lid and without a lid; our frame and conventions.
+
+    Returns omega, heading (rad), and for "lid" and "free" (lid-free) the added mass, damping (nw, 6, 6) and
+    excitation (nw, nb, 6). The ratios lid / lid-free measure the lid's error away from irregular frequencies.
+    """
+    shape = HullShape() if shape is None else shape
+    if resolution not in RESOLUTIONS:
+        raise ValueError(f"resolution = {resolution!r} must be one of {sorted(RESOLUTIONS)}")
+    lid_grid(resolution, lid)
+    omega = np.asarray(omega_rad_s, dtype=float)
+    heading = np.radians(np.asarray(heading_deg, dtype=float))
+    if omega.ndim != 1 or omega.size < 1 or np.any(~np.isfinite(omega)) or np.any(omega <= 0):
+        raise ValueError(f"omega_rad_s must be finite positive frequencies, got {omega!r}")
+    hs = compute_hydrostatics(hull_sections(shape, 401, 64), mass_kg, kg_m, rho, g)
+    cap = np.unique(np.round((-heading) % (2 * math.pi), 12))
+    cap[np.isclose(cap, 2 * math.pi)] = 0.0
+    cap = np.unique(cap)
+    out = {"omega": omega, "heading": heading, "resolution": resolution, "lid_name": lid}
+    for key, body_lid in (("lid", lid), ("free", False)):
+        body = make_body(shape, hs.draft_m, hs.x_cg_hull_m, kg_m, resolution, lid=body_lid)
+        r = solve(body, omega, cap, rho, g)
+        out[key] = {"added_mass": to_body_matrix(r["added_mass"]),
+                    "radiation_damping": to_body_matrix(r["radiation_damping"]),
+                    "excitation": to_body_excitation(r["diffraction"] + r["froude_krylov"], heading, cap)}
+    return out
+
+
+def lid_check_table(check: dict) -> str:
+    """Markdown tables of the lid / lid-free ratios of ``lid_check``'s result."""
+    lid, free = check["lid"], check["free"]
+    heads = [f"{math.degrees(float(b)):g}" for b in check["heading"]]
+    lines = [f"lid {check['lid_name']!r} / lid-free, {check['resolution']} mesh; headings in degrees "
+             "(180 head seas, 90 beam seas, 0 following seas)", "",
+             "| omega [rad/s] | " + " | ".join(f"\\|X3\\| {h}" for h in heads) + " | "
+             + " | ".join(f"\\|X5\\| {h}" for h in heads) + " |",
+             "|---:|" + "---:|" * (2 * len(heads))]
+    for k, w in enumerate(check["omega"]):
+        cells = [np.abs(lid["excitation"][k, m, i]) / np.abs(free["excitation"][k, m, i])
+                 for i in (2, 4) for m in range(len(heads))]
+        lines.append(f"| {w:g} | " + " | ".join(f"{c:.3f}" for c in cells) + " |")
+    names = [f"{c}{i + 1}{j + 1}" for i, j in LID_CHECK_RADIATION for c in "AB"]
+    lines += ["", "| omega [rad/s] | " + " | ".join(names) + " |", "|---:|" + "---:|" * len(names)]
+    for k, w in enumerate(check["omega"]):
+        cells = [lid[key][k, i, j] / free[key][k, i, j] for i, j in LID_CHECK_RADIATION
+                 for key in ("added_mass", "radiation_damping")]
+        lines.append(f"| {w:g} | " + " | ".join(f"{c:.3f}" for c in cells) + " |")
+    x = np.abs(lid["excitation"][..., [2, 4]]) / np.abs(free["excitation"][..., [2, 4]])
+    lines += ["", f"max |ratio - 1| of |X3|, |X5| over these frequencies and headings: {np.max(np.abs(x - 1)):.3f}"]
+    return "\n".join(lines)
 
 
 def command_line() -> str:
