@@ -6,13 +6,17 @@ Steps (``build_database``):
 2. the wetted surface below the design waterline, open at the waterline (no lid in the hull mesh: a
    closing panel at z = 0 ruins the heave Froude-Krylov force, docs/sources.md s3b), as a capytaine
    ``ReflectionSymmetricMesh`` about xOz (port/starboard symmetry: capytaine solves two half-size
-   systems instead of one full one); an *internal lid* at half the draft below the waterline, passed
-   as ``lid_mesh``, removes the irregular frequencies (the first is estimated near 15 rad/s for this
-   shallow hull: without the lid B33 drops 10 % at 14.5 rad/s); the hull's own integrals (forces, FK)
-   use the hull panels only. Measured on the fine mesh: with the lid at 0.5 T, A33, B33, A22, B22 and
-   |X3| at 3, 8 and 12 rad/s agree with the lid-free solution within 1 %; a lid at 0.9 T (4 mm below
-   the surface, 10x closer than its panel size) was off by 4-9 %. The omega = inf problems use the
-   hull without a lid (no irregular frequencies there; the lid moved A(inf) by 4-9 %);
+   systems instead of one full one); an *internal lid*, passed as ``lid_mesh``, removes the irregular
+   frequencies (the first is estimated near 15 rad/s for this shallow hull: without a lid B33 drops 10 %
+   at 14.5 rad/s); the hull's own integrals (forces, FK) use the hull panels only. Two lids (``LIDS``):
+   "half-draft" (the default, the v1 / v2 database kayak_hydro.npz) at half the draft below the waterline,
+   and "surface" (the v3 database kayak_hydro_v3.npz) on the free surface z = 0 with twice the lid
+   resolution. Measured on the fine mesh against the lid-free solution (NOTES_LID.md): the half-draft lid
+   adds a heading-independent error of 40-80 N/m to the diffraction heave force at 7-9 rad/s, < 1.4 % of
+   beam-sea |X3| but 10-24 % of head- and following-sea |X3| (and |X5|), which are 20-50x smaller there;
+   the surface lid keeps |X3|, |X5| within 3 % at 2-10 rad/s at every heading (A within 1.3 %, B within
+   3.6 %). ``python -m asv_gym.physics.hull lid-check`` prints that comparison. The omega = inf problems
+   use the hull without a lid (no irregular frequencies there; the lid moved A(inf) by 4-9 %);
 3. radiation problems for the six rigid-body DOFs about the CG (finite frequencies and omega = inf)
    and diffraction problems for every heading; total excitation = diffraction + Froude-Krylov
    (``capytaine.bem.airy_waves.froude_krylov_force``: a ``DiffractionResult``'s forces are the
