@@ -110,7 +110,10 @@ def _lid_half(shape: HullShape, z_lid_hull_m: float, n_stations: int, n_lid: int
 # "half-draft": the lid of the v1 / v2 database (kayak_hydro.npz), the default, kept so that database stays
 #     reproducible: 2.1 cm above the flat bottom and 2.3 cm below the surface, about half its panel size, it
 #     puts the head- and following-sea |X3| / |X5| 10-24 % off the lid-free solution at 8-10 rad/s.
-# "surface": on the free surface z = 0 (capytaine's recommended placement), twice as fine: the v3 database.
+# "surface": on the free surface z = 0 (capytaine's recommended placement), twice as fine: the v3 database
+#     (kayak_hydro_v3.npz). |X3| / |X5| within 3 % of the lid-free solution at 2-10 rad/s at every heading;
+#     its B is high by a growing amount (B33 +1.8 % at 8 rad/s, +3.5 % at 10, +6 % against the half-draft
+#     lid at 12), see NOTES_LID.md.
 LIDS = {"half-draft": {"depth_fraction": 0.5, "refine": 1},
         "surface": {"depth_fraction": 0.0, "refine": 2}}
 DEFAULT_LID = "half-draft"
