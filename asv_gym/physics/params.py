@@ -437,7 +437,7 @@ ENV_VERSION_PARAMS: dict[int, dict[str, str]] = {
     2: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
         "wave_phase_position": "mean"},
     3: {"coriolis_rotation": "yaw", "radiation_model": "memory", "heave_viscous_velocity": "body",
-        "wave_phase_position": "mean", "water_velocity_at": "waterline_mean"},
+        "wave_phase_position": "mean", "water_velocity_at": "waterline_mean", "hydro_database": "kayak_hydro_v3"},
 }
 
 

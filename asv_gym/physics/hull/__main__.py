@@ -65,6 +65,11 @@ def _parser() -> argparse.ArgumentParser:
                    help="frequencies [rad/s] (default 2 4 6 7 8 9 10)")
     c.add_argument("--headings", type=float, nargs="+", default=None,
                    help="wave headings [deg], 180 = head seas (default 180 135 90 45 0)")
+    m = sub.add_parser("combine", help="one database from the radiation problems of one build and the diffraction "
+                                       "problems of another (the same hull and grids)")
+    m.add_argument("--radiation", required=True, type=Path, help="database whose A(w), A(inf), B(w) are taken")
+    m.add_argument("--excitation", required=True, type=Path, help="database whose X(w, beta) is taken")
+    m.add_argument("--out", required=True, type=Path, help="output .npz file (written atomically)")
     s = sub.add_parser("summary", help="print the hydrostatics and a few coefficients of a database")
     s.add_argument("file", nargs="?", type=Path, default=None, help="database file (default: the shipped one)")
     return p
@@ -77,6 +82,8 @@ def main(argv: list[str] | None = None) -> int:
         return _build(parser, args)
     if args.cmd == "lid-check":
         return _lid_check(parser, args)
+    if args.cmd == "combine":
+        return _combine(parser, args)
     try:
         return _summary(args)
     except ValueError as exc:  # a bad database file
@@ -108,6 +115,21 @@ def _build(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     print(f"wrote {args.out}: {m['panel_count']} panels (+{m['lid_panel_count']} lid), "
           f"{db.n_omega} frequencies x {db.n_heading} headings, {m['n_problems']} BEM problems, "
           f"{time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _combine(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from .build import command_line
+    from .database import combine_databases, load_database, save_database
+
+    if args.out.suffix != ".npz":
+        parser.error(f"--out {str(args.out)!r} must end in .npz")
+    try:
+        db = combine_databases(load_database(args.radiation), load_database(args.excitation), command_line())
+    except ValueError as exc:  # a bad file, or two hulls
+        parser.error(str(exc))
+    save_database(db, args.out)
+    print(f"wrote {args.out}: radiation of {args.radiation}, excitation of {args.excitation}")
     return 0
 
 

@@ -341,5 +341,32 @@ def shipped_database(name: str) -> HydroDatabase:
     return db
 
 
+RADIATION_FIELDS = ("added_mass", "added_mass_inf", "radiation_damping")
+EXCITATION_FIELDS = ("excitation", "froude_krylov")
+
+
+def combine_databases(radiation: HydroDatabase, excitation: HydroDatabase, command: str = "") -> HydroDatabase:
+    """One database from two builds of the same hull: the radiation problems' A(w), A(inf), B(w) of
+    ``radiation`` and the diffraction problems' X(w, beta) (and its Froude-Krylov part) of
+    ``excitation``; grids and hydrostatics must be equal to the bit. The two problem sets are solved
+    independently, so this is the database a build with one lid for each would write (v3's:
+    ``SHIPPED_DATABASES``). ``ValueError`` naming the first field that differs."""
+    same = ("omega_rad_s", "heading_rad", "restoring", "centre_of_buoyancy_m", "gz_heel_rad", "gz_m", "sinkage_m",
+            "immersed_volume_m3", *_SCALAR_FIELDS)
+    for name in same:
+        if not np.array_equal(getattr(radiation, name), getattr(excitation, name)):
+            raise ValueError(f"cannot combine: {name} differs between the two databases (not the same hull and grids)")
+    values = {f.name: getattr(radiation, f.name) for f in fields(HydroDatabase) if f.name != "meta"}
+    for name in EXCITATION_FIELDS:
+        values[name] = getattr(excitation, name)
+    values = {k: (np.array(v) if isinstance(v, np.ndarray) else v) for k, v in values.items()}  # writeable copies
+    meta = {"combined": {"radiation_from": radiation.meta, "excitation_from": excitation.meta},
+            "build_command": command}
+    for key in ("mass_kg", "kg_m", "rho_kg_m3", "g_m_s2"):
+        if key in radiation.meta:
+            meta[key] = radiation.meta[key]
+    return HydroDatabase(**values, meta=meta)
+
+
 def field_names() -> tuple[str, ...]:
     return tuple(f.name for f in fields(HydroDatabase))

@@ -136,14 +136,21 @@ def test_build_database_rejects_an_unknown_lid_before_running_capytaine():
 LID_FREE_HEAD_8 = {2: 230.29, 4: 358.45}
 
 
-def test_v3_database_is_the_surface_lid_build_of_the_shipped_setup():
+def test_v3_database_is_the_surface_lid_excitation_with_the_shipped_radiation():
+    """v3's database: the diffraction problems of the surface-lid build of the shipped setup, the
+    radiation problems of the shipped (half-draft lid) one (``combine_databases``)."""
     v1, v3 = default_database(), load_database(V3_PATH)  # load_database validates (shapes, physics)
-    assert v3.meta["lid_name"] == "surface" and v3.meta["lid_depth_fraction"] == 0.0
-    assert v3.meta["lid_panel_count"] == 2 * 160 * 14
-    assert "--lid surface" in v3.meta["build_command"]
+    exc = v3.meta["combined"]["excitation_from"]
+    assert exc["lid_name"] == "surface" and exc["lid_depth_fraction"] == 0.0
+    assert exc["lid_panel_count"] == 2 * 160 * 14
+    assert "--lid surface" in exc["build_command"] and "combine" in v3.meta["build_command"]
+    assert v3.meta["combined"]["radiation_from"] == v1.meta
     for key in ("mass_kg", "kg_m", "rho_kg_m3", "g_m_s2", "resolution", "panel_count", "capytaine_version",
                 "hull_shape", "omega_rad_s", "heading_deg"):
-        assert v3.meta[key] == v1.meta[key], key
+        assert exc[key] == v1.meta[key], key
+    for name in ("added_mass", "added_mass_inf", "radiation_damping"):
+        np.testing.assert_array_equal(getattr(v3, name), getattr(v1, name))
+    assert not np.array_equal(v3.excitation, v1.excitation)
     np.testing.assert_array_equal(v3.omega_rad_s, v1.omega_rad_s)
     np.testing.assert_array_equal(v3.heading_rad, v1.heading_rad)
     for name in ("restoring", "gz_m", "immersed_volume_m3", "displacement_m3", "draft_m"):
@@ -172,3 +179,31 @@ def test_cli_build_passes_the_lid_to_build_database(tmp_path, monkeypatch):
             main(["build", "--out", str(tmp_path / "x.npz"), *argv])
         assert exc.value.code == 2 and seen[-1] == lid
     assert list(tmp_path.iterdir()) == []
+
+
+def test_combine_takes_radiation_from_one_and_excitation_from_the_other(tmp_path):
+    """``combine_databases`` / ``python -m asv_gym.physics.hull combine``: A, A(inf), B of the first, X and
+    its Froude-Krylov part of the second; two hulls (any grid or hydrostatic field different) are refused
+    with exit 2 and nothing written."""
+    import dataclasses
+
+    from asv_gym.physics.hull.__main__ import main
+    from asv_gym.physics.hull.database import combine_databases, save_database
+
+    v1, v3 = default_database(), load_database(V3_PATH)
+    both = combine_databases(v3, v1)  # the other way round: v3's radiation (= v1's), v1's excitation
+    np.testing.assert_array_equal(both.excitation, v1.excitation)
+    np.testing.assert_array_equal(both.froude_krylov, v1.froude_krylov)
+    np.testing.assert_array_equal(both.radiation_damping, v3.radiation_damping)
+    assert both.meta["combined"]["excitation_from"] == v1.meta
+    other = dataclasses.replace(v1, draft_m=v1.draft_m * 1.01)
+    with pytest.raises(ValueError, match="draft_m differs"):
+        combine_databases(v1, other)
+    a, b, out = tmp_path / "a.npz", tmp_path / "b.npz", tmp_path / "out.npz"
+    save_database(v1, a)
+    save_database(other, b)
+    with pytest.raises(SystemExit) as e:
+        main(["combine", "--radiation", str(a), "--excitation", str(b), "--out", str(out)])
+    assert e.value.code == 2 and not out.exists()
+    assert main(["combine", "--radiation", str(a), "--excitation", str(V3_PATH), "--out", str(out)]) == 0
+    np.testing.assert_array_equal(load_database(out).excitation, v3.excitation)
