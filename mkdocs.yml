@@ -62,6 +62,7 @@ nav:
   - Model:
       - The physics model: model.md
       - Validation against BEM: validation.md
+      - The BEM lid: lid.md
       - Sources: sources.md
       - The paper: paper.md
   - Results:

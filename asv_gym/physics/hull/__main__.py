@@ -2,7 +2,9 @@
 
 Runs capytaine over the frequency and heading grids and writes the database atomically. Bad
 arguments exit with status 2 and write nothing. ``--lid`` names the internal lid (build.LIDS): the default
-"half-draft" reproduces kayak_hydro.npz (v1 / v2), "surface" builds kayak_hydro_v3.npz.
+"half-draft" reproduces kayak_hydro.npz (v1 / v2), "surface" the build whose excitation kayak_hydro_v3.npz
+takes (``combine --radiation kayak_hydro.npz --excitation S.npz --out kayak_hydro_v3.npz``: v3's database,
+docs/lid.md).
 
 ``python -m asv_gym.physics.hull lid-check [--resolution fine|coarse] [--lid NAME] [--omegas W ...]
 [--headings DEG ...]`` solves the hull with that lid and without one and prints markdown tables of the
@@ -57,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--progress", action="store_true", help="show capytaine's progress bar")
     b.add_argument("--lid", choices=_lid_names(), default=_default_lid(),
                    help="internal lid of the finite-frequency problems (default half-draft: the v1 / v2 database; "
-                        "surface: the v3 one)")
+                        "surface: the one whose excitation v3's database takes)")
     c = sub.add_parser("lid-check", help="compare the hull solved with a lid and without one (markdown tables)")
     c.add_argument("--resolution", choices=("fine", "coarse"), default="fine", help="mesh resolution (default fine)")
     c.add_argument("--lid", choices=_lid_names(), default="surface", help="the lid to check (default surface)")

@@ -10,8 +10,9 @@ Steps (``build_database``):
    frequencies (the first is estimated near 15 rad/s for this shallow hull: without a lid B33 drops 10 %
    at 14.5 rad/s); the hull's own integrals (forces, FK) use the hull panels only. Two lids (``LIDS``):
    "half-draft" (the default, the v1 / v2 database kayak_hydro.npz) at half the draft below the waterline,
-   and "surface" (the v3 database kayak_hydro_v3.npz) on the free surface z = 0 with twice the lid
-   resolution. Measured on the fine mesh against the lid-free solution (NOTES_LID.md): the half-draft lid
+   and "surface" (the excitation of the v3 database kayak_hydro_v3.npz, whose radiation is the half-draft
+   build's: ``database.combine_databases``) on the free surface z = 0 with twice the lid
+   resolution. Measured on the fine mesh against the lid-free solution (docs/lid.md): the half-draft lid
    adds a heading-independent error of 40-80 N/m to the diffraction heave force at 7-9 rad/s, < 1.4 % of
    beam-sea |X3| but 10-24 % of head- and following-sea |X3| (and |X5|), which are 20-50x smaller there;
    the surface lid keeps |X3|, |X5| within 3 % at 2-10 rad/s at every heading (A within 1.3 %, B within
@@ -104,16 +105,16 @@ def _lid_half(shape: HullShape, z_lid_hull_m: float, n_stations: int, n_lid: int
     return _clean(np.array(verts), np.array(faces))
 
 
-# The internal lids (finite omega only; see the module docstring and NOTES_LID.md). depth_fraction: the lid's
+# The internal lids (finite omega only; see the module docstring and docs/lid.md). depth_fraction: the lid's
 # depth below the waterline as a fraction of the draft; refine: the lid's panels per hull-resolution lid panel
 # along each direction (n_lid_stations - 1 and n_lid are multiplied by it).
 # "half-draft": the lid of the v1 / v2 database (kayak_hydro.npz), the default, kept so that database stays
 #     reproducible: 2.1 cm above the flat bottom and 2.3 cm below the surface, about half its panel size, it
 #     puts the head- and following-sea |X3| / |X5| 10-24 % off the lid-free solution at 8-10 rad/s.
-# "surface": on the free surface z = 0 (capytaine's recommended placement), twice as fine: the v3 database
-#     (kayak_hydro_v3.npz). |X3| / |X5| within 3 % of the lid-free solution at 2-10 rad/s at every heading;
-#     its B is high by a growing amount (B33 +1.8 % at 8 rad/s, +3.5 % at 10, +6 % against the half-draft
-#     lid at 12), see NOTES_LID.md.
+# "surface": on the free surface z = 0 (capytaine's recommended placement), twice as fine: the v3 database's
+#     excitation (kayak_hydro_v3.npz). |X3| / |X5| within 3 % of the lid-free solution at 2-10 rad/s at every
+#     heading; its B is high by a growing amount (B33 +1.8 % at 8 rad/s, +3.5 % at 10, +6 % against the
+#     half-draft lid at 12), so v3 keeps the half-draft radiation, see docs/lid.md.
 LIDS = {"half-draft": {"depth_fraction": 0.5, "refine": 1},
         "surface": {"depth_fraction": 0.0, "refine": 2}}
 DEFAULT_LID = "half-draft"

@@ -1,5 +1,6 @@
 """The internal lids (build.LIDS): the surface lid agrees with the lid-free solution, the half-draft one does not;
-the v3 database (kayak_hydro_v3.npz) was built with the surface lid. NOTES_LID.md has the measurements."""
+the v3 database (kayak_hydro_v3.npz) takes its excitation from the surface-lid build. docs/lid.md has the
+measurements."""
 
 from __future__ import annotations
 
@@ -66,7 +67,7 @@ def test_surface_lid_agrees_with_the_lid_free_solution_and_half_draft_lid_does_n
     """Coarse mesh, 4 rad/s (far below the first irregular frequency, ~15 rad/s): the surface lid changes
     |X3|, |X5| in head and beam seas and the diagonal A, B of sway, heave, roll and pitch by < 3 % (measured
     <= 0.8 %); the half-draft lid of kayak_hydro.npz puts head-sea |X3| 8 % and B33 9.5 % off on this mesh
-    (on the fine one, 20 % off in head-sea |X3| at 8 rad/s: NOTES_LID.md)."""
+    (on the fine one, 20 % off in head-sea |X3| at 8 rad/s: docs/lid.md)."""
     cpt = pytest.importorskip("capytaine")
     cpt.set_logging("ERROR")
     x, ab = _ratios(lid_check("coarse", "surface", [4.0], [180.0, 90.0]))
