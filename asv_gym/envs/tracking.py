@@ -139,7 +139,10 @@ class ASVTrackingEnv(gym.Env):
       "waterline_mean"``, strip theory), not taken at the CG: in waves as short as the hull the CG's
       orbital velocity pushed the hull by Y_v v_water, a load that the BEM's hull-integrated
       excitation does not have (quartering-sea sway 1.1-1.4x the BEM RAO at 4.5-5 rad/s in v2,
-      ``docs/validation.md``); in long waves the two are the same. Calm water, with or without a
+      ``docs/validation.md``); in long waves the two are the same. The hydrodynamic database's
+      excitation is rebuilt with the internal lid on the free surface (``hydro_database=
+      "kayak_hydro_v3"``: head-sea heave and pitch excitation within 3 % of the lid-free BEM solution,
+      up to 24 % off before, ``docs/lid.md``); its radiation is v2's. Calm water, with or without a
       current, is v2's bit for bit. ``params=params_for_env_version(3)`` selects it.
     * v2 (``ASVTracking-v2``, ``asv_gym/<Task>-v2``): the hull answers waves as its BEM database
       says (``docs/validation.md``): (1) the rigid-body Coriolis term takes the manoeuvring yaw
