@@ -1,8 +1,8 @@
 """asv-gym: a Gymnasium benchmark for trajectory tracking of a kayak ASV under sea waves.
 
 ``import asv_gym`` registers ``ASVTracking-v1``, ``-v2`` and ``-v3`` (scalar and vector entry points;
-v2: the BEM-consistent hull model, v3: its surge and sway damping without the orbital-velocity load,
-``asv_gym/versions.py``); ``gym.make("asv_gym:ASVTracking-v1")``
+v2: the BEM-consistent hull model, v3: v2 with the water velocity of its viscous and added-mass terms
+averaged over the waterline and a rebuilt excitation, ``asv_gym/versions.py``); ``gym.make("asv_gym:ASVTracking-v1")``
 works without the import.
 """
 
@@ -28,7 +28,7 @@ ENV_ID_V2 = "ASVTracking-v2"  # the hull answers waves as its BEM database says 
 if ENV_ID_V2 not in registry:
     register(id=ENV_ID_V2, entry_point="asv_gym.versions:make_env",
              vector_entry_point="asv_gym.versions:make_vector_env", kwargs={"version": 2}, max_episode_steps=None)
-ENV_ID_V3 = "ASVTracking-v3"  # v2 with X_u, Y_v relative to the current only (envs/tracking.py Version History)
+ENV_ID_V3 = "ASVTracking-v3"  # v2, the waterline-mean water velocity (envs/tracking.py Version History)
 if ENV_ID_V3 not in registry:
     register(id=ENV_ID_V3, entry_point="asv_gym.versions:make_env",
              vector_entry_point="asv_gym.versions:make_vector_env", kwargs={"version": 3}, max_episode_steps=None)

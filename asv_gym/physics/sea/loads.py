@@ -154,9 +154,14 @@ def interpolate_excitation(hx, cv, k: int, beta: float) -> None:
 
 @njit(cache=True, inline="always", error_model="numpy")
 def waterline_mean_factor(k_rad_m: float, cos_beta: float, length_m: float) -> float:
-    """The mean of e^{-i k x cos beta} over x in [-L/2, L/2]: sin(z) / z, z = k L cos(beta) / 2
-    (real: the waterline symmetric about the CG). Strip theory's length average of a wave's
-    orbital velocity (Faltinsen 1990 sec. 5, the Froude-Krylov length integral)."""
+    """The mean of e^{-i k x cos beta} over x in [-L/2, L/2]: sin(z) / z, z = k L cos(beta) / 2.
+    Strip theory's length average of a wave's orbital velocity (Faltinsen 1990 sec. 5, the
+    Froude-Krylov length integral) over the strips of the cross-flow drag: ``waterline_length_m``,
+    centred on the CG. An approximation: the database's waterline runs from -1.74 to +1.98 m about
+    the CG, so the exact mean has a phase e^{-i k c cos beta}, c = 0.12 m, left out (0.31 rad in
+    head seas at 5 rad/s, where the factor is ~0.2), and the factor is refreshed with the
+    excitation, when the heading has moved by more than 1 deg (up to 0.03-0.09 of it at 5-8 rad/s
+    in between)."""
     z = 0.5 * k_rad_m * length_m * cos_beta
     if abs(z) < 1e-6:
         return 1.0 - z * z / 6.0

@@ -89,8 +89,8 @@ def _parser() -> argparse.ArgumentParser:
                         "(with --no-roll-viscous: the BEM alone)")
     r.add_argument("--surge-sway-viscous", action=argparse.BooleanOptionalAction, default=None,
                    help="add the model's linear surge and sway damping X_u, Y_v to the reference, as the model has "
-                        "them: on the velocity relative to the water (v1, v2: damping and orbital-velocity load; a "
-                        "diagnostic, off by default) or to the current (v3: damping only, on by default)")
+                        "them, with their orbital-velocity load: the water at the CG (v1, v2: a diagnostic, off by "
+                        "default) or its waterline mean (v3: on by default)")
     r.add_argument("--yaw-viscous", action=argparse.BooleanOptionalAction, default=None,
                    help="add the model's linear yaw damping N_r to the reference (default: on for v3, off for v1, v2)")
     r.add_argument("--json", type=Path, default=None, help="write the results as JSON (atomically)")

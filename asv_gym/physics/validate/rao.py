@@ -177,14 +177,13 @@ def viscous_reference_terms(terms: ViscousTerms, omega_rad_s: float, beta_rad: f
     d = np.zeros((6, 6))
     x = np.zeros(6, dtype=complex)
     zero = np.zeros(3, dtype=complex)
-    vel = orbital_velocity(omega_rad_s, beta_rad, draft_m) if orbital_load else zero
     vel_h = orbital_velocity(omega_rad_s, beta_rad, draft_m, terms.waterline_mean_length_m) if orbital_load else zero
     if roll:
         d[3, 3] = terms.kp
     if heave_pitch:
         d[2, 2], d[4, 4] = terms.zw, terms.mq
         if terms.heave_relative:
-            x[2] = terms.zw * vel[2]
+            x[2] = terms.zw * vel_h[2]  # the kernel's water velocity: at the CG or its waterline mean
     if surge_sway:
         d[0, 0], d[1, 1] = terms.xu, terms.yv
         x[0], x[1] = terms.xu * vel_h[0], terms.yv * vel_h[1]

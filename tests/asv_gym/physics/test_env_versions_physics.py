@@ -219,3 +219,37 @@ def test_v3_is_v2_in_calm_water_with_a_current():
             traj[sea_code, v] = sim.state.copy()
     assert np.array_equal(traj[0, 2], traj[0, 3])
     assert not np.allclose(traj[4, 2][:, 6:12], traj[4, 3][:, 6:12], rtol=0, atol=1e-6)
+
+
+
+def test_v3_kernel_takes_the_waterline_mean_water_velocity():
+    """v3 against the same model with the water at the CG (``water_velocity_at="cg"``, v3's database):
+    the hull starts riding the waterline-mean water velocity R^T [W_UNL, W_UEL, W_WDL] (not the CG's),
+    its motion in a sea differs, and the eq. 10 filter sea's waterline mean is its peak component's factor
+    times the CG velocity."""
+    from asv_gym.physics.kinematics import rotation_body_to_ned
+    from asv_gym.physics.sea.layout import CP_LMEAN, W_UE, W_UEL, W_UN, W_UNL, W_WD, W_WDL
+
+    p3 = params_for_env_version(3)
+    cg = params_for_env_version(3, water_velocity_at="cg")
+    out = {}
+    for name, p in (("mean", p3), ("cg", cg)):
+        sim = BatchSimulator(1, p)
+        sim.reset_vehicle(0, sample_sea(4, np.random.default_rng(5), p))
+        x, wave = sim.state[0], sim.wave[0]
+        R = np.array(rotation_body_to_ned(float(x[3]), float(x[4]), float(x[5])))
+        wo = [W_UNL, W_UEL, W_WDL] if name == "mean" else [W_UN, W_UE, W_WD]
+        np.testing.assert_allclose(x[6:9], R.T @ wave[wo], rtol=1e-12, atol=1e-15)
+        assert not np.allclose(wave[[W_UNL, W_UEL, W_WDL]], wave[[W_UN, W_UE, W_WD]], rtol=0.05)
+        for _ in range(300):
+            sim.step(np.array([[0.2, 0.5]]))
+        out[name] = sim.state[0, :12].copy()
+    assert not np.allclose(out["mean"], out["cg"], rtol=0, atol=1e-4)
+    sim = BatchSimulator(1, p3)
+    sim.reset_vehicle(0, sample_sea(4, np.random.default_rng(6), p3, wave_model="filter"))
+    for _ in range(20):
+        sim.step(np.array([[0.0, 0.5]]))
+    f = sim.comp[0, CP_LMEAN, 0]
+    assert 0.0 < abs(f) < 1.0
+    wave = sim.wave[0]
+    np.testing.assert_allclose(wave[[W_UNL, W_UEL, W_WDL]], f * wave[[W_UN, W_UE, W_WD]], rtol=1e-12, atol=1e-15)

@@ -192,11 +192,15 @@ def test_combine_takes_radiation_from_one_and_excitation_from_the_other(tmp_path
     from asv_gym.physics.hull.database import combine_databases, save_database
 
     v1, v3 = default_database(), load_database(V3_PATH)
-    both = combine_databases(v3, v1)  # the other way round: v3's radiation (= v1's), v1's excitation
-    np.testing.assert_array_equal(both.excitation, v1.excitation)
-    np.testing.assert_array_equal(both.froude_krylov, v1.froude_krylov)
-    np.testing.assert_array_equal(both.radiation_damping, v3.radiation_damping)
-    assert both.meta["combined"]["excitation_from"] == v1.meta
+    rad = dataclasses.replace(v1, added_mass=v1.added_mass * 1.01, added_mass_inf=v1.added_mass_inf * 1.01,
+                              radiation_damping=v1.radiation_damping * 1.02)  # radiation of its own
+    both = combine_databases(rad, v3)
+    for name in ("added_mass", "added_mass_inf", "radiation_damping"):
+        np.testing.assert_array_equal(getattr(both, name), getattr(rad, name))
+    np.testing.assert_array_equal(both.excitation, v3.excitation)
+    np.testing.assert_array_equal(both.froude_krylov, v3.froude_krylov)
+    assert not np.array_equal(both.excitation, rad.excitation)
+    assert both.meta["combined"]["excitation_from"] == v3.meta and both.meta["mass_kg"] == v1.meta["mass_kg"]
     other = dataclasses.replace(v1, draft_m=v1.draft_m * 1.01)
     with pytest.raises(ValueError, match="draft_m differs"):
         combine_databases(v1, other)
@@ -206,5 +210,7 @@ def test_combine_takes_radiation_from_one_and_excitation_from_the_other(tmp_path
     with pytest.raises(SystemExit) as e:
         main(["combine", "--radiation", str(a), "--excitation", str(b), "--out", str(out)])
     assert e.value.code == 2 and not out.exists()
+    save_database(rad, a)
     assert main(["combine", "--radiation", str(a), "--excitation", str(V3_PATH), "--out", str(out)]) == 0
     np.testing.assert_array_equal(load_database(out).excitation, v3.excitation)
+    np.testing.assert_array_equal(load_database(out).radiation_damping, rad.radiation_damping)

@@ -298,7 +298,7 @@ def test_command_line_writes_table_json_and_figure(tmp_path, capsys):
             in capsys.readouterr().out)
     data = json.loads(out.read_text())
     assert not data["heave_pitch_viscous_damping_in_reference"] and data["surge_sway_viscous_damping_in_reference"]
-    # v3's default reference has its manoeuvring damping (pure damping there); --no-yaw-viscous leaves N_r out
+    # v3's default reference has its manoeuvring damping (the whole linear model); --no-yaw-viscous leaves N_r out
     assert main(["--env-version", "3", "rao", "--omegas", "1", "--headings-deg", "180", "--seconds", "20",
                  "--no-yaw-viscous", "--json", str(out)]) == 0
     assert ("reference: BEM + the model's linear viscous damping K_p, Z_w and M_q, X_u and Y_v (relative to the "
