@@ -1,28 +1,26 @@
 """Batched, compiled time stepping of N kayaks in N seas.
 
-``advance_vehicle`` advances one vehicle by one control step. Once per control step it
-refreshes the wave excitation at the current heading and the mean drift (``sea/loads.py``)
-and steps the drift modulation, the current and the gusts; per physics sub-step it moves the
-steering servo (angle and slew-rate limits, faults) and the thrust lag exactly
-(``thruster.py``), evaluates the sea (spectral components at the sub-step's mid-time, or one
-exact step of eq. 10), its loads and the water velocity, the thrust and the wind loads, and
-integrates the 6-DOF model with RK4 (``dynamics.rk4_step``), loads held over the sub-step.
-The kernel ``_step_impl`` loops it over the batch. The same Python function is compiled twice, serial
-(small N: no thread start-up) and ``parallel=True`` over vehicles (large N), so N = 1 and N = 4096 run
-the same code; the env's fused step kernel (``asv_gym.envs.kernel``) calls ``advance_vehicle`` too.
+``advance_vehicle`` advances one vehicle by one control step. Once per control step it refreshes the wave excitation
+at the current heading and the mean drift (``sea/loads.py``) and steps the drift modulation, the current and the
+gusts; per physics sub-step it moves the steering servo (angle and slew-rate limits, faults) and the thrust lag
+exactly (``thruster.py``), evaluates the sea (spectral components at the sub-step's mid-time, or one exact step of
+eq. 10), its loads and the water velocity, the thrust and the wind loads, and integrates the 6-DOF model with RK4
+(``dynamics.rk4_step``), loads held over the sub-step. The kernel ``_step_impl`` loops it over the batch. The same
+Python function is compiled twice, serial (small N: no thread start-up) and ``parallel=True`` over vehicles (large
+N), so N = 1 and N = 4096 run the same code; the env's fused step kernel (``asv_gym.envs.kernel``) calls
+``advance_vehicle`` too.
 
-RK4 at h = 0.05 s: the stiffest mode is heave/pitch at ~13 rad/s (h w = 0.65, inside RK4's
-stability region of ~2.8) and a 0.5 Hz wave gets 40 samples per period.
+RK4 at h = 0.05 s: the stiffest mode is heave/pitch at ~13 rad/s (h w = 0.65, inside RK4's stability region of
+~2.8) and a 0.5 Hz wave gets 40 samples per period.
 
-All per-vehicle float data lives in one (N, width) buffer, so a kernel call passes few
-arguments (numba's call overhead grows with each one); ``state``, ``actuator``, ``wave``,
-``sea``, ``faults``, ``environment`` and ``command`` are views into it (columns declared once in
-``columns.py``).
+All per-vehicle float data lives in one (N, width) buffer, so a kernel call passes few arguments (numba's call
+overhead grows with each one); ``state``, ``actuator``, ``wave``, ``sea``, ``faults``, ``environment`` and
+``command`` are views into it (columns declared once in ``columns.py``).
 
-A vehicle whose state leaves the valid domain gets a non-zero ``status`` and is frozen
-until reset (never integrated into NaN): STATUS_NONFINITE, STATUS_CAPSIZE (|phi| above
-``KayakParams.capsize_roll_rad``: by default the GZ curve's angle of vanishing stability,
-82 deg for the shipped hull), STATUS_PITCH (|theta| above ``max_pitch_rad``, near eq. 4's singularity).
+A vehicle whose state leaves the valid domain gets a non-zero ``status`` and is frozen until reset (never
+integrated into NaN): STATUS_NONFINITE, STATUS_CAPSIZE (|phi| above ``KayakParams.capsize_roll_rad``: by default
+the GZ curve's angle of vanishing stability, 82 deg for the shipped hull), STATUS_PITCH (|theta| above
+``max_pitch_rad``, near eq. 4's singularity).
 The state is checked after every control step and also before it, so a vehicle reset into
 an invalid state is flagged at its first step and left exactly as it was put.
 """
@@ -128,7 +126,6 @@ from .sea.layout import (
     W_PSI_X,
     W_TIME,
     W_UE,
-    W_UEL,
     W_UN,
     W_UNL,
     W_Z1,
@@ -137,7 +134,7 @@ from .sea.layout import (
     WAVE_FILTER,
     WAVE_SPECTRAL,
 )
-from .sea.loads import filter_sample, refresh_components, spectral_sample
+from .sea.loads import add_current, calm_sample, filter_sample, refresh_components, spectral_sample
 from .sea.states import SeaRealisation
 from .sea.wind import gust_advance, wind_loads, wind_to_direction
 from .seakeeping_frame import mean_position_advance, mean_position_gain, mean_position_step, start_mean_position  # noqa: F401
@@ -185,10 +182,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
         return
     act = row[C_ACT:C_ACT + N_ACT]
     wave = row[C_WAVE:C_WAVE + N_WAVE]
-    # water velocity (NED) and the Froude-Krylov roll moment: at the CG, or its waterline mean (v3)
-    lmean = P[P_WATER_LMEAN] > 0.0
-    wo = W_UNL if lmean else W_UN
-    water = wave[wo:wo + 4]
+    wo = W_UNL if P[P_WATER_LMEAN] > 0.0 else W_UN  # the water at the CG, or its waterline mean (v3)
+    water = wave[wo:wo + 4]  # water velocity (NED) and the Froude-Krylov roll moment
     sea = row[C_SEA:C_SEA + N_SEA]
     fault = row[C_FAULT:C_FAULT + N_FAULT]
     env = row[C_ENV:C_ENV + N_ENV]
@@ -242,14 +237,8 @@ def advance_vehicle(i, buf, comp, hx, rng, status, P, h, n_sub, work) -> None:
             wave_filter_advance(wave, rng, i, coef)
             filter_sample(cv, wave, sea, a_lp, r_lp, tau)
         else:
-            wave[W_UN] = 0.0
-            wave[W_UE] = 0.0
-            wave[W_UNL] = 0.0
-            wave[W_UEL] = 0.0
-        wave[W_UN] += cur_n  # the water moves with the waves' orbital velocity plus the current
-        wave[W_UE] += cur_e
-        wave[W_UNL] += cur_n
-        wave[W_UEL] += cur_e
+            calm_sample(wave)
+        add_current(wave, cur_n, cur_e)  # the water moves with the waves' orbital velocity plus the current
         # the propeller's advance speed is the surge speed through the water (heading rotation)
         cp, sp = math.cos(xi[5]), math.sin(xi[5])
         u_water = xi[6] - (cp * wave[W_UN] + sp * wave[W_UE])

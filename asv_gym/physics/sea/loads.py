@@ -277,6 +277,25 @@ def spectral_sample(cv, n: int, wave, t: float, x: float, y: float, tau) -> None
     wave[W_KFKL] = kfk
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def calm_sample(wave) -> None:
+    """No waves: the water at the hull and its waterline mean at rest, before the current."""
+    wave[W_UN] = 0.0
+    wave[W_UE] = 0.0
+    wave[W_UNL] = 0.0
+    wave[W_UEL] = 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def add_current(wave, cur_n: float, cur_e: float) -> None:
+    """The water moves with the waves' orbital velocity plus the current (NED, m/s): both the velocity at
+    the CG and its waterline mean."""
+    wave[W_UN] += cur_n
+    wave[W_UE] += cur_e
+    wave[W_UNL] += cur_n
+    wave[W_UEL] += cur_e
+
+
 @njit(cache=True, error_model="numpy")
 def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
     """Filter model, after eq. 10's step: low-pass the elevation (gain a_lp = 1 - e^{-w_c h}),
@@ -303,6 +322,6 @@ def filter_sample(cv, wave, sea, a_lp: float, r_lp: float, tau) -> None:
 
 
 __all__ = ["fast_sincos", "mod_two_pi", "interpolate_excitation", "waterline_mean_factor", "refresh_components",
-           "spectral_sample",
+           "spectral_sample", "calm_sample", "add_current",
            "filter_sample",
            "HEADING_TOLERANCE_RAD"]
