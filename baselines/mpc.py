@@ -21,8 +21,9 @@ Every control step, for every vehicle at once:
    circle / random; with 10 / 10 / 20 s 0.318 / 0.350 / 0.320 m; 20 / 20 / 40 s 0.316 / 0.354 /
    0.323 m).
 3. **Linearise** the model about the nominal plan (the last solution, shifted by one control
-   step) over H steps of h s with RK4 and finite-difference Jacobians, and **condense** it
-   into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
+   step) over H steps of h s with RK4 and its exact Jacobians (the chain rule through the four
+   stages, forward mode, ``mpc_model.step_jac``; finite differences until issue 23), and
+   **condense** it into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
    ``rudder_thrust`` mode, the thrust commands f_0..f_H-1) from that plan.
 4. **Solve** every vehicle's QP (warm-started from the plan) with OSQP's ADMM, compiled, dense and
    per vehicle (``MPCConfig.solver="admm"``, default; ``mpc_model.solve_qps``: each vehicle stops on

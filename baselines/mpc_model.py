@@ -39,7 +39,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from asv_gym.physics.dynamics import strip_crossflow_drag
+from asv_gym.physics.dynamics import N_STRIPS, strip_crossflow_drag
 from asv_gym.physics.simulator import compile_twice
 from asv_gym.physics.thruster import propeller_thrust_n, thrust_lag_rate
 
@@ -121,6 +121,176 @@ def step_trig(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, work) 
         out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
+NS = NX - 1  # state columns the model reads (not l)
+NP = NS + 3  # sensitivity columns of one step: e, psi_p, u, v, r, f, then alpha_k, alpha_k+1, f_cmd
+
+
+@njit(cache=True, error_model="numpy")
+def derivative_jac(x, ca, sa, fcmd, kappa, uref, d, c, out, jx) -> float:
+    """``derivative_trig`` into ``out`` and its exact Jacobian in x[0:NS] into ``jx`` (NX, NS) (the
+    model does not read l); returns the delivered thrust T (N), whose d/d alpha rows are
+    -T sin / m11, T cos / m22, x_p T cos / m66; d/d f_cmd is 1 / T_thr on row 5 alone."""
+    e, psi, u, v, r, f = x[0], x[1], x[2], x[3], x[4], x[5]
+    tmax, u0 = c[M_TMAX], c[M_U0]
+    thrust = propeller_thrust_n(f, u, tmax, u0)
+    slip = 1.0 - u / u0
+    dt_df = tmax * slip if slip > 0.0 else 0.0
+    dt_du = -f * tmax / u0 if slip > 0.0 else 0.0
+    # the strip-theory cross-flow drag and its slopes: d(-k |w| w) = -2 k |w| dw, w = v + x r
+    length, kc = c[M_LWL], c[M_CDT]
+    dx = length / N_STRIPS
+    ycf, ncf, dy_dv, dy_dr, dn_dr = 0.0, 0.0, 0.0, 0.0, 0.0
+    for k in range(N_STRIPS):
+        xi = -0.5 * length + (k + 0.5) * dx
+        vr = v + xi * r
+        g = -kc * dx * abs(vr)
+        fk = g * vr
+        ycf += fk
+        ncf += xi * fk
+        dy_dv += 2.0 * g
+        dy_dr += 2.0 * g * xi
+        dn_dr += 2.0 * g * xi * xi
+    dn_dv = dy_dr
+    m11, m22, m66 = c[M_M11], c[M_M22], c[M_M66]
+    cp, sp = math.cos(psi), math.sin(psi)
+    den_raw = 1.0 - kappa * e
+    den = max(den_raw, 0.2)
+    num = u * cp - v * sp
+    sdot = num / den
+    out[0] = u * sp + v * cp + d[2]
+    out[1] = r - kappa * sdot
+    out[2] = (thrust * ca - c[M_XU] * u - c[M_XUU] * abs(u) * u + m22 * v * r) / m11
+    out[3] = (thrust * sa - m11 * u * r - c[M_YV] * v + ycf + d[0]) / m22
+    out[4] = (c[M_XP] * thrust * sa - (m22 - m11) * u * v - c[M_NR] * (1.0 + c[M_NRR] * abs(r)) * r + ncf
+              + d[1]) / m66
+    out[5] = thrust_lag_rate(f, fcmd, c[M_TTHR])
+    out[6] = sdot - uref
+    for a in range(NX):
+        for b in range(NS):
+            jx[a, b] = 0.0
+    jx[0, 1], jx[0, 2], jx[0, 3] = num, sp, cp
+    # s_dot's row (l_dot); psi_p_dot = r - kappa s_dot
+    jx[6, 0] = sdot * kappa / den if den_raw > 0.2 else 0.0
+    jx[6, 1] = -(u * sp + v * cp) / den
+    jx[6, 2] = cp / den
+    jx[6, 3] = -sp / den
+    for b in range(4):
+        jx[1, b] = -kappa * jx[6, b]
+    jx[1, 4] = 1.0
+    jx[2, 2] = (dt_du * ca - c[M_XU] - 2.0 * c[M_XUU] * abs(u)) / m11
+    jx[2, 3] = m22 * r / m11
+    jx[2, 4] = m22 * v / m11
+    jx[2, 5] = dt_df * ca / m11
+    jx[3, 2] = (dt_du * sa - m11 * r) / m22
+    jx[3, 3] = (dy_dv - c[M_YV]) / m22
+    jx[3, 4] = (dy_dr - m11 * u) / m22
+    jx[3, 5] = dt_df * sa / m22
+    xp = c[M_XP]
+    jx[4, 2] = (xp * dt_du * sa - (m22 - m11) * v) / m66
+    jx[4, 3] = (dn_dv - (m22 - m11) * u) / m66
+    jx[4, 4] = (dn_dr - c[M_NR] * (1.0 + 2.0 * c[M_NRR] * abs(r))) / m66
+    jx[4, 5] = xp * dt_df * sa / m66
+    jx[5, 5] = -1.0 / c[M_TTHR]
+    return thrust
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _stage_sensitivity(jx, thrust, ca, sa, wa0, wa1, S, c, dk) -> None:
+    """dk (NX, NP) = d k / d [x, alpha_k, alpha_k+1, f_cmd] of one RK4 stage: jx S over the state rows of
+    the stage point's sensitivity S (NX, NP), plus the stage's steering (weights wa0, wa1 on the two
+    angles) and the thrust command."""
+    for a in range(NX):
+        row = jx[a]
+        for q in range(NP):
+            v = 0.0
+            for b in range(NS):
+                v += row[b] * S[b, q]
+            dk[a, q] = v
+    t_a2, t_a3 = -thrust * sa / c[M_M11], thrust * ca / c[M_M22]
+    t_a4 = c[M_XP] * thrust * ca / c[M_M66]
+    dk[2, NS] += wa0 * t_a2
+    dk[3, NS] += wa0 * t_a3
+    dk[4, NS] += wa0 * t_a4
+    dk[2, NS + 1] += wa1 * t_a2
+    dk[3, NS + 1] += wa1 * t_a3
+    dk[4, NS + 1] += wa1 * t_a4
+    dk[5, NS + 2] += 1.0 / c[M_TTHR]
+
+
+@njit(cache=True, error_model="numpy")
+def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, work, jw) -> None:
+    """``step_trig`` into ``out`` and its exact Jacobians: A (NX, NX) in the state, B (NX, 3) in
+    (alpha_k, alpha_k+1, f_cmd), by the chain rule through the four RK4 stages (forward mode).
+    ``work`` (6, NX) as ``step_trig``'s (k1..k4 land in work[0:4]); ``jw`` (6, NX, NP) scratch."""
+    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
+    jx = jw[0]
+    d1, d2, d3, d4, S = jw[1], jw[2], jw[3], jw[4], jw[5]
+    for a in range(NX):
+        for q in range(NP):
+            S[a, q] = 0.0
+    for a in range(NS):
+        S[a, a] = 1.0
+    t = derivative_jac(x, c0, s0, fcmd, kappa, uref, d, c, k1, jx)
+    _stage_sensitivity(jx, t, c0, s0, 1.0, 0.0, S, c, d1)
+    for i in range(NX):
+        xt[i] = x[i] + 0.5 * h * k1[i]
+    for a in range(NX):
+        for q in range(NP):
+            S[a, q] = 0.5 * h * d1[a, q]
+    for a in range(NS):
+        S[a, a] += 1.0
+    t = derivative_jac(xt, cm, sm, fcmd, kappa, uref, d, c, k2, jx)
+    _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, c, d2)
+    for i in range(NX):
+        xt[i] = x[i] + 0.5 * h * k2[i]
+    for a in range(NX):
+        for q in range(NP):
+            S[a, q] = 0.5 * h * d2[a, q]
+    for a in range(NS):
+        S[a, a] += 1.0
+    t = derivative_jac(xt, cm, sm, fcmd, kappa, uref, d, c, k3, jx)
+    _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, c, d3)
+    for i in range(NX):
+        xt[i] = x[i] + h * k3[i]
+    for a in range(NX):
+        for q in range(NP):
+            S[a, q] = h * d3[a, q]
+    for a in range(NS):
+        S[a, a] += 1.0
+    t = derivative_jac(xt, c1, s1, fcmd, kappa, uref, d, c, k4, jx)
+    _stage_sensitivity(jx, t, c1, s1, 0.0, 1.0, S, c, d4)
+    for i in range(NX):
+        out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    for a in range(NX):
+        for q in range(NP):
+            v = h / 6.0 * (d1[a, q] + 2.0 * d2[a, q] + 2.0 * d3[a, q] + d4[a, q])
+            if q < NS:
+                A[a, q] = v + (1.0 if a == q else 0.0)
+            else:
+                B[a, q - NS] = v
+        A[a, NS] = 1.0 if a == NS else 0.0  # l moves only itself
+
+
+@njit(cache=True, error_model="numpy")
+def output_jac(x, kappa, uref, d, c, g, Cg, work, jx) -> None:
+    """``outputs`` into ``g`` and its exact Jacobian (NG, NX) into ``Cg``: rows e, e_dot, psi_p_dot, l,
+    l_dot of the identity and of the model's Jacobian at alpha = 0 (none of the three reads f or f_cmd)."""
+    der = work[5]
+    derivative_jac(x, 1.0, 0.0, x[5], kappa, uref, d, c, der, jx)
+    g[0] = x[0]
+    g[1] = der[0]
+    g[2] = der[1]
+    g[3] = x[6]
+    g[4] = der[6]
+    for b in range(NX):
+        Cg[0, b] = 1.0 if b == 0 else 0.0
+        Cg[3, b] = 1.0 if b == NS else 0.0
+        if b < NS:
+            Cg[1, b], Cg[2, b], Cg[4, b] = jx[0, b], jx[1, b], jx[6, b]
+        else:
+            Cg[1, b], Cg[2, b], Cg[4, b] = 0.0, 0.0, 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def outputs(x, kappa, uref, d, c, out, work) -> None:
     """Cost outputs [e, e_dot, psi_p_dot, l, l_dot]: zero in steady tracking, crab angle or not."""
@@ -188,12 +358,9 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
     B = np.zeros((NX, 3))
     Cg = np.zeros((NG, NX))
     g0 = np.zeros(NG)
-    gp = np.zeros(NG)
-    xp = np.zeros(NX)
     xn = np.zeros(NX)
-    xq = np.zeros(NX)
+    jw = np.zeros((6, NX, NP))
     J = np.zeros((NG, nw))
-    eps = 1e-6
     d = dist[i]
     hs = hess[i]
     gr = grad[i]
@@ -208,29 +375,8 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         a0, a1, fc = abar[i, k], abar[i, k + 1], fbar[i, k]
         am = 0.5 * (a0 + a1)  # the nominal angles' cos and sin, shared by the state columns' steps
         c0, s0, cm, sm, c1, s1 = math.cos(a0), math.sin(a0), math.cos(am), math.sin(am), math.cos(a1), math.sin(a1)
-        step_trig(x, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xn, work)
-        # finite-difference Jacobians of the step. The model does not read l (x[6]): perturbing it leaves
-        # the slopes the nominal step's (work[0:4]), so its column is that perturbed step's, written out
-        k1, k2, k3, k4 = work[0], work[1], work[2], work[3]
-        xp6 = (x[6] + eps) + h / 6.0 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6])
-        for m in range(NX - 1):
-            A[m, 6] = (xn[m] - xn[m]) / eps
-        A[6, 6] = (xp6 - xn[6]) / eps
-        for j in range(NX - 1):
-            xq[:] = x
-            xq[j] += eps
-            step_trig(xq, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xp, work)
-            for m in range(NX):
-                A[m, j] = (xp[m] - xn[m]) / eps
-        step(x, a0 + eps, a1, fc, kap, uref[i], d, c, h, xp, work)
-        for m in range(NX):
-            B[m, 0] = (xp[m] - xn[m]) / eps
-        step(x, a0, a1 + eps, fc, kap, uref[i], d, c, h, xp, work)
-        for m in range(NX):
-            B[m, 1] = (xp[m] - xn[m]) / eps
-        step_trig(x, c0, s0, cm, sm, c1, s1, fc + eps, kap, uref[i], d, c, h, xp, work)
-        for m in range(NX):
-            B[m, 2] = (xp[m] - xn[m]) / eps
+        # the step and its exact Jacobians A (in the state) and B (in alpha_k, alpha_k+1, f_k)
+        step_jac(x, c0, s0, cm, sm, c1, s1, fc, kap, uref[i], d, c, h, xn, A, B, work, jw)
         # G_k+1 = A G_k + B [e_alpha_k, e_alpha_k+1, e_f_k]; causality: only the inputs up to
         # step k (columns act[:na]) are non-zero
         # the active columns: steering 0..k (n1 of them), thrust blocks lo2..hi2-1 (causality); the products
@@ -258,15 +404,7 @@ def _condense_vehicle(i, X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist, c,
         xnom[i, k + 1] = x
         # output cost at X_k+1
         kap1 = interp_kappa(s, nodes_s[i], nodes_k[i])
-        outputs(x, kap1, uref[i], d, c, g0, work)
-        for j in range(NX - 1):
-            xq[:] = x
-            xq[j] += eps
-            outputs(xq, kap1, uref[i], d, c, gp, work)
-            for m in range(NG):
-                Cg[m, j] = (gp[m] - g0[m]) / eps
-        for m in range(NG):  # l: only the output l itself moves (as for the step above)
-            Cg[m, 6] = ((x[6] + eps) - g0[m]) / eps if m == 3 else (g0[m] - g0[m]) / eps
+        output_jac(x, kap1, uref[i], d, c, g0, Cg, work, jw[0])
         scale = wterm if k == H - 1 else 1.0
         for m in range(NG):
             wm = wg[m] * scale
@@ -324,8 +462,8 @@ def _linearise_condense_impl(X0, abar, fbar, fprev, nodes_s, nodes_k, uref, dist
     nominal plan; a thrust deviation d_f_b holds over the ``blk`` steps b blk .. (b + 1) blk - 1
     (move blocking: the thrust acts through the slow surge dynamics). Cost: sum_k ||W (g(X_k))||^2
     (k = 1..H, terminal weight ``wterm``) + r_da sum (alpha_k+1 - alpha_k)^2 + r_df sum (f_k -
-    f_k-1)^2, with g linearised by finite
-    differences along the nominal rollout. Writes ``hess`` (N, nw, nw), ``grad`` (N, nw) and
+    f_k-1)^2, with the step and g linearised exactly (``step_jac``,
+    ``output_jac``) along the nominal rollout. Writes ``hess`` (N, nw, nw), ``grad`` (N, nw) and
     the nominal states ``xnom`` (N, H+1, NX).
     """
     for i in prange(abar.shape[0]):
