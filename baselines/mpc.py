@@ -92,6 +92,7 @@ from .mpc_model import (
     linearise_condense,
     linearise_condense_parallel,
     observer_predict,
+    observer_update,
     pack_model,
     solve_qps,
     solve_qps_parallel,
@@ -204,6 +205,9 @@ class MPCController(BasePolicy):
         if self._parallel:
             solve_qps_parallel(*qp)
         observer_predict(x[0].copy(), 0.0, 0.0, 0.5, 0.0, 1.0, np.zeros(3), self.model, self.dt, np.empty(NX))
+        one = np.ones(1)
+        observer_update(np.ones(1, np.bool_), x, one * 0.0, one * 0.0, one * 0.5, one * 0.0, one, x, self.model,
+                        self.dt, np.ones(3), np.ones(3), np.zeros((1, 3)))
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -334,12 +338,10 @@ class MPCController(BasePolicy):
             m22, m66 = self.model[1], self.model[2]
             gains = np.array([dt / cfg.tau_force_s * m22, dt / cfg.tau_moment_s * m66, dt / cfg.tau_cross_s])
             lim = np.array([cfg.max_force_n, cfg.max_moment_nm, cfg.max_cross_m_s])
-            xhat = np.empty(NX)
-            for i in np.flatnonzero(started):
-                observer_predict(np.ascontiguousarray(xprev[i]), state[i, 12], alpha0[i], fprev[i], state[i, 13],
-                                 uref[i], dist[i], self.model, dt, xhat)
-                innov = np.array([X[i, 3] - xhat[3], X[i, 4] - xhat[4], X[i, 0] - xhat[0]]) / dt
-                dist[i] = np.clip(dist[i] + gains * innov, -lim, lim)
+            # every started row in one compiled call (the loop was Python's until issue 23)
+            col = np.ascontiguousarray
+            observer_update(started, col(xprev), col(state[:, 12]), col(alpha0), col(fprev), col(state[:, 13]), uref, X,
+                            self.model, dt, gains, lim, dist)
 
         # 3. nominal plan: the previous plan shifted by one control step
         a_nom = np.empty((n, H + 1))

@@ -195,19 +195,25 @@ def derivative_jac(x, ca, sa, fcmd, kappa, uref, d, c, out, jx) -> float:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _stage_sensitivity(jx, thrust, ca, sa, wa0, wa1, S, c, dk) -> None:
+def _stage_sensitivity(jx, thrust, ca, sa, wa0, wa1, S, kappa, c, dk) -> None:
     """dk (NX, NP) = d k / d [x, alpha_k, alpha_k+1, f_cmd] of one RK4 stage: jx S over the state rows of
     the stage point's sensitivity S (NX, NP), plus the stage's steering (weights wa0, wa1 on the two
-    angles) and the thrust command."""
-    for a in range(NX):
-        row = jx[a]
-        for q in range(NP):
-            v = 0.0
-            for b in range(NS):
-                v += row[b] * S[b, q]
-            dk[a, q] = v
+    angles) and the thrust command. Only ``derivative_jac``'s non-zero entries are read (row 1 is
+    r - kappa times row 6)."""
     t_a2, t_a3 = -thrust * sa / c[M_M11], thrust * ca / c[M_M22]
     t_a4 = c[M_XP] * thrust * ca / c[M_M66]
+    r0, r2, r3, r4, r6 = jx[0], jx[2], jx[3], jx[4], jx[6]
+    j55 = jx[5, 5]
+    for q in range(NP):
+        s0, s1, s2, s3, s4, s5 = S[0, q], S[1, q], S[2, q], S[3, q], S[4, q], S[5, q]
+        dk[0, q] = r0[1] * s1 + r0[2] * s2 + r0[3] * s3
+        v6 = r6[0] * s0 + r6[1] * s1 + r6[2] * s2 + r6[3] * s3
+        dk[6, q] = v6
+        dk[1, q] = s4 - kappa * v6
+        dk[2, q] = r2[2] * s2 + r2[3] * s3 + r2[4] * s4 + r2[5] * s5
+        dk[3, q] = r3[2] * s2 + r3[3] * s3 + r3[4] * s4 + r3[5] * s5
+        dk[4, q] = r4[2] * s2 + r4[3] * s3 + r4[4] * s4 + r4[5] * s5
+        dk[5, q] = j55 * s5
     dk[2, NS] += wa0 * t_a2
     dk[3, NS] += wa0 * t_a3
     dk[4, NS] += wa0 * t_a4
@@ -231,7 +237,7 @@ def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, w
     for a in range(NS):
         S[a, a] = 1.0
     t = derivative_jac(x, c0, s0, fcmd, kappa, uref, d, c, k1, jx)
-    _stage_sensitivity(jx, t, c0, s0, 1.0, 0.0, S, c, d1)
+    _stage_sensitivity(jx, t, c0, s0, 1.0, 0.0, S, kappa, c, d1)
     for i in range(NX):
         xt[i] = x[i] + 0.5 * h * k1[i]
     for a in range(NX):
@@ -240,7 +246,7 @@ def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, w
     for a in range(NS):
         S[a, a] += 1.0
     t = derivative_jac(xt, cm, sm, fcmd, kappa, uref, d, c, k2, jx)
-    _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, c, d2)
+    _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, kappa, c, d2)
     for i in range(NX):
         xt[i] = x[i] + 0.5 * h * k2[i]
     for a in range(NX):
@@ -249,7 +255,7 @@ def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, w
     for a in range(NS):
         S[a, a] += 1.0
     t = derivative_jac(xt, cm, sm, fcmd, kappa, uref, d, c, k3, jx)
-    _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, c, d3)
+    _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, kappa, c, d3)
     for i in range(NX):
         xt[i] = x[i] + h * k3[i]
     for a in range(NX):
@@ -258,7 +264,7 @@ def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, w
     for a in range(NS):
         S[a, a] += 1.0
     t = derivative_jac(xt, c1, s1, fcmd, kappa, uref, d, c, k4, jx)
-    _stage_sensitivity(jx, t, c1, s1, 0.0, 1.0, S, c, d4)
+    _stage_sensitivity(jx, t, c1, s1, 0.0, 1.0, S, kappa, c, d4)
     for i in range(NX):
         out[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     for a in range(NX):
@@ -327,6 +333,23 @@ def observer_predict(xprev, a0, a1, fcmd, kappa, uref, d, c, dt, out) -> None:
         b1 = a0 + (a1 - a0) * (k + 1) / n_sub
         step(xa, b0, b1, fcmd, kappa, uref, d, c, dt / n_sub, out, work)
         xa[:] = out
+
+
+@njit(cache=True, error_model="numpy")
+def observer_update(started, xprev, a_prev, alpha0, fprev, k_prev, uref, X, c, dt, gains, lim, dist) -> None:
+    """The disturbance observer's step for every started vehicle, in place on ``dist`` (N, 3): the model's
+    one-step prediction from the previous measured state (``observer_predict``), its errors in v, r and e
+    over dt times ``gains``, clipped to +-``lim`` (``MPCController._act``, step 2)."""
+    xhat = np.empty(NX)
+    for i in range(started.shape[0]):
+        if not started[i]:
+            continue
+        observer_predict(np.ascontiguousarray(xprev[i]), a_prev[i], alpha0[i], fprev[i], k_prev[i], uref[i], dist[i],
+                         c, dt, xhat)
+        innov0, innov1, innov2 = (X[i, 3] - xhat[3]) / dt, (X[i, 4] - xhat[4]) / dt, (X[i, 0] - xhat[0]) / dt
+        dist[i, 0] = min(max(dist[i, 0] + gains[0] * innov0, -lim[0]), lim[0])
+        dist[i, 1] = min(max(dist[i, 1] + gains[1] * innov1, -lim[1]), lim[1])
+        dist[i, 2] = min(max(dist[i, 2] + gains[2] * innov2, -lim[2]), lim[2])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
