@@ -60,14 +60,22 @@ def fig_histogram(ev: Any, sea: Any, traj: str, path: Path | None, log_count: bo
     style = policy_styles(names, reference)
     ncols = min(PANEL_COLUMNS, len(names))
     nrows = math.ceil(len(names) / ncols)
-    fig = plt.figure(figsize=(3.0 * ncols + 4.8, 2 * (2.1 * nrows + 0.5)), layout="constrained")
+    width, half = 3.0 * ncols + 4.8, 2.1 * nrows + 0.5
+    fig = plt.figure(figsize=(width, 2 * half))
+    # a fixed layout (inches, as fractions of each half): constrained layout's solver took most of the
+    # report's figure time (issue 23); margins for the tick and axis labels, titles and the half's title
+    gap = 0.6  # between panels, for the tick labels, x label and title between them
+    cell_w = (width - 0.7 - ncols * gap) / (ncols + 1)
+    cell_h = (half - 1.0 - (nrows - 1) * gap) / nrows
+    margins = {"left": 0.55 / width, "right": 1.0 - 0.15 / width, "bottom": 0.45 / half, "top": 1.0 - 0.55 / half,
+               "wspace": gap / cell_w, "hspace": gap / cell_h}
     for sub, source, key, what in zip(fig.subfigures(2, 1), (ev.errors, ev.cross_errors), ("tracking", "cross"),
                                       ("tracking error |e|", "cross-track error |e_y|"), strict=True):
         data = {n: np.abs(np.asarray(source[(n, sea, traj)], dtype=float)) for n in names}
         allv = np.concatenate(list(data.values()))
         upper = max(float(np.percentile(allv, 99)) if allv.size else 1.0, 1.0)
         bins = np.linspace(0.0, upper, 41)
-        gs = sub.add_gridspec(nrows, ncols + 1, width_ratios=[1.0] * ncols + [1.7])
+        gs = sub.add_gridspec(nrows, ncols + 1, width_ratios=[1.0] * ncols + [1.7], **margins)
         first = None
         for i, n in enumerate(names):
             ax = sub.add_subplot(gs[i // ncols, i % ncols], sharex=first, sharey=first)
