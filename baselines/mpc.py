@@ -22,7 +22,7 @@ Every control step, for every vehicle at once:
    0.323 m).
 3. **Linearise** the model about the nominal plan (the last solution, shifted by one control
    step) over H steps of h s with RK4 and its exact Jacobians (the chain rule through the four
-   stages, forward mode, ``mpc_model.step_jac``; finite differences until issue 23), and
+   stages, forward mode, ``mpc_model.step_jac``; finite differences until 25 December 2026), and
    **condense** it into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
    ``rudder_thrust`` mode, the thrust commands f_0..f_H-1) from that plan.
 4. **Solve** every vehicle's QP (warm-started from the plan) with OSQP's ADMM, compiled, dense and
