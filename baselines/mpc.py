@@ -21,8 +21,9 @@ Every control step, for every vehicle at once:
    circle / random; with 10 / 10 / 20 s 0.318 / 0.350 / 0.320 m; 20 / 20 / 40 s 0.316 / 0.354 /
    0.323 m).
 3. **Linearise** the model about the nominal plan (the last solution, shifted by one control
-   step) over H steps of h s with RK4 and finite-difference Jacobians, and **condense** it
-   into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
+   step) over H steps of h s with RK4 and its exact Jacobians (the chain rule through the four
+   stages, forward mode, ``mpc_model.step_jac``; finite differences until 25 December 2026), and
+   **condense** it into a QP in the deviations of the steering angles alpha_1..alpha_H (and, in
    ``rudder_thrust`` mode, the thrust commands f_0..f_H-1) from that plan.
 4. **Solve** every vehicle's QP (warm-started from the plan) with OSQP's ADMM, compiled, dense and
    per vehicle (``MPCConfig.solver="admm"``, default; ``mpc_model.solve_qps``: each vehicle stops on
@@ -91,6 +92,7 @@ from .mpc_model import (
     linearise_condense,
     linearise_condense_parallel,
     observer_predict,
+    observer_update,
     pack_model,
     solve_qps,
     solve_qps_parallel,
@@ -203,6 +205,9 @@ class MPCController(BasePolicy):
         if self._parallel:
             solve_qps_parallel(*qp)
         observer_predict(x[0].copy(), 0.0, 0.0, 0.5, 0.0, 1.0, np.zeros(3), self.model, self.dt, np.empty(NX))
+        one = np.ones(1)
+        observer_update(np.ones(1, np.bool_), x, one * 0.0, one * 0.0, one * 0.5, one * 0.0, one, x, self.model,
+                        self.dt, np.ones(3), np.ones(3), np.zeros((1, 3)))
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -333,12 +338,10 @@ class MPCController(BasePolicy):
             m22, m66 = self.model[1], self.model[2]
             gains = np.array([dt / cfg.tau_force_s * m22, dt / cfg.tau_moment_s * m66, dt / cfg.tau_cross_s])
             lim = np.array([cfg.max_force_n, cfg.max_moment_nm, cfg.max_cross_m_s])
-            xhat = np.empty(NX)
-            for i in np.flatnonzero(started):
-                observer_predict(np.ascontiguousarray(xprev[i]), state[i, 12], alpha0[i], fprev[i], state[i, 13],
-                                 uref[i], dist[i], self.model, dt, xhat)
-                innov = np.array([X[i, 3] - xhat[3], X[i, 4] - xhat[4], X[i, 0] - xhat[0]]) / dt
-                dist[i] = np.clip(dist[i] + gains * innov, -lim, lim)
+            # every started row in one compiled call (the loop was Python's until issue 23)
+            col = np.ascontiguousarray
+            observer_update(started, col(xprev), col(state[:, 12]), col(alpha0), col(fprev), col(state[:, 13]), uref, X,
+                            self.model, dt, gains, lim, dist)
 
         # 3. nominal plan: the previous plan shifted by one control step
         a_nom = np.empty((n, H + 1))
