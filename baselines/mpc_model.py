@@ -223,6 +223,18 @@ def _stage_sensitivity(jx, thrust, ca, sa, wa0, wa1, S, kappa, c, dk) -> None:
     dk[5, NS + 2] += 1.0 / c[M_TTHR]
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _next_stage(xt, x, k, S, dk, hk: float) -> None:
+    """An RK4 stage's input: the state x + hk k and its sensitivity S = I + hk dk (the state columns)."""
+    for i in range(NX):
+        xt[i] = x[i] + hk * k[i]
+    for a in range(NX):
+        for q in range(NP):
+            S[a, q] = hk * dk[a, q]
+    for a in range(NS):
+        S[a, a] += 1.0
+
+
 @njit(cache=True, error_model="numpy")
 def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, work, jw) -> None:
     """``step_trig`` into ``out`` and its exact Jacobians: A (NX, NX) in the state, B (NX, 3) in
@@ -238,31 +250,13 @@ def step_jac(x, c0, s0, cm, sm, c1, s1, fcmd, kappa, uref, d, c, h, out, A, B, w
         S[a, a] = 1.0
     t = derivative_jac(x, c0, s0, fcmd, kappa, uref, d, c, k1, jx)
     _stage_sensitivity(jx, t, c0, s0, 1.0, 0.0, S, kappa, c, d1)
-    for i in range(NX):
-        xt[i] = x[i] + 0.5 * h * k1[i]
-    for a in range(NX):
-        for q in range(NP):
-            S[a, q] = 0.5 * h * d1[a, q]
-    for a in range(NS):
-        S[a, a] += 1.0
+    _next_stage(xt, x, k1, S, d1, 0.5 * h)
     t = derivative_jac(xt, cm, sm, fcmd, kappa, uref, d, c, k2, jx)
     _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, kappa, c, d2)
-    for i in range(NX):
-        xt[i] = x[i] + 0.5 * h * k2[i]
-    for a in range(NX):
-        for q in range(NP):
-            S[a, q] = 0.5 * h * d2[a, q]
-    for a in range(NS):
-        S[a, a] += 1.0
+    _next_stage(xt, x, k2, S, d2, 0.5 * h)
     t = derivative_jac(xt, cm, sm, fcmd, kappa, uref, d, c, k3, jx)
     _stage_sensitivity(jx, t, cm, sm, 0.5, 0.5, S, kappa, c, d3)
-    for i in range(NX):
-        xt[i] = x[i] + h * k3[i]
-    for a in range(NX):
-        for q in range(NP):
-            S[a, q] = h * d3[a, q]
-    for a in range(NS):
-        S[a, a] += 1.0
+    _next_stage(xt, x, k3, S, d3, h)
     t = derivative_jac(xt, c1, s1, fcmd, kappa, uref, d, c, k4, jx)
     _stage_sensitivity(jx, t, c1, s1, 0.0, 1.0, S, kappa, c, d4)
     for i in range(NX):

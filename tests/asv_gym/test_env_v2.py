@@ -26,7 +26,8 @@ def _rollout(env, steps: int, seed: int) -> np.ndarray:
 
 
 def test_v3_rollout_is_finite_reproducible_and_not_v2s():
-    """v3 differs from v2 only in the waves' orbital velocity in the surge and sway damping."""
+    """v3 differs from v2 in a sea (the waterline-mean water velocity, the rebuilt excitation), not in calm
+    water with a current."""
     v3 = _rollout(gym.make("ASVTracking-v3", **KW), 150, 3)
     assert np.all(np.isfinite(v3))
     np.testing.assert_array_equal(v3, _rollout(gym.make("ASVTracking-v3", **KW), 150, 3))
