@@ -19,6 +19,8 @@ anyone can see how the speeds degrade when the CPU is shared), and prints both c
 
 ``--kernel-cost`` prints only the serial kernel's CPU time per vehicle-control-step for v1, v2 and v3
 physics and the ratios to v1 (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
+``--kernel-bound`` prints the serial v1 kernel's CPU time in calm water, with the eq. 10 filter and with
+the spectral sea, and the rate ceiling each gives on this machine's cores (``kernel_bound``).
 ``--sensor-ratios [ROUNDS]`` prints only issue 23's two sensor ratios, the sensor and the ideal env
 alternating block by block in one process (``sensor_ratios``), by CPU time and by wall clock.
 """
@@ -129,6 +131,43 @@ def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[st
     out = {f"kernel_serial_us_v{v}": statistics.median(us[v]) for v in us}
     for v in (2, 3):
         out[f"v{v}_over_v1"] = statistics.median([b / a for a, b in zip(us[1], us[v], strict=True)])
+    return out
+
+
+def kernel_bound(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[str, float]:
+    """What bounds the N = 1024 kernel row: the serial v1 kernel's CPU time per vehicle-control-step (us)
+    in calm water (sea state 0: the hull, actuators and checks, no sea at all), with the eq. 10 filter and
+    with the spectral sea (sea state 3), interleaved as ``kernel_cost``, medians of ``repeats`` rounds; and
+    ``ceiling_<sea>``, the vehicle-steps/s that ``os.cpu_count()`` cores would give at that cost with perfect
+    parallel scaling (the parallel kernel's rate cannot exceed it)."""
+    from asv_gym.physics import BatchSimulator, sample_sea
+    from asv_gym.physics.simulator import _step_serial
+
+    seas = {"calm": (0, "spectral"), "filter": (3, "filter"), "spectral": (3, "spectral")}
+    sims = {}
+    for name, (code, model) in seas.items():
+        sim = BatchSimulator(n)
+        rng = np.random.default_rng(0)
+        for i in range(n):
+            sim.reset_vehicle(i, sample_sea(code, rng, sim.params, wave_model=model), thrust_fraction=0.5)
+        sim.command[:] = (0.05, 0.5)
+        sim._kernel = _step_serial
+        sim.step()
+        sims[name] = sim
+    us: dict[str, list[float]] = {k: [] for k in sims}
+    for _ in range(repeats):
+        for name, sim in sims.items():
+            k, t0 = 0, time.thread_time()
+            while True:
+                sim.step()
+                k += n
+                dt = time.thread_time() - t0
+                if dt >= seconds:
+                    break
+            us[name].append(dt / k * 1e6)
+    cores = os.cpu_count() or 1
+    out = {f"kernel_serial_us_{k}": statistics.median(v) for k, v in us.items()}
+    out.update({f"ceiling_{k}": cores / out[f"kernel_serial_us_{k}"] * 1e6 for k in us})
     return out
 
 
@@ -292,9 +331,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sensor-ratios", type=int, nargs="?", const=21, default=0, metavar="ROUNDS",
                     help="only issue 23's sensor ratios, timed in-process block by block (sensor_ratios; "
                          "ROUNDS = 21 if omitted)")
+    ap.add_argument("--kernel-bound", action="store_true",
+                    help="only the serial v1 kernel's CPU time per vehicle-step in calm water, the eq. 10 filter and "
+                         "the spectral sea, and the rate ceiling it gives on this machine's cores")
     args = ap.parse_args(argv)
     if args.seconds is None:
-        args.seconds = 0.3 if args.kernel_cost else 1.0
+        args.seconds = 0.3 if args.kernel_cost or args.kernel_bound else 1.0
     if not args.seconds > 0 or args.repeats < 1:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
     if not 0 <= args.load <= 64:
@@ -305,6 +347,12 @@ def main(argv: list[str] | None = None) -> int:
               f"sensors='paper' / ideal single-env step time: CPU {r['single_sensors_over_ideal_cpu']:.3f}, wall "
               f"{r['single_sensors_over_ideal_wall']:.3f}\npaper_platform / ideal vector env rate, N = 1024: CPU "
               f"{r['paper_platform_over_ideal_1024_cpu']:.3f}, wall {r['paper_platform_over_ideal_1024_wall']:.3f}")
+        return 0
+    if args.kernel_bound:
+        b = kernel_bound(args.seconds, args.repeats)
+        print(json.dumps({k: round(v, 4) for k, v in b.items()}) if args.json else "\n".join(
+            f"{k:<9} serial kernel {b['kernel_serial_us_' + k]:.3f} us per vehicle-control-step, ceiling on "
+            f"{os.cpu_count()} cores {b['ceiling_' + k]:,.0f} vehicle-steps/s" for k in ("calm", "filter", "spectral")))
         return 0
     if args.kernel_cost:
         cost = kernel_cost(args.seconds, args.repeats)

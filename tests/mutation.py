@@ -231,7 +231,8 @@ def _timed_tests(root: pathlib.Path, tests: list[str], timeout: float | None) ->
     for pattern in ("*.nbi", "*.nbc"):
         for f in root.rglob(pattern):
             f.unlink(missing_ok=True)
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", *tests]
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p", "no:cacheprovider", "-p", "no:randomly",
+           *tests]
     t0 = time.perf_counter()
     # a fresh bytecode cache: a same-size mutant written within the second of the last import
     # would otherwise be read from the stale .pyc (mtime + size check) and falsely "survive"

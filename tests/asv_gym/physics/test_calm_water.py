@@ -1,6 +1,6 @@
 """Calm-water manoeuvres (sea state 0) of the simulated kayak.
 
-Measured with the default KayakParams (printed by the tests, ``pytest -s``):
+Measured with the default KayakParams (printed by the tests, ``pytest -n 0 -s``):
 
 * full thrust, steering centred: steady surge 2.187 m/s (documented top speed 2.19 m/s);
 * coast-down from top speed: 0.25 m/s after 10 s, 0.05 m/s after 30 s, then the linear
