@@ -97,37 +97,53 @@ def _kernel_rate(n: int, seconds: float, wave_model: str = "spectral") -> float:
             return k / dt
 
 
+def _serial_sims(setups: dict, n: int) -> dict:
+    """One serial ``BatchSimulator`` of ``n`` vehicles per entry of ``setups`` (name -> (params or None,
+    sea code, wave model)), every vehicle on its own draw of that sea in the steady turn of ``_kernel_rate``,
+    stepped once (compiled)."""
+    from asv_gym.physics import BatchSimulator, sample_sea
+    from asv_gym.physics.simulator import _step_serial
+
+    sims = {}
+    for name, (params, code, model) in setups.items():
+        sim = BatchSimulator(n, params)
+        rng = np.random.default_rng(0)
+        for i in range(n):
+            sim.reset_vehicle(i, sample_sea(code, rng, sim.params, wave_model=model), thrust_fraction=0.5)
+        sim.command[:] = (0.05, 0.5)
+        sim._kernel = _step_serial  # one thread: the cost, not the machine's parallelism
+        sim.step()
+        sims[name] = sim
+    return sims
+
+
+def _serial_us(sims: dict, seconds: float, repeats: int) -> dict:
+    """The thread's CPU time per vehicle-control-step (us) of each simulator, interleaved, ``repeats`` rounds
+    of at least ``seconds`` each: name -> the rounds' times."""
+    us: dict = {k: [] for k in sims}
+    for _ in range(repeats):
+        for name, sim in sims.items():
+            k, t0 = 0, time.thread_time()
+            while True:
+                sim.step()
+                k += sim.n
+                dt = time.thread_time() - t0
+                if dt >= seconds:
+                    break
+            us[name].append(dt / k * 1e6)
+    return us
+
+
 def kernel_cost(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[str, float]:
     """The serial simulator kernel's CPU time per vehicle-control-step (us), v1, v2 and v3 physics
     (spectral sea state 3, the steady turn of ``_kernel_rate``), timed with the thread's CPU time so that
     neighbours on a shared machine count less, the versions interleaved; medians of ``repeats`` rounds,
     and ``v2_over_v1``, ``v3_over_v1``, the medians of the per-round ratios (issue 24's "memory states
     cost")."""
-    from asv_gym.physics import BatchSimulator, sample_sea
     from asv_gym.physics.params import params_for_env_version
-    from asv_gym.physics.simulator import _step_serial
 
-    sims = {}
-    for v in (1, 2, 3):
-        sim = BatchSimulator(n, params_for_env_version(v))
-        rng = np.random.default_rng(0)
-        for i in range(n):
-            sim.reset_vehicle(i, sample_sea(3, rng, sim.params), thrust_fraction=0.5)
-        sim.command[:] = (0.05, 0.5)
-        sim._kernel = _step_serial  # one thread: the cost, not the machine's parallelism
-        sim.step()
-        sims[v] = sim
-    us: dict[int, list[float]] = {1: [], 2: [], 3: []}
-    for _ in range(repeats):
-        for v, sim in sims.items():
-            k, t0 = 0, time.thread_time()
-            while True:
-                sim.step()
-                k += n
-                dt = time.thread_time() - t0
-                if dt >= seconds:
-                    break
-            us[v].append(dt / k * 1e6)
+    sims = _serial_sims({v: (params_for_env_version(v), 3, "spectral") for v in (1, 2, 3)}, n)
+    us = _serial_us(sims, seconds, repeats)
     out = {f"kernel_serial_us_v{v}": statistics.median(us[v]) for v in us}
     for v in (2, 3):
         out[f"v{v}_over_v1"] = statistics.median([b / a for a, b in zip(us[1], us[v], strict=True)])
@@ -140,31 +156,8 @@ def kernel_bound(seconds: float = 0.3, repeats: int = 7, n: int = 256) -> dict[s
     with the spectral sea (sea state 3), interleaved as ``kernel_cost``, medians of ``repeats`` rounds; and
     ``ceiling_<sea>``, the vehicle-steps/s that ``os.cpu_count()`` cores would give at that cost with perfect
     parallel scaling (the parallel kernel's rate cannot exceed it)."""
-    from asv_gym.physics import BatchSimulator, sample_sea
-    from asv_gym.physics.simulator import _step_serial
-
-    seas = {"calm": (0, "spectral"), "filter": (3, "filter"), "spectral": (3, "spectral")}
-    sims = {}
-    for name, (code, model) in seas.items():
-        sim = BatchSimulator(n)
-        rng = np.random.default_rng(0)
-        for i in range(n):
-            sim.reset_vehicle(i, sample_sea(code, rng, sim.params, wave_model=model), thrust_fraction=0.5)
-        sim.command[:] = (0.05, 0.5)
-        sim._kernel = _step_serial
-        sim.step()
-        sims[name] = sim
-    us: dict[str, list[float]] = {k: [] for k in sims}
-    for _ in range(repeats):
-        for name, sim in sims.items():
-            k, t0 = 0, time.thread_time()
-            while True:
-                sim.step()
-                k += n
-                dt = time.thread_time() - t0
-                if dt >= seconds:
-                    break
-            us[name].append(dt / k * 1e6)
+    seas = {"calm": (None, 0, "spectral"), "filter": (None, 3, "filter"), "spectral": (None, 3, "spectral")}
+    us = _serial_us(_serial_sims(seas, n), seconds, repeats)
     cores = os.cpu_count() or 1
     out = {f"kernel_serial_us_{k}": statistics.median(v) for k, v in us.items()}
     out.update({f"ceiling_{k}": cores / out[f"kernel_serial_us_{k}"] * 1e6 for k in us})
