@@ -21,6 +21,8 @@ anyone can see how the speeds degrade when the CPU is shared), and prints both c
 physics and the ratios to v1 (``kernel_cost``): a cost, not a rate, so it holds on a shared machine.
 ``--kernel-bound`` prints the serial v1 kernel's CPU time in calm water, with the eq. 10 filter and with
 the spectral sea, and the rate ceiling each gives on this machine's cores (``kernel_bound``).
+``--env-ratios [ROUNDS]`` prints only issue 23's two Python-path ratios, ``gym.make`` and the vector env at N = 1
+over Pendulum-v1, the three alternating block by block in one process (``env_ratios``).
 ``--sensor-ratios [ROUNDS]`` prints only issue 23's two sensor ratios, the sensor and the ideal env
 alternating block by block in one process (``sensor_ratios``), by CPU time and by wall clock.
 """
@@ -209,6 +211,39 @@ def sensor_ratios(rounds: int = 21, single_steps: int = 1000, vector_steps: int 
     return out
 
 
+def env_ratios(rounds: int = 21, steps: int = 2000) -> dict[str, float]:
+    """Issue 23's two Python-path ratios timed in-process: ``gym.make("asv_gym:ASVTracking-v1")`` and the vector
+    env at N = 1 against Pendulum-v1, the three alternating block by block (``steps`` steps a block, zero actions,
+    a finished single-env episode reset), medians of the per-round rate ratios by the thread's CPU time
+    (``single_over_pendulum_cpu``, ``vector_1_over_pendulum_cpu``) and by wall clock (``..._wall``)."""
+    def block(env: gym.Env | gym.vector.VectorEnv, vector: bool) -> tuple[float, float]:
+        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        c0, w0 = time.thread_time(), time.perf_counter()
+        for _ in range(steps):
+            if vector:
+                env.step(action)
+            else:
+                _, _, term, trunc, _ = env.step(action)
+                if term or trunc:
+                    env.reset()
+        return time.thread_time() - c0, time.perf_counter() - w0
+
+    envs = {"pendulum": (gym.make("Pendulum-v1"), False), "single": (gym.make("asv_gym:ASVTracking-v1"), False),
+            "vector_1": (gym.make_vec("asv_gym:ASVTracking-v1", num_envs=1, vectorization_mode="vector_entry_point"),
+                         True)}
+    for env, _ in envs.values():
+        env.reset(seed=0)
+        env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))  # compiles, warms up
+    ratios: dict[str, list[float]] = {f"{k}_over_pendulum_{c}": [] for k in ("single", "vector_1")
+                                      for c in ("cpu", "wall")}
+    for _ in range(rounds):
+        times = {k: block(env, vector) for k, (env, vector) in envs.items()}
+        for k in ("single", "vector_1"):  # rate ratio = Pendulum's time / this env's time for the same steps
+            ratios[f"{k}_over_pendulum_cpu"].append(times["pendulum"][0] / times[k][0])
+            ratios[f"{k}_over_pendulum_wall"].append(times["pendulum"][1] / times[k][1])
+    return {k: statistics.median(v) for k, v in ratios.items()}
+
+
 # a busy neighbour: spins until stopped, and also stops by itself once its parent is gone
 # (killed benchmark: the orphan is re-parented and sees a new parent pid)
 _SPIN = "import os\nparent = os.getppid()\nwhile os.getppid() == parent:\n    for _ in range(100000):\n        pass\n"
@@ -310,6 +345,13 @@ def _sensor_lines(res: dict[str, float]) -> list[str]:
             f"{'paper_platform / ideal vector 1024 rate':<40}{vector:>8.2f}"]
 
 
+# the in-process ratio modes' text lines: (label, key without its _cpu / _wall suffix)
+RATIO_ROWS = {"env": (("gym.make / Pendulum-v1 rate", "single_over_pendulum"),
+                      ("vector env N = 1 / Pendulum-v1 rate", "vector_1_over_pendulum")),
+              "sensor": (("sensors='paper' / ideal single-env step time", "single_sensors_over_ideal"),
+                         ("paper_platform / ideal vector env rate, N = 1024", "paper_platform_over_ideal_1024"))}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m asv_gym.benchmark", description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON line of env-steps/s")
@@ -327,6 +369,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--kernel-bound", action="store_true",
                     help="only the serial v1 kernel's CPU time per vehicle-step in calm water, the eq. 10 filter and "
                          "the spectral sea, and the rate ceiling it gives on this machine's cores")
+    ap.add_argument("--env-ratios", type=int, nargs="?", const=21, default=0, metavar="ROUNDS",
+                    help="only issue 23's gym.make and vector N = 1 rates over Pendulum-v1's, timed in-process block "
+                         "by block (env_ratios; ROUNDS = 21 if omitted)")
     args = ap.parse_args(argv)
     if args.seconds is None:
         args.seconds = 0.3 if args.kernel_cost or args.kernel_bound else 1.0
@@ -334,13 +379,13 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--seconds {args.seconds} must be > 0 and --repeats {args.repeats} >= 1")
     if not 0 <= args.load <= 64:
         ap.error(f"--load {args.load} must be in [0, 64] busy processes")
-    if args.sensor_ratios:
-        r = sensor_ratios(args.sensor_ratios)
-        print(json.dumps({k: round(v, 4) for k, v in r.items()}) if args.json else
-              f"sensors='paper' / ideal single-env step time: CPU {r['single_sensors_over_ideal_cpu']:.3f}, wall "
-              f"{r['single_sensors_over_ideal_wall']:.3f}\npaper_platform / ideal vector env rate, N = 1024: CPU "
-              f"{r['paper_platform_over_ideal_1024_cpu']:.3f}, wall {r['paper_platform_over_ideal_1024_wall']:.3f}")
-        return 0
+    for rounds, measure, rows in ((args.env_ratios, env_ratios, RATIO_ROWS["env"]),
+                                  (args.sensor_ratios, sensor_ratios, RATIO_ROWS["sensor"])):
+        if rounds:
+            r = measure(rounds)
+            print(json.dumps({k: round(v, 4) for k, v in r.items()}) if args.json else "\n".join(
+                f"{label}: CPU {r[key + '_cpu']:.3f}, wall {r[key + '_wall']:.3f}" for label, key in rows))
+            return 0
     if args.kernel_bound:
         b = kernel_bound(args.seconds, args.repeats)
         print(json.dumps({k: round(v, 4) for k, v in b.items()}) if args.json else "\n".join(

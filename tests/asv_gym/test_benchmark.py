@@ -40,6 +40,16 @@ def test_sensor_ratios_print_four_positive_ratios():
     assert all(math.isfinite(v) and v > 0 for v in data.values()), data
 
 
+def test_env_ratios_print_four_positive_ratios():
+    res = _run("--env-ratios", "1", "--json")
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout.strip().splitlines()[-1])
+    assert set(data) == {f"{k}_over_pendulum_{c}" for k in ("single", "vector_1") for c in ("cpu", "wall")}
+    assert all(math.isfinite(v) and v > 0 for v in data.values()), data
+    text = _run("--env-ratios", "1")
+    assert text.returncode == 0 and "gym.make / Pendulum-v1 rate: CPU" in text.stdout, text.stderr
+
+
 def test_bad_arguments_are_rejected():
     res = _run("--json", "--seconds", "0")
     assert res.returncode == 2 and "--seconds 0.0 must be > 0" in res.stderr
