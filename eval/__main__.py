@@ -21,7 +21,12 @@ An existing ``--out`` is replaced only if it is a report this command wrote and 
 else (its manifest ``.asv-gym-report.json`` lists every file, ``eval.report_folder``); any other
 non-empty folder, the working directory and its parents are refused before any evaluation.
 Bad arguments (unknown policy, sea state or trajectory; missing or corrupt policy files; an
-``--out`` that cannot be written) exit with status 2 and write nothing.
+``--out`` that cannot be written; a ``--workers`` that is not ``auto`` or an integer >= 1) exit
+with status 2 and write nothing.
+
+``--workers N`` runs the rollouts, one job per (policy, sea state, trajectory), in N worker
+processes (``eval.jobs``; default ``auto`` = min(CPU count, jobs, 8)); ``--workers 1`` runs them in
+this process. ``results.json`` is the same byte for byte for every N.
 """
 
 from __future__ import annotations
@@ -107,6 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--video-speed", type=float, default=10.0, metavar="X",
                    help="playback speed-up of the video, in [1, 100]; 1 = real time, every control step a frame "
                         "(default 10)")
+    p.add_argument("--workers", default="auto", metavar="N",
+                   help="processes for the rollouts: an integer >= 1 or auto = min(CPU count, jobs, 8); 1 runs "
+                        "every job in this process; the results are the same for any N (default: auto)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar (default: shown)")
     p.add_argument("--log-hist", action="store_true",
                    help="logarithmic count axis on the error histograms, so the tail is visible (default: linear)")
@@ -367,6 +375,12 @@ def main(argv: list[str] | None = None) -> int:
         from .policies import PolicyError, resolve_policy
 
         runs = plan_runs(args)
+        from .jobs import parse_workers
+
+        try:
+            workers = parse_workers(args.workers, "--workers")
+        except ValueError as e:
+            raise UsageError(str(e)) from None
         if len(set(args.policies)) != len(args.policies):
             raise UsageError(f"a policy is given twice in --policies {' '.join(args.policies)}")
         problem = folder_problem(out)
@@ -412,7 +426,7 @@ def main(argv: list[str] | None = None) -> int:
     for r in runs:
         ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
                       progress=not args.no_progress, task=r["task"], split="validation" if args.validation else "test",
-                      env_version=args.env_version)
+                      env_version=args.env_version, workers=workers)
         evaluations.append((r["task"].name if r["task"] is not None else "", ev))
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)

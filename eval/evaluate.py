@@ -21,7 +21,7 @@ from asv_gym.seeds import SELECTION_OFFSET, test_seeds
 
 from . import metrics as M
 from .policies import PolicySpec
-from .rollout import Rollout, make_env, run_episodes
+from .rollout import Rollout
 
 # recorded in results.json's config.versions, in this order (torch left out where not installed)
 EVAL_PACKAGES = ("asv_gym", "numpy", "scipy", "gymnasium", "torch")
@@ -223,7 +223,7 @@ def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
 def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectories: Sequence[str], episodes: int,
              seed_offset: int = 0, episode_s: float = 120.0, progress: bool = True,
              config_extra: dict[str, Any] | None = None, task: Any = None,
-             split: str = "test", env_version: int = 1) -> Evaluation:
+             split: str = "test", env_version: int = 1, workers: int | str = 1) -> Evaluation:
     """Roll out every policy on ``test_seeds(episodes, seed_offset)`` in every (sea state, trajectory).
 
     ``task`` (an ``asv_gym.tasks.Task``, optional) adds its env kwargs, reset options,
@@ -233,8 +233,12 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     choosing between trained agents without touching the test episodes (``asv_gym.seeds``).
     ``env_version`` picks the hull model (``ASVTracking-v<N>``); an agent trained on another
     version is not evaluated (a note says so), the classical baselines and planners run on any.
+    ``workers``: processes for the rollouts (an int >= 1 or "auto", ``eval.jobs``); 1 runs them here,
+    more give the same results (each job in a fresh env, gathered in job order).
     """
     from tqdm.auto import tqdm
+
+    from .jobs import EvalJob, resolve_workers, run_job, run_job_in_fresh_env, run_jobs  # it imports this module
 
     t0 = time.perf_counter()
     if split not in SPLITS:
@@ -280,45 +284,43 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     showcase: dict[str, Rollout] = {}
     per_ep_all: dict[tuple[str, Any, str], dict[str, np.ndarray]] = {}
     timings: dict[str, list[tuple[float, int]]] = {}
-    jobs = [(traj, sea, spec) for traj in trajectories for sea in sea_states for spec in specs]
+    jobs = [EvalJob(traj, sea, spec, kw, episodes, episode_s, hull, list(seeds), reset_options, steady_after,
+                    (sea, traj) == (show_sea, show_traj)) for traj in trajectories for sea in sea_states
+            for spec, kw in runnable]
+    n_workers = resolve_workers(workers, len(jobs))
     bar = tqdm(total=len(jobs), desc="eval", unit="run", disable=not progress, dynamic_ncols=True)
     try:
-        for traj in trajectories:
-            for sea in sea_states:
-                envs: dict[tuple, Any] = {}  # one vector env per policy interface (action_mode, ...)
-                for spec, kw in runnable:
-                    bar.set_postfix_str(f"{spec.name} sea={sea} {traj}")
-                    key = tuple(sorted((k, repr(v)) for k, v in kw.items()))
-                    if key not in envs:
-                        envs[key] = make_env(episodes, sea, traj, episode_s, **kw, **hull)
-                    env = envs[key]
-                    policy = spec.build(env)
-                    ro = run_episodes(env, policy, seeds, reset_options)
-                    if getattr(policy, "timings", None):
-                        timings.setdefault(spec.name, []).extend(policy.timings)
-                    k = (spec.name, sea, traj)
-                    per_ep = episode_metrics(ro, episode_s, steady_after, env.config.params)
-                    per_ep_all[k] = per_ep
-                    e = ro["tracking_error"]
-                    errors[k] = e[~np.isnan(e)]
-                    c = ro["cross_track_error"]
-                    cross_errors[k] = np.abs(c[~np.isnan(c)])
-                    converged = np.isfinite(M.convergence_time(e, ro.time, CONVERGED_M))
-                    rec = {"policy": spec.name, "sea_state": sea, "trajectory": traj, "episodes": episodes,
-                           "action_mode": kw.get("action_mode", "rudder")}
-                    rec.update(summarize(per_ep, converged, ro))
-                    rec["per_episode"] = {key_: [_f(v) for v in per_ep[key_]] for key_ in EPISODE_METRICS}
-                    rec["per_episode"]["initial_state"] = [[_f(v) for v in row] for row in ro.initial_state]
-                    rec["per_episode"]["hs_m"] = [_f(v) for v in ro.sea.get("hs_m", [])]
-                    rec["seeds"] = list(seeds)
-                    records.append(rec)
-                    if (sea, traj) == (show_sea, show_traj):
-                        showcase[spec.name] = ro
-                    bar.update(1)
-                for env in envs.values():
-                    env.close()
+        if n_workers == 1:  # serial: one vector env per (trajectory, sea, policy interface), shared
+            results, envs, group = [], {}, None
+            for job in jobs:
+                if (job.traj, job.sea) != group:  # the next (trajectory, sea): the last one's envs are done
+                    for env in envs.values():
+                        env.close()
+                    envs, group = {}, (job.traj, job.sea)
+                bar.set_postfix_str(f"{job.spec.name} sea={job.sea} {job.traj}")
+                key = tuple(sorted((k, repr(v)) for k, v in job.kw.items()))
+                if key not in envs:
+                    envs[key] = job.make_env()
+                results.append(run_job(job, envs[key]))
+                bar.update(1)
+            for env in envs.values():
+                env.close()
+        else:  # each job in a fresh env of the same construction, in a worker process (eval.jobs)
+            def done(i: int, _: Any) -> None:
+                bar.set_postfix_str(f"{jobs[i].spec.name} sea={jobs[i].sea} {jobs[i].traj}")
+                bar.update(1)
+
+            results = run_jobs(run_job_in_fresh_env, jobs, n_workers, done)
     finally:
         bar.close()
+    for job, res in zip(jobs, results, strict=True):
+        k = (job.spec.name, job.sea, job.traj)
+        records.append(res.record)
+        per_ep_all[k], errors[k], cross_errors[k] = res.per_ep, res.errors, res.cross_errors
+        if res.timings:
+            timings.setdefault(job.spec.name, []).extend(res.timings)
+        if res.rollout is not None:
+            showcase[job.spec.name] = res.rollout
     # paired comparisons per (sea state, trajectory): against Lyapunov (whole-episode RMS, the
     # historical keys) and against every classical baseline that ran (the headline metric)
     for rec in records:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -46,7 +47,11 @@ class PolicyError(ValueError):
 
 @dataclass
 class PolicySpec:
-    """How to build policy ``name`` for an env, and the env interface it needs."""
+    """How to build policy ``name`` for an env, and the env interface it needs.
+
+    The specs made here pickle (their factories are ``functools.partial`` of module functions), so
+    ``evaluate(..., workers=N)`` can send them to its worker processes (``eval.jobs``).
+    """
 
     name: str
     factory: Callable[[Any], Policy]
@@ -56,6 +61,11 @@ class PolicySpec:
 
     def build(self, env: Any) -> Policy:
         return self.factory(env)
+
+
+def same_policy(policy: Policy, env: Any) -> Policy:
+    """``policy`` itself, whatever the env (an exported agent's factory)."""
+    return policy
 
 
 def pretrained_dir(name: str) -> Path:
@@ -77,14 +87,14 @@ def make_baseline(name: str, env: Any) -> Policy:
 
 
 def baseline_spec(name: str) -> PolicySpec:
-    return PolicySpec(name, lambda env: make_baseline(name, env), {"action_mode": "rudder"}, source=name,
+    return PolicySpec(name, partial(make_baseline, name), {"action_mode": "rudder"}, source=name,
                       info={"kind": "baseline"})
 
 
 def planner_spec(name: str) -> PolicySpec:
     """``oracle`` / ``mppi``: adapt to any task like a baseline (``kind`` "planner"); ``clairvoyant``
     says whether it knows the episode's future (the report marks such a policy as a bound)."""
-    return PolicySpec(name, lambda env: make_baseline(name, env), {"action_mode": "rudder"}, source=name,
+    return PolicySpec(name, partial(make_baseline, name), {"action_mode": "rudder"}, source=name,
                       info={"kind": "planner", "clairvoyant": name == "oracle"})
 
 
@@ -157,9 +167,9 @@ def exported_spec(path: str | Path, name: str | None = None) -> PolicySpec:
             "trained_env_kwargs": trained, "ignored_env_kwargs": ignored}
     if residual is not None:  # the agent corrects a classical law: rebuild the same composition
         info["residual"] = residual
-        return PolicySpec(name or Path(path).name, lambda env: residual_policy(policy, env, residual), iface,
+        return PolicySpec(name or Path(path).name, partial(residual_policy, policy, residual=residual), iface,
                           source=str(path), info=info)
-    return PolicySpec(name or Path(path).name, lambda env: policy, iface, source=str(path), info=info)
+    return PolicySpec(name or Path(path).name, partial(same_policy, policy), iface, source=str(path), info=info)
 
 
 RUN_EXPORTS = ("export_best", "export")  # python -m train.export's default output, then the trainer's own
