@@ -71,3 +71,17 @@ def tiny_specs() -> list:
 
 
 SMALL = {"sea_states": [3], "trajectories": ["line"], "episodes": 3, "seed_offset": 5, "episode_s": 10.0}
+
+
+def failing_factory(env: Any) -> Any:
+    """A policy factory that fails (module level: it pickles into ``eval.jobs``'s worker processes)."""
+    raise RuntimeError("sentinel: this policy cannot be built")
+
+
+def echo_after(job: tuple[int, float]) -> tuple[int, int]:
+    """``(index, worker pid)`` after sleeping ``job[1]`` s (a job for ``eval.jobs.run_jobs``)."""
+    import os
+    import time
+
+    time.sleep(job[1])
+    return job[0], os.getpid()
