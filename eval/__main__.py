@@ -423,11 +423,17 @@ def main(argv: list[str] | None = None) -> int:
 
     command = "python -m eval" + ("" if not argv else " " + shlex.join(argv))
     evaluations = []
-    for r in runs:
-        ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
-                      progress=not args.no_progress, task=r["task"], split="validation" if args.validation else "test",
-                      env_version=args.env_version, workers=workers)
-        evaluations.append((r["task"].name if r["task"] is not None else "", ev))
+    from .jobs import resolve_workers, worker_pool
+
+    # the most jobs a run can have (its runnable policies may be fewer); one pool for every run
+    workers = resolve_workers(workers, max(len(specs) * len(r["seas"]) * len(r["trajs"]) for r in runs))
+    with worker_pool(workers) as pool:
+        for r in runs:
+            ev = evaluate(specs, r["seas"], r["trajs"], r["episodes"], r["seed"], r["episode_s"],
+                          progress=not args.no_progress, task=r["task"],
+                          split="validation" if args.validation else "test", env_version=args.env_version,
+                          workers=workers, pool=pool)
+            evaluations.append((r["task"].name if r["task"] is not None else "", ev))
     created_parent = not out.parent.exists()
     out.parent.mkdir(parents=True, exist_ok=True)
     # the pid in the name lets a later run tell a dead process's leftover from a running evaluation

@@ -223,7 +223,7 @@ def task_env_kwargs(spec: PolicySpec, task: Any) -> dict[str, Any] | None:
 def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectories: Sequence[str], episodes: int,
              seed_offset: int = 0, episode_s: float = 120.0, progress: bool = True,
              config_extra: dict[str, Any] | None = None, task: Any = None,
-             split: str = "test", env_version: int = 1, workers: int | str = 1) -> Evaluation:
+             split: str = "test", env_version: int = 1, workers: int | str = 1, pool: Any = None) -> Evaluation:
     """Roll out every policy on ``test_seeds(episodes, seed_offset)`` in every (sea state, trajectory).
 
     ``task`` (an ``asv_gym.tasks.Task``, optional) adds its env kwargs, reset options,
@@ -234,7 +234,8 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
     ``env_version`` picks the hull model (``ASVTracking-v<N>``); an agent trained on another
     version is not evaluated (a note says so), the classical baselines and planners run on any.
     ``workers``: processes for the rollouts (an int >= 1 or "auto", ``eval.jobs``); 1 runs them here,
-    more give the same results (each job in a fresh env, gathered in job order).
+    more give the same results (each job in a fresh env, gathered in job order); ``pool``: an open
+    ``eval.jobs.worker_pool`` to run them in.
     """
     from tqdm.auto import tqdm
 
@@ -310,7 +311,7 @@ def evaluate(specs: Sequence[PolicySpec], sea_states: Sequence[Any], trajectorie
                 bar.set_postfix_str(f"{jobs[i].spec.name} sea={jobs[i].sea} {jobs[i].traj}")
                 bar.update(1)
 
-            results = run_jobs(run_job_in_fresh_env, jobs, n_workers, done)
+            results = run_jobs(run_job_in_fresh_env, jobs, n_workers, done, pool)
     finally:
         bar.close()
     for job, res in zip(jobs, results, strict=True):

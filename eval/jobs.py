@@ -18,18 +18,24 @@ order, whatever order they finish in, so ``results.json`` is the serial run's by
   thread count (the prange loops are over independent vehicles).
 * Workers ignore SIGINT: Ctrl-C reaches the parent, which, like any exception (a job's own
   included, re-raised with its message), cancels the queued jobs, terminates the workers and
-  joins them before it propagates, so no worker outlives ``run_jobs``.
+  joins them before it propagates, so no worker outlives ``run_jobs``. A worker whose parent is
+  killed outright (SIGTERM, SIGKILL: no clean-up runs there) exits by itself.
+* One pool per ``evaluate`` call, or one ``worker_pool`` that ``python -m eval`` opens for all its
+  ``--tasks`` (the workers' start-up, a few seconds each, is paid once).
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import sys
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from dataclasses import dataclass
-from multiprocessing import get_context
 from typing import Any
 
 import numpy as np
@@ -127,10 +133,18 @@ def worker_threads(workers: int) -> int:
 def _init_worker(threads: int) -> None:
     global _THREADS
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    parent = multiprocessing.parent_process()
+    if parent is not None:  # a killed parent (SIGTERM, SIGKILL) cannot stop its workers: they end themselves
+        threading.Thread(target=_exit_with_parent, args=(parent.sentinel,), daemon=True).start()
     _THREADS = threads
     import numba
 
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+def _exit_with_parent(sentinel: int) -> None:
+    multiprocessing.connection.wait([sentinel])
+    os._exit(1)
 
 
 def _call(fn: Callable[[Any], Any], job: Any) -> Any:
@@ -139,12 +153,35 @@ def _call(fn: Callable[[Any], Any], job: Any) -> Any:
     return fn(job)
 
 
-def run_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], workers: int,
-             on_done: Callable[[int, Any], None] | None = None) -> list[Any]:
-    """``[fn(job) for job in jobs]`` in ``workers`` spawned processes; ``on_done(index, result)`` as
-    each finishes (in the parent, in completion order). ``fn`` and the jobs must pickle."""
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context(START_METHOD),
+def open_pool(workers: int) -> ProcessPoolExecutor:
+    """``workers`` spawned worker processes (their threads: ``worker_threads``)."""
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(START_METHOD),
                                initializer=_init_worker, initargs=(worker_threads(workers),))
+
+
+@contextmanager
+def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor | None]:
+    """A pool for several ``run_jobs`` calls (``python -m eval --tasks``: one start-up for all tasks);
+    None for ``workers`` 1. Shut down on leaving; stopped (``_stop``) on an exception."""
+    if workers <= 1:
+        yield None
+        return
+    pool = open_pool(workers)
+    try:
+        yield pool
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def run_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], workers: int,
+             on_done: Callable[[int, Any], None] | None = None, pool: ProcessPoolExecutor | None = None) -> list[Any]:
+    """``[fn(job) for job in jobs]`` in ``workers`` spawned processes (or those of ``pool``, left open);
+    ``on_done(index, result)`` as each finishes (in the parent, in completion order). ``fn`` and the
+    jobs must pickle. On any exception the pool is stopped (``_stop``) before it propagates."""
+    own = pool is None
+    pool = open_pool(workers) if pool is None else pool
     results: list[Any] = [None] * len(jobs)
     try:
         pending = {pool.submit(_call, fn, job): i for i, job in enumerate(jobs)}
@@ -158,21 +195,22 @@ def run_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], workers: int,
     except BaseException:
         _stop(pool)
         raise
-    pool.shutdown(wait=True)
+    if own:
+        pool.shutdown(wait=True)
     return results
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
-    """Cancel the queued jobs, end the running ones and join every worker."""
+    """Cancel the queued jobs, end the running ones and wait until every worker is gone."""
     procs = list((getattr(pool, "_processes", None) or {}).values())  # the executor has no public handle
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
             p.terminate()
+    pool.shutdown(wait=True)  # its manager thread joins the workers (a second waiter here could miss their exit)
     for p in procs:
         p.join()
-    pool.shutdown(wait=True)
 
 
-__all__ = ["EvalJob", "JobResult", "run_job", "run_job_in_fresh_env", "run_jobs", "parse_workers", "resolve_workers",
-           "worker_threads", "MAX_AUTO_WORKERS", "START_METHOD"]
+__all__ = ["EvalJob", "JobResult", "run_job", "run_job_in_fresh_env", "run_jobs", "open_pool", "worker_pool",
+           "parse_workers", "resolve_workers", "worker_threads", "MAX_AUTO_WORKERS", "START_METHOD"]

@@ -78,10 +78,18 @@ def failing_factory(env: Any) -> Any:
     raise RuntimeError("sentinel: this policy cannot be built")
 
 
-def echo_after(job: tuple[int, float]) -> tuple[int, int]:
-    """``(index, worker pid)`` after sleeping ``job[1]`` s (a job for ``eval.jobs.run_jobs``)."""
+def echo_after(job: tuple) -> tuple[int, int]:
+    """``(index, worker pid)`` of ``job = (index, seconds[, wait_for, touch])`` (a job for ``eval.jobs.run_jobs``):
+    sleeps ``seconds``, waits (at most 60 s) until the file ``wait_for`` exists, then creates ``touch``."""
     import os
     import time
+    from pathlib import Path
 
-    time.sleep(job[1])
-    return job[0], os.getpid()
+    index, seconds, wait_for, touch = (*job, None, None)[:4]
+    time.sleep(seconds)
+    deadline = time.monotonic() + 60.0
+    while wait_for is not None and not Path(wait_for).exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    if touch is not None:
+        Path(touch).touch()
+    return index, os.getpid()
