@@ -71,3 +71,25 @@ def tiny_specs() -> list:
 
 
 SMALL = {"sea_states": [3], "trajectories": ["line"], "episodes": 3, "seed_offset": 5, "episode_s": 10.0}
+
+
+def failing_factory(env: Any) -> Any:
+    """A policy factory that fails (module level: it pickles into ``eval.jobs``'s worker processes)."""
+    raise RuntimeError("sentinel: this policy cannot be built")
+
+
+def echo_after(job: tuple) -> tuple[int, int]:
+    """``(index, worker pid)`` of ``job = (index, seconds[, wait_for, touch])`` (a job for ``eval.jobs.run_jobs``):
+    sleeps ``seconds``, waits (at most 60 s) until the file ``wait_for`` exists, then creates ``touch``."""
+    import os
+    import time
+    from pathlib import Path
+
+    index, seconds, wait_for, touch = (*job, None, None)[:4]
+    time.sleep(seconds)
+    deadline = time.monotonic() + 60.0
+    while wait_for is not None and not Path(wait_for).exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    if touch is not None:
+        Path(touch).touch()
+    return index, os.getpid()
