@@ -2,7 +2,7 @@
 
 Examples::
 
-    python -m eval                                   # lyapunov, los_pid, ppo, ppo_direct, sac; 8 sea states
+    python -m eval                                   # lyapunov, los_pid, mpc, ppo, ppo_direct, sac; 8 seas
     python -m eval --policies lyapunov los_pid       # the baselines only
     python -m eval --policies lyapunov runs/ppo_s0/export_best --sea-states 3 paper --episodes 50
     python -m eval --trajectories line circle --out reports/circle
