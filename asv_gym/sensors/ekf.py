@@ -78,18 +78,24 @@ from .layout import (
 )
 
 
-@njit(cache=True, error_model="numpy")
-def _scalar_update(x, P, h, innov, r, ph) -> None:
-    """Kalman update with one scalar measurement z (innovation z - h(x), Jacobian row h, variance r):
-    K = P h / (h P h + r), x += K innov, P -= K (P h)^T (P symmetric)."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _scalar_update(x, P, cols, hv, innov, r, ph) -> None:
+    """Kalman update with one scalar measurement z (innovation z - h(x), variance r) whose Jacobian row h is
+    zero but at the ascending columns ``cols`` (values ``hv``): K = P h / (h P h + r), x += K innov,
+    P -= K (P h)^T (P symmetric).
+
+    P h and h P h sum only the terms of h's nonzero columns, in the dense sums' order: a zero h entry's term
+    is +-0 and changes no sum (which starts at +0 or r, and so is never -0); a non-finite P entry that such a
+    term would spread stays non-finite in P through the update, and the filter re-initialises the vehicle
+    either way (``ekf_vehicle``), so every stored value has the dense update's bits."""
     for a in range(NX):
         acc = 0.0
-        for b in range(NX):
-            acc += P[a, b] * h[b]
+        for j in range(len(cols)):
+            acc += P[a, cols[j]] * hv[j]
         ph[a] = acc
     S = r
-    for a in range(NX):
-        S += h[a] * ph[a]
+    for j in range(len(cols)):
+        S += hv[j] * ph[cols[j]]
     for a in range(NX):
         k = ph[a] / S
         x[a] += k * innov
@@ -137,7 +143,6 @@ def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
     valid, new_fix, new_cmp, new_gyr = flags[:, F_VALID], flags[:, F_FIX], flags[:, F_CMP], flags[:, F_GYRO]
     p0 = C[C_P0:C_P0 + NX]
     tmp = work[i, 0:NX]
-    h = work[i, NX]
     ph = work[i, NX + 1]
     q = C[C_Q:C_Q + NX]
     L, Lc = C[C_LGPS], C[C_LCMP]
@@ -145,41 +150,30 @@ def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
     _predict(x, P, q, C[C_DT], tmp)
     if new_gyr[i] and math.isfinite(gyro[i, 0]) and math.isfinite(gyro[i, 1]) and math.isfinite(gyro[i, 2]):
         est[i, 9], est[i, 10] = gyro[i, 0], gyro[i, 1]  # p, q: raw gyro
-        h[:] = 0.0
-        h[X_R] = 1.0
-        h[X_B] = 1.0
-        _scalar_update(x, P, h, gyro[i, 2] - x[X_R] - x[X_B], C[C_RGYR], ph)
+        _scalar_update(x, P, (X_R, X_B), (1.0, 1.0), gyro[i, 2] - x[X_R] - x[X_B], C[C_RGYR], ph)
     if new_cmp[i] and math.isfinite(compass[i]):
-        h[:] = 0.0
-        h[X_PSI] = 1.0
-        h[X_R] = -Lc
-        _scalar_update(x, P, h, wrap_angle_rad(compass[i] - (x[X_PSI] - Lc * x[X_R])), C[C_RCMP], ph)
+        _scalar_update(x, P, (X_PSI, X_R), (1.0, -Lc), wrap_angle_rad(compass[i] - (x[X_PSI] - Lc * x[X_R])),
+                       C[C_RCMP], ph)
     if (new_fix[i] and math.isfinite(gps[i, 0]) and math.isfinite(gps[i, 1]) and math.isfinite(sog_cog[i, 0])
             and math.isfinite(sog_cog[i, 1])):
-        for axis in range(2):  # position, latency compensated: z = p - L v_ned
-            c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
-            u, v = x[X_U], x[X_V]
-            h[:] = 0.0
-            if axis == 0:
-                vel = u * c - v * s
-                h[X_X], h[X_PSI], h[X_U], h[X_V] = 1.0, L * (u * s + v * c), -L * c, L * s
-            else:
-                vel = u * s + v * c
-                h[X_Y], h[X_PSI], h[X_U], h[X_V] = 1.0, -L * (u * c - v * s), -L * s, -L * c
-            _scalar_update(x, P, h, gps[i, axis] - (x[axis] - L * vel), C[C_RGPS], ph)
+        # position, latency compensated: z = p - L v_ned
+        c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+        u, v = x[X_U], x[X_V]
+        _scalar_update(x, P, (X_X, X_PSI, X_U, X_V), (1.0, L * (u * s + v * c), -L * c, L * s),
+                       gps[i, 0] - (x[X_X] - L * (u * c - v * s)), C[C_RGPS], ph)
+        c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+        u, v = x[X_U], x[X_V]
+        _scalar_update(x, P, (X_Y, X_PSI, X_U, X_V), (1.0, -L * (u * c - v * s), -L * s, -L * c),
+                       gps[i, 1] - (x[X_Y] - L * (u * s + v * c)), C[C_RGPS], ph)
         vn = sog_cog[i, 0] * math.cos(sog_cog[i, 1])
         ve = sog_cog[i, 0] * math.sin(sog_cog[i, 1])
-        for axis in range(2):  # velocity over ground: z = v_ned = R(psi) [u, v]
-            c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
-            u, v = x[X_U], x[X_V]
-            h[:] = 0.0
-            if axis == 0:
-                innov = vn - (u * c - v * s)
-                h[X_PSI], h[X_U], h[X_V] = -u * s - v * c, c, -s
-            else:
-                innov = ve - (u * s + v * c)
-                h[X_PSI], h[X_U], h[X_V] = u * c - v * s, s, c
-            _scalar_update(x, P, h, innov, C[C_RVEL], ph)
+        # velocity over ground: z = v_ned = R(psi) [u, v]
+        c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+        u, v = x[X_U], x[X_V]
+        _scalar_update(x, P, (X_PSI, X_U, X_V), (-u * s - v * c, c, -s), vn - (u * c - v * s), C[C_RVEL], ph)
+        c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
+        u, v = x[X_U], x[X_V]
+        _scalar_update(x, P, (X_PSI, X_U, X_V), (u * c - v * s, s, c), ve - (u * s + v * c), C[C_RVEL], ph)
     x[X_PSI] = wrap_angle_rad(x[X_PSI])
     ok = True
     for a in range(NX):
