@@ -103,12 +103,13 @@ def _scalar_update(x, P, cols, hv, innov, r, ph) -> None:
             P[a, b] -= k * ph[b]
 
 
-@njit(cache=True, error_model="numpy")
-def _predict(x, P, q, dt, tmp) -> None:
+@njit(cache=True, inline="always", error_model="numpy")
+def _predict(x, P, q, dt) -> None:
     """X <- f(X) by one Euler step of the kinematic model; P <- F P F^T + Q dt, F = I + dt df/dX.
 
-    F differs from I only in rows x, y (columns psi, u, v) and psi (column r), so F P and (F P) F^T
-    change only those rows and columns (written out: 1/4 of the dense 7x7 products)."""
+    F differs from I only in rows x, y (columns psi, u, v) and psi (column r), so F P changes only rows 0-2
+    and (F P) F^T only columns 0-2: both products are written out in place (1/4 of the dense 7x7 products),
+    each new entry from the old values it needs, read first."""
     c, s = math.cos(x[X_PSI]), math.sin(x[X_PSI])
     u, v = x[X_U], x[X_V]
     f02, f03, f04 = (-u * s - v * c) * dt, c * dt, -s * dt
@@ -116,18 +117,17 @@ def _predict(x, P, q, dt, tmp) -> None:
     x[X_X] += (u * c - v * s) * dt
     x[X_Y] += (u * s + v * c) * dt
     x[X_PSI] += x[X_R] * dt
-    for b in range(NX):  # tmp = F P
-        tmp[0, b] = P[0, b] + f02 * P[2, b] + f03 * P[3, b] + f04 * P[4, b]
-        tmp[1, b] = P[1, b] + f12 * P[2, b] + f13 * P[3, b] + f14 * P[4, b]
-        tmp[2, b] = P[2, b] + dt * P[5, b]
-        for a in range(3, NX):
-            tmp[a, b] = P[a, b]
-    for a in range(NX):  # P = tmp F^T
-        P[a, 0] = tmp[a, 0] + f02 * tmp[a, 2] + f03 * tmp[a, 3] + f04 * tmp[a, 4]
-        P[a, 1] = tmp[a, 1] + f12 * tmp[a, 2] + f13 * tmp[a, 3] + f14 * tmp[a, 4]
-        P[a, 2] = tmp[a, 2] + dt * tmp[a, 5]
-        for b in range(3, NX):
-            P[a, b] = tmp[a, b]
+    for b in range(NX):  # P <- F P: rows 0-2
+        p2, p3, p4 = P[2, b], P[3, b], P[4, b]
+        n0 = P[0, b] + f02 * p2 + f03 * p3 + f04 * p4
+        n1 = P[1, b] + f12 * p2 + f13 * p3 + f14 * p4
+        P[2, b] = p2 + dt * P[5, b]
+        P[0, b], P[1, b] = n0, n1
+    for a in range(NX):  # P <- P F^T: columns 0-2
+        t2, t3, t4 = P[a, 2], P[a, 3], P[a, 4]
+        P[a, 0] = P[a, 0] + f02 * t2 + f03 * t3 + f04 * t4
+        P[a, 1] = P[a, 1] + f12 * t2 + f13 * t3 + f14 * t4
+        P[a, 2] = t2 + dt * P[a, 5]
     for a in range(NX):
         P[a, a] += q[a]
 
@@ -142,12 +142,11 @@ def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
     gyro = meas[:, M_GYRO:M_GYRO + 3]
     valid, new_fix, new_cmp, new_gyr = flags[:, F_VALID], flags[:, F_FIX], flags[:, F_CMP], flags[:, F_GYRO]
     p0 = C[C_P0:C_P0 + NX]
-    tmp = work[i, 0:NX]
-    ph = work[i, NX + 1]
+    ph = work[i, 0]
     q = C[C_Q:C_Q + NX]
     L, Lc = C[C_LGPS], C[C_LCMP]
     x, P = X[i], PP[i]
-    _predict(x, P, q, C[C_DT], tmp)
+    _predict(x, P, q, C[C_DT])
     if new_gyr[i] and math.isfinite(gyro[i, 0]) and math.isfinite(gyro[i, 1]) and math.isfinite(gyro[i, 2]):
         est[i, 9], est[i, 10] = gyro[i, 0], gyro[i, 1]  # p, q: raw gyro
         _scalar_update(x, P, (X_R, X_B), (1.0, 1.0), gyro[i, 2] - x[X_R] - x[X_B], C[C_RGYR], ph)
@@ -251,7 +250,7 @@ class NavigationFilter:
         self.P = np.zeros((self.n, NX, NX))
         self.est = np.zeros((self.n, N_E))
         self.fresh = np.ones(self.n, dtype=np.bool_)
-        self.work = np.zeros((self.n, NX + 2, NX))
+        self.work = np.zeros((self.n, 1, NX))  # P h of a scalar update
         self._kernel = _ekf_parallel if self.n >= PARALLEL_THRESHOLD else _ekf_serial
         gps_var = c.gps_sigma_m ** 2
         self.r_gps = gps_var

@@ -142,9 +142,40 @@ def test_sparse_covariance_prediction_equals_dense():
     F[2, 5] = dt
     expected = F @ P @ F.T + np.diag(q)
     xp, Pp = x.copy(), P.copy()
-    _predict(xp, Pp, q, dt, np.zeros((NX, NX)))
+    _predict(xp, Pp, q, dt)
     np.testing.assert_allclose(Pp, expected, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(xp[:3], x[:3] + dt * np.array([u * c - v * s, u * s + v * c, x[5]]), rtol=1e-14)
+
+
+def test_sparse_scalar_update_has_the_dense_bits():
+    # _scalar_update sums P h and h P h over h's nonzero columns only: the dense update's bits, written out
+    # here in plain Python (a zero h entry's +-0 term changes no sum)
+    from asv_gym.sensors.ekf import NX, _scalar_update
+    rng = np.random.default_rng(4)
+    for cols in ((5, 6), (2, 5), (0, 2, 3, 4), (1, 2, 3, 4), (2, 3, 4)):
+        A = rng.normal(size=(NX, NX))
+        P = A @ A.T
+        x = rng.normal(size=NX)
+        hv = tuple(float(v) for v in rng.normal(size=len(cols)))
+        h = np.zeros(NX)
+        h[list(cols)] = hv
+        innov, r = float(rng.normal()), 0.3
+        xd, Pd = x.copy(), P.copy()
+        ph = [0.0] * NX
+        for a in range(NX):  # a plain loop (Python 3.12's sum() of floats is compensated)
+            for b in range(NX):
+                ph[a] += Pd[a, b] * h[b]
+        S = r
+        for a in range(NX):
+            S += h[a] * ph[a]
+        for a in range(NX):
+            k = ph[a] / S
+            xd[a] += k * innov
+            for b in range(NX):
+                Pd[a, b] -= k * ph[b]
+        xs, Ps = x.copy(), P.copy()
+        _scalar_update(xs, Ps, cols, hv, innov, r, np.zeros(NX))
+        assert xs.tobytes() == xd.tobytes() and Ps.tobytes() == Pd.tobytes()
 
 
 def test_rough_sea_truth_code_6():
