@@ -36,10 +36,10 @@ from ..physics.kinematics import rotation_body_to_ned, wrap_angle_rad
 from ..physics.params import N_PARAMS
 from ..physics.sea.layout import W_Z2
 from ..physics.simulator import C_ACT, C_STATE, C_WAVE, advance_vehicle, compile_twice
-from ..sensors.ekf import ekf_vehicle
+from ..sensors.ekf import ekf_inline
 from ..sensors.layout import E_STATE as EST_STATE
 from ..sensors.layout import M_COMPASS, M_GPS, M_GYRO
-from ..sensors.suite import measure_vehicle
+from ..sensors.suite import measure_inline
 from .layout import (
     E_ARC,
     E_INFO,
@@ -271,17 +271,17 @@ def truth_step_inline(i, buf, comp, hx, rng, status, steps, terminated, obs, ref
 @njit(cache=True, inline="always", error_model="numpy")
 def sensor_inline(i, buf, obs, ref, consts, truth, t, hist, head, fresh, vs, srng, Q, meas, flags, X, PP, ework, C,
                   est, svals) -> None:
-    """Sensor mode after vehicle i's ``truth_step_vehicle``: its measurements (``sensors.suite.measure_vehicle``
+    """Sensor mode after vehicle i's ``truth_step_vehicle``: its measurements (``sensors.suite.measure_inline``
     of the true state and time, copied into ``truth`` / ``t``), the navigation filter
-    (``sensors.ekf.ekf_vehicle``), the observation from the filter's 12 state columns in place of the truth
+    (``sensors.ekf.ekf_inline``), the observation from the filter's 12 state columns in place of the truth
     and its sensor infos into ``svals[i]`` (``layout.SENSOR_INFO``: the measurements, each held between
     samples, and the estimate)."""
     row = buf[i]
     for j in range(12):
         truth[i, j] = row[C_STATE + j]
     t[i] = row[E_TIME]
-    measure_vehicle(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
-    ekf_vehicle(i, X, PP, ework, C, meas, flags, est)
+    measure_inline(i, truth, t, hist, head, fresh, vs, srng, Q, meas, flags)
+    ekf_inline(i, X, PP, ework, C, meas, flags, est)
     observation_row(i, row, est[i, :12], obs, ref, consts)
     sv = svals[i]
     sv[S_GPS_POSITION], sv[S_GPS_POSITION + 1] = meas[i, M_GPS], meas[i, M_GPS + 1]

@@ -87,7 +87,7 @@ def _scalar_update(x, P, cols, hv, innov, r, ph) -> None:
     P h and h P h sum only the terms of h's nonzero columns, in the dense sums' order: a zero h entry's term
     is +-0 and changes no sum (which starts at +0 or r, and so is never -0); a non-finite P entry that such a
     term would spread stays non-finite in P through the update, and the filter re-initialises the vehicle
-    either way (``ekf_vehicle``), so every stored value has the dense update's bits."""
+    either way (``ekf_inline``), so every stored value has the dense update's bits."""
     for a in range(NX):
         acc = 0.0
         for j in range(len(cols)):
@@ -132,8 +132,8 @@ def _predict(x, P, q, dt) -> None:
         P[a, a] += q[a]
 
 
-@njit(cache=True, error_model="numpy")
-def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
+@njit(cache=True, inline="always", error_model="numpy")
+def ekf_inline(i, X, PP, work, C, meas, flags, est) -> None:
     """One EKF step of vehicle i: predict, then the gyro, compass, GPS position and velocity updates;
     writes its estimate row (E_* layout: the simulator's 12 state columns, gyro bias, position std)."""
     gps = meas[:, M_GPS:M_GPS + 2]
@@ -222,6 +222,13 @@ class FilterTuning:
     """Roll spread assumed for the compass tilt-error inflation (code 3-4 sea), estimate."""
     initial_velocity_std_m_s: float = 0.5
     initial_rate_std_rad_s: float = 0.1
+
+
+# inlined where the env's sensor pass calls it; a prange loop calls the plain function (as suite.measure_vehicle)
+@njit(cache=True, error_model="numpy")
+def ekf_vehicle(i, X, PP, work, C, meas, flags, est) -> None:
+    """``ekf_inline`` as a function of its own."""
+    ekf_inline(i, X, PP, work, C, meas, flags, est)
 
 
 def _ekf_impl(X, PP, work, C, meas, flags, est):
